@@ -16,7 +16,7 @@ from stable_baselines3 import SAC
 from stable_baselines3.common.callbacks import BaseCallback
 
 import mission.controllers  # noqa: F401
-from mission.controllers.mdp import SACConfig
+from mission.controllers.config import SACConfig
 
 
 class Clock(BaseCallback):

@@ -10,3 +10,16 @@ from .errors import MissionError, ModelFileError, ScenarioError
 __version__ = "0.1.0"
 
 __all__ = ["MissionError", "ModelFileError", "ScenarioError", "__version__"]
+
+
+def _register_env_if_gymnasium_is_loaded() -> None:
+    """Register ``mission/FiberAlign-v0`` when gymnasium is already imported (cheaply: never imports it)."""
+    import sys
+
+    if "gymnasium" in sys.modules:
+        from .rl import register
+
+        register()
+
+
+_register_env_if_gymnasium_is_loaded()

@@ -14,7 +14,7 @@ from typing import Literal
 
 import numpy as np
 
-from .config import spec
+from .schema import spec
 from .errors import ScenarioError
 
 __all__ = ["VibrationEvent", "DisturbanceConfig", "displacement", "drift_step", "DEFAULT_EVENTS"]

@@ -16,16 +16,16 @@ life; Wertz & Larson, *Space Mission Analysis and Design*, 3rd ed. 1999, sec. 11
 
 from __future__ import annotations
 
+from .constants import SECONDS_PER_HOUR
 import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
 
-from .config import spec
+from .schema import spec
 
 __all__ = ["PowerConfig", "EnergyLedger", "Battery", "solar_power_W", "load_W"]
 
-_SECONDS_PER_HOUR = 3600.0
 
 
 @dataclass(frozen=True)
@@ -174,7 +174,7 @@ class Battery:
         floor = self.min_soc if floor_soc is None else floor_soc
         spare_Wh = max(0.0, self.energy_Wh - floor * self.capacity_Wh)
         return max(0.0, generation_W) + spare_Wh * self.discharge_efficiency * (
-            _SECONDS_PER_HOUR / dt_s)
+            SECONDS_PER_HOUR / dt_s)
 
     def step(self, dt_s: float, generation_W: float, load_W: float) -> tuple[float, float]:
         """Advance by ``dt_s`` with constant generation and load.
@@ -192,7 +192,7 @@ class Battery:
             raise ValueError(
                 f"Battery.step: dt_s, generation_W and load_W must be >= 0, got "
                 f"{dt_s!r}, {generation_W!r}, {load_W!r}")
-        hours = dt_s / _SECONDS_PER_HOUR
+        hours = dt_s / SECONDS_PER_HOUR
         gen_Wh, load_Wh = generation_W * hours, load_W * hours
         direct_Wh = min(gen_Wh, load_Wh)
         surplus_Wh, shortfall_Wh = gen_Wh - direct_Wh, load_Wh - direct_Wh

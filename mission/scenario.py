@@ -14,16 +14,17 @@ from typing import Any
 
 import yaml
 
-from .config import parse, spec, to_plain
+from .schema import describe, parse, resolve_path, spec, to_plain
 from .errors import MissionError, ScenarioError
-from .controllers.params import BenchmarkConfig, ControllersConfig
+from .benchmark.config import BenchmarkConfig
+from .controllers.config import ControllersConfig
 from .disturbances import DisturbanceConfig
-from .engine.params import MissionConfig, MonitorConfig, ScheduleConfig
-from .orbit.params import MICIUS_STATIONS, OrbitConfig, StationConfig
+from .engine.config import MissionConfig, MonitorConfig, ScheduleConfig
+from .orbit.config import MICIUS_STATIONS, OrbitConfig, StationConfig
 from .power import PowerConfig
-from .thermal.params import ThermalConfig
-from .source.params import BenchConfig, SourceConfig
-from .sweep.params import SweepConfig
+from .thermal.config import ThermalConfig
+from .source.config import BenchConfig, SourceConfig
+from .sweep.config import SweepConfig
 
 __all__ = ["Scenario", "load_scenario", "scenario_from_dict", "dump_scenario"]
 
@@ -52,7 +53,9 @@ class Scenario:
                               factory=SweepConfig)
 
     def validate(self, path: str) -> None:
-        """Cross-section checks: budgets that can never be met."""
+        """Cross-section checks: sweep paths that name no field, budgets that can never be met."""
+        for i, axis in enumerate(self.sweep.grid):
+            resolve_path(Scenario, axis.path, f"sweep.grid[{i}].path")
         sac = self.controllers.sac
         s = self.schedule
         step = sac.t_step_s if "sac" in self.mission.controllers else 1.0
@@ -105,7 +108,7 @@ def dump_scenario(scenario: Scenario) -> str:
 
 def reference_markdown() -> str:
     """The scenario reference table (README), generated from the schema itself."""
-    from .config import describe
+    from .schema import describe
 
     rows = ["| field | type | default | meaning |", "|---|---|---|---|"]
     for d in describe(Scenario):

@@ -78,7 +78,7 @@ def test_benchmark_end_to_end_auc_agrees_with_its_trials(tmp_path):
 
 def test_benchmark_unknown_controller(tmp_path):
     proc = _run("mission.benchmark", "scenarios/smoke.yaml", "--controllers", "oracle,magic", "--out", str(tmp_path / "x"))
-    assert proc.returncode == 2 and "unknown; choose from" in proc.stderr and "Traceback" not in proc.stderr
+    assert proc.returncode == 2 and "unknown controller 'magic'; choose from oracle, ha" in proc.stderr and "Traceback" not in proc.stderr
 
 
 def test_mission_run_end_to_end(tmp_path):

@@ -5,7 +5,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from mission.reporting.metrics import accuracy_curve, modified_auc
+from mission.metrics import accuracy_curve, modified_auc
 
 T = 3600.0
 

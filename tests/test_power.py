@@ -6,7 +6,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from mission.config import parse
+from mission.schema import parse
 from mission.errors import ScenarioError
 from mission.power import Battery, PowerConfig, load_W, solar_power_W
 

@@ -9,7 +9,7 @@ import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from mission.config import describe
+from mission.schema import describe
 from mission.errors import MissionError, ScenarioError
 from mission.scenario import Scenario, dump_scenario, load_scenario, scenario_from_dict
 

@@ -14,7 +14,7 @@ import pytest
 
 from mission.engine import run_mission
 from mission.errors import ScenarioError
-from mission.reporting.metrics import modified_auc
+from mission.metrics import modified_auc
 from mission.scenario import load_scenario, scenario_from_dict
 from mission.sweep import run_sweep
 from mission.sweep.stats import bootstrap_ratio

@@ -31,7 +31,7 @@ def task_for(bench: Bench, cfg, max_rate_hz: float | None = None) -> AlignTask:
 
     Args:
         bench: the bench (its position is the start; its optimum the oracle's truth).
-        cfg: a :class:`~mission.controllers.params.BenchmarkConfig` (success rule, time limit).
+        cfg: a :class:`~mission.controllers.config.BenchmarkConfig` (success rule, time limit).
         max_rate_hz: the predicted maximum count rate (default: the bench's own).
     """
     return AlignTask(

@@ -32,15 +32,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Literal
 
 import numpy as np
-from scipy.stats import norm
 
-from ..config import spec
-from ..errors import ScenarioError
 from ..source.bench import cartesian, cylindrical
 from .base import AlignTask, Controller, Measure, MoveTo
+from .config import HAConfig
 
 __all__ = ["HAConfig", "HAState", "Sample", "HeuristicController", "w_statistic"]
 
@@ -63,63 +60,6 @@ def w_statistic(n: float, s: float, n_prev: float, s_prev: float, pseudo_count: 
     if a <= 0 or b <= 0 or s <= 0 or s_prev <= 0:
         raise ValueError(f"W needs positive counts and gates; got N={n}, N_prev={n_prev}, S={s}, S_prev={s_prev}")
     return (math.log(a / b) - math.log(s / s_prev)) / math.sqrt(1.0 / b + 1.0 / a)
-
-
-@dataclass(frozen=True)
-class HAConfig:
-    """Settings of the heuristic; the paper gives the gate, the confidences and the 2/3 shrink.
-
-    The rest are a lab's choices for this bench (lateral 1/e^2 tolerance ~30 um, axial ~mm,
-    peak ~1.9e4 counts/s over ~600 counts/s of noise): see ``design/heuristic.md``.
-    """
-
-    verify_gate_s: float = spec(120.0, doc="longest verification gate at Z0 [s] (paper: up to 120 s)", gt=0, le=3600)
-    verify_stop_counts: int = spec(
-        200_000, doc="end the verification gate early at this many counts (raised to twice the background of a full gate, "
-                     "so that background alone always runs the whole gate)", ge=1)
-    verify_sigma: float = spec(3.0, doc="signal must exceed the expected background counts by this many standard deviations", gt=0)
-    on_abort: Literal["stop", "restart"] = spec(
-        "stop", doc="no signal at Z0: 'stop' (Note 2's text: terminate) or 'restart' (the flowchart: abort and start over)")
-    axial_step_um: float = spec(600.0, doc="initial axial step [um]", gt=0)
-    axial_min_step_um: float = spec(50.0, doc="smallest axial step [um]", gt=0)
-    radial_step_um: float = spec(12.0, doc="initial half-size of the radial square (centre to probe) [um]", gt=0)
-    radial_min_step_um: float = spec(2.0, doc="smallest radial step [um]", gt=0)
-    shrink_factor: float = spec(2 / 3, doc="step multiplier after an overshoot (paper: 2/3)", gt=0, lt=1)
-    axial_confidence: float = spec(0.995, doc="one-sided confidence of an axial decision (paper: 99.5 %)", gt=0.5, lt=1)
-    radial_confidence: float = spec(0.999, doc="one-sided confidence of a radial decision (paper: 99.9 %)", gt=0.5, lt=1)
-    axial_min_gate_s: float = spec(
-        31.0, doc="shortest axial measurement [s] (Methods: 'minimum time constraints'; 31 s = the paper's t_step)", ge=0)
-    axial_gate_s: float = spec(60.0, doc="time limit of one axial measurement [s]", gt=0)
-    axial_better_min_counts: int = spec(
-        5000, doc="counts an axial measurement needs to confirm an improvement; the gate stops when it has them", ge=1)
-    axial_worse_min_counts: int = spec(500, doc="counts an axial measurement needs to call a position worse", ge=1)
-    radial_min_gate_s: float = spec(31.0, doc="shortest radial measurement [s] (31 s = the paper's t_step)", ge=0)
-    radial_gate_s: float = spec(60.0, doc="time limit of one radial measurement [s]", gt=0)
-    radial_min_counts: int = spec(
-        5000, doc="counts a radial probe must reach within its time limit to be accepted; the gate stops there", ge=1)
-    worse_to_back: int = spec(2, doc="consecutive results without improvement that return to the last good point (paper: 2 or 3)", ge=2, le=3)
-    failed_cycles_to_reinit: int = spec(3, doc="axial+radial cycles without improvement that re-initialise at Z0", ge=1)
-    pseudo_count: float = spec(0.5, doc="added to both counts in W so that zero counts stay finite", gt=0)
-
-    def validate(self, path: str = "controllers.ha") -> None:
-        """Check the fields that bound each other (called by :func:`mission.config.parse`)."""
-        pairs = (("axial_min_gate_s", "axial_gate_s"), ("radial_min_gate_s", "radial_gate_s"),
-                 ("axial_min_step_um", "axial_step_um"), ("radial_min_step_um", "radial_step_um"),
-                 ("axial_worse_min_counts", "axial_better_min_counts"))
-        for low, high in pairs:
-            if getattr(self, low) > getattr(self, high):
-                raise ScenarioError(f"{path}.{low}" if path else low, getattr(self, low),
-                                    f"must be <= {high} = {getattr(self, high)!r}")
-
-    @property
-    def z_axial(self) -> float:
-        """The one-sided normal threshold of the axial search (2.5758 at 99.5 %)."""
-        return float(norm.ppf(self.axial_confidence))
-
-    @property
-    def z_radial(self) -> float:
-        """The one-sided normal threshold of the radial search (3.0902 at 99.9 %)."""
-        return float(norm.ppf(self.radial_confidence))
 
 
 @dataclass(frozen=True)

@@ -19,47 +19,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..config import spec
+from .config import SACConfig
 
 __all__ = ["SACConfig", "ObservationHistory", "bonus_reward", "apply_action", "training_start"]
-
-
-@dataclass(frozen=True)
-class SACConfig:
-    """The SAC agent, its MDP and its training (defaults: the paper's Table S1 where it has one)."""
-
-    model_path: str = spec("models/sac_leo.safetensors", doc="trained policy (weights only) used by the benchmark and the mission; "
-                           "a JSON file of the same name + .json describes it")
-    t_step_s: float = spec(31.0, doc="counting time of one MDP step [s] (Table S1: 31)", gt=0)
-    r_step_max_um: float = spec(72.0, doc="largest radial step [um] (Table S1: 72)", gt=0)
-    theta_step_max_rad: float = spec(math.pi, doc="largest angular step [rad] (Methods: pi)", gt=0)
-    z_step_max_um: float = spec(563.0, doc="largest axial step [um] (Table S1: 563)", gt=0)
-    observations: int = spec(5, doc="readings in the state (Table S1: 5, i.e. a 20-D state)", ge=1, le=64)
-    bonus_levels: int = spec(20, doc="bonus list length l_bonus (Table S1: 20)", ge=1)
-    success_bonus: float = spec(0.6, doc="reward per crossed bonus level b0 (Table S1: 0.6)", ge=0)
-    step_penalty: float = spec(0.01, doc="penalty p per step (Methods: 'a small step penalty'; not in Table S1)", ge=0)
-    r_scale_um: float = spec(100.0, doc="radius normalisation of the state [um]", gt=0)
-    z_scale_um: float = spec(1000.0, doc="axial normalisation of the state, around Z0 [um]", gt=0)
-    # Training (python -m mission.train); Table S1 where it gives a value.
-    total_steps: int = spec(300_000, doc="training steps (Table S1: 12 000 000; the issue asks for <= 500 000)", ge=1)
-    batch_size: int = spec(128, doc="minibatch size (Table S1: 128)", ge=1)
-    learning_rate: float = spec(3e-4, doc="Adam learning rate (Table S1: 3e-4)", gt=0)
-    gamma: float = spec(0.0003, doc="discount factor (Table S1 prints 0.0003; kept as printed, see DESIGN.md)", ge=0, le=1)
-    buffer_size: int = spec(300_000, doc="replay buffer transitions", ge=1)
-    learning_starts: int = spec(1000, doc="random steps before learning", ge=0)
-    train_freq: int = spec(1, doc="environment steps between updates", ge=1)
-    gradient_steps: int = spec(1, doc="gradient steps per update", ge=1)
-    tau: float = spec(0.005, doc="target-network Polyak coefficient (SB3 default)", gt=0, le=1)
-    hidden_units: int = spec(256, doc="units of each of the two hidden layers (Methods: 2 x 256 ReLU)", ge=1)
-    # Training distribution (domain randomisation), null = the benchmark's own. Widening it was
-    # tried for mission robustness (optimum to 25-35 um / +-600-700 um): within 150 k steps the
-    # held-out AUC peaked at 0.84-0.90 instead of 0.955 and then fell, so the default is null.
-    train_start_lateral_max_um: float | None = spec(None, doc="training: radius of the fibre's start disc [um]; null = benchmark.start's", ge=0)
-    train_start_axial_max_um: float | None = spec(None, doc="training: half-width of the fibre's start range around Z0 [um]; null = benchmark.start's", ge=0)
-    train_optimum_lateral_max_um: float | None = spec(None, doc="training: radius of the optimum's displacement disc [um]; null = benchmark.start's", ge=0)
-    train_optimum_axial_max_um: float | None = spec(None, doc="training: half-width of the optimum's axial displacement [um]; null = benchmark.start's", ge=0)
-    eval_every_steps: int = spec(20_000, doc="evaluate the AUC on held-out start points every N steps", ge=1)
-    eval_trials: int = spec(100, doc="held-out start points of each evaluation", ge=1)
 
 
 def wrap_pi(theta: float) -> float:

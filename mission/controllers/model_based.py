@@ -37,39 +37,13 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import minimize, minimize_scalar
 
-from ..config import spec
 from ..source.bench import cartesian, cylindrical
+from ..source.config import BenchConfig, SourceConfig
+from ..source.model import SourceModel
 from .base import AlignTask, Controller, Measure, MoveTo
+from .config import ModelBasedConfig
 
 __all__ = ["ModelBasedConfig", "ModelBasedController", "PeakModel", "spiral_points"]
-
-
-@dataclass(frozen=True)
-class ModelBasedConfig:
-    """Settings of the model-based controller (defaults: ``design/model_based.md``)."""
-
-    prior_lateral_sigma_um: float = spec(30.0, doc="prior spread of the optimum around the stage axis [um] (~ the 1/e^2 lateral tolerance)", gt=0)
-    prior_axial_sigma_um: float = spec(300.0, doc="prior spread of the optimum around Z0 [um] (~ the optics' Z0 uncertainty)", gt=0)
-    amplitude_sigma: float = spec(0.1, doc="prior relative uncertainty of the peak rate c_max - noise", gt=0)
-    probe_sigma_um: float = spec(0.5, doc="position precision one flank probe should give; sets its gate [um]", gt=0)
-    min_gate_s: float = spec(0.01, doc="shortest probe gate [s]", gt=0)
-    max_gate_s: float = spec(2.0, doc="longest probe gate [s]", gt=0)
-    axial_probe_sigma_um: float = spec(20.0, doc="z0 precision one axial probe should give; sets its gate [um]", gt=0)
-    verify_counts: int = spec(1000, doc="counts expected at the target rate in the check at the estimate", ge=1)
-    rechecks: int = spec(2, doc="repeat a failed check this often while the fit still predicts the target there", ge=0, le=10)
-    detect_sigma: float = spec(5.0, doc="excess over noise, in standard deviations, that counts as signal", gt=0)
-    search_gate_s: float = spec(0.05, doc="gate of a coarse-search point [s]", gt=0)
-    search_spacing_fraction: float = spec(1.0, doc="coarse-search grid spacing, in 1/e^2 lateral tolerances", gt=0, le=2)
-    lateral_settled_um: float = spec(1.5, doc="lateral posterior sigma below which a failed check means the axis is off [um]", gt=0)
-    fit_starts: int = spec(4, doc="at most this many starting points of the likelihood maximisation", ge=1, le=20)
-
-    def validate(self, path: str) -> None:
-        """Reject a gate range that is empty (called by :func:`mission.config.parse`)."""
-        if self.min_gate_s > self.max_gate_s:
-            from ..errors import ScenarioError
-
-            raise ScenarioError(f"{path}.min_gate_s" if path else "min_gate_s", self.min_gate_s,
-                                f"must not exceed max_gate_s = {self.max_gate_s:g}")
 
 
 @dataclass(frozen=True)
@@ -239,21 +213,16 @@ class ModelBasedController(Controller):
 
     Args:
         cfg: the settings.
-        scenario: gives the optics (waists, wavelength) and the detector's dead time; the
-            controller never reads where the peak is (``task.truth``).
+        source: the source model; gives the optics (waists, wavelength) and the detector's dead
+            time (default: the embedded default source). The controller never reads where the
+            peak is (``task.truth``).
     """
 
     name = "model"
 
-    def __init__(self, cfg: ModelBasedConfig | None = None, scenario=None):
-        from ..source.model import SourceModel
-
+    def __init__(self, cfg: ModelBasedConfig | None = None, source: SourceModel | None = None):
         self.cfg = cfg or ModelBasedConfig()
-        if scenario is None:
-            from ..scenario import Scenario
-
-            scenario = Scenario()
-        src = SourceModel.from_config(scenario.source, scenario.bench)
+        src = source if source is not None else SourceModel.from_config(SourceConfig(), BenchConfig())
         self._waists = src.coupling.waists_um
         self._lam_um = src.coupling.wavelength_nm * 1e-3 / src.coupling.medium_index
         self._tau = src.detector.dead_time_s

@@ -21,13 +21,16 @@ import numpy as np
 
 from ..errors import ModelFileError
 from .base import AlignTask, Controller, Measure, MoveTo
-from .mdp import ObservationHistory, SACConfig, apply_action
+from .config import SACConfig
+from .mdp import ObservationHistory, apply_action
 
-__all__ = ["Policy", "SACController", "MDP_KEYS", "TRAIN_HINT"]
+__all__ = ["Policy", "SACController", "MDP_KEYS", "TRAIN_HINT", "SHIPPED_POLICIES", "resolve_policy_path"]
 
 #: The MDP settings a policy must have been trained with to be used with a scenario.
 MDP_KEYS = ("t_step_s", "r_step_max_um", "theta_step_max_rad", "z_step_max_um", "observations", "r_scale_um", "z_scale_um")
 TRAIN_HINT = "train one with: python -m mission.train scenarios/leo.yaml --export {path}"
+#: The policies shipped inside the package (``mission/models/``), found by file name.
+SHIPPED_POLICIES = Path(__file__).resolve().parent.parent / "models"
 _LAYERS = ("latent_pi.0", "latent_pi.2", "mu")
 
 
@@ -114,6 +117,21 @@ class Policy:
                                      f"controllers.sac.{key}={getattr(cfg, key)}: {hint}")
 
 
+def resolve_policy_path(model_path: str | Path) -> Path:
+    """Where a policy named in a scenario is: the path itself if it exists, else a shipped one.
+
+    A relative path is tried from the working folder first; a path that is not there but whose
+    file name is one of the shipped policies (``sac_leo.safetensors``, also written
+    ``models/sac_leo.safetensors``) resolves to the copy inside the installed package, so the
+    default works from any folder and from a wheel.
+    """
+    path = Path(model_path)
+    if path.exists():
+        return path
+    shipped = SHIPPED_POLICIES / path.name
+    return shipped if shipped.is_file() else path
+
+
 class SACController(Controller):
     """The trained SAC agent: move by the policy's action, count for ``t_step_s``, repeat.
 
@@ -129,16 +147,9 @@ class SACController(Controller):
         self.cfg = cfg
 
     @classmethod
-    def from_scenario(cls, scenario) -> "SACController":
-        """Load the scenario's policy file (``controllers.sac.model_path``) and check it fits."""
-        from .env import sac_config
-
-        cfg = sac_config(scenario)
-        path = Path(cfg.model_path)
-        if not path.is_absolute() and not path.exists():
-            # Relative paths are tried from the working folder, then from the project root.
-            alt = Path(__file__).resolve().parents[2] / path
-            path = alt if alt.exists() else path
+    def from_config(cls, cfg: SACConfig) -> "SACController":
+        """Load the policy file ``cfg.model_path`` (see :func:`resolve_policy_path`) and check it fits."""
+        path = resolve_policy_path(cfg.model_path)
         policy = Policy.load(path)
         policy.check(cfg, path)
         return cls(policy, cfg)

@@ -26,28 +26,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..config import spec
 from ..source.bench import cartesian, cylindrical
 from .base import AlignTask, Controller, Measure, MoveTo
+from .config import SPSAConfig
 
 __all__ = ["SPSAConfig", "SPSAController", "gain_sequences"]
-
-
-@dataclass(frozen=True)
-class SPSAConfig:
-    """Settings of the SPSA controller (defaults: ``design/model_based.md``, "SPSA")."""
-
-    a: float = spec(4.0, doc="step gain a (in scaled units per unit of log rate)", gt=0)
-    c: float = spec(0.5, doc="perturbation gain c (in scaled units)", gt=0)
-    stability_A: float = spec(10.0, doc="stability constant A (Spall: ~10 % of the iterations)", ge=0)
-    alpha: float = spec(0.602, doc="step-gain exponent (Spall's practical value)", gt=0, le=1)
-    gamma: float = spec(0.101, doc="perturbation-gain exponent (Spall's practical value)", gt=0, le=1)
-    lateral_scale_um: float = spec(10.0, doc="one scaled unit along x and y [um] (~1/3 of the 1/e^2 lateral tolerance)", gt=0)
-    axial_scale_um: float = spec(100.0, doc="one scaled unit along z [um] (the 90 % axial tolerance is ~600 um)", gt=0)
-    gate_s: float = spec(0.1, doc="gate of every count [s] (~1e3 counts near the peak)", gt=0)
-    max_step: float = spec(3.0, doc="largest step per axis and iteration (scaled units)", gt=0)
-    iterations_per_restart: int = spec(100, doc="iterations before returning to the best point and restarting the gains", ge=1)
-    floor_fraction: float = spec(0.05, doc="floor of the noise-subtracted rate, as a share of the noise rate", gt=0)
 
 
 def gain_sequences(cfg: SPSAConfig, k) -> tuple[np.ndarray, np.ndarray]:

@@ -4,50 +4,43 @@ Pure numpy/scipy/skyfield/sgp4: nothing here imports SimPy; the engine turns
 :func:`events` into SimPy events.
 """
 
-from .ephemeris import load_ephemeris, load_timescale, satellite_from_config, start_time, sun_ra_dec_deg
-from .geometry import (
-    beta_angle_deg,
-    critical_beta_deg,
-    cylindrical_eclipse_fraction,
-    raan_for_beta_deg,
-    sunlit_fraction,
-)
-from .params import MICIUS_STATIONS, OrbitConfig, StationConfig
-from .track import (
-    OrbitEvent,
-    OrbitTrack,
-    Pass,
-    compute_track,
-    eclipse_intervals,
-    events,
-    iter_tracks,
-    passes,
-    penumbra_intervals,
-    track_at_times,
-)
+from __future__ import annotations
 
-__all__ = [
-    "MICIUS_STATIONS",
-    "OrbitConfig",
-    "OrbitEvent",
-    "OrbitTrack",
-    "Pass",
-    "StationConfig",
-    "beta_angle_deg",
-    "compute_track",
-    "critical_beta_deg",
-    "cylindrical_eclipse_fraction",
-    "eclipse_intervals",
-    "events",
-    "iter_tracks",
-    "load_ephemeris",
-    "load_timescale",
-    "passes",
-    "penumbra_intervals",
-    "raan_for_beta_deg",
-    "satellite_from_config",
-    "start_time",
-    "sun_ra_dec_deg",
-    "sunlit_fraction",
-    "track_at_times",
-]
+import importlib
+from typing import Any
+
+#: Public names and the submodule each lives in, imported on first use so that importing
+#: the package (e.g. for its config) stays cheap.
+_EXPORTS = {
+    "MICIUS_STATIONS": "config",
+    "OrbitConfig": "config",
+    "OrbitEvent": "track",
+    "OrbitTrack": "track",
+    "Pass": "track",
+    "StationConfig": "config",
+    "beta_angle_deg": "geometry",
+    "compute_track": "track",
+    "critical_beta_deg": "geometry",
+    "cylindrical_eclipse_fraction": "geometry",
+    "eclipse_intervals": "track",
+    "events": "track",
+    "iter_tracks": "track",
+    "load_ephemeris": "ephemeris",
+    "load_timescale": "ephemeris",
+    "passes": "track",
+    "penumbra_intervals": "track",
+    "raan_for_beta_deg": "geometry",
+    "satellite_from_config": "ephemeris",
+    "start_time": "ephemeris",
+    "sun_ra_dec_deg": "ephemeris",
+    "sunlit_fraction": "geometry",
+    "track_at_times": "track",
+}
+
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str) -> Any:
+    if name in _EXPORTS:
+        return getattr(importlib.import_module(f".{_EXPORTS[name]}", __name__), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -17,7 +17,9 @@ from datetime import datetime
 import numpy as np
 
 from ..errors import MissionError
-from .params import OrbitConfig, kepler_period_s, parse_utc, semi_major_axis_m
+from ..constants import SECONDS_PER_DAY
+from .config import OrbitConfig
+from .elements import kepler_period_s, parse_utc, semi_major_axis_m
 
 __all__ = [
     "load_timescale",
@@ -30,7 +32,6 @@ __all__ = [
 ]
 
 DE421_FILE = "de421.bsp"
-_DAY_S = 86400.0
 
 
 def _skyfield_data_dir() -> str:
@@ -116,7 +117,7 @@ def satellite_from_config(cfg: OrbitConfig):
     epoch = parse_utc(cfg.epoch_utc or cfg.start_utc, "orbit.epoch_utc")
     # sgp4init counts days from 1949 December 31 00:00 UT (Vallado et al., AIAA 2006-6753).
     ref = epoch.replace(year=1949, month=12, day=31, hour=0, minute=0, second=0, microsecond=0)
-    epoch_days = (epoch - ref).total_seconds() / _DAY_S
+    epoch_days = (epoch - ref).total_seconds() / SECONDS_PER_DAY
     mean_motion_rad_min = 2.0 * math.pi / kepler_period_s(semi_major_axis_m(cfg.altitude_km)) * 60.0
     satrec = Satrec()
     satrec.sgp4init(

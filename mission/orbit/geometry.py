@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from .params import EARTH_RADIUS_M, SUN_RADIUS_M
+from ..constants import EARTH_RADIUS_M, SUN_RADIUS_M
 
 __all__ = [
     "shadow_angles_rad",

@@ -20,6 +20,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from ..errors import MissionError
+from ..constants import SECONDS_PER_DAY
 from .ephemeris import load_ephemeris, load_timescale, satellite_from_config, start_time
 from .geometry import (
     beta_angle_deg,
@@ -29,7 +30,7 @@ from .geometry import (
     topocentric_enu_m,
     visible_disc_fraction,
 )
-from .params import OrbitConfig, StationConfig
+from .config import OrbitConfig, StationConfig
 
 __all__ = [
     "OrbitTrack",
@@ -46,7 +47,6 @@ __all__ = [
     "events",
 ]
 
-_DAY_S = 86400.0
 # Samples per skyfield call: caps the temporaries (a few kB per sample) near 100 MB.
 _BLOCK_SAMPLES = 20_000
 
@@ -175,7 +175,7 @@ class _Propagator:
         from skyfield.nutationlib import iau2000b_radians
 
         ts = load_timescale()
-        t = ts.tt_jd(self.t0.whole, self.t0.tt_fraction + t_s / _DAY_S)
+        t = ts.tt_jd(self.t0.whole, self.t0.tt_fraction + t_s / SECONDS_PER_DAY)
         # IAU 2000B nutation (1 mas, ~1 cm here) instead of 2000A: 10x faster, as skyfield's
         # own almanac does (skyfield/almanac.py).
         t._nutation_angles_radians = iau2000b_radians(t)
@@ -209,7 +209,7 @@ def _check_grid(duration_s: float, step_s: float) -> None:
 
 
 def compute_track(
-    cfg: OrbitConfig, stations: Sequence[StationConfig] = (), duration_s: float = _DAY_S, step_s: float = 30.0
+    cfg: OrbitConfig, stations: Sequence[StationConfig] = (), duration_s: float = SECONDS_PER_DAY, step_s: float = 30.0
 ) -> OrbitTrack:
     """The track from ``t_s = 0`` to ``duration_s`` every ``step_s`` (the end included).
 
@@ -230,7 +230,7 @@ def iter_tracks(
     stations: Sequence[StationConfig],
     duration_s: float,
     step_s: float = 30.0,
-    chunk_s: float = _DAY_S,
+    chunk_s: float = SECONDS_PER_DAY,
 ) -> Iterator[OrbitTrack]:
     """Consecutive chunks of the track over ``[0, duration_s]``, each ``chunk_s`` long.
 

@@ -10,7 +10,7 @@ import numpy as np
 import pandas as pd
 
 from .files import atomic_write, save_figure, write_text
-from .metrics import accuracy_curve, modified_auc
+from ..metrics import accuracy_curve, modified_auc
 
 __all__ = ["SUMMARY_COLUMNS", "plot_timeline", "plot_mission_roc", "write_html", "write_timeline"]
 

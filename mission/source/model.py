@@ -8,7 +8,7 @@ from .bench import Bench, Stage
 from .coupling import Coupling, FocusedMode
 from .crystal import Crystal
 from .detector import Detector
-from .params import BenchConfig, FocuserConfig, SourceConfig
+from .config import BenchConfig, FocuserConfig, SourceConfig
 
 __all__ = ["SourceModel"]
 

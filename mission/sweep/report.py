@@ -9,7 +9,7 @@ import numpy as np
 import pandas as pd
 
 from ..reporting.files import save_figure
-from ..reporting.metrics import accuracy_curve, modified_auc
+from ..metrics import accuracy_curve, modified_auc
 from ..reporting.mission_report import write_html
 from .stats import METRICS
 

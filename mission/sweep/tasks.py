@@ -39,9 +39,9 @@ from typing import Any
 
 import numpy as np
 
-from ..config import to_plain
+from ..schema import to_plain
 from ..errors import ScenarioError
-from .params import SweepConfig, split_path
+from .config import SweepConfig, split_path
 
 __all__ = ["Variant", "Task", "Plan", "build_variants", "plan", "derive_seed", "run_task", "init_worker", "CRASH_ENV"]
 
@@ -151,12 +151,10 @@ def build_variants(scenario) -> list[Variant]:
 
 
 def _model_file(path: str) -> Path:
-    """A policy path as the SAC controller resolves it: the working folder, then the project root."""
-    p = Path(path)
-    if not p.is_absolute() and not p.exists():
-        alt = Path(__file__).resolve().parents[2] / p
-        p = alt if alt.exists() else p
-    return p
+    """A policy path as the SAC controller resolves it (the working folder, then the shipped policies)."""
+    from ..controllers.sac import resolve_policy_path
+
+    return resolve_policy_path(path)
 
 
 _hashes: dict = {}

@@ -4,31 +4,33 @@ oven's PI heater, and the bench's thermal expansion that moves the input fibre.
 Pure models: floats and numpy arrays in, no simulation framework.
 """
 
-from .heater import OvenHeater, heater_limit_W
-from .network import NODES, ThermalNetwork, ThermalState, fibre_offset_um, structure_load_W
-from .params import (
-    STEFAN_BOLTZMANN_W_PER_M2_K4,
-    BenchConfig,
-    EnvironmentConfig,
-    InitialTemperaturesConfig,
-    OvenConfig,
-    StructureConfig,
-    ThermalConfig,
-)
+from __future__ import annotations
 
-__all__ = [
-    "NODES",
-    "STEFAN_BOLTZMANN_W_PER_M2_K4",
-    "BenchConfig",
-    "EnvironmentConfig",
-    "InitialTemperaturesConfig",
-    "OvenConfig",
-    "OvenHeater",
-    "StructureConfig",
-    "ThermalConfig",
-    "ThermalNetwork",
-    "ThermalState",
-    "fibre_offset_um",
-    "heater_limit_W",
-    "structure_load_W",
-]
+import importlib
+from typing import Any
+
+#: Public names and the submodule each lives in, imported on first use so that importing
+#: the package (e.g. for its config) stays cheap.
+_EXPORTS = {
+    "BenchNodeConfig": "config",
+    "EnvironmentConfig": "config",
+    "InitialTemperaturesConfig": "config",
+    "NODES": "network",
+    "OvenConfig": "config",
+    "OvenHeater": "heater",
+    "StructureConfig": "config",
+    "ThermalConfig": "config",
+    "ThermalNetwork": "network",
+    "ThermalState": "network",
+    "fibre_offset_um": "network",
+    "heater_limit_W": "heater",
+    "structure_load_W": "network",
+}
+
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str) -> Any:
+    if name in _EXPORTS:
+        return getattr(importlib.import_module(f".{_EXPORTS[name]}", __name__), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -33,7 +33,7 @@ from __future__ import annotations
 
 import math
 
-from .params import OvenConfig
+from .config import OvenConfig
 
 __all__ = ["OvenHeater", "heater_limit_W"]
 

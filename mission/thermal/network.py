@@ -35,7 +35,8 @@ from collections.abc import Sequence
 import numpy as np
 
 from .heater import OvenHeater
-from .params import STEFAN_BOLTZMANN_W_PER_M2_K4, ZERO_CELSIUS_K, ThermalConfig
+from ..constants import STEFAN_BOLTZMANN_W_PER_M2_K4, ZERO_CELSIUS_K
+from .config import ThermalConfig
 
 __all__ = ["NODES", "ThermalState", "ThermalNetwork", "fibre_offset_um", "structure_load_W"]
 

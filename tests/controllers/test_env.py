@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
-import mission.controllers  # noqa: F401  (registers the environment)
-from mission.controllers.mdp import SACConfig, apply_action, bonus_reward
+import mission.rl  # noqa: F401  (registers the environment)
+from mission.controllers.config import SACConfig
+from mission.controllers.mdp import apply_action, bonus_reward
 
 
 def _env():

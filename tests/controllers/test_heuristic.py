@@ -11,10 +11,11 @@ import math
 import numpy as np
 import pytest
 
-from mission.config import parse
+from mission.schema import parse
 from mission.controllers.base import AlignTask, Measure, MoveTo, Reading
 from mission.controllers.drive import run_trial
-from mission.controllers.heuristic import HAConfig, HeuristicController, w_statistic
+from mission.controllers.config import HAConfig
+from mission.controllers.heuristic import HeuristicController, w_statistic
 from mission.errors import ScenarioError
 from mission.scenario import load_scenario
 from mission.source.bench import cartesian, cylindrical

@@ -5,7 +5,8 @@ import pytest
 
 from mission.controllers.base import Measure, MoveTo, Reading
 from mission.controllers.drive import run_trial
-from mission.controllers.model_based import ModelBasedConfig, ModelBasedController, spiral_points
+from mission.controllers.config import ModelBasedConfig
+from mission.controllers.model_based import ModelBasedController, spiral_points
 from mission.scenario import load_scenario
 from mission.source.model import SourceModel
 from tests.controllers.benches import make_bench, make_task
@@ -27,7 +28,7 @@ _task = make_task
 
 @pytest.fixture(scope="module")
 def model(scenario, source):
-    return ModelBasedController(ModelBasedConfig(), scenario).peak_model(_task(_bench(source)))
+    return ModelBasedController(ModelBasedConfig(), source).peak_model(_task(_bench(source)))
 
 
 def test_peak_model_is_the_benchs_count_rate(source, model):
@@ -120,7 +121,7 @@ class _NoTruth:
 
 
 def test_aligns_from_moderate_misalignments_without_the_truth(scenario, source):
-    ctrl = ModelBasedController(ModelBasedConfig(), scenario)
+    ctrl = ModelBasedController(ModelBasedConfig(), source)
     rng = np.random.default_rng(5)
     times = []
     for seed in range(20):
@@ -141,12 +142,12 @@ def test_aligns_from_moderate_misalignments_without_the_truth(scenario, source):
 
 def test_coarse_search_finds_a_peak_far_off_axis(scenario, source):
     bench = _bench(source, offset=(90.0, -60.0, 0.0), start=(250.0, 1.0, source.coupling.optimum_z_um + 300.0))
-    res = run_trial(ModelBasedController(ModelBasedConfig(), scenario), bench, _task(bench), np.random.default_rng(3))
+    res = run_trial(ModelBasedController(ModelBasedConfig(), source), bench, _task(bench), np.random.default_rng(3))
     assert res.aligned and res.time_to_align_s < 300.0 and res.measurements > 20
 
 
 def test_same_seed_same_trace(scenario, source):
-    ctrl = ModelBasedController(ModelBasedConfig(), scenario)
+    ctrl = ModelBasedController(ModelBasedConfig(), source)
 
     def trace(seed):
         bench = _bench(source, (12.0, -5.0, 150.0), (30.0, 2.0, 1100.0))
@@ -158,7 +159,7 @@ def test_same_seed_same_trace(scenario, source):
 
 def test_first_a_count_then_without_signal_the_search_starts_on_axis_at_z0(scenario, source):
     bench = _bench(source, start=(30.0, 0.0, 400.0))
-    gen = ModelBasedController(ModelBasedConfig(), scenario).run(_task(bench), np.random.default_rng(0))
+    gen = ModelBasedController(ModelBasedConfig(), source).run(_task(bench), np.random.default_rng(0))
     first = next(gen)
     assert isinstance(first, Measure)
     req = gen.send(Reading(int(bench.detector.rate(0.0) * first.integration_s), first.integration_s, bench.position))

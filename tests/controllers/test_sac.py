@@ -4,7 +4,7 @@
 import numpy as np
 import pytest
 
-from mission.controllers.mdp import SACConfig
+from mission.controllers.config import SACConfig
 from mission.controllers.sac import Policy, SACController
 from mission.errors import ModelFileError
 from mission.scenario import load_scenario
@@ -68,7 +68,7 @@ def test_mismatched_mdp_is_refused(tmp_path):
 
 
 def test_shipped_policy_loads_for_leo():
-    controller = SACController.from_scenario(load_scenario("scenarios/leo.yaml"))
+    controller = SACController.from_config(load_scenario("scenarios/leo.yaml").controllers.sac)
     meta = controller.policy.meta
     assert meta["steps"] <= 500_000 and "mission.train" in meta["command"]  # issue: trained in <= 500 000 steps
     assert controller.policy.obs_size == 20

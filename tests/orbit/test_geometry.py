@@ -20,7 +20,7 @@ from mission.orbit.geometry import (
     sunlit_fraction,
     visible_disc_fraction,
 )
-from mission.orbit.params import EARTH_RADIUS_M, SUN_RADIUS_M
+from mission.constants import EARTH_RADIUS_M, SUN_RADIUS_M
 
 AU_M = 1.495978707e11  # IAU 2012 Resolution B2
 SUN_M = np.array([AU_M, 0.0, 0.0])

@@ -6,9 +6,9 @@ import dataclasses
 
 import pytest
 
-from mission.config import parse, spec
+from mission.schema import parse, spec
 from mission.errors import ScenarioError
-from mission.orbit.params import (
+from mission.orbit.config import (
     MICIUS_START_UTC,
     MICIUS_STATIONS,
     MICIUS_TLE_LINE1,

@@ -11,7 +11,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from mission.source.characterize import TABLE_COLUMNS, crystal_table, plot_crystal
-from mission.source.crystal import SPEED_OF_LIGHT_M_PER_S, TABLE_RANGE_C, Crystal, n_e_gayer
+from mission.constants import SPEED_OF_LIGHT_M_PER_S
+from mission.source.crystal import TABLE_RANGE_C, Crystal, n_e_gayer
 
 CRYSTAL = Crystal()
 T_DEG = CRYSTAL.degeneracy_temperature_C()

@@ -6,7 +6,7 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from mission.config import parse
+from mission.schema import parse
 from mission.thermal import OvenConfig, OvenHeater, ThermalConfig, ThermalNetwork, heater_limit_W
 
 tenth_of_a_kelvin = 0.1

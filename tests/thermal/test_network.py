@@ -6,9 +6,9 @@ import math
 import numpy as np
 import pytest
 
-from mission.config import parse
+from mission.schema import parse
+from mission.constants import STEFAN_BOLTZMANN_W_PER_M2_K4
 from mission.thermal import (
-    STEFAN_BOLTZMANN_W_PER_M2_K4,
     ThermalConfig,
     ThermalNetwork,
     ThermalState,

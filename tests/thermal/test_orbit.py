@@ -4,7 +4,7 @@ oven holding (or losing) its set point."""
 import numpy as np
 import pytest
 
-from mission.config import parse
+from mission.schema import parse
 from mission.thermal import ThermalConfig, ThermalNetwork, fibre_offset_um
 
 tenth_of_a_kelvin = 0.1

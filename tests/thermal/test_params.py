@@ -2,7 +2,7 @@
 
 import pytest
 
-from mission.config import parse
+from mission.schema import parse
 from mission.errors import ScenarioError
 from mission.thermal import ThermalConfig
 

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..config import spec
+from ..schema import spec
+from ..controllers.config import CONTROLLER_NAMES
 from ..errors import ScenarioError
 
 __all__ = ["MissionConfig", "MonitorConfig", "ScheduleConfig"]
@@ -44,9 +45,8 @@ class MissionConfig:
                                                ge=-50, le=250)
 
     def validate(self, path: str) -> None:
-        known = ("ha", "sac", "model", "spsa", "oracle")
         for i, name in enumerate(self.controllers):
-            if name not in known:
-                raise ScenarioError(f"{path}.controllers[{i}]", name, f"must be one of {', '.join(known)}")
+            if name not in CONTROLLER_NAMES:
+                raise ScenarioError(f"{path}.controllers[{i}]", name, f"must be one of {', '.join(CONTROLLER_NAMES)}")
         if not self.controllers:
             raise ScenarioError(f"{path}.controllers", [], "name at least one controller")

@@ -39,8 +39,11 @@ counted at the start (``t_step_s``) and fills the history.
 (3600 s).
 
 ## Arguments
-``gymnasium.make("mission/FiberAlign-v0", scenario="scenarios/leo.yaml")``; ``scenario`` may
-be a path or a :class:`mission.scenario.Scenario`.
+``gymnasium.make("mission/FiberAlign-v0")`` (the embedded default scenario, Micius-like leo) or
+``gymnasium.make("mission/FiberAlign-v0", scenario=...)`` with a path or a
+:class:`mission.scenario.Scenario`. The id is registered by ``import mission`` when gymnasium is
+already imported, by ``import mission.rl``, or on demand with the module prefix
+``gymnasium.make("mission:mission/FiberAlign-v0")``.
 
 ## Version history
 * v0: the paper's MDP (20-D state, 3-D action, bonus reward), time-limit truncation.
@@ -52,17 +55,13 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from .mdp import ObservationHistory, SACConfig, apply_action, bonus_reward, training_start
+from ..benchmark.trials import draw_start
+from ..controllers.mdp import ObservationHistory, apply_action, bonus_reward, training_start
+from ..scenario import Scenario, load_scenario
+from ..source.model import SourceModel
+from . import ENV_ID
 
-__all__ = ["FiberAlignEnv", "ENV_ID", "sac_config"]
-
-ENV_ID = "mission/FiberAlign-v0"
-
-
-def sac_config(scenario) -> SACConfig:
-    """The scenario's SAC settings (defaults if it has none)."""
-    controllers = getattr(scenario, "controllers", None)
-    return getattr(controllers, "sac", None) or SACConfig()
+__all__ = ["FiberAlignEnv", "ENV_ID"]
 
 
 class FiberAlignEnv(gym.Env):
@@ -70,14 +69,12 @@ class FiberAlignEnv(gym.Env):
 
     metadata = {"render_modes": []}
 
-    def __init__(self, scenario="scenarios/leo.yaml"):
-        from ..benchmark import draw_start
-        from ..scenario import Scenario, load_scenario
-        from ..source.model import SourceModel
-
-        self.scenario = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
-        self.cfg = sac_config(self.scenario)
-        self._draw_start = draw_start
+    def __init__(self, scenario: Scenario | str | None = None):
+        if scenario is None:
+            self.scenario = Scenario()  # the embedded defaults: the Micius-like leo mission
+        else:
+            self.scenario = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
+        self.cfg = self.scenario.controllers.sac
         model = SourceModel.from_config(self.scenario.source, self.scenario.bench)
         b = self.scenario.benchmark
         self.bench = model.bench(model.benchmark_temperature_C(b))
@@ -106,7 +103,7 @@ class FiberAlignEnv(gym.Env):
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         """Draw a start point and an optimum; count at the start; return the state."""
         super().reset(seed=seed)
-        start, offset = self._draw_start(self.start_distribution, self.z0_um, self.np_random)
+        start, offset = draw_start(self.start_distribution, self.z0_um, self.np_random)
         self.bench.optimum_offset_um = offset
         self.bench.position = self.bench.stage.clip(*start)
         self.clock_s = 0.0
@@ -130,7 +127,3 @@ class FiberAlignEnv(gym.Env):
     def _info(self) -> dict:
         return {"time_s": self.clock_s, "rate_hz": self._rate, "efficiency": self.bench.efficiency(),
                 "aligned": self._rate >= self.target_rate_hz}
-
-
-if ENV_ID not in gym.registry:
-    gym.register(id=ENV_ID, entry_point="mission.controllers.env:FiberAlignEnv")

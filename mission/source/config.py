@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..config import spec
+from ..schema import spec
 from ..errors import ScenarioError
 
 __all__ = ["CrystalConfig", "PumpConfig", "DetectorConfig", "SourceConfig", "FocuserConfig", "StageConfig", "BenchConfig"]

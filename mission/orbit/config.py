@@ -1,4 +1,4 @@
-"""Orbit and ground-station scenario sections, and the physical constants of the orbit models.
+"""Orbit and ground-station scenario sections (frozen dataclasses only; the maths is in :mod:`.elements`).
 
 The orbit is given either as a two-line element set (TLE) or as mean elements; both are
 propagated with SGP4 (:mod:`mission.orbit.track`). Ground stations are geodetic points on
@@ -8,40 +8,20 @@ the WGS84 ellipsoid with a minimum elevation for a usable link.
 from __future__ import annotations
 
 import dataclasses
-import math
-from datetime import datetime, timezone
 
-from ..config import spec
+from ..schema import spec
 from ..errors import ScenarioError
+from ..constants import EARTH_RADIUS_M
+from .elements import MIN_PERIGEE_ALTITUDE_KM, check_tle, parse_utc
 
 __all__ = [
-    "EARTH_MU_M3_S2",
-    "EARTH_RADIUS_M",
-    "SUN_RADIUS_M",
-    "MIN_PERIGEE_ALTITUDE_KM",
     "MICIUS_TLE_LINE1",
     "MICIUS_TLE_LINE2",
     "MICIUS_START_UTC",
     "MICIUS_STATIONS",
     "StationConfig",
     "OrbitConfig",
-    "parse_utc",
-    "check_tle",
-    "semi_major_axis_m",
-    "kepler_period_s",
 ]
-
-#: Earth's gravitational parameter GM [m^3/s^2] (WGS84 / EGM96 value, NIMA TR8350.2 Table 3.1;
-#: IERS Conventions 2010 Table 1.1 gives 3.986004418e14 as well).
-EARTH_MU_M3_S2 = 3.986004418e14
-#: Earth's equatorial radius [m] (WGS84 semi-major axis), used as the radius of the shadowing sphere.
-EARTH_RADIUS_M = 6_378_137.0
-#: Nominal solar radius [m] (IAU 2015 Resolution B3: 695,700 km; 696,000 km is the classic
-#: value used here, as in Montenbruck & Gill, *Satellite Orbits*, 2000, Sec. 3.4.2).
-SUN_RADIUS_M = 696_000_000.0
-#: Below this perigee altitude an uncontrolled satellite re-enters within days
-#: (drag lifetime at 150 km is ~1 day; e.g. Wertz & Larson, SMAD 3rd ed., Fig. 8-4).
-MIN_PERIGEE_ALTITUDE_KM = 150.0
 
 #: Micius (NORAD 41731) TLE, epoch 2017-05-21 20:56 UTC, from the OpenSATQKD Micius pass
 #: presets (``micius_data/micius22may17.json``); see ``shared/reference/micius.md``.
@@ -49,26 +29,6 @@ MICIUS_TLE_LINE1 = "1 41731U 16051A   17141.87236700 +.00000610 +00000-0 +27955-
 MICIUS_TLE_LINE2 = "2 41731 097.3684 058.8057 0014110 010.8463 074.5413 15.24146399042517"
 #: The start of the Micius reference run (the night of the OpenSATQKD preset).
 MICIUS_START_UTC = "2017-05-22T00:00:00Z"
-
-
-def parse_utc(text: str, path: str) -> datetime:
-    """An ISO 8601 UTC instant as an aware :class:`datetime` (a naive one is taken as UTC).
-
-    Args:
-        text: e.g. ``2017-05-22T00:00:00Z`` or ``2017-05-22 00:00:00+00:00``.
-        path: the dotted YAML path of the field, for the error message.
-
-    Raises:
-        ScenarioError: if the text is not an ISO 8601 date-time.
-    """
-    try:
-        # Python < 3.11 rejects a trailing "Z"; spell it as an offset so every version agrees.
-        stamp = datetime.fromisoformat(text.strip().replace("Z", "+00:00").replace("z", "+00:00"))
-    except (ValueError, AttributeError):
-        raise ScenarioError(path, text, "expected an ISO 8601 UTC date-time such as 2017-05-22T00:00:00Z") from None
-    if stamp.tzinfo is None:
-        stamp = stamp.replace(tzinfo=timezone.utc)
-    return stamp.astimezone(timezone.utc)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -192,48 +152,3 @@ class OrbitConfig:
             parse_utc(self.epoch_utc, f"{where}.epoch_utc")
 
 
-def check_tle(line1: str, line2: str, where: str = "orbit") -> None:
-    """Verify a TLE's checksums and column format with sgp4, and that SGP4 can propagate it.
-
-    Raises:
-        ScenarioError: naming ``<where>.tle_line1`` or ``.tle_line2`` with sgp4's own message.
-    """
-    from sgp4.api import SGP4_ERRORS, Satrec
-    from sgp4.earth_gravity import wgs72
-    from sgp4.io import twoline2rv, verify_checksum
-
-    for name, line in (("tle_line1", line1), ("tle_line2", line2)):
-        try:
-            verify_checksum(line)
-        except ValueError as exc:
-            raise ScenarioError(f"{where}.{name}", line, f"sgp4 rejects it: {_one_line(exc)}; fix the line") from None
-    try:
-        twoline2rv(line1, line2, wgs72)
-    except ValueError as exc:
-        text = str(exc)
-        name = "tle_line2" if "line 2" in text or "do not match" in text else "tle_line1"
-        line = line2 if name == "tle_line2" else line1
-        raise ScenarioError(f"{where}.{name}", line, f"sgp4 rejects it: {_one_line(exc)}") from None
-    satrec = Satrec.twoline2rv(line1, line2)
-    error, _, _ = satrec.sgp4_tsince(0.0)
-    if error:
-        raise ScenarioError(f"{where}.tle_line2", line2, f"SGP4 cannot propagate it: {SGP4_ERRORS[error]}")
-
-
-def _one_line(exc: Exception) -> str:
-    """sgp4's multi-line format message shortened to its first line and the column template."""
-    lines = [ln.strip() for ln in str(exc).splitlines() if ln.strip()]
-    template = [ln for ln in lines if "NNNN" in ln]
-    head = lines[0] if lines else type(exc).__name__
-    return f"{head} (expected columns: {template[0]})" if template else head
-
-
-def semi_major_axis_m(altitude_km: float) -> float:
-    """The semi-major axis [m] of mean elements with mean altitude ``altitude_km`` above R_earth."""
-    return EARTH_RADIUS_M + 1e3 * altitude_km
-
-
-def kepler_period_s(semi_major_m: float) -> float:
-    """Kepler's third law, T = 2 pi sqrt(a^3 / mu) [s] (e.g. Vallado, *Fundamentals of
-    Astrodynamics and Applications*, 4th ed., eq. 1-27)."""
-    return 2.0 * math.pi * math.sqrt(semi_major_m**3 / EARTH_MU_M3_S2)

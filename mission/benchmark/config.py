@@ -1,16 +1,12 @@
-"""Scenario sections of the controllers and of the alignment benchmark."""
+"""The ``benchmark:`` scenario section: the paper's alignment experiment (frozen dataclasses only)."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..config import spec
-from .heuristic import HAConfig
-from .mdp import SACConfig
-from .model_based import ModelBasedConfig
-from .spsa import SPSAConfig
+from ..schema import spec
 
-__all__ = ["StartDistribution", "BenchmarkConfig", "ControllersConfig"]
+__all__ = ["StartDistribution", "BenchmarkConfig"]
 
 
 @dataclass(frozen=True)
@@ -40,13 +36,3 @@ class BenchmarkConfig:
     success_min_counts: int = spec(10_000, doc="counts a reading needs to declare alignment; shorter ones are confirmed by a "
                                    "count this long (1 % statistical error)", ge=0)
     start: StartDistribution = spec(doc="the distribution of start points", factory=StartDistribution)
-
-
-@dataclass(frozen=True)
-class ControllersConfig:
-    """Settings of each alignment controller."""
-
-    ha: HAConfig = spec(doc="the heuristic algorithm (paper, Supplementary Note 2)", factory=HAConfig)
-    sac: SACConfig = spec(doc="the SAC agent, its MDP and its training (paper, Methods and Table S1)", factory=SACConfig)
-    model: ModelBasedConfig = spec(doc="the model-based controller (Poisson MLE of the coupling peak)", factory=ModelBasedConfig)
-    spsa: SPSAConfig = spec(doc="the SPSA optimiser (Spall 1998)", factory=SPSAConfig)

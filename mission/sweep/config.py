@@ -19,17 +19,13 @@ Example::
 
 from __future__ import annotations
 
-import dataclasses
-import re
 from dataclasses import dataclass
-from typing import Any, get_args, get_origin, get_type_hints
+from typing import Any
 
-from ..config import spec
+from ..schema import spec, split_path
 from ..errors import ScenarioError
 
-__all__ = ["SweepAxis", "SweepConfig", "resolve_path", "split_path", "FORBIDDEN"]
-
-_TOKEN = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)(?:\[(\d+)\])?$")
+__all__ = ["SweepAxis", "SweepConfig", "check_sweepable", "split_path", "FORBIDDEN"]
 
 #: Fields a sweep may not vary, and what to use instead.
 FORBIDDEN = {
@@ -49,7 +45,7 @@ class SweepAxis:
         doc="the values to try, all numbers, all strings or all booleans (null allowed)")
 
     def validate(self, path: str) -> None:
-        resolve_path(self.path, f"{path}.path")
+        check_sweepable(self.path, f"{path}.path")  # the schema walk: Scenario.validate (it knows the root)
         if not self.values:
             raise ScenarioError(f"{path}.values", [], "give at least one value to try")
         kinds = {_kind(v) for v in self.values if v is not None}
@@ -96,74 +92,10 @@ def _kind(v: Any) -> str:
     return "str" if isinstance(v, str) else "number"
 
 
-def split_path(path: str, where: str) -> list[tuple[str, int | None]]:
-    """``"a.b[2].c"`` -> ``[("a", None), ("b", 2), ("c", None)]`` (a ScenarioError at ``where`` if malformed)."""
-    tokens = []
-    for part in path.split("."):
-        m = _TOKEN.match(part.strip()) if part.strip() == part else None
-        if m is None:
-            raise ScenarioError(where, path, "expected a dotted path of field names, e.g. power.capacity_Wh or "
-                                             "disturbances.events[0].rate_per_day")
-        tokens.append((m.group(1), int(m.group(2)) if m.group(2) is not None else None))
-    return tokens
-
-
-def _is_section(tp: Any) -> bool:
-    return dataclasses.is_dataclass(tp)
-
-
-def _tuple_elem(tp: Any) -> Any | None:
-    if get_origin(tp) is tuple:
-        args = get_args(tp)
-        if len(args) == 2 and args[1] is Ellipsis:
-            return args[0]
-        if args and all(a == args[0] for a in args):
-            return args[0]
-    return None
-
-
-def resolve_path(path: str, where: str, root: type | None = None) -> Any:
-    """Check ``path`` against the scenario schema and return the type of the field it names.
-
-    Raises:
-        ScenarioError: at ``where``, naming the path: unknown field, a section rather than a
-            field, a list field without an index, or a field a sweep may not vary.
-    """
-    if root is None:
-        from ..scenario import Scenario  # the schema; imported late (the scenario imports this module)
-
-        root = Scenario
+def check_sweepable(path: str, where: str) -> None:
+    """A :class:`ScenarioError` at ``where`` if ``path`` is malformed or names a field no sweep may vary."""
     tokens = split_path(path, where)
     plain = ".".join(name for name, _ in tokens)
     for bad, why in FORBIDDEN.items():
         if plain == bad or plain.startswith(bad + "."):
             raise ScenarioError(where, path, f"cannot be swept: {why}")
-    tp: Any = root
-    done: list[str] = []
-    for name, index in tokens:
-        if not _is_section(tp):
-            raise ScenarioError(where, path, f"{'.'.join(done)} is a value, not a section: nothing below it to sweep")
-        fields = {f.name: f for f in dataclasses.fields(tp) if f.init}
-        if name not in fields:
-            import difflib
-
-            near = difflib.get_close_matches(name, list(fields), n=1, cutoff=0.7)
-            hint = f"did you mean {near[0]!r}? " if near else ""
-            section = ".".join(done) or "the scenario"
-            raise ScenarioError(where, path, f"unknown field {name!r} in {section}; {hint}accepted: {', '.join(fields)}")
-        tp = get_type_hints(tp)[name]
-        done.append(name if index is None else f"{name}[{index}]")
-        if index is not None:
-            elem = _tuple_elem(tp)
-            if elem is None:
-                raise ScenarioError(where, path, f"{name} is not a list: drop the [{index}]")
-            tp = elem
-    if _is_section(tp):
-        raise ScenarioError(where, path, "names a section, not a field: sweep one of its fields, e.g. "
-                                         f"{path}.{dataclasses.fields(tp)[0].name}")
-    if _tuple_elem(tp) is not None and _is_section(_tuple_elem(tp)):
-        raise ScenarioError(where, path, "names a list of sections: pick one entry and field, e.g. "
-                                         f"{path}[0].{dataclasses.fields(_tuple_elem(tp))[0].name}")
-    if get_origin(tp) is tuple:
-        raise ScenarioError(where, path, "is a list field: sweep one element with an index, e.g. " f"{path}[0]")
-    return tp

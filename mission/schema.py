@@ -12,6 +12,7 @@ fields; booleans are never accepted as numbers.
 from __future__ import annotations
 
 import dataclasses
+import difflib
 import math
 import re
 import types
@@ -20,11 +21,12 @@ from typing import Any, Literal, TypeVar, Union, get_args, get_origin, get_type_
 
 from .errors import ScenarioError
 
-__all__ = ["spec", "parse", "to_plain", "describe", "FieldDoc"]
+__all__ = ["spec", "parse", "to_plain", "describe", "FieldDoc", "split_path", "resolve_path"]
 
 T = TypeVar("T")
 
 _NUMBER = re.compile(r"^[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$")
+_TOKEN = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)(?:\[(\d+)\])?$")
 
 
 def spec(
@@ -200,8 +202,6 @@ def parse(cls: type[T], data: Any, path: str = "") -> T:
 
 
 def _close(key: str, options: Mapping[str, Any]) -> str | None:
-    import difflib
-
     match = difflib.get_close_matches(key, list(options), n=1, cutoff=0.7)
     return match[0] if match else None
 
@@ -260,3 +260,64 @@ def _section_type(tp: Any) -> type | None:
     return None
 
 
+def split_path(path: str, where: str) -> list[tuple[str, int | None]]:
+    """``"a.b[2].c"`` -> ``[("a", None), ("b", 2), ("c", None)]`` (a ScenarioError at ``where`` if malformed)."""
+    tokens = []
+    for part in path.split("."):
+        m = _TOKEN.match(part.strip()) if part.strip() == part else None
+        if m is None:
+            raise ScenarioError(where, path, "expected a dotted path of field names, e.g. power.capacity_Wh or "
+                                             "disturbances.events[0].rate_per_day")
+        tokens.append((m.group(1), int(m.group(2)) if m.group(2) is not None else None))
+    return tokens
+
+
+def _is_section(tp: Any) -> bool:
+    return dataclasses.is_dataclass(tp)
+
+
+def _tuple_elem(tp: Any) -> Any | None:
+    if get_origin(tp) is tuple:
+        args = get_args(tp)
+        if len(args) == 2 and args[1] is Ellipsis:
+            return args[0]
+        if args and all(a == args[0] for a in args):
+            return args[0]
+    return None
+
+
+def resolve_path(root: type, path: str, where: str) -> Any:
+    """Check the dotted ``path`` against the schema of the section ``root``; return the field's type.
+
+    Raises:
+        ScenarioError: at ``where``, naming the path: unknown field, a section rather than a
+            field, or a list field without an index.
+    """
+    tokens = split_path(path, where)
+    tp: Any = root
+    done: list[str] = []
+    for name, index in tokens:
+        if not _is_section(tp):
+            raise ScenarioError(where, path, f"{'.'.join(done)} is a value, not a section: nothing below it to sweep")
+        fields = {f.name: f for f in dataclasses.fields(tp) if f.init}
+        if name not in fields:
+            near = _close(name, fields)
+            hint = f"did you mean {near!r}? " if near else ""
+            section = ".".join(done) or "the scenario"
+            raise ScenarioError(where, path, f"unknown field {name!r} in {section}; {hint}accepted: {', '.join(fields)}")
+        tp = get_type_hints(tp)[name]
+        done.append(name if index is None else f"{name}[{index}]")
+        if index is not None:
+            elem = _tuple_elem(tp)
+            if elem is None:
+                raise ScenarioError(where, path, f"{name} is not a list: drop the [{index}]")
+            tp = elem
+    if _is_section(tp):
+        raise ScenarioError(where, path, "names a section, not a field: sweep one of its fields, e.g. "
+                                         f"{path}.{dataclasses.fields(tp)[0].name}")
+    if _tuple_elem(tp) is not None and _is_section(_tuple_elem(tp)):
+        raise ScenarioError(where, path, "names a list of sections: pick one entry and field, e.g. "
+                                         f"{path}[0].{dataclasses.fields(_tuple_elem(tp))[0].name}")
+    if get_origin(tp) is tuple:
+        raise ScenarioError(where, path, "is a list field: sweep one element with an index, e.g. " f"{path}[0]")
+    return tp

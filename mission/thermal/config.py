@@ -12,24 +12,19 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..config import spec
+from ..schema import spec
 from ..errors import ScenarioError
+from ..constants import ZERO_CELSIUS_K
 
 __all__ = [
-    "STEFAN_BOLTZMANN_W_PER_M2_K4",
-    "ZERO_CELSIUS_K",
     "StructureConfig",
-    "BenchConfig",
+    "BenchNodeConfig",
     "OvenConfig",
     "EnvironmentConfig",
     "InitialTemperaturesConfig",
     "ThermalConfig",
 ]
 
-#: Stefan-Boltzmann constant [W m^-2 K^-4] (CODATA 2018, exact since the 2019 SI).
-STEFAN_BOLTZMANN_W_PER_M2_K4 = 5.670374419e-8
-#: 0 degC in kelvin (SI definition).
-ZERO_CELSIUS_K = 273.15
 
 _ABSOLUTE_ZERO_C = -ZERO_CELSIUS_K
 
@@ -63,7 +58,7 @@ class StructureConfig:
 
 
 @dataclass(frozen=True)
-class BenchConfig:
+class BenchNodeConfig:
     """The optical bench that carries the oven and the actuated input fibre."""
 
     heat_capacity_J_per_K: float = spec(
@@ -142,7 +137,7 @@ class ThermalConfig:
     """The lumped thermal network: structure -> optical bench -> crystal oven."""
 
     structure: StructureConfig = spec(doc="spacecraft body and radiator", factory=StructureConfig)
-    bench: BenchConfig = spec(doc="optical bench and fibre mount", factory=BenchConfig)
+    bench: BenchNodeConfig = spec(doc="optical bench and fibre mount", factory=BenchNodeConfig)
     oven: OvenConfig = spec(doc="crystal oven and its heater controller", factory=OvenConfig)
     environment: EnvironmentConfig = spec(
         doc="orbital heat loads", factory=EnvironmentConfig)

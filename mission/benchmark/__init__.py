@@ -1,0 +1,38 @@
+"""The paper's alignment experiment: every controller from the same random start points.
+
+* :mod:`.config` — the ``benchmark:`` scenario section (start distribution, success rule);
+* :mod:`.trials` — drawing start points and running controllers on them;
+* :mod:`.tables` — the per-controller table (:func:`mission.metrics.alignment_stats` each);
+* :mod:`.job` — one benchmark job, run and written (the files and plots:
+  :mod:`mission.reporting.benchmark_report`);
+* ``python -m mission.benchmark`` is the command line (:mod:`mission.cli.benchmark`).
+
+Importing the package is cheap (the scenario imports :mod:`.config`); the rest is imported on
+first use of a name below.
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+_EXPORTS = {
+    "BenchmarkConfig": "config",
+    "StartDistribution": "config",
+    "TRIAL_COLUMNS": "trials",
+    "draw_start": "trials",
+    "draw_trials": "trials",
+    "run_benchmark": "trials",
+    "run_trials_with": "trials",
+    "trial_rng": "trials",
+    "auc_table": "tables",
+    "benchmark_job": "job",
+}
+
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str) -> Any:
+    if name in _EXPORTS:
+        return getattr(importlib.import_module(f".{_EXPORTS[name]}", __name__), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

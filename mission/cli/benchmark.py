@@ -1,0 +1,59 @@
+"""``python -m mission.benchmark SCENARIO.yaml [--trials N] [--controllers ha,sac,...] [--seed S] [--out DIR]``.
+
+The paper's alignment experiment: every controller from the same random start points. Writes
+``trials.csv`` (one row per trial and controller), ``auc.csv`` (the modified AUC and
+alignment-time statistics per controller) and ``roc.png`` (A(t) over 0-60 min), and prints
+the AUC table.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from ..controllers.config import CONTROLLER_NAMES
+from ..errors import MissionError
+from . import guarded
+
+__all__ = ["main"]
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="python -m mission.benchmark", description=(__doc__ or "").splitlines()[2])
+    parser.add_argument("scenario", help="scenario YAML, e.g. scenarios/leo.yaml")
+    parser.add_argument("--trials", type=int, default=None, help="number of start points (default: the scenario's benchmark.trials)")
+    parser.add_argument("--controllers", default=",".join(CONTROLLER_NAMES),
+                        help=f"comma-separated, from: {', '.join(CONTROLLER_NAMES)}")
+    parser.add_argument("--seed", type=int, default=None, help="seed (default: the scenario's)")
+    parser.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
+    parser.add_argument("--out", default=None, help="output folder (default reports/<scenario>/benchmark)")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    return parser
+
+
+@guarded
+def main(argv: list[str] | None = None) -> int:
+    """Run the benchmark from the command line."""
+    import pandas as pd
+
+    from ..benchmark.job import benchmark_job
+    from ..controllers.registry import make_controller, parse_names
+    from ..scenario import load_scenario
+
+    argv = list(sys.argv[1:] if argv is None else argv)
+    args = _parser().parse_args(argv)
+    scenario = load_scenario(args.scenario)
+    trials = args.trials if args.trials is not None else scenario.benchmark.trials
+    if trials < 1:
+        raise MissionError(f"--trials={trials}: must be >= 1")
+    seed = args.seed if args.seed is not None else scenario.seed
+    names = parse_names(args.controllers)
+    for name in names:
+        make_controller(name, scenario)  # fail fast (a missing model file) before any work
+    out = Path(args.out) if args.out else Path("reports") / scenario.name / "benchmark"
+    run = benchmark_job(scenario, names, trials, seed, out, workers=args.workers, progress=not args.quiet, argv=argv)
+    with pd.option_context("display.width", 120, "display.max_columns", 20):
+        print(run.auc.to_string(index=False, float_format=lambda v: f"{v:.4f}"))
+    print(f"{trials} trials x {len(names)} controllers in {run.wall_s:.1f} s; wrote {out}/trials.csv, auc.csv, roc.png")
+    return 0

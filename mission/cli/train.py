@@ -1,0 +1,48 @@
+"""``python -m mission.train SCENARIO.yaml [--steps N] [--seed S] [--out DIR] [--resume DIR] [--export PATH]``.
+
+Train the SAC alignment agent (stable-baselines3) on mission/FiberAlign-v0 with the paper's
+Table S1 as defaults (each overridable in the scenario's ``controllers.sac`` or with
+``--set KEY=VALUE``), evaluating the held-out AUC as it goes; see :mod:`mission.rl.train`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from . import guarded
+
+__all__ = ["main"]
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="python -m mission.train", description=(__doc__ or "").splitlines()[2])
+    parser.add_argument("scenario", help="scenario YAML, e.g. scenarios/leo.yaml")
+    parser.add_argument("--steps", type=int, default=None, help="total environment steps (default: controllers.sac.total_steps)")
+    parser.add_argument("--seed", type=int, default=None, help="training seed (default: the scenario's)")
+    parser.add_argument("--out", default=None, help="run folder (default reports/<scenario>/train)")
+    parser.add_argument("--resume", default=None, metavar="DIR", help="continue the run in DIR from its last checkpoint")
+    parser.add_argument("--export", default=None, metavar="PATH", help="also write the best policy to PATH (e.g. models/sac_leo.safetensors)")
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override a controllers.sac field")
+    parser.add_argument("--sb3-defaults", action="store_true", help="use stable-baselines3's SAC defaults instead of Table S1 (for comparison)")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    return parser
+
+
+@guarded
+def main(argv: list[str] | None = None) -> int:
+    """Train, evaluating and checkpointing as it goes; print a one-line JSON summary."""
+    from ..scenario import load_scenario
+
+    argv = list(sys.argv[1:] if argv is None else argv)
+    args = _parser().parse_args(argv)
+    scenario = load_scenario(args.scenario)
+    from ..rl.train import train  # needs the rl extra; a one-line error without it
+
+    result = train(scenario, steps=args.steps, seed=args.seed, out=Path(args.out) if args.out else None,
+                   resume=Path(args.resume) if args.resume else None, export=Path(args.export) if args.export else None,
+                   overrides=args.set, sb3_defaults=args.sb3_defaults, progress=not args.quiet, argv=argv)
+    print(json.dumps(result))
+    return 0

@@ -1,0 +1,165 @@
+"""Scenario sections of the alignment controllers (frozen dataclasses only)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from statistics import NormalDist
+from typing import Literal
+
+from ..errors import ScenarioError
+from ..schema import spec
+
+__all__ = ["CONTROLLER_NAMES", "HAConfig", "SACConfig", "ModelBasedConfig", "SPSAConfig", "ControllersConfig"]
+
+#: Every controller the registry (:mod:`mission.controllers.registry`) can build, in the order
+#: reports list them; scenario validation and every command-line check ask this tuple.
+CONTROLLER_NAMES = ("oracle", "ha", "sac", "model", "spsa")
+
+
+@dataclass(frozen=True)
+class HAConfig:
+    """Settings of the heuristic; the paper gives the gate, the confidences and the 2/3 shrink.
+
+    The rest are a lab's choices for this bench (lateral 1/e^2 tolerance ~30 um, axial ~mm,
+    peak ~1.9e4 counts/s over ~600 counts/s of noise): see ``design/heuristic.md``.
+    """
+
+    verify_gate_s: float = spec(120.0, doc="longest verification gate at Z0 [s] (paper: up to 120 s)", gt=0, le=3600)
+    verify_stop_counts: int = spec(
+        200_000, doc="end the verification gate early at this many counts (raised to twice the background of a full gate, "
+                     "so that background alone always runs the whole gate)", ge=1)
+    verify_sigma: float = spec(3.0, doc="signal must exceed the expected background counts by this many standard deviations", gt=0)
+    on_abort: Literal["stop", "restart"] = spec(
+        "stop", doc="no signal at Z0: 'stop' (Note 2's text: terminate) or 'restart' (the flowchart: abort and start over)")
+    axial_step_um: float = spec(600.0, doc="initial axial step [um]", gt=0)
+    axial_min_step_um: float = spec(50.0, doc="smallest axial step [um]", gt=0)
+    radial_step_um: float = spec(12.0, doc="initial half-size of the radial square (centre to probe) [um]", gt=0)
+    radial_min_step_um: float = spec(2.0, doc="smallest radial step [um]", gt=0)
+    shrink_factor: float = spec(2 / 3, doc="step multiplier after an overshoot (paper: 2/3)", gt=0, lt=1)
+    axial_confidence: float = spec(0.995, doc="one-sided confidence of an axial decision (paper: 99.5 %)", gt=0.5, lt=1)
+    radial_confidence: float = spec(0.999, doc="one-sided confidence of a radial decision (paper: 99.9 %)", gt=0.5, lt=1)
+    axial_min_gate_s: float = spec(
+        31.0, doc="shortest axial measurement [s] (Methods: 'minimum time constraints'; 31 s = the paper's t_step)", ge=0)
+    axial_gate_s: float = spec(60.0, doc="time limit of one axial measurement [s]", gt=0)
+    axial_better_min_counts: int = spec(
+        5000, doc="counts an axial measurement needs to confirm an improvement; the gate stops when it has them", ge=1)
+    axial_worse_min_counts: int = spec(500, doc="counts an axial measurement needs to call a position worse", ge=1)
+    radial_min_gate_s: float = spec(31.0, doc="shortest radial measurement [s] (31 s = the paper's t_step)", ge=0)
+    radial_gate_s: float = spec(60.0, doc="time limit of one radial measurement [s]", gt=0)
+    radial_min_counts: int = spec(
+        5000, doc="counts a radial probe must reach within its time limit to be accepted; the gate stops there", ge=1)
+    worse_to_back: int = spec(2, doc="consecutive results without improvement that return to the last good point (paper: 2 or 3)", ge=2, le=3)
+    failed_cycles_to_reinit: int = spec(3, doc="axial+radial cycles without improvement that re-initialise at Z0", ge=1)
+    pseudo_count: float = spec(0.5, doc="added to both counts in W so that zero counts stay finite", gt=0)
+
+    def validate(self, path: str = "controllers.ha") -> None:
+        """Check the fields that bound each other (called by :func:`mission.schema.parse`)."""
+        pairs = (("axial_min_gate_s", "axial_gate_s"), ("radial_min_gate_s", "radial_gate_s"),
+                 ("axial_min_step_um", "axial_step_um"), ("radial_min_step_um", "radial_step_um"),
+                 ("axial_worse_min_counts", "axial_better_min_counts"))
+        for low, high in pairs:
+            if getattr(self, low) > getattr(self, high):
+                raise ScenarioError(f"{path}.{low}" if path else low, getattr(self, low),
+                                    f"must be <= {high} = {getattr(self, high)!r}")
+
+    @property
+    def z_axial(self) -> float:
+        """The one-sided normal threshold of the axial search (2.5758 at 99.5 %)."""
+        return NormalDist().inv_cdf(self.axial_confidence)
+
+    @property
+    def z_radial(self) -> float:
+        """The one-sided normal threshold of the radial search (3.0902 at 99.9 %)."""
+        return NormalDist().inv_cdf(self.radial_confidence)
+
+
+@dataclass(frozen=True)
+class SACConfig:
+    """The SAC agent, its MDP and its training (defaults: the paper's Table S1 where it has one)."""
+
+    model_path: str = spec("models/sac_leo.safetensors", doc="trained policy (weights only) used by the benchmark and the mission; "
+                           "a JSON file of the same name + .json describes it")
+    t_step_s: float = spec(31.0, doc="counting time of one MDP step [s] (Table S1: 31)", gt=0)
+    r_step_max_um: float = spec(72.0, doc="largest radial step [um] (Table S1: 72)", gt=0)
+    theta_step_max_rad: float = spec(math.pi, doc="largest angular step [rad] (Methods: pi)", gt=0)
+    z_step_max_um: float = spec(563.0, doc="largest axial step [um] (Table S1: 563)", gt=0)
+    observations: int = spec(5, doc="readings in the state (Table S1: 5, i.e. a 20-D state)", ge=1, le=64)
+    bonus_levels: int = spec(20, doc="bonus list length l_bonus (Table S1: 20)", ge=1)
+    success_bonus: float = spec(0.6, doc="reward per crossed bonus level b0 (Table S1: 0.6)", ge=0)
+    step_penalty: float = spec(0.01, doc="penalty p per step (Methods: 'a small step penalty'; not in Table S1)", ge=0)
+    r_scale_um: float = spec(100.0, doc="radius normalisation of the state [um]", gt=0)
+    z_scale_um: float = spec(1000.0, doc="axial normalisation of the state, around Z0 [um]", gt=0)
+    # Training (python -m mission.train); Table S1 where it gives a value.
+    total_steps: int = spec(300_000, doc="training steps (Table S1: 12 000 000; the issue asks for <= 500 000)", ge=1)
+    batch_size: int = spec(128, doc="minibatch size (Table S1: 128)", ge=1)
+    learning_rate: float = spec(3e-4, doc="Adam learning rate (Table S1: 3e-4)", gt=0)
+    gamma: float = spec(0.0003, doc="discount factor (Table S1 prints 0.0003; kept as printed, see DESIGN.md)", ge=0, le=1)
+    buffer_size: int = spec(300_000, doc="replay buffer transitions", ge=1)
+    learning_starts: int = spec(1000, doc="random steps before learning", ge=0)
+    train_freq: int = spec(1, doc="environment steps between updates", ge=1)
+    gradient_steps: int = spec(1, doc="gradient steps per update", ge=1)
+    tau: float = spec(0.005, doc="target-network Polyak coefficient (SB3 default)", gt=0, le=1)
+    hidden_units: int = spec(256, doc="units of each of the two hidden layers (Methods: 2 x 256 ReLU)", ge=1)
+    # Training distribution (domain randomisation), null = the benchmark's own. Widening it was
+    # tried for mission robustness (optimum to 25-35 um / +-600-700 um): within 150 k steps the
+    # held-out AUC peaked at 0.84-0.90 instead of 0.955 and then fell, so the default is null.
+    train_start_lateral_max_um: float | None = spec(None, doc="training: radius of the fibre's start disc [um]; null = benchmark.start's", ge=0)
+    train_start_axial_max_um: float | None = spec(None, doc="training: half-width of the fibre's start range around Z0 [um]; null = benchmark.start's", ge=0)
+    train_optimum_lateral_max_um: float | None = spec(None, doc="training: radius of the optimum's displacement disc [um]; null = benchmark.start's", ge=0)
+    train_optimum_axial_max_um: float | None = spec(None, doc="training: half-width of the optimum's axial displacement [um]; null = benchmark.start's", ge=0)
+    eval_every_steps: int = spec(20_000, doc="evaluate the AUC on held-out start points every N steps", ge=1)
+    eval_trials: int = spec(100, doc="held-out start points of each evaluation", ge=1)
+
+
+@dataclass(frozen=True)
+class ModelBasedConfig:
+    """Settings of the model-based controller (defaults: ``design/model_based.md``)."""
+
+    prior_lateral_sigma_um: float = spec(30.0, doc="prior spread of the optimum around the stage axis [um] (~ the 1/e^2 lateral tolerance)", gt=0)
+    prior_axial_sigma_um: float = spec(300.0, doc="prior spread of the optimum around Z0 [um] (~ the optics' Z0 uncertainty)", gt=0)
+    amplitude_sigma: float = spec(0.1, doc="prior relative uncertainty of the peak rate c_max - noise", gt=0)
+    probe_sigma_um: float = spec(0.5, doc="position precision one flank probe should give; sets its gate [um]", gt=0)
+    min_gate_s: float = spec(0.01, doc="shortest probe gate [s]", gt=0)
+    max_gate_s: float = spec(2.0, doc="longest probe gate [s]", gt=0)
+    axial_probe_sigma_um: float = spec(20.0, doc="z0 precision one axial probe should give; sets its gate [um]", gt=0)
+    verify_counts: int = spec(1000, doc="counts expected at the target rate in the check at the estimate", ge=1)
+    rechecks: int = spec(2, doc="repeat a failed check this often while the fit still predicts the target there", ge=0, le=10)
+    detect_sigma: float = spec(5.0, doc="excess over noise, in standard deviations, that counts as signal", gt=0)
+    search_gate_s: float = spec(0.05, doc="gate of a coarse-search point [s]", gt=0)
+    search_spacing_fraction: float = spec(1.0, doc="coarse-search grid spacing, in 1/e^2 lateral tolerances", gt=0, le=2)
+    lateral_settled_um: float = spec(1.5, doc="lateral posterior sigma below which a failed check means the axis is off [um]", gt=0)
+    fit_starts: int = spec(4, doc="at most this many starting points of the likelihood maximisation", ge=1, le=20)
+
+    def validate(self, path: str) -> None:
+        """Reject a gate range that is empty (called by :func:`mission.schema.parse`)."""
+        if self.min_gate_s > self.max_gate_s:
+            raise ScenarioError(f"{path}.min_gate_s" if path else "min_gate_s", self.min_gate_s,
+                                f"must not exceed max_gate_s = {self.max_gate_s:g}")
+
+
+@dataclass(frozen=True)
+class SPSAConfig:
+    """Settings of the SPSA controller (defaults: ``design/model_based.md``, "SPSA")."""
+
+    a: float = spec(4.0, doc="step gain a (in scaled units per unit of log rate)", gt=0)
+    c: float = spec(0.5, doc="perturbation gain c (in scaled units)", gt=0)
+    stability_A: float = spec(10.0, doc="stability constant A (Spall: ~10 % of the iterations)", ge=0)
+    alpha: float = spec(0.602, doc="step-gain exponent (Spall's practical value)", gt=0, le=1)
+    gamma: float = spec(0.101, doc="perturbation-gain exponent (Spall's practical value)", gt=0, le=1)
+    lateral_scale_um: float = spec(10.0, doc="one scaled unit along x and y [um] (~1/3 of the 1/e^2 lateral tolerance)", gt=0)
+    axial_scale_um: float = spec(100.0, doc="one scaled unit along z [um] (the 90 % axial tolerance is ~600 um)", gt=0)
+    gate_s: float = spec(0.1, doc="gate of every count [s] (~1e3 counts near the peak)", gt=0)
+    max_step: float = spec(3.0, doc="largest step per axis and iteration (scaled units)", gt=0)
+    iterations_per_restart: int = spec(100, doc="iterations before returning to the best point and restarting the gains", ge=1)
+    floor_fraction: float = spec(0.05, doc="floor of the noise-subtracted rate, as a share of the noise rate", gt=0)
+
+
+@dataclass(frozen=True)
+class ControllersConfig:
+    """Settings of each alignment controller."""
+
+    ha: HAConfig = spec(doc="the heuristic algorithm (paper, Supplementary Note 2)", factory=HAConfig)
+    sac: SACConfig = spec(doc="the SAC agent, its MDP and its training (paper, Methods and Table S1)", factory=SACConfig)
+    model: ModelBasedConfig = spec(doc="the model-based controller (Poisson MLE of the coupling peak)", factory=ModelBasedConfig)
+    spsa: SPSAConfig = spec(doc="the SPSA optimiser (Spall 1998)", factory=SPSAConfig)

@@ -1,0 +1,117 @@
+"""The mission engine: one SimPy run of (scenario, controller, seed) and what it recorded.
+
+``run_mission(scenario, "ha", seed=1)`` builds the SimPy environment, the
+:class:`~mission.engine.satellite.Satellite` (orbit events, thermal, power, disturbances)
+and the :class:`~mission.engine.alignment.Recalibrator` (monitor, scheduler, controller),
+runs it for ``mission.orbits`` orbits and returns plain records. The orbit and the
+disturbances come from streams that do not depend on the controller, so every controller
+faces the same mission.
+"""
+
+from __future__ import annotations
+
+import zlib
+from dataclasses import dataclass, field
+
+import numpy as np
+import simpy
+
+from ..controllers.registry import make_controller
+from ..metrics import modified_auc
+from ..source.model import SourceModel
+from .alignment import Recalibrator
+from .orbitdata import OrbitData, orbit_data
+from .satellite import Satellite
+
+__all__ = ["MissionResult", "run_mission", "orbit_for", "orbit_period_s", "summarise"]
+
+
+@dataclass
+class MissionResult:
+    """Everything one run recorded (plain lists of dicts; tables are built by the reports)."""
+
+    scenario: str
+    controller: str
+    seed: int
+    orbits: float
+    duration_s: float
+    summary: dict
+    recalibrations: list[dict] = field(default_factory=list)
+    timeline: list[dict] = field(default_factory=list)
+    vibrations: list[dict] = field(default_factory=list)
+
+
+def orbit_period_s(orbit_cfg) -> float:
+    """The orbital period of an orbit section [s] (from SGP4's mean motion)."""
+    from ..orbit.track import compute_track
+
+    return compute_track(orbit_cfg, (), 600.0, 60.0).period_s
+
+
+def orbit_for(scenario, orbits: float | None = None) -> OrbitData:
+    """The orbit of a run (computed once, shared by the controllers)."""
+    n = scenario.mission.orbits if orbits is None else orbits
+    duration = n * orbit_period_s(scenario.orbit)
+    return orbit_data(scenario.orbit, scenario.stations, duration, scenario.mission.step_s)
+
+
+def _streams(seed: int, controller: str):
+    dist = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(3,)))
+    align = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(4, zlib.crc32(controller.encode()))))
+    return dist, align
+
+
+def run_mission(scenario, controller: str, seed: int | None = None, orbits: float | None = None,
+                orbit: OrbitData | None = None, progress=None) -> MissionResult:
+    """Run the mission with one controller.
+
+    Args:
+        scenario: the validated scenario.
+        controller: a controller name (``ha``, ``sac``, ``model``, ``spsa``, ``oracle``).
+        seed: the run's seed (default: the scenario's).
+        orbits: orbits to simulate (default: ``mission.orbits``).
+        orbit: a precomputed orbit (from :func:`orbit_for`) to share between controllers.
+        progress: called with the number of orbits done since the last call (a progress bar's ``update``).
+    """
+    seed = scenario.seed if seed is None else seed
+    n = scenario.mission.orbits if orbits is None else orbits
+    orbit = orbit_for(scenario, n) if orbit is None else orbit
+    duration = n * orbit.period_s
+    model = SourceModel.from_config(scenario.source, scenario.bench)
+    dist_rng, align_rng = _streams(seed, controller)
+    env = simpy.Environment()
+    sat = Satellite(env, scenario, orbit, model, dist_rng, duration)
+    recal = Recalibrator(sat, make_controller(controller, scenario), align_rng)
+    done = 0.0
+    while done < n:  # run orbit by orbit so a progress bar can follow
+        step = min(1.0, n - done)
+        env.run(until=(done + step) * orbit.period_s)
+        done += step
+        if progress is not None:
+            progress(step)
+    recal.close()  # a recalibration still under way when the run ends is recorded, unfinished
+    sat.flush()
+    summary = summarise(scenario, controller, seed, n, duration, sat, recal.records)
+    return MissionResult(scenario.name, controller, seed, n, duration, summary, recal.records, sat.timeline, sat.vibrations)
+
+
+def summarise(scenario, controller: str, seed: int, orbits: float, duration_s: float, sat: Satellite,
+              records: list[dict]) -> dict:
+    """One summary row of a run."""
+    t = np.array([r["time_to_align_s"] for r in records], dtype=float)
+    aligned = np.isfinite(t)
+    horizon = scenario.benchmark.time_limit_s
+    pass_total = sat.uptime_s["pass_total"]
+    return {
+        "scenario": scenario.name, "controller": controller, "orbits": orbits, "seed": seed,
+        "recalibrations": len(records), "aligned_fraction": float(aligned.mean()) if len(t) else float("nan"),
+        "roc_auc": modified_auc(t, horizon) if len(t) else float("nan"),
+        "median_align_s": float(np.median(t[aligned])) if aligned.any() else float("nan"),
+        "uptime": sat.uptime_s["all"] / duration_s,
+        "pass_uptime": sat.uptime_s["pass"] / pass_total if pass_total > 0 else float("nan"),
+        "pass_time_s": pass_total,
+        "pairs_delivered_in_passes": sat.pairs_in_passes,
+        "alignment_energy_Wh": sat.energy["alignment_Wh"], "heater_energy_Wh": sat.energy["heater_Wh"],
+        "energy_deficit_Wh": sat.energy["deficit_Wh"], "min_state_of_charge": sat.min_soc_seen,
+        "vibration_events": len(sat.vibrations),
+    }

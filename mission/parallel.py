@@ -1,0 +1,80 @@
+"""The one way work is spread over processes: in-process, a local process pool, or (sweeps) Dask.
+
+The benchmark maps trial chunks and the sweep maps mission tasks through the executors made
+here, so both start workers the same way: a ``forkserver`` (no fork of a threaded parent;
+workers start from a clean, preloaded server) or ``spawn`` where there is none, and each
+worker exits when its parent dies (the pool's own pipe closes; see :func:`init_worker`).
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import multiprocessing
+import sys
+from collections.abc import Callable, Iterator, Sequence
+from typing import Any, TypeVar
+
+__all__ = ["InProcessExecutor", "process_context", "make_executor", "map_unordered"]
+
+T = TypeVar("T")
+R = TypeVar("R")
+
+
+class InProcessExecutor(cf.Executor):
+    """An executor that runs each task at once in this process (``workers=0`` or 1; debugging, profiling)."""
+
+    def submit(self, fn, /, *args, **kwargs):  # type: ignore[override]
+        f: cf.Future = cf.Future()
+        try:
+            f.set_result(fn(*args, **kwargs))
+        except BaseException as exc:  # noqa: BLE001 - handed to the caller through the future
+            if isinstance(exc, KeyboardInterrupt):
+                raise
+            f.set_exception(exc)
+        return f
+
+
+def process_context(preload: Sequence[str] = ()) -> Any:
+    """The multiprocessing context for workers: forkserver (preloading ``preload``) or spawn."""
+    methods = multiprocessing.get_all_start_methods()
+    if "forkserver" in methods:
+        ctx = multiprocessing.get_context("forkserver")
+        if preload:
+            ctx.set_forkserver_preload(list(preload))
+        return ctx
+    return multiprocessing.get_context("spawn")
+
+
+def make_executor(workers: int, preload: Sequence[str] = ()) -> cf.Executor:
+    """``workers`` <= 1: in this process; else a process pool of that many workers."""
+    if workers <= 1:
+        return InProcessExecutor()
+    return cf.ProcessPoolExecutor(max_workers=workers, mp_context=process_context(preload))
+
+
+def map_unordered(fn: Callable[[T], R], items: Sequence[T], workers: int = 1,
+                  progress: bool | Callable[[int], object] = False, desc: str = "", unit: str = "task",
+                  preload: Sequence[str] = ()) -> Iterator[tuple[int, R]]:
+    """Yield ``(index, fn(item))`` as each finishes (any order); a progress bar or callback follows.
+
+    The results do not depend on ``workers``: each item carries everything its result depends on.
+    """
+    bar = None
+    update: Callable[[int], object] | None = None
+    if progress is True:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=len(items), desc=desc, unit=unit, file=sys.stderr)
+        update = bar.update
+    elif callable(progress):
+        update = progress
+    try:
+        with make_executor(workers, preload) as pool:
+            futures = {pool.submit(fn, item): i for i, item in enumerate(items)}
+            for future in cf.as_completed(futures):
+                yield futures[future], future.result()
+                if update is not None:
+                    update(1)
+    finally:
+        if bar is not None:
+            bar.close()
