@@ -132,12 +132,9 @@ def update_readme(path: str | Path) -> None:
     p.write_text(f"{head}{START}\n{reference_markdown()}\n{END}{tail}", encoding="utf-8")
 
 
-if __name__ == "__main__":  # python -m mission.scenario --reference | --update-readme README.md
+if __name__ == "__main__":  # python -m mission.scenario: see mission.cli.scenario
     import sys
 
-    if sys.argv[1:] == ["--reference"]:
-        print(reference_markdown())
-    elif len(sys.argv) == 3 and sys.argv[1] == "--update-readme":
-        update_readme(sys.argv[2])
-    else:
-        print("usage: python -m mission.scenario --reference | --update-readme README.md")
+    from mission.cli.scenario import main
+
+    sys.exit(main())

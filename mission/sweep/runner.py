@@ -43,7 +43,7 @@ def run_sweep(scenario, controllers: list[str], seeds: int, orbits: float, chunk
     Raises:
         MissionError: the folder holds another sweep, a task failed, or a worker was lost too often.
     """
-    from ..cli import write_provenance
+    from ..reporting.provenance import write_provenance
     from ..scenario import dump_scenario
 
     t0 = time.perf_counter()

@@ -10,7 +10,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from mission.source.characterize import TABLE_COLUMNS, crystal_table, plot_crystal
+from mission.reporting.source_report import TABLE_COLUMNS, crystal_table, plot_crystal
 from mission.constants import SPEED_OF_LIGHT_M_PER_S
 from mission.source.crystal import TABLE_RANGE_C, Crystal, n_e_gayer
 

@@ -1,17 +1,15 @@
-"""Characterisation of the PPLN crystal versus temperature: a table and figures.
+"""The source characterisation report: crystal and coupling tables, figures, headline numbers.
 
 In the spirit of the paper's Supplementary Note 1 figures (wavelengths, opening angle and
 mismatch vs T; spectral statistics and brightness vs T; the biphoton amplitude). The numbers
-come from mission.source.crystal; this module only tabulates and draws them.
-
-Usage:
-    python -m mission.source.characterize OUT_DIR
+come from :mod:`mission.source`; this module only tabulates and draws them
+(``python -m mission.source`` calls :func:`write_source_report`).
 """
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import matplotlib
 
@@ -21,8 +19,16 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 from numpy.typing import ArrayLike  # noqa: E402
 
-from mission.reporting.files import save_figure  # noqa: E402
-from mission.source.crystal import Crystal  # noqa: E402
+from ..source.crystal import Crystal  # noqa: E402
+from ..source.model import SourceModel  # noqa: E402
+from .files import save_figure, write_csv  # noqa: E402
+from .provenance import write_provenance  # noqa: E402
+
+if TYPE_CHECKING:
+    from ..scenario import Scenario
+
+__all__ = ["TABLE_COLUMNS", "crystal_table", "plot_crystal", "coupling_table", "plot_coupling", "summary_lines",
+           "write_source_report"]
 
 TABLE_COLUMNS = (
     "temperature_C", "delta_k_per_m", "signal_nm", "idler_nm", "opening_angle_deg",
@@ -177,18 +183,79 @@ def _plot_biphoton(crystal: Crystal, t_peak: float, out: Path) -> Path:
     return save_figure(path, fig)  # atomic: never a half-written PNG
 
 
-def main(argv: list[str] | None = None) -> int:
-    """Write crystal_table.csv and the figures for 0..100 degC (0.5 K steps) to OUT_DIR."""
-    args = sys.argv[1:] if argv is None else argv
-    out = Path(args[0] if args else "reports/crystal")
-    crystal = Crystal()
-    table = crystal_table(crystal, np.arange(0.0, 100.0 + 0.25, 0.5))
-    out.mkdir(parents=True, exist_ok=True)
-    table.to_csv(out / "crystal_table.csv", index=False)
-    for path in plot_crystal(crystal, table, out):
-        print(path)
-    return 0
+def coupling_table(model: SourceModel, r_max_um: float = 150.0, z_max_um: float = 4000.0,
+                   r_step_um: float = 1.0, z_step_um: float = 20.0) -> pd.DataFrame:
+    """The coupling efficiency on a grid of lateral offset ``r_um`` and lens separation ``z_um``."""
+    r = np.arange(0.0, r_max_um + r_step_um / 2, r_step_um)
+    z = np.arange(0.0, z_max_um + z_step_um / 2, z_step_um)
+    rr, zz = np.meshgrid(r, z, indexing="ij")
+    eta = model.coupling.efficiency(rr, 0.0, zz)
+    return pd.DataFrame({"r_um": rr.ravel(), "z_um": zz.ravel(), "efficiency": eta.ravel()})
 
 
-if __name__ == "__main__":
-    raise SystemExit(main())
+def plot_coupling(model: SourceModel, table: pd.DataFrame, out_dir: Path) -> Path:
+    """The coupling map with its two cuts through the optimum, as ``coupling_map.png``."""
+    c = model.coupling
+    z0 = c.optimum_z_um
+    r = np.sort(table["r_um"].unique())
+    z = np.sort(table["z_um"].unique())
+    grid = table.pivot(index="r_um", columns="z_um", values="efficiency").to_numpy()
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.2))
+    im = axes[0].pcolormesh(z, r, grid, shading="auto", cmap="viridis", vmin=0, vmax=1)
+    axes[0].contour(z, r, grid, levels=[np.exp(-2), 0.5, 0.9], colors="w", linewidths=0.8)
+    axes[0].axvline(z0, color="r", ls="--", lw=0.8)
+    axes[0].set(xlabel="lens separation z [µm]", ylabel="lateral offset r [µm]",
+                title=f"coupling efficiency (contours 1/e², 0.5, 0.9); Z0 = {z0:.0f} µm")
+    fig.colorbar(im, ax=axes[0], label="η")
+    rr = np.linspace(0, r.max(), 400)
+    axes[1].plot(rr, c.efficiency(rr, 0.0, z0))
+    axes[1].axhline(0.9, color="grey", ls=":", label="90 % (alignment criterion)")
+    axes[1].set(xlabel="lateral offset r [µm] at z = Z0", ylabel="η", title="lateral cut")
+    axes[1].legend()
+    zz = np.linspace(z.min(), z.max(), 400)
+    axes[2].plot(zz, c.efficiency(0.0, 0.0, zz))
+    axes[2].axvline(z0, color="r", ls="--", lw=0.8, label="Z0")
+    axes[2].axhline(0.9, color="grey", ls=":", label="90 %")
+    axes[2].set(xlabel="lens separation z [µm] at r = 0", ylabel="η", title="axial cut")
+    axes[2].legend()
+    fig.suptitle(f"Fibre-to-fibre Gaussian-mode coupling (waists {c.waists_um[0]:.1f} / {c.waists_um[1]:.1f} µm)")
+    return save_figure(out_dir / "coupling_map.png", fig)
+
+
+def summary_lines(model: SourceModel) -> list[str]:
+    """The headline numbers of a design, one per line."""
+    cr, c = model.crystal, model.coupling
+    t_deg = cr.degeneracy_temperature_C()
+    t_peak = cr.peak_brightness_temperature_C()
+    bench = model.bench(t_peak)
+    return [
+        f"degeneracy temperature        {t_deg:8.2f} °C   (collinear degenerate SPDC; none below)",
+        f"peak brightness at            {t_peak:8.2f} °C   ({t_peak - t_deg:+.2f} K from degeneracy)",
+        f"temperature acceptance (FWHM) {cr.temperature_acceptance_K():8.2f} K",
+        f"free-space waists             {c.waists_um[0]:8.2f} / {c.waists_um[1]:.2f} µm (input / output)",
+        f"coupling optimum Z0           {c.optimum_z_um:8.1f} µm  (peak η = {c.peak_efficiency:.4f})",
+        f"lateral tolerance             {c.lateral_tolerance_um():8.1f} µm  (1/e²), {c.lateral_tolerance_um(0.9):.1f} µm (90 %)",
+        f"axial tolerance               {c.axial_tolerance_um():8.1f} µm  (1/e²), {c.axial_tolerance_um(0.9):.1f} µm (90 %)",
+        f"max count rate at peak        {bench.max_rate_hz:8.0f} /s   (noise {model.detector.noise_rate_hz:.0f} /s)",
+    ]
+
+
+def write_source_report(out: Path, scenario: Scenario, step_K: float = 0.5, argv: list[str] | tuple[str, ...] = ()
+                        ) -> tuple[list[str], list[Path]]:
+    """Tabulate and draw a source design into ``out``; return the headline lines and the figures.
+
+    Writes ``source_vs_temperature.csv`` (0-100 C in ``step_K`` steps), ``coupling_map.csv``
+    (0-150 um lateral x 0-4000 um axial), the PNG figures and the provenance.
+    """
+    from ..scenario import dump_scenario
+
+    model = SourceModel.from_config(scenario.source, scenario.bench)
+    temps = np.round(np.arange(0.0, 100.0 + step_K / 2, step_K), 6)
+    table = crystal_table(model.crystal, temps)
+    cmap = coupling_table(model)
+    lines = summary_lines(model)
+    write_csv(out / "source_vs_temperature.csv", table)
+    write_csv(out / "coupling_map.csv", cmap)
+    figures = plot_crystal(model.crystal, table, out) + [plot_coupling(model, cmap, out)]
+    write_provenance(out, dump_scenario(scenario), ["mission.source", *argv], scenario.seed)
+    return lines, figures

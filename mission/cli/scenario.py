@@ -1,0 +1,41 @@
+"""``python -m mission.scenario --reference | --update-readme README.md``.
+
+Print the scenario reference (every field, its type, default and meaning, generated from the
+schema), or write it into a README between its ``<!-- scenario-reference -->`` markers.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from . import guarded
+
+__all__ = ["main"]
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="python -m mission.scenario", description=(__doc__ or "").splitlines()[2])
+    group = parser.add_mutually_exclusive_group(required=True)
+    group.add_argument("--reference", action="store_true", help="print the scenario reference (Markdown table)")
+    group.add_argument("--update-readme", metavar="README", help="replace the reference block in README")
+    return parser
+
+
+@guarded
+def main(argv: list[str] | None = None) -> int:
+    """Print or write the scenario reference."""
+    from ..scenario import reference_markdown, update_readme
+
+    args = _parser().parse_args(sys.argv[1:] if argv is None else argv)
+    if args.update_readme:
+        update_readme(args.update_readme)
+        return 0
+    try:
+        print(reference_markdown())
+        sys.stdout.flush()
+    except BrokenPipeError:  # e.g. | head: the reader has what it wanted
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+    return 0

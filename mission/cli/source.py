@@ -1,0 +1,45 @@
+"""``python -m mission.source SCENARIO.yaml [--out DIR] [--step-K K]``.
+
+Characterise a source design. Writes ``source_vs_temperature.csv`` (0-100 C in 0.5 K steps),
+``coupling_map.csv`` (0-150 um lateral x 0-4000 um axial) and PNG figures, and prints the
+numbers a designer checks first: the degeneracy temperature, the peak-brightness temperature
+and the temperature acceptance, the coupling optimum and its lateral and axial tolerances.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from ..errors import MissionError
+from . import guarded
+
+__all__ = ["main"]
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="python -m mission.source", description=(__doc__ or "").splitlines()[2])
+    parser.add_argument("scenario", help="scenario YAML file, e.g. scenarios/leo.yaml")
+    parser.add_argument("--out", default=None, help="output folder (default reports/<scenario>/source)")
+    parser.add_argument("--step-K", type=float, default=0.5, help="temperature step of the table [K] (default 0.5)")
+    return parser
+
+
+@guarded
+def main(argv: list[str] | None = None) -> int:
+    """Run the source characterisation."""
+    from ..reporting.source_report import write_source_report
+    from ..scenario import load_scenario
+
+    argv = list(sys.argv[1:] if argv is None else argv)
+    args = _parser().parse_args(argv)
+    if not 0.01 <= args.step_K <= 50:
+        raise MissionError(f"--step-K={args.step_K:g}: must be between 0.01 and 50 K")
+    scenario = load_scenario(args.scenario)
+    out = Path(args.out) if args.out else Path("reports") / scenario.name / "source"
+    print(f"characterising {scenario.name}: crystal 0-100 °C in {args.step_K:g} K steps ...", file=sys.stderr)
+    lines, figures = write_source_report(out, scenario, args.step_K, argv)
+    print("\n".join(lines))
+    print(f"wrote {out}/: source_vs_temperature.csv, coupling_map.csv, " + ", ".join(p.name for p in figures))
+    return 0
