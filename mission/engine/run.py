@@ -17,7 +17,7 @@ import numpy as np
 import simpy
 
 from ..controllers.registry import make_controller
-from ..metrics import modified_auc
+from ..metrics import alignment_stats
 from ..source.model import SourceModel
 from .alignment import Recalibrator
 from .orbitdata import OrbitData, orbit_data
@@ -98,15 +98,13 @@ def run_mission(scenario, controller: str, seed: int | None = None, orbits: floa
 def summarise(scenario, controller: str, seed: int, orbits: float, duration_s: float, sat: Satellite,
               records: list[dict]) -> dict:
     """One summary row of a run."""
-    t = np.array([r["time_to_align_s"] for r in records], dtype=float)
-    aligned = np.isfinite(t)
     horizon = scenario.benchmark.time_limit_s
+    stats = alignment_stats([r["time_to_align_s"] for r in records], horizon)
     pass_total = sat.uptime_s["pass_total"]
     return {
         "scenario": scenario.name, "controller": controller, "orbits": orbits, "seed": seed,
-        "recalibrations": len(records), "aligned_fraction": float(aligned.mean()) if len(t) else float("nan"),
-        "roc_auc": modified_auc(t, horizon) if len(t) else float("nan"),
-        "median_align_s": float(np.median(t[aligned])) if aligned.any() else float("nan"),
+        "recalibrations": len(records), "aligned_fraction": stats["aligned_fraction"], "roc_auc": stats["auc"],
+        "median_time_to_align_s": stats["median_time_to_align_s"],
         "uptime": sat.uptime_s["all"] / duration_s,
         "pass_uptime": sat.uptime_s["pass"] / pass_total if pass_total > 0 else float("nan"),
         "pass_time_s": pass_total,

@@ -5,17 +5,23 @@ from __future__ import annotations
 import base64
 import html
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pandas as pd
 
-from .files import atomic_write, save_figure, write_text
 from ..metrics import accuracy_curve, modified_auc
+from .files import atomic_write, save_figure, write_csv, write_text
 
-__all__ = ["SUMMARY_COLUMNS", "plot_timeline", "plot_mission_roc", "write_html", "write_timeline"]
+if TYPE_CHECKING:
+    from ..engine.orbitdata import OrbitData
+    from ..engine.run import MissionResult
+    from ..scenario import Scenario
+
+__all__ = ["SUMMARY_COLUMNS", "plot_timeline", "plot_mission_roc", "write_html", "write_timeline", "write_mission_outputs"]
 
 SUMMARY_COLUMNS = ["scenario", "controller", "orbits", "seed", "recalibrations", "aligned_fraction", "roc_auc",
-                   "median_align_s", "uptime", "pass_uptime", "pairs_delivered_in_passes", "alignment_energy_Wh",
+                   "median_time_to_align_s", "uptime", "pass_uptime", "pairs_delivered_in_passes", "alignment_energy_Wh",
                    "heater_energy_Wh", "min_state_of_charge"]
 
 
@@ -136,3 +142,44 @@ def write_html(out: Path, title: str, intro: str, tables: list[tuple[str, pd.Dat
     parts.extend(_img(p) for p in figures)
     parts.append("</body></html>")
     return write_text(out, "\n".join(parts))
+
+
+def write_mission_outputs(out: Path, scenario: Scenario, results: list[MissionResult], orbit: OrbitData,
+                          figures_too: bool) -> list[Path]:
+    """Write a mission run's tables (and, at the end, its figures and ``report.html``) into ``out``.
+
+    Called after each controller finishes with ``figures_too=False`` (so an interrupted run keeps
+    what it finished) and once at the end with ``figures_too=True``.
+    """
+    summary = pd.DataFrame([r.summary for r in results])
+    summary = summary[SUMMARY_COLUMNS + [c for c in summary.columns if c not in SUMMARY_COLUMNS]]
+    recal = pd.DataFrame([row for r in results for row in r.recalibrations])
+    if recal.empty:
+        recal = pd.DataFrame(columns=["controller", "orbit", "start_s", "end_s", "trigger", "aligned", "time_to_align_s", "energy_Wh"])
+    timeline = pd.DataFrame([{"controller": r.controller, **row} for r in results for row in r.timeline])
+    write_csv(out / "summary.csv", summary)
+    write_csv(out / "recalibrations.csv", recal)
+    write_timeline(out / "timeline.parquet", timeline)
+    vib = pd.DataFrame([{"controller": r.controller, **v} for r in results for v in r.vibrations])
+    write_csv(out / "vibrations.csv", vib)
+    if not figures_too:
+        return []
+    figs = []
+    period = orbit.period_s
+    for r in results:
+        figs.append(plot_timeline(timeline, recal, orbit, r.controller, out / f"timeline_{r.controller}.png",
+                                  title=f"{scenario.name} — {r.controller}: {r.orbits:g} orbits"))
+        # The orbit with the most recalibration activity, or the first.
+        rc = recal[recal.controller == r.controller]
+        k = int(rc.orbit.mode().iloc[0]) if len(rc) else 0
+        figs.append(plot_timeline(timeline, recal, orbit, r.controller, out / f"timeline_orbit_{r.controller}.png",
+                                  span_s=(k * period, (k + 1) * period), title=f"{scenario.name} — {r.controller}: orbit {k}"))
+    if len(recal):
+        figs.append(plot_mission_roc(recal, out / "roc.png", scenario.benchmark.time_limit_s,
+                                     title=f"Modified ROC of {scenario.name}'s recalibrations"))
+    write_html(out / "report.html", f"mission report — {scenario.name}", scenario.description.strip(),
+               [("Summary", summary), ("Recalibrations", recal.head(200))], figs,
+               notes=["uptime: share of mission time with the delivered pair rate >= 90 % of nominal (oven at its set "
+                      "point, perfect alignment); pass_uptime: the same over ground passes only; roc_auc: the paper's "
+                      "modified AUC over each recalibration's alignment time (controller working time, 60 min horizon)."])
+    return figs

@@ -1,0 +1,165 @@
+"""Run the mission: ``python -m mission.run SCENARIO.yaml [--controllers ha,sac] [--orbits N] [--seed S] [--out DIR]``.
+
+Each controller flies the same mission (orbit, temperatures, vibration): the monitor asks for
+recalibrations, the scheduler grants windows within the budgets, the controller re-aligns
+the fibre. Writes ``summary.csv`` (one row per controller), ``recalibrations.csv``,
+``timeline.parquet``, timeline and ROC plots and a self-contained ``report.html`` to DIR
+(default ``reports/<scenario>/<UTC stamp>/``), with the resolved scenario and the command.
+Each controller's results are written as soon as it finishes, so an interrupted run keeps
+what it finished.
+
+Sweeps: with ``--seeds``, ``--workers``, ``--scheduler``, ``--chunk-orbits`` or ``--resume``
+(or a ``sweep:`` section with a grid or several seeds in the scenario) the run becomes a sweep
+(:mod:`mission.sweep`): variants x controllers x seeds x segments of ``--chunk-orbits`` orbits,
+each an independent task, run on a local process pool (``--workers``, default the CPU count) or
+a Dask cluster (``--scheduler tcp://HOST:8786``, default ``$DASK_SCHEDULER_ADDRESS``), streamed
+to ``DIR/parts/`` as they finish; ``--resume DIR`` runs only the tasks missing there.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from datetime import datetime, timezone
+from pathlib import Path
+
+import pandas as pd
+
+from ..errors import MissionError
+from ..scenario import load_scenario
+from . import guarded
+
+__all__ = ["main"]
+
+
+def _controllers(arg: str | None, scenario) -> list[str]:
+    from ..controllers.registry import check_names, make_controller, parse_names
+
+    names = parse_names(arg) if arg is not None else check_names(scenario.mission.controllers, "mission.controllers")
+    for name in names:
+        make_controller(name, scenario)  # fail fast on a missing model before any work
+    return names
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="python -m mission.run", description=__doc__.splitlines()[0])
+    parser.add_argument("scenario", nargs="?", help="scenario YAML, e.g. scenarios/leo.yaml (optional with --resume)")
+    parser.add_argument("--controllers", default=None, help="comma-separated (default: the scenario's mission.controllers)")
+    parser.add_argument("--orbits", type=float, default=None, help="orbits to simulate (default: mission.orbits)")
+    parser.add_argument("--seed", type=int, default=None, help="seed (default: the scenario's); a sweep's base seed")
+    parser.add_argument("--out", default=None, help="output folder (default reports/<scenario>/<UTC stamp>/)")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    sweep = parser.add_argument_group("sweeps (any of these makes the run a sweep; see mission.sweep)")
+    sweep.add_argument("--seeds", type=int, default=None, help="independent seeds (replicates) per variant and controller "
+                                                               "(default: sweep.seeds)")
+    sweep.add_argument("--chunk-orbits", type=float, default=None, help="orbits per task: longer runs are split into "
+                                                                        "independent segments (default: sweep.chunk_orbits)")
+    sweep.add_argument("--workers", type=int, default=None, help="local worker processes (default: the CPU count; 0: in "
+                                                                 "this process)")
+    sweep.add_argument("--scheduler", default=None, help="Dask scheduler address, e.g. tcp://10.0.0.5:8786 (default: "
+                                                         "$DASK_SCHEDULER_ADDRESS; 'local' forces the local pool)")
+    sweep.add_argument("--resume", default=None, metavar="DIR", help="continue the sweep in DIR: run only its missing tasks")
+    return parser
+
+
+@guarded
+def main(argv: list[str] | None = None) -> int:
+    """Run the mission for each controller and write the report (or run a sweep)."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    args = _parser().parse_args(argv)
+    if args.scenario is None and args.resume is None:
+        raise MissionError("give a scenario file, e.g. python -m mission.run scenarios/leo.yaml (or --resume DIR)")
+    if args.resume is not None:
+        return _sweep(args, argv)
+    scenario = load_scenario(args.scenario)
+    sweep_options = (args.seeds, args.chunk_orbits, args.workers, args.scheduler)
+    if any(v is not None for v in sweep_options) or scenario.sweep.active:
+        return _sweep(args, argv, scenario)
+    return _single(args, argv, scenario)
+
+
+def _single(args, argv: list[str], scenario) -> int:
+    """One run per controller of the same mission (the command without sweep options)."""
+    from tqdm.auto import tqdm
+
+    from ..engine.job import mission_job
+
+    orbits = args.orbits if args.orbits is not None else scenario.mission.orbits
+    if not orbits > 0:
+        raise MissionError(f"--orbits={orbits:g}: must be > 0")
+    seed = args.seed if args.seed is not None else scenario.seed
+    names = _controllers(args.controllers, scenario)
+    stamp = datetime.now(timezone.utc).strftime("%Y%m%dT%H%M%SZ")
+    out = Path(args.out) if args.out else Path("reports") / scenario.name / stamp
+    print(f"{scenario.name}: propagating {orbits:g} orbits ...", file=sys.stderr)
+    bar = tqdm(total=len(names) * orbits, unit="orbit", desc="mission", disable=args.quiet, file=sys.stderr)
+    try:
+        run = mission_job(scenario, names, seed, orbits, out, argv, progress=bar.update, on_start=bar.set_postfix_str)
+    finally:
+        bar.close()
+    summary = pd.read_csv(out / "summary.csv")
+    cols = ["controller", "recalibrations", "aligned_fraction", "roc_auc", "median_time_to_align_s", "uptime", "pass_uptime",
+            "alignment_energy_Wh", "heater_energy_Wh", "min_state_of_charge"]
+    with pd.option_context("display.width", 160, "display.max_columns", 20):
+        print(summary[[c for c in cols if c in summary.columns]].to_string(index=False, float_format=lambda v: f"{v:.4g}"))
+    period = run.orbit.period_s
+    speed = ", ".join(f"{n}: {orbits * period / 86400 / w:.1f} sim-days/s" for n, w in run.wall_s.items())
+    print(f"{orbits:g} orbits x {len(names)} controllers in {run.total_s:.1f} s ({speed}); report: {out}/report.html")
+    return 0
+
+
+def _sweep(args, argv: list[str], scenario=None) -> int:
+    """A sweep: variants x controllers x seeds x segments as independent tasks (mission.sweep)."""
+    from ..sweep import run_sweep
+    from ..sweep.executor import scheduler_address
+    from ..sweep.report import display_comparison
+    from ..sweep.stats import value_columns
+    from ..sweep.store import RunStore
+
+    manifest = None
+    if args.resume is not None:
+        out = Path(args.resume)
+        if args.out is not None and Path(args.out).resolve() != out.resolve():
+            raise MissionError(f"--out {args.out} and --resume {args.resume}: a resumed sweep writes to its own folder; "
+                               "give only --resume")
+        manifest = RunStore(out).read_manifest()
+        if scenario is None and args.scenario is not None:
+            scenario = load_scenario(args.scenario)
+        if scenario is None:
+            from ..scenario import scenario_from_dict
+
+            scenario = scenario_from_dict(manifest["scenario"])
+    elif args.out:
+        out = Path(args.out)
+    else:
+        out = Path("reports") / scenario.name / datetime.now(timezone.utc).strftime("%Y%m%dT%H%M%SZ")
+    # Without a scenario file, --resume repeats the manifest's options; given ones must match it.
+    recorded = manifest if (manifest is not None and args.scenario is None) else {}
+    orbits = args.orbits if args.orbits is not None else recorded.get("orbits", scenario.mission.orbits)
+    seeds = args.seeds if args.seeds is not None else recorded.get("seeds", scenario.sweep.seeds)
+    chunk = args.chunk_orbits if args.chunk_orbits is not None else recorded.get("chunk_orbits", scenario.sweep.chunk_orbits)
+    base_seed = args.seed if args.seed is not None else recorded.get("base_seed", scenario.seed)
+    default_names = ",".join(recorded["controllers"]) if recorded else None
+    names = _controllers(args.controllers or default_names, scenario)
+    if not orbits > 0:
+        raise MissionError(f"--orbits={orbits:g}: must be > 0")
+    if seeds < 1:
+        raise MissionError(f"--seeds={seeds}: must be >= 1")
+    if not chunk > 0:
+        raise MissionError(f"--chunk-orbits={chunk:g}: must be > 0")
+    if args.workers is not None and args.workers < 0:
+        raise MissionError(f"--workers={args.workers}: must be >= 0 (0 runs the tasks in this process)")
+    scheduler = scheduler_address(args.scheduler)
+    if scheduler and args.workers is not None:
+        print(f"note: --workers is ignored: the tasks run on the Dask cluster at {scheduler}", file=sys.stderr)
+    info = run_sweep(scenario, names, seeds, orbits, chunk, base_seed, out, workers=args.workers, scheduler=scheduler,
+                     resume=args.resume is not None, quiet=args.quiet, argv=argv)
+    comp = pd.read_csv(out / "comparison.csv")
+    if len(comp):
+        values = value_columns(RunStore(out).read_manifest())
+        with pd.option_context("display.width", 200, "display.max_columns", 30, "display.max_colwidth", 40):
+            print(display_comparison(comp, values).drop(columns=["segments"]).to_string(index=False))
+    ran = f"{info['ran']} run now" + (f", {info['already_done']} already done" if info["already_done"] else "")
+    print(f"{info['tasks']} tasks ({ran}) in {info['wall_s']:.1f} s; report: {out}/report.html")
+    return 0
