@@ -9,7 +9,7 @@ the wall time (issue target: 500 trials of every controller in <= 2 minutes on 2
 import argparse
 import time
 
-from mission.benchmark import auc_table, run_benchmark
+from mission.experiment import auc_table, run_benchmark
 from mission.scenario import load_scenario
 
 PAPER = {"ha": 0.7042, "sac": 0.9119}

@@ -1,15 +1,20 @@
 """mission: a discrete-event simulator for satellites that keep an entangled-photon source aligned.
 
-The physics lives in :mod:`mission.source`, :mod:`mission.orbit` and :mod:`mission.thermal`;
-the alignment controllers in :mod:`mission.controllers`; scenarios are loaded and validated
-by :func:`mission.scenario.load_scenario`.
+The Python API (:mod:`mission.api`): :func:`load_scenario`, ``scenario.replace(**{"a.b": v})``,
+:func:`simulate` (a mission run as DataFrames) and :func:`benchmark` (the paper's alignment
+experiment). The physics lives in :mod:`mission.source`, :mod:`mission.orbit` and
+:mod:`mission.thermal`; the controllers in :mod:`mission.controllers`; the engine in
+:mod:`mission.engine`; the command line in :mod:`mission.cli` (``mission --help``).
 """
 
+from .api import BenchmarkResult, SimulationResult, benchmark, load_scenario, simulate
 from .errors import MissionError, ModelFileError, ScenarioError
+from .scenario import Scenario
 
 __version__ = "0.1.0"
 
-__all__ = ["MissionError", "ModelFileError", "ScenarioError", "__version__"]
+__all__ = ["BenchmarkResult", "MissionError", "ModelFileError", "Scenario", "ScenarioError", "SimulationResult",
+           "__version__", "benchmark", "load_scenario", "simulate"]
 
 
 def _register_env_if_gymnasium_is_loaded() -> None:

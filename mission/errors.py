@@ -6,7 +6,30 @@ print its message as one line and exit with status 2 instead of showing a traceb
 
 from __future__ import annotations
 
-__all__ = ["MissionError", "ScenarioError", "ModelFileError"]
+import reprlib
+
+__all__ = ["MissionError", "ScenarioError", "ModelFileError", "short_repr"]
+
+#: The longest value an error message shows; longer ones are cut in the middle.
+MAX_SHOWN_CHARS = 60
+
+
+def short_repr(value: object, limit: int = MAX_SHOWN_CHARS) -> str:
+    """``repr(value)`` cut to ``limit`` characters (``'abc…xyz'``), never longer, whatever ``value`` holds.
+
+    A YAML alias bomb or a megabyte string must not turn a one-line message into megabytes.
+    """
+    shower = reprlib.Repr()  # attributes, not keywords: Python 3.10 and 3.11 take none
+    shower.maxstring, shower.maxother, shower.maxlist, shower.maxdict, shower.maxlevel = limit, limit, 6, 6, 3
+    try:
+        text = shower.repr(value)
+    except Exception:  # noqa: BLE001 - a value whose repr fails still gets a message
+        text = f"<{type(value).__name__}>"
+    text = " ".join(text.split())
+    if len(text) > limit:
+        half = (limit - 1) // 2
+        text = text[:half] + "…" + text[-half:]
+    return text
 
 
 class MissionError(Exception):
@@ -26,8 +49,8 @@ class ScenarioError(MissionError, ValueError):
         self.path = path
         self.value = value
         self.expected = expected
-        shown = "missing" if value is ... else f"={value!r}"
-        super().__init__(f"{path}{shown}: {expected}" if value is not ... else f"{path} is missing: {expected}")
+        where = path if len(path) <= MAX_SHOWN_CHARS * 2 else short_repr(path, MAX_SHOWN_CHARS * 2)
+        super().__init__(f"{where}={short_repr(value)}: {expected}" if value is not ... else f"{where} is missing: {expected}")
 
 
 class ModelFileError(MissionError, FileNotFoundError):

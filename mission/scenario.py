@@ -14,9 +14,9 @@ from typing import Any
 
 import yaml
 
-from .schema import describe, parse, resolve_path, spec, to_plain
+from .schema import describe, parse, resolve_path, spec, split_path, to_plain
 from .errors import MissionError, ScenarioError
-from .benchmark.config import BenchmarkConfig
+from .experiment.config import BenchmarkConfig
 from .controllers.config import ControllersConfig
 from .disturbances import DisturbanceConfig
 from .engine.config import MissionConfig, MonitorConfig, ScheduleConfig
@@ -26,7 +26,7 @@ from .thermal.config import ThermalConfig
 from .source.config import BenchConfig, SourceConfig
 from .sweep.config import SweepConfig
 
-__all__ = ["Scenario", "load_scenario", "scenario_from_dict", "dump_scenario"]
+__all__ = ["Scenario", "load_scenario", "scenario_from_dict", "dump_scenario", "apply_changes", "parse_assignments"]
 
 
 @dataclass(frozen=True)
@@ -52,6 +52,17 @@ class Scenario:
     sweep: SweepConfig = spec(doc="variants, seeds and chunks of a sweep (python -m mission.run with --seeds/--workers)",
                               factory=SweepConfig)
 
+    def replace(self, _where: str = "scenario.replace", **changes: Any) -> Scenario:
+        """A new scenario with fields changed by dotted path, validated like a file.
+
+        Example: ``scenario.replace(**{"thermal.oven.setpoint_C": 30, "stations[0].min_elevation_deg": 15})``.
+
+        Raises:
+            ScenarioError: a path names no field, or a value is invalid (the same one-line
+                messages as a YAML file gets).
+        """
+        return scenario_from_dict(apply_changes(to_plain(self), changes, _where))
+
     def validate(self, path: str) -> None:
         """Cross-section checks: sweep paths that name no field, budgets that can never be met."""
         for i, axis in enumerate(self.sweep.grid):
@@ -68,6 +79,49 @@ class Scenario:
         if floor >= 1.0:
             raise ScenarioError("schedule.min_soc" if s.min_soc is not None else "power.min_soc", floor,
                                 "a window needs the charge at or above this floor, which a battery never exceeds; use < 1")
+
+
+def apply_changes(plain: dict[str, Any], changes: dict[str, Any], where: str = "scenario.replace") -> dict[str, Any]:
+    """A copy of the plain scenario mapping with each dotted ``path: value`` set (checked against the schema)."""
+    import copy
+
+    out = copy.deepcopy(plain)
+    for path, value in changes.items():
+        resolve_path(Scenario, path, where)  # unknown fields: one line naming the path and the accepted keys
+        node: Any = out
+        tokens = split_path(path, where)
+        for i, (name, index) in enumerate(tokens):
+            last = i == len(tokens) - 1
+            if last and index is None:
+                node[name] = value
+                break
+            child = node.get(name)
+            if child is None:
+                child = node[name] = {} if index is None else []
+            if index is not None:
+                if index >= len(child):
+                    raise ScenarioError(path, value, f"{name} has {len(child)} entries; index {index} is past its end")
+                if last:
+                    child[index] = value
+                    break
+                child = child[index]
+            node = child
+    return out
+
+
+def parse_assignments(items: list[str] | tuple[str, ...], where: str = "--set") -> dict[str, Any]:
+    """``["a.b=1", "c=x"]`` -> ``{"a.b": 1, "c": "x"}``, each value read as YAML (``30``, ``true``, ``[1, 2]``)."""
+    out: dict[str, Any] = {}
+    for item in items:
+        if "=" not in item:
+            raise MissionError(f"{where} {item!r}: write PATH=VALUE, e.g. {where} thermal.oven.setpoint_C=30")
+        key, text = (part.strip() for part in item.split("=", 1))
+        try:
+            value = yaml.safe_load(text) if text else ""
+        except yaml.YAMLError:
+            value = text
+        out[key] = value
+    return out
 
 
 def scenario_from_dict(data: Any) -> Scenario:

@@ -4,7 +4,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from mission.benchmark import auc_table, draw_trials, run_benchmark
+from mission.experiment import auc_table, draw_trials, run_benchmark
 from mission.scenario import load_scenario
 
 SMOKE = load_scenario("scenarios/smoke.yaml")

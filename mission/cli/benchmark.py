@@ -14,13 +14,24 @@ from pathlib import Path
 
 from ..controllers.config import CONTROLLER_NAMES
 from ..errors import MissionError
-from . import guarded
+from . import Formatter, add_set_option, guarded, scenario_with_sets
 
 __all__ = ["main"]
 
 
-def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="python -m mission.benchmark", description=(__doc__ or "").splitlines()[2])
+DESCRIPTION = """The paper's alignment experiment: every controller from the same random start points.
+
+Writes trials.csv (one row per trial and controller), auc.csv (the modified AUC and
+alignment-time statistics per controller), the modified ROC plot and report.html.
+
+example:
+  mission benchmark scenarios/leo.yaml --trials 500 --workers 2
+  mission benchmark scenarios/leo.yaml --set benchmark.start.optimum_axial_max_um=0"""
+
+
+def _parser(prog: str | None = None) -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog=prog or "python -m mission.benchmark", description=DESCRIPTION,
+                                     formatter_class=Formatter)
     parser.add_argument("scenario", help="scenario YAML, e.g. scenarios/leo.yaml")
     parser.add_argument("--trials", type=int, default=None, help="number of start points (default: the scenario's benchmark.trials)")
     parser.add_argument("--controllers", default=",".join(CONTROLLER_NAMES),
@@ -29,21 +40,20 @@ def _parser() -> argparse.ArgumentParser:
     parser.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
     parser.add_argument("--out", default=None, help="output folder (default reports/<scenario>/benchmark)")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_set_option(parser)
     return parser
 
 
 @guarded
-def main(argv: list[str] | None = None) -> int:
+def main(argv: list[str] | None = None, prog: str | None = None) -> int:
     """Run the benchmark from the command line."""
     import pandas as pd
 
-    from ..benchmark.job import benchmark_job
+    from ..experiment.job import benchmark_job
     from ..controllers.registry import make_controller, parse_names
-    from ..scenario import load_scenario
-
     argv = list(sys.argv[1:] if argv is None else argv)
-    args = _parser().parse_args(argv)
-    scenario = load_scenario(args.scenario)
+    args = _parser(prog).parse_args(argv)
+    scenario = scenario_with_sets(args.scenario, args.set)
     trials = args.trials if args.trials is not None else scenario.benchmark.trials
     if trials < 1:
         raise MissionError(f"--trials={trials}: must be >= 1")

@@ -24,11 +24,8 @@ import time
 from datetime import datetime, timezone
 from pathlib import Path
 
-import pandas as pd
-
 from ..errors import MissionError
-from ..scenario import load_scenario
-from . import guarded
+from . import Formatter, add_set_option, guarded, scenario_with_sets
 
 __all__ = ["main"]
 
@@ -42,8 +39,26 @@ def _controllers(arg: str | None, scenario) -> list[str]:
     return names
 
 
-def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="python -m mission.run", description=__doc__.splitlines()[0])
+DESCRIPTION = """Fly the mission: each controller flies the same orbit, temperatures and vibrations.
+
+The monitor asks for recalibrations, the scheduler grants windows within the power and time
+budgets, the controller re-aligns the fibre. Writes summary.csv, recalibrations.csv,
+timeline.parquet, figures and report.html to --out (default reports/<scenario>/<UTC stamp>/);
+each controller's tables are written as soon as it finishes.
+
+Any sweep option (or a sweep: section with a grid or several seeds) makes it a sweep over
+variants x seeds x controllers on a local process pool or a Dask cluster, streamed to
+DIR/parts/ as tasks finish; --resume DIR runs only the tasks missing there.
+
+example:
+  mission run scenarios/leo.yaml
+  mission run scenarios/leo.yaml --controllers ha,model --orbits 150 --set thermal.oven.setpoint_C=30
+  mission run scenarios/leo.yaml --orbits 150 --seeds 3 --workers 2"""
+
+
+def _parser(prog: str | None = None) -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog=prog or "python -m mission.run", description=DESCRIPTION,
+                                     formatter_class=Formatter)
     parser.add_argument("scenario", nargs="?", help="scenario YAML, e.g. scenarios/leo.yaml (optional with --resume)")
     parser.add_argument("--controllers", default=None, help="comma-separated (default: the scenario's mission.controllers)")
     parser.add_argument("--orbits", type=float, default=None, help="orbits to simulate (default: mission.orbits)")
@@ -60,19 +75,20 @@ def _parser() -> argparse.ArgumentParser:
     sweep.add_argument("--scheduler", default=None, help="Dask scheduler address, e.g. tcp://10.0.0.5:8786 (default: "
                                                          "$DASK_SCHEDULER_ADDRESS; 'local' forces the local pool)")
     sweep.add_argument("--resume", default=None, metavar="DIR", help="continue the sweep in DIR: run only its missing tasks")
+    add_set_option(parser)
     return parser
 
 
 @guarded
-def main(argv: list[str] | None = None) -> int:
+def main(argv: list[str] | None = None, prog: str | None = None) -> int:
     """Run the mission for each controller and write the report (or run a sweep)."""
     argv = list(sys.argv[1:] if argv is None else argv)
-    args = _parser().parse_args(argv)
+    args = _parser(prog).parse_args(argv)
     if args.scenario is None and args.resume is None:
         raise MissionError("give a scenario file, e.g. python -m mission.run scenarios/leo.yaml (or --resume DIR)")
     if args.resume is not None:
         return _sweep(args, argv)
-    scenario = load_scenario(args.scenario)
+    scenario = scenario_with_sets(args.scenario, args.set)
     sweep_options = (args.seeds, args.chunk_orbits, args.workers, args.scheduler)
     if any(v is not None for v in sweep_options) or scenario.sweep.active:
         return _sweep(args, argv, scenario)
@@ -81,6 +97,7 @@ def main(argv: list[str] | None = None) -> int:
 
 def _single(args, argv: list[str], scenario) -> int:
     """One run per controller of the same mission (the command without sweep options)."""
+    import pandas as pd
     from tqdm.auto import tqdm
 
     from ..engine.job import mission_job
@@ -111,6 +128,8 @@ def _single(args, argv: list[str], scenario) -> int:
 
 def _sweep(args, argv: list[str], scenario=None) -> int:
     """A sweep: variants x controllers x seeds x segments as independent tasks (mission.sweep)."""
+    import pandas as pd
+
     from ..sweep import run_sweep
     from ..sweep.executor import scheduler_address
     from ..sweep.report import display_comparison
@@ -125,7 +144,7 @@ def _sweep(args, argv: list[str], scenario=None) -> int:
                                "give only --resume")
         manifest = RunStore(out).read_manifest()
         if scenario is None and args.scenario is not None:
-            scenario = load_scenario(args.scenario)
+            scenario = scenario_with_sets(args.scenario, args.set)
         if scenario is None:
             from ..scenario import scenario_from_dict
 

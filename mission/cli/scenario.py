@@ -14,8 +14,8 @@ from . import guarded
 __all__ = ["main"]
 
 
-def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="python -m mission.scenario", description=(__doc__ or "").splitlines()[2])
+def _parser(prog: str | None = None) -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog=prog or "python -m mission.scenario", description=(__doc__ or "").splitlines()[2])
     group = parser.add_mutually_exclusive_group(required=True)
     group.add_argument("--reference", action="store_true", help="print the scenario reference (Markdown table)")
     group.add_argument("--update-readme", metavar="README", help="replace the reference block in README")
@@ -23,11 +23,11 @@ def _parser() -> argparse.ArgumentParser:
 
 
 @guarded
-def main(argv: list[str] | None = None) -> int:
+def main(argv: list[str] | None = None, prog: str | None = None) -> int:
     """Print or write the scenario reference."""
     from ..scenario import reference_markdown, update_readme
 
-    args = _parser().parse_args(sys.argv[1:] if argv is None else argv)
+    args = _parser(prog).parse_args(sys.argv[1:] if argv is None else argv)
     if args.update_readme:
         update_readme(args.update_readme)
         return 0

@@ -13,30 +13,41 @@ import sys
 from pathlib import Path
 
 from ..errors import MissionError
-from . import guarded
+from . import Formatter, add_set_option, guarded, scenario_with_sets
 
 __all__ = ["main"]
 
 
-def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="python -m mission.source", description=(__doc__ or "").splitlines()[2])
+DESCRIPTION = """Characterise a source design: the crystal versus temperature and the coupling map.
+
+Writes source_vs_temperature.csv, coupling_map.csv, the figures and report.html, and
+prints the degeneracy and peak-brightness temperatures, the temperature acceptance, the
+coupling optimum Z0 and its tolerances.
+
+example:
+  mission source scenarios/leo.yaml
+  mission source scenarios/leo.yaml --set source.crystal.poling_period_um=19.33"""
+
+
+def _parser(prog: str | None = None) -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog=prog or "python -m mission.source", description=DESCRIPTION,
+                                     formatter_class=Formatter)
     parser.add_argument("scenario", help="scenario YAML file, e.g. scenarios/leo.yaml")
     parser.add_argument("--out", default=None, help="output folder (default reports/<scenario>/source)")
-    parser.add_argument("--step-K", type=float, default=0.5, help="temperature step of the table [K] (default 0.5)")
+    parser.add_argument("--step-K", type=float, default=0.5, help="temperature step of the table [K]")
+    add_set_option(parser)
     return parser
 
 
 @guarded
-def main(argv: list[str] | None = None) -> int:
+def main(argv: list[str] | None = None, prog: str | None = None) -> int:
     """Run the source characterisation."""
     from ..reporting.source_report import write_source_report
-    from ..scenario import load_scenario
-
     argv = list(sys.argv[1:] if argv is None else argv)
-    args = _parser().parse_args(argv)
+    args = _parser(prog).parse_args(argv)
     if not 0.01 <= args.step_K <= 50:
         raise MissionError(f"--step-K={args.step_K:g}: must be between 0.01 and 50 K")
-    scenario = load_scenario(args.scenario)
+    scenario = scenario_with_sets(args.scenario, args.set)
     out = Path(args.out) if args.out else Path("reports") / scenario.name / "source"
     print(f"characterising {scenario.name}: crystal 0-100 °C in {args.step_K:g} K steps ...", file=sys.stderr)
     lines, figures = write_source_report(out, scenario, args.step_K, argv)

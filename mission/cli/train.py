@@ -12,37 +12,50 @@ import json
 import sys
 from pathlib import Path
 
-from . import guarded
+from . import Formatter, guarded, scenario_with_sets
 
 __all__ = ["main"]
 
 
-def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="python -m mission.train", description=(__doc__ or "").splitlines()[2])
+DESCRIPTION = """Train the SAC alignment agent (stable-baselines3) on mission/FiberAlign-v0.
+
+The defaults are the paper's Table S1 (scenario section controllers.sac). The held-out AUC is
+evaluated every eval_every_steps into DIR/eval.csv, with a checkpoint each time, so --resume DIR
+continues a stopped run; the best policy so far is DIR/policy.safetensors (weights only).
+
+example:
+  mission train scenarios/leo.yaml --steps 150000 --seed 2026 --export models/my_policy.safetensors
+  mission train scenarios/smoke.yaml --steps 300 --set learning_rate=1e-3"""
+
+
+def _parser(prog: str | None = None) -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog=prog or "python -m mission.train", description=DESCRIPTION,
+                                     formatter_class=Formatter)
     parser.add_argument("scenario", help="scenario YAML, e.g. scenarios/leo.yaml")
     parser.add_argument("--steps", type=int, default=None, help="total environment steps (default: controllers.sac.total_steps)")
     parser.add_argument("--seed", type=int, default=None, help="training seed (default: the scenario's)")
     parser.add_argument("--out", default=None, help="run folder (default reports/<scenario>/train)")
     parser.add_argument("--resume", default=None, metavar="DIR", help="continue the run in DIR from its last checkpoint")
     parser.add_argument("--export", default=None, metavar="PATH", help="also write the best policy to PATH (e.g. models/sac_leo.safetensors)")
-    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="override a controllers.sac field")
+    parser.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
+                        help="change a scenario field, e.g. --set benchmark.trials=50; a bare KEY is controllers.sac.KEY "
+                             "(e.g. --set gamma=0.9)")
     parser.add_argument("--sb3-defaults", action="store_true", help="use stable-baselines3's SAC defaults instead of Table S1 (for comparison)")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     return parser
 
 
 @guarded
-def main(argv: list[str] | None = None) -> int:
+def main(argv: list[str] | None = None, prog: str | None = None) -> int:
     """Train, evaluating and checkpointing as it goes; print a one-line JSON summary."""
-    from ..scenario import load_scenario
-
     argv = list(sys.argv[1:] if argv is None else argv)
-    args = _parser().parse_args(argv)
-    scenario = load_scenario(args.scenario)
+    args = _parser(prog).parse_args(argv)
+    sets = [item if "." in item.split("=", 1)[0] else f"controllers.sac.{item.strip()}" for item in args.set]
+    scenario = scenario_with_sets(args.scenario, sets)
     from ..rl.train import train  # needs the rl extra; a one-line error without it
 
     result = train(scenario, steps=args.steps, seed=args.seed, out=Path(args.out) if args.out else None,
                    resume=Path(args.resume) if args.resume else None, export=Path(args.export) if args.export else None,
-                   overrides=args.set, sb3_defaults=args.sb3_defaults, progress=not args.quiet, argv=argv)
+                   sb3_defaults=args.sb3_defaults, progress=not args.quiet, argv=argv)
     print(json.dumps(result))
     return 0

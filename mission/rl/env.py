@@ -55,7 +55,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from ..benchmark.trials import draw_start
+from ..experiment.trials import draw_start
 from ..controllers.mdp import ObservationHistory, apply_action, bonus_reward, training_start
 from ..scenario import Scenario, load_scenario
 from ..source.model import SourceModel

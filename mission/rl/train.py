@@ -11,7 +11,6 @@ stopped run where it left off. The best policy so far is exported (weights only)
 
 from __future__ import annotations
 
-import dataclasses
 import sys
 import time
 from collections.abc import Sequence
@@ -21,19 +20,19 @@ from typing import Any
 import pandas as pd
 
 from .. import __version__
-from ..benchmark.trials import draw_trials, run_trials_with
+from ..experiment.trials import draw_trials, run_trials_with
 from ..controllers.config import SACConfig
 from ..controllers.sac import MDP_KEYS, Policy, SACController
-from ..errors import MissionError, ScenarioError
+from ..errors import MissionError
 from ..metrics import alignment_stats
 from ..reporting.files import atomic_write, write_csv
 from ..reporting.provenance import write_provenance
 from ..scenario import Scenario, dump_scenario
-from ..schema import parse, to_plain
+from ..schema import to_plain
 from ..source.model import SourceModel
 from . import ENV_ID
 
-__all__ = ["train", "evaluate_policy", "apply_overrides", "EVAL_SEED_OFFSET"]
+__all__ = ["train", "evaluate_policy", "EVAL_SEED_OFFSET"]
 
 #: Held-out evaluation start points come from seed + this offset (training draws its own).
 EVAL_SEED_OFFSET = 1_000_003
@@ -49,20 +48,6 @@ def evaluate_policy(scenario: Scenario, policy: Policy, cfg: SACConfig, trials: 
     return stats
 
 
-def apply_overrides(cfg: SACConfig, overrides: Sequence[str]) -> SACConfig:
-    """``cfg`` with ``KEY=VALUE`` overrides of its fields, validated like the scenario (``--set``)."""
-    data = to_plain(cfg)
-    for item in overrides:
-        if "=" not in item:
-            raise MissionError(f"--set {item!r}: write KEY=VALUE, e.g. --set learning_rate=1e-3")
-        key, value = item.split("=", 1)
-        data[key.strip()] = value.strip()
-    try:
-        return parse(SACConfig, data, "controllers.sac")
-    except ScenarioError as exc:
-        raise MissionError(f"--set: {exc}") from None
-
-
 def _meta(cfg: SACConfig, scenario: Scenario, argv: Sequence[str], seed: int, steps: int) -> dict[str, Any]:
     return {
         "format": "mission SAC actor v1: latent_pi.0, latent_pi.2 (ReLU), mu (tanh squashed)",
@@ -74,7 +59,7 @@ def _meta(cfg: SACConfig, scenario: Scenario, argv: Sequence[str], seed: int, st
 
 
 def train(scenario: Scenario, steps: int | None = None, seed: int | None = None, out: Path | None = None,
-          resume: Path | None = None, export: Path | None = None, overrides: Sequence[str] = (),
+          resume: Path | None = None, export: Path | None = None,
           sb3_defaults: bool = False, progress: bool = True, argv: Sequence[str] = ()) -> dict[str, Any]:
     """Train SAC on ``mission/FiberAlign-v0``, evaluating, checkpointing and keeping the best policy.
 
@@ -85,7 +70,6 @@ def train(scenario: Scenario, steps: int | None = None, seed: int | None = None,
         out: the run folder (default ``reports/<scenario>/train``).
         resume: continue the run in this folder from its last checkpoint.
         export: also write the best policy here (weights only, + ``.json`` and ``.train.csv``).
-        overrides: ``KEY=VALUE`` overrides of ``controllers.sac`` fields.
         sb3_defaults: stable-baselines3's SAC defaults instead of Table S1 (for comparison).
         progress: show SB3's progress bar.
         argv: the command line, for provenance.
@@ -105,7 +89,7 @@ def train(scenario: Scenario, steps: int | None = None, seed: int | None = None,
 
     register()
     argv = list(argv)
-    cfg = apply_overrides(scenario.controllers.sac, overrides)
+    cfg = scenario.controllers.sac
     seed = scenario.seed if seed is None else seed
     total = cfg.total_steps if steps is None else steps
     if total < 1:
@@ -115,7 +99,6 @@ def train(scenario: Scenario, steps: int | None = None, seed: int | None = None,
     if resume and not checkpoint.is_file():
         raise MissionError(f"--resume {out}: no checkpoint.zip there; start a run with --out {out} first")
     out.mkdir(parents=True, exist_ok=True)
-    scenario = dataclasses.replace(scenario, controllers=dataclasses.replace(scenario.controllers, sac=cfg))
     torch.set_num_threads(1)  # small networks: threads cost more than they give on 2 cores
 
     env = gym.make(ENV_ID, scenario=scenario)

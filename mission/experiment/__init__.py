@@ -1,4 +1,4 @@
-"""The paper's alignment experiment: every controller from the same random start points.
+"""The paper's alignment experiment (the benchmark): every controller from the same random start points.
 
 * :mod:`.config` — the ``benchmark:`` scenario section (start distribution, success rule);
 * :mod:`.trials` — drawing start points and running controllers on them;
