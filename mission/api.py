@@ -26,7 +26,10 @@ from .scenario import Scenario, load_scenario as _load_file, scenario_from_dict
 if TYPE_CHECKING:
     import pandas as pd
 
-__all__ = ["load_scenario", "simulate", "benchmark", "SimulationResult", "BenchmarkResult"]
+__all__ = ["load_scenario", "simulate", "benchmark", "SimulationResult", "BenchmarkResult", "PASS_COLUMNS"]
+
+#: The columns of :attr:`SimulationResult.passes`.
+PASS_COLUMNS = ["station", "rise_utc", "set_utc", "start_s", "end_s", "duration_s", "max_elevation_deg", "in_eclipse"]
 
 
 def load_scenario(source: str | Path | Mapping[str, Any] | Scenario | None = None) -> Scenario:
@@ -120,7 +123,7 @@ def simulate(scenario: Scenario | str | Path | Mapping[str, Any] | None = None, 
         "rise_utc": start + pd.Timedelta(seconds=p.start_s), "set_utc": start + pd.Timedelta(seconds=p.end_s),
         "start_s": p.start_s, "end_s": p.end_s, "duration_s": p.duration_s,
         "max_elevation_deg": p.max_elevation_deg, "in_eclipse": p.in_eclipse,
-    } for p in orbit.passes])
+    } for p in orbit.passes], columns=PASS_COLUMNS)
     vibrations = pd.DataFrame(results[0].vibrations) if results else pd.DataFrame()
     return SimulationResult(summary, recal, passes, timeline, vibrations, start)
 

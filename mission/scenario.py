@@ -87,7 +87,7 @@ def apply_changes(plain: dict[str, Any], changes: dict[str, Any], where: str = "
 
     out = copy.deepcopy(plain)
     for path, value in changes.items():
-        resolve_path(Scenario, path, where)  # unknown fields: one line naming the path and the accepted keys
+        resolve_path(Scenario, path, where, containers=True)  # unknown fields: one line naming the path and the keys
         node: Any = out
         tokens = split_path(path, where)
         for i, (name, index) in enumerate(tokens):

@@ -286,12 +286,12 @@ def _tuple_elem(tp: Any) -> Any | None:
     return None
 
 
-def resolve_path(root: type, path: str, where: str) -> Any:
+def resolve_path(root: type, path: str, where: str, containers: bool = False) -> Any:
     """Check the dotted ``path`` against the schema of the section ``root``; return the field's type.
 
     Raises:
-        ScenarioError: at ``where``, naming the path: unknown field, a section rather than a
-            field, or a list field without an index.
+        ScenarioError: at ``where``, naming the path: unknown field, or (unless ``containers``)
+            a section rather than a field, or a list field without an index.
     """
     tokens = split_path(path, where)
     tp: Any = root
@@ -312,6 +312,8 @@ def resolve_path(root: type, path: str, where: str) -> Any:
             if elem is None:
                 raise ScenarioError(where, path, f"{name} is not a list: drop the [{index}]")
             tp = elem
+    if containers:
+        return tp
     if _is_section(tp):
         raise ScenarioError(where, path, "names a section, not a field: sweep one of its fields, e.g. "
                                          f"{path}.{dataclasses.fields(tp)[0].name}")

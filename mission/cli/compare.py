@@ -28,9 +28,8 @@ def _parser(prog: str | None = None) -> argparse.ArgumentParser:
 @guarded
 def main(argv: list[str] | None = None, prog: str | None = None) -> int:
     """Write the comparison page and print where it is."""
-    from ..reporting.compare import compare_runs
-
     args = _parser(prog).parse_args(sys.argv[1:] if argv is None else argv)
+    from ..reporting.compare import compare_runs
     a, b = Path(args.run_a), Path(args.run_b)
     out = Path(args.out) if args.out else Path("reports") / "compare" / f"{a.name}_vs_{b.name}"
     page = compare_runs(a, b, out)
