@@ -10,7 +10,19 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..orbit.track import OrbitEvent, Pass, eclipse_intervals, events, iter_tracks, passes
+from ..orbit.track import (
+    OrbitEvent,
+    Pass,
+    eclipse_intervals,
+    events,
+    iter_tracks,
+    passes,
+)
+from ..thermal.earth_loads import (
+    EARTH_MEAN_RADIUS_M,
+    albedo_view_factor,
+    nadir_view_factor,
+)
 
 __all__ = ["OrbitData", "orbit_data"]
 
@@ -28,6 +40,9 @@ class OrbitData:
         events: eclipse and pass crossings, time-sorted.
         period_s: orbital period [s].
         in_pass_at_start: whether a pass is under way at ``t = 0``.
+        albedo_view_factor: albedo view factor of a nadir plate (the visible sunlit cap) at
+            each sample (:func:`mission.thermal.earth_loads.albedo_view_factor`).
+        earth_view_factor: view factor of a nadir plate to Earth at each sample.
     """
 
     t_s: np.ndarray
@@ -38,6 +53,8 @@ class OrbitData:
     events: tuple[OrbitEvent, ...]
     period_s: float
     step_s: float
+    albedo_view_factor: np.ndarray | None = None
+    earth_view_factor: np.ndarray | None = None
 
     def index(self, t_s: float) -> int:
         """The sample at or just before ``t_s``."""
@@ -69,13 +86,16 @@ class OrbitData:
 
 def orbit_data(orbit_cfg, stations, duration_s: float, step_s: float) -> OrbitData:
     """Propagate the orbit over ``[0, duration_s]`` in day-long chunks and keep the essentials."""
-    t, sun, beta, all_passes, ecl, evs = [], [], [], [], [], []
+    t, sun, beta, all_passes, ecl, evs, alb, vf = [], [], [], [], [], [], [], []
     period = float("nan")
     for k, track in enumerate(iter_tracks(orbit_cfg, stations, duration_s, step_s)):
         sl = slice(0 if k == 0 else 1, None)  # neighbouring chunks share their boundary sample
         t.append(track.t_s[sl])
         sun.append(track.sunlit_fraction[sl])
         beta.append(track.beta_deg[sl])
+        radius_m = np.linalg.norm(track.position_m[sl], axis=-1)
+        alb.append(albedo_view_factor(track.position_m[sl], track.sun_position_m[sl]))
+        vf.append(nadir_view_factor(radius_m - EARTH_MEAN_RADIUS_M))
         period = track.period_s
         for j in range(len(stations)):
             for p in passes(track, j):
@@ -84,7 +104,8 @@ def orbit_data(orbit_cfg, stations, duration_s: float, step_s: float) -> OrbitDa
         evs.extend(events(track, stations))
     all_passes = _merge_chunks(sorted(all_passes, key=lambda p: p.start_s))
     return OrbitData(np.concatenate(t), np.concatenate(sun), np.concatenate(beta), tuple(all_passes),
-                     tuple(_merge_intervals(sorted(ecl))), tuple(sorted(evs)), period, step_s)
+                     tuple(_merge_intervals(sorted(ecl))), tuple(sorted(evs)), period, step_s,
+                     albedo_view_factor=np.concatenate(alb), earth_view_factor=np.concatenate(vf))
 
 
 def _merge_chunks(ps: list[Pass]) -> list[Pass]:

@@ -5,15 +5,15 @@ Each node i obeys the lumped-parameter (nodal) heat balance of spacecraft therma
 
     C_i dT_i/dt = Q_i(t) + sum_j G_ij (T_j - T_i) - eps_i sigma A_i (T_i^4 - T_space^4).
 
-Only the structure sees space. Its load is
-
-    Q_s = f_sun [alpha S A_sun + alpha S a F A_earth] + eps E_IR F A_earth + Q_platform,
-
-with ``f_sun`` the sunlit fraction from the orbit model (0 in umbra, 1 in sunlight, ramps in
-penumbra): sunlight and albedo scale with it, Earth IR does not. The bench carries the heat of
-the pump laser and detectors; the oven carries the heater. The bench and the oven are
-wrapped (MLI) and see only their mounts, so their radiative exchange is folded into the
-conductances.
+Only the structure sees space. Its load is the absorbed sunlight, albedo and Earth IR
+(:class:`~mission.thermal.loads.EnvironmentLoads`, by orbit geometry; or, for a bare sunlit
+fraction, the sun-tracking approximation of :func:`~mission.thermal.loads.structure_load_W`)
+plus the electrical dissipation inside the body. The bench carries the heat of the pump
+laser, detectors and, while aligning, the stage drivers; the oven carries the heater. The
+electrical dissipation of each node is an explicit input (``structure_W``, ``bench_W``), so
+a mission can close its energy ledger: every watt the power system delivers is heat in a
+named node. The bench and the oven are wrapped (MLI) and see only their mounts, so their
+radiative exchange is folded into the conductances.
 
 Integrator: linearly implicit (Rosenbrock-)Euler. The radiation term is linearised about the
 start of the step, ``T'^4 ~ T^4 + 4 T^3 (T' - T)``, conduction and the PI heater law are
@@ -35,9 +35,11 @@ from collections.abc import Sequence
 import numpy as np
 
 from .heater import OvenHeater
+from .loads import structure_load_W, sun_tracking_terms_W
 from .params import STEFAN_BOLTZMANN_W_PER_M2_K4, ZERO_CELSIUS_K, ThermalConfig
 
-__all__ = ["NODES", "ThermalState", "ThermalNetwork", "fibre_offset_um", "structure_load_W"]
+__all__ = ["NODES", "ThermalState", "ThermalNetwork", "fibre_offset_um", "heat_balance_W",
+           "structure_load_W"]
 
 #: Node names, in the order of the chain (structure -- bench -- oven).
 NODES = ("structure", "bench", "oven")
@@ -56,28 +58,28 @@ class ThermalState:
         return {"structure": self.structure_C, "bench": self.bench_C, "oven": self.oven_C}
 
 
-def structure_load_W(sunlit_fraction: float | np.ndarray, cfg: ThermalConfig) -> float | np.ndarray:
-    """Heat absorbed by the structure: sun + albedo (scaled by the sunlit fraction), Earth IR
-    and the platform's dissipation [W].
+def heat_balance_W(cfg: ThermalConfig, temperatures_K, absorbed_W: float, structure_W: float,
+                   bench_W: float, heater_W: float) -> np.ndarray:
+    """Net heat flow into each node, ``C_i dT_i/dt`` (module doc), for any integrator [W].
 
     Args:
-        sunlit_fraction: 0 in umbra, 1 in full sunlight, between in penumbra.
         cfg: the thermal section.
+        temperatures_K: (structure, bench, oven) temperatures [K].
+        absorbed_W: environment load absorbed by the structure [W].
+        structure_W, bench_W: electrical dissipation in the structure and on the bench [W].
+        heater_W: the oven heater's power [W].
+
+    Returns:
+        ``[Q_structure, Q_bench, Q_oven]`` [W]; divide by the heat capacities for dT/dt.
     """
-    per_sun_W, always_W = _structure_load_terms_W(cfg)
-    return per_sun_W * np.asarray(sunlit_fraction, dtype=float) + always_W
-
-
-def _structure_load_terms_W(cfg: ThermalConfig) -> tuple[float, float]:
-    st, env = cfg.structure, cfg.environment
-    solar_W = st.absorptivity * env.solar_constant_W_per_m2 * st.sun_facing_area_m2
-    # Albedo is sunlight reflected by Earth: same absorptivity, same on/off as the sun.
-    albedo_W = (st.absorptivity * env.solar_constant_W_per_m2 * env.albedo_fraction
-                * env.earth_view_factor * st.earth_facing_area_m2)
-    # Kirchhoff: a grey surface absorbs IR with its IR emissivity.
-    earth_ir_W = (st.emissivity * env.earth_ir_W_per_m2 * env.earth_view_factor
-                  * st.earth_facing_area_m2)
-    return solar_W + albedo_W, earth_ir_W + st.dissipation_W
+    ts, tb, to = (float(v) for v in temperatures_K)
+    st = cfg.structure
+    g_sb = cfg.bench.conductance_to_structure_W_per_K
+    g_bo = cfg.oven.conductance_to_bench_W_per_K
+    rad = st.emissivity * STEFAN_BOLTZMANN_W_PER_M2_K4 * st.area_m2 * (ts ** 4 - cfg.environment.deep_space_K ** 4)
+    return np.array([absorbed_W + structure_W - rad + g_sb * (tb - ts),
+                     bench_W + g_sb * (ts - tb) + g_bo * (to - tb),
+                     heater_W + g_bo * (tb - to)])
 
 
 def fibre_offset_um(bench_temperature_C, reference_C: float,
@@ -116,6 +118,9 @@ class ThermalNetwork:
             the controller's memory between steps).
         heater_W: heater power over the last step [W].
         heater_saturated: whether the last step's heater command hit a limit.
+        dissipated_J: electrical heat deposited by :meth:`step` and :meth:`simulate` so far, per node
+            (``structure``, ``bench``, ``oven``: the heater) [J]; the absorbed environment
+            load is not in it.
     """
 
     def __init__(self, cfg: ThermalConfig, state: ThermalState | None = None):
@@ -131,43 +136,75 @@ class ThermalNetwork:
         self.heater = OvenHeater(oven, integral_W=hold_W)
         self.heater_W = self.heater.integral_W
         self.heater_saturated = False
-        self._per_sun_W, self._always_W = _structure_load_terms_W(cfg)
+        self.dissipated_J = {"structure": 0.0, "bench": 0.0, "oven": 0.0}
+        self._per_sun_W, self._always_W = sun_tracking_terms_W(cfg)
 
-    def step(self, dt_s: float, sunlit_fraction: float, heater_W: float | None = None,
-             available_W: float | None = None) -> ThermalState:
-        """Advance the network by one step.
+    def step(self, dt_s: float, sunlit_fraction: float | None = None, heater_W: float | None = None,
+             available_W: float | None = None, *, absorbed_W: float | None = None,
+             structure_W: float | None = None, bench_W: float | None = None) -> ThermalState:
+        """Advance the network by one step (backward Euler: the inputs hold over the step).
 
         Args:
             dt_s: step length [s] (> 0; any length is stable).
-            sunlit_fraction: sunlit fraction over the step, in [0, 1].
+            sunlit_fraction: sunlit fraction over the step, in [0, 1], for the sun-tracking
+                load approximation; give either this or ``absorbed_W``.
             heater_W: a fixed heater power for the step [W] (clipped to the heater's limits);
                 ``None`` lets the PI controller decide.
             available_W: power the power system grants the heater [W]; ``None`` for no cap.
+            absorbed_W: environment load on the structure over the step [W]
+                (:meth:`~mission.thermal.loads.EnvironmentLoads.absorbed_W`).
+            structure_W: electrical dissipation in the structure [W];
+                ``cfg.structure.dissipation_W`` when omitted.
+            bench_W: electrical dissipation on the bench [W]; ``cfg.bench.dissipation_W`` when omitted.
 
         Returns:
             The new :class:`ThermalState` (also stored in ``self.state``).
         """
         if not dt_s > 0:
             raise ValueError(f"step: dt_s must be > 0, got {dt_s!r}")
-        if not 0.0 <= sunlit_fraction <= 1.0:
-            raise ValueError(f"step: sunlit_fraction must be in [0, 1], got {sunlit_fraction!r}")
-        self._run([float(dt_s)], [float(sunlit_fraction)], [available_W], heater_W)
+        env_W = self._environment_W(sunlit_fraction, absorbed_W, "step")
+        q_s, q_b = self._dissipation_W(structure_W, bench_W)
+        self._run([float(dt_s)], [float(env_W) + q_s], [q_b], [available_W], heater_W)
+        led = self.dissipated_J
+        led["structure"] += q_s * dt_s
+        led["bench"] += q_b * dt_s
+        led["oven"] += self.heater_W * dt_s
         return self.state
 
-    def simulate(self, t_s, sunlit_fraction, available_W=None,
-                 heater_W: float | None = None) -> dict[str, np.ndarray]:
+    def _environment_W(self, sunlit_fraction, absorbed_W, where: str):
+        if (sunlit_fraction is None) == (absorbed_W is None):
+            raise ValueError(f"{where}: give exactly one of sunlit_fraction and absorbed_W")
+        if absorbed_W is not None:
+            return absorbed_W
+        sun = np.asarray(sunlit_fraction, dtype=float)
+        if not (np.all(sun >= 0.0) and np.all(sun <= 1.0)):
+            raise ValueError(f"{where}: sunlit_fraction must be in [0, 1], got {sunlit_fraction!r}")
+        return self._per_sun_W * sun + self._always_W
+
+    def _dissipation_W(self, structure_W, bench_W):
+        return (self.cfg.structure.dissipation_W if structure_W is None else structure_W,
+                self.cfg.bench.dissipation_W if bench_W is None else bench_W)
+
+    def simulate(self, t_s, sunlit_fraction=None, available_W=None,
+                 heater_W: float | None = None, *, absorbed_W=None, structure_W=None,
+                 bench_W=None) -> dict[str, np.ndarray]:
         """Run the network over a time grid, with the heater controller inside.
 
         Starts from (and leaves the network at) the current state, so a long run can be fed
         in chunks. Sample 0 is the state at ``t_s[0]``; sample i > 0 the state at ``t_s[i]``
-        after a step over ``(t_s[i-1], t_s[i]]`` that uses ``sunlit_fraction[i]`` and
-        ``available_W[i]`` (the end-of-step values, as backward Euler does).
+        after a step over ``(t_s[i-1], t_s[i]]`` that uses ``sunlit_fraction[i]`` (or
+        ``absorbed_W[i]``), the dissipations and ``available_W[i]`` at ``i`` (the end-of-step
+        values, as backward Euler does).
 
         Args:
             t_s: strictly increasing times [s].
-            sunlit_fraction: sunlit fraction at each time, in [0, 1].
+            sunlit_fraction: sunlit fraction at each time, in [0, 1] (sun-tracking loads).
             available_W: heater power granted at each time [W], a scalar, or ``None``.
             heater_W: a fixed heater power for every step [W]; ``None`` for the controller.
+            absorbed_W: environment load on the structure at each time [W], instead of
+                ``sunlit_fraction``.
+            structure_W, bench_W: electrical dissipation at each time (or scalars) [W];
+                the config's ``dissipation_W`` when omitted.
 
         Returns:
             Arrays of ``len(t_s)``: ``t_s``; ``structure_C``, ``bench_C``, ``oven_C`` [degC];
@@ -177,11 +214,13 @@ class ThermalNetwork:
         """
         t = np.asarray(t_s, dtype=float)
         n = t.size
-        sun = np.broadcast_to(np.asarray(sunlit_fraction, dtype=float), t.shape)
         if n and np.any(np.diff(t) <= 0):
             raise ValueError("simulate: t_s must be strictly increasing")
-        if n and not (np.all(sun >= 0.0) and np.all(sun <= 1.0)):
-            raise ValueError("simulate: sunlit_fraction must lie in [0, 1]")
+        env = np.broadcast_to(np.asarray(self._environment_W(sunlit_fraction, absorbed_W, "simulate"),
+                                         dtype=float), t.shape)
+        d_s, q_b = (np.broadcast_to(np.asarray(v, dtype=float), t.shape)
+                    for v in self._dissipation_W(structure_W, bench_W))
+        q_s = env + d_s
         if available_W is None:
             caps = [None] * (n - 1 if n else 0)
         else:
@@ -191,15 +230,21 @@ class ThermalNetwork:
         first = {
             "structure_C": s0.structure_C, "bench_C": s0.bench_C, "oven_C": s0.oven_C,
             "heater_W": self.heater_W, "heater_saturated": self.heater_saturated,
-            "heat_in_W": (self._per_sun_W * float(sun[0]) + self._always_W
-                          + self.cfg.bench.dissipation_W + self.heater_W) if n else 0.0,
+            "heat_in_W": float(q_s[0] + q_b[0]) + self.heater_W if n else 0.0,
             "radiated_W": self._eps_sigma_A() * (ts0 ** 4 - self._space4()),
         }
-        rec = self._run(np.diff(t).tolist(), sun[1:].tolist(), caps, heater_W, record=True)
+        rec = self._run(np.diff(t).tolist(), q_s[1:].tolist(), q_b[1:].tolist(), caps, heater_W,
+                        record=True)
         out = {"t_s": t}
         for key, values in rec.items():
             dtype = bool if key == "heater_saturated" else float
             out[key] = np.array([first[key]] + values, dtype=dtype)[:n]
+        if n > 1:
+            dts = np.diff(t)
+            led = self.dissipated_J
+            led["structure"] += float(d_s[1:] @ dts)
+            led["bench"] += float(q_b[1:] @ dts)
+            led["oven"] += float(out["heater_W"][1:] @ dts)
         return out
 
     def _eps_sigma_A(self) -> float:
@@ -209,8 +254,11 @@ class ThermalNetwork:
     def _space4(self) -> float:
         return self.cfg.environment.deep_space_K ** 4
 
-    def _run(self, dts, suns, caps, fixed_W, record=False):
+    def _run(self, dts, q_structure, q_bench_list, caps, fixed_W, record=False):
         """The integrator: one linearly implicit Euler step per element (see module doc).
+
+        ``q_structure`` is the structure's absorbed + dissipated heat per step, ``q_bench_list``
+        the bench's dissipation per step [W].
 
         Written as one scalar loop over local variables because it runs ~1e6 times per
         simulated year; numpy per step would be ~10x slower for a 3x3 system.
@@ -221,8 +269,6 @@ class ThermalNetwork:
         c_o = cfg.oven.heat_capacity_J_per_K
         g_sb = cfg.bench.conductance_to_structure_W_per_K
         g_bo = cfg.oven.conductance_to_bench_W_per_K
-        q_bench = cfg.bench.dissipation_W
-        per_sun, always = self._per_sun_W, self._always_W
         esa = self._eps_sigma_A()
         space4 = self._space4()
         heater = self.heater
@@ -236,9 +282,8 @@ class ThermalNetwork:
                       s.oven_C + ZERO_CELSIUS_K)
         if record:
             r_s, r_b, r_o, r_p, r_sat, r_in, r_rad = [], [], [], [], [], [], []
-        for dt, f, avail in zip(dts, suns, caps):
+        for dt, q_s, q_bench, avail in zip(dts, q_structure, q_bench_list, caps):
             limit = max_W if avail is None else min(max_W, max(0.0, avail))
-            q_s = per_sun * f + always
             ts3 = ts * ts * ts
             lin = 4.0 * esa * ts3
             rad0 = esa * (ts3 * ts - space4)

@@ -59,7 +59,8 @@ class StructureConfig:
         18000.0, doc="heat capacity of the shell: ~20 kg of aluminium at 900 J/(kg K) [J/K]",
         gt=0)
     dissipation_W: float = spec(
-        60.0, doc="platform electronics dissipated inside the body [W]", ge=0)
+        60.0, doc="platform dissipation for a network run on its own [W]; a mission dissipates "
+        "the power section's loads instead (power.base_load_W and the payload's share)", ge=0)
 
 
 @dataclass(frozen=True)
@@ -73,7 +74,9 @@ class BenchConfig:
         "0 for none [W/K]",
         ge=0)
     dissipation_W: float = spec(
-        3.0, doc="heat of the pump laser, detectors and stage drivers on the bench [W]", ge=0)
+        3.0, doc="share of power.payload_load_W dissipated on the bench: pump laser and detectors "
+        "(the rest heats the structure; the stage drivers add power.alignment_power_W while "
+        "aligning) [W]", ge=0)
     expansion_um_per_K: tuple[float, float, float] = spec(
         (0.4, 0.4, 1.2),
         doc="fibre-tip displacement per kelvin of bench temperature along x, y, z [um/K]")
@@ -121,8 +124,9 @@ class EnvironmentConfig:
     earth_ir_W_per_m2: float = spec(
         237.0, doc="Earth's outgoing long-wave radiation, global mean (Gilmore 2002, ch. 2) "
         "[W/m^2]", ge=0)
-    earth_view_factor: float = spec(
-        0.86, doc="view factor of a nadir plate to Earth, (R_E/(R_E+h))^2 = 0.86 at h=500 km",
+    earth_view_factor: float | None = spec(
+        None, doc="view factor of the Earth-facing area to Earth; null = a nadir plate at the "
+        "orbit's altitude, (R_E/(R_E+h))^2 (0.86 at 500 km, 0.81 at 700 km; Gilmore 2002, ch. 2)",
         ge=0, le=1)
     deep_space_K: float = spec(
         2.725, doc="sink temperature of deep space, the CMB (Fixsen 2009) [K]", ge=0)

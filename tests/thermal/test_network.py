@@ -61,14 +61,14 @@ def test_energy_balance_closes_over_orbits():
 
 
 @pytest.mark.parametrize("sunlit, golden_C", [
-    # T = (Q / (eps sigma A))^(1/4) with the default loads: Q = 467.4875 W in sunlight
+    # T = (Q / (eps sigma A))^(1/4) with the default loads and F = 0.86: Q = 467.4875 W in sunlight
     # (0.5*1361*0.35 sun + 0.5*1361*0.30*0.86*0.5 albedo + 0.8*237*0.86*0.5 IR + 60 W),
     # 141.528 W in eclipse; eps sigma A = 0.8 * 5.670374419e-8 * 1.25.
     (1.0, 28.17805377874521),
     (0.0, -49.63449334232337),
 ])
 def test_single_node_radiative_equilibrium(sunlit, golden_C):
-    cfg = config(bench={"conductance_to_structure_W_per_K": 0.0})
+    cfg = config(bench={"conductance_to_structure_W_per_K": 0.0}, environment={"earth_view_factor": 0.86})
     st = cfg.structure
     q_W = float(structure_load_W(sunlit, cfg))
     eps_sigma_A = st.emissivity * STEFAN_BOLTZMANN_W_PER_M2_K4 * st.area_m2

@@ -1,0 +1,120 @@
+"""Heat inputs of the thermal network as functions of time: sunlight, albedo and Earth IR.
+
+The structure absorbs (Gilmore, *Spacecraft Thermal Control Handbook* vol. 1, 2nd ed.,
+2002, ch. 2, orbital heat loads)
+
+    Q_env(t) = alpha S A_sun f_sun(t) + alpha S a A_earth K(t) + eps E_IR A_earth F(t),
+
+with ``f_sun`` the visible fraction of the solar disc, ``K`` the albedo view factor of the
+visible sunlit cap and ``F`` the nadir view factor at the altitude
+(:mod:`mission.thermal.earth_loads`). Albedo does not switch with the satellite's own shadow:
+a satellite just inside the umbra still sees the sunlit crescent. The electrical dissipation
+per node is not an environment load; the network takes it as explicit arguments.
+
+:class:`EnvironmentLoads` holds these terms on the orbit's time grid and evaluates them at
+any time by linear interpolation, so an integrator may take steps of any length.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .earth_loads import nadir_view_factor
+from .params import ThermalConfig
+
+__all__ = ["EnvironmentLoads", "structure_load_W", "SUN_TRACKING_VIEW_FACTOR"]
+
+#: View factor of the sun-tracking approximation when the scenario leaves it to the altitude:
+#: a nadir plate at 500 km (the default orbit), ``(R/(R+h))^2``.
+SUN_TRACKING_VIEW_FACTOR = nadir_view_factor(500e3)
+
+
+@dataclass(frozen=True, eq=False)
+class EnvironmentLoads:
+    """Sun, albedo and Earth IR absorbed by the structure on a time grid [W].
+
+    Attributes:
+        t_s: sample times [s], increasing.
+        solar_W, albedo_W, earth_ir_W: the three absorbed loads at each sample [W].
+    """
+
+    t_s: np.ndarray
+    solar_W: np.ndarray
+    albedo_W: np.ndarray
+    earth_ir_W: np.ndarray
+
+    @classmethod
+    def from_geometry(cls, t_s, sunlit_fraction, albedo_view_factor, earth_view_factor,
+                      cfg: ThermalConfig) -> EnvironmentLoads:
+        """The loads for an orbit's geometry.
+
+        Args:
+            t_s: sample times [s].
+            sunlit_fraction: visible fraction of the solar disc at each sample, in [0, 1].
+            albedo_view_factor: ``K`` at each sample (:func:`~mission.thermal.earth_loads.albedo_view_factor`).
+            earth_view_factor: ``F`` at each sample (:func:`~mission.thermal.earth_loads.nadir_view_factor`).
+            cfg: the thermal section. A fixed ``environment.earth_view_factor`` replaces ``F``
+                and scales ``K`` by the same ratio (the attitude's share of the Earth seen).
+        """
+        st, env = cfg.structure, cfg.environment
+        t = np.asarray(t_s, dtype=float)
+        f_sun = np.broadcast_to(np.asarray(sunlit_fraction, dtype=float), t.shape)
+        k = np.broadcast_to(np.asarray(albedo_view_factor, dtype=float), t.shape)
+        f = np.broadcast_to(np.asarray(earth_view_factor, dtype=float), t.shape)
+        if env.earth_view_factor is not None:
+            k = k * (env.earth_view_factor / f)
+            f = np.full(t.shape, env.earth_view_factor)
+        sun_W = st.absorptivity * env.solar_constant_W_per_m2
+        return cls(t, sun_W * st.sun_facing_area_m2 * f_sun,
+                   sun_W * env.albedo_fraction * st.earth_facing_area_m2 * k,
+                   st.emissivity * env.earth_ir_W_per_m2 * st.earth_facing_area_m2 * f)
+
+    def absorbed_W(self, t_s):
+        """Total absorbed load at time(s) ``t_s`` [W] (linear between samples, held outside)."""
+        total = self.__dict__.get("_total")
+        if total is None:
+            total = self.solar_W + self.albedo_W + self.earth_ir_W
+            object.__setattr__(self, "_total", total)
+        out = np.interp(t_s, self.t_s, total)
+        return float(out) if np.ndim(out) == 0 else out
+
+    def components_W(self, t_s) -> dict[str, np.ndarray]:
+        """``solar_W``, ``albedo_W`` and ``earth_ir_W`` at time(s) ``t_s`` [W]."""
+        return {k: np.interp(t_s, self.t_s, getattr(self, k)) for k in ("solar_W", "albedo_W", "earth_ir_W")}
+
+    def mean_W(self) -> dict[str, float]:
+        """Time means over the grid (trapezoid) of each load [W]."""
+        span = self.t_s[-1] - self.t_s[0]
+        return {k: float(np.trapezoid(getattr(self, k), self.t_s) / span)
+                for k in ("solar_W", "albedo_W", "earth_ir_W")}
+
+
+def structure_load_W(sunlit_fraction, cfg: ThermalConfig):
+    """Absorbed load in the sun-tracking approximation, plus the platform dissipation [W].
+
+    Without orbit geometry: albedo at full strength whenever the satellite is sunlit, with the
+    scenario's ``earth_view_factor`` (or :data:`SUN_TRACKING_VIEW_FACTOR`). This overstates the
+    orbit-mean albedo 1.6-12x (``design/earth_loads.md``); the engine uses
+    :class:`EnvironmentLoads` instead. Kept for networks run on a bare sunlit fraction.
+
+    Args:
+        sunlit_fraction: 0 in umbra, 1 in full sunlight, between in penumbra.
+        cfg: the thermal section.
+    """
+    per_sun_W, always_W = sun_tracking_terms_W(cfg)
+    return per_sun_W * np.asarray(sunlit_fraction, dtype=float) + always_W + cfg.structure.dissipation_W
+
+
+def sun_tracking_terms_W(cfg: ThermalConfig) -> tuple[float, float]:
+    """``(per unit sunlit fraction, always on)`` environment loads of the sun-tracking
+    approximation [W] (no dissipation)."""
+    st, env = cfg.structure, cfg.environment
+    f = SUN_TRACKING_VIEW_FACTOR if env.earth_view_factor is None else env.earth_view_factor
+    solar_W = st.absorptivity * env.solar_constant_W_per_m2 * st.sun_facing_area_m2
+    # Albedo is sunlight reflected by Earth: same absorptivity, same on/off as the sun.
+    albedo_W = st.absorptivity * env.solar_constant_W_per_m2 * env.albedo_fraction * f * st.earth_facing_area_m2
+    # Kirchhoff: a grey surface absorbs IR with its IR emissivity.
+    earth_ir_W = st.emissivity * env.earth_ir_W_per_m2 * f * st.earth_facing_area_m2
+    return solar_W + albedo_W, earth_ir_W
