@@ -1,12 +1,16 @@
 """Electrical power bookkeeping: the solar array, the battery and the loads.
 
-Pure energy accounting, no circuit model: the array delivers a power proportional to the
+Pure energy accounting, no circuit model: the array (deployed wings, outside the thermal
+network: what it shunts stays on the wings as heat) delivers a power proportional to the
 sunlit fraction, the loads draw their power, the array feeds the loads first, the surplus
 charges the battery (through the charge efficiency, until it is full; the rest is shunted),
 and a shortfall is drawn from the battery (through the discharge efficiency, until it is
 empty; what it cannot cover is an energy deficit). Every step keeps a ledger that closes:
 
     generated = stored + served + charge loss + discharge loss + shunted.
+
+What the bus receives, ``served + charge loss + discharge loss``, becomes heat in the thermal
+network's nodes (:func:`node_dissipation_W`; the battery's losses heat the structure).
 
 The defaults are a ~100-kg-class LEO smallsat: a 0.6-m^2 triple-junction array (~183 W in
 sunlight) and a 200-Wh Li-ion battery, which a 65-W platform + payload discharges to
@@ -23,7 +27,7 @@ import numpy as np
 
 from .config import spec
 
-__all__ = ["PowerConfig", "EnergyLedger", "Battery", "solar_power_W", "load_W"]
+__all__ = ["PowerConfig", "EnergyLedger", "Battery", "solar_power_W", "load_W", "node_dissipation_W"]
 
 _SECONDS_PER_HOUR = 3600.0
 
@@ -96,6 +100,28 @@ def load_W(cfg: PowerConfig, heater_W: float = 0.0, payload_on: bool = True,
     """
     return (cfg.base_load_W + (cfg.payload_load_W if payload_on else 0.0) + heater_W
             + (cfg.alignment_power_W if aligning else 0.0))
+
+
+def node_dissipation_W(cfg: PowerConfig, bench_payload_W: float, alignment_W: float = 0.0,
+                       payload_on: bool = True) -> tuple[float, float]:
+    """Where the loads other than the oven heater become heat: ``(structure_W, bench_W)``.
+
+    Every watt delivered ends as heat inside the spacecraft (no load here radiates or stores
+    a significant share: the pump laser's 0.2 mW and the radio's few watts of RF are
+    neglected). The platform and the payload electronics off the bench (laser driver, time
+    tagger) heat the structure; the pump laser and detectors (``bench_payload_W``) and the
+    stage drivers while aligning heat the bench. The heater heats the oven.
+
+    Args:
+        cfg: the power section.
+        bench_payload_W: share of ``payload_load_W`` dissipated on the bench [W]
+            (``thermal.bench.dissipation_W``).
+        alignment_W: the stage drivers' mean power over the step [W].
+        payload_on: whether the source electronics run.
+    """
+    bench_payload = min(bench_payload_W, cfg.payload_load_W) if payload_on else 0.0
+    payload = cfg.payload_load_W if payload_on else 0.0
+    return cfg.base_load_W + payload - bench_payload, bench_payload + alignment_W
 
 
 @dataclass

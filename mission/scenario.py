@@ -65,6 +65,11 @@ class Scenario:
         if floor >= 1.0:
             raise ScenarioError("schedule.min_soc" if s.min_soc is not None else "power.min_soc", floor,
                                 "a window needs the charge at or above this floor, which a battery never exceeds; use < 1")
+        bench_W = self.thermal.bench.dissipation_W
+        if bench_W > self.power.payload_load_W:
+            raise ScenarioError("thermal.bench.dissipation_W", bench_W,
+                                f"the bench's heat is part of power.payload_load_W ({self.power.payload_load_W:g} W), "
+                                "so it cannot exceed it; lower it or raise the payload load")
 
 
 def scenario_from_dict(data: Any) -> Scenario:

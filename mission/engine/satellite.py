@@ -12,8 +12,9 @@ import numpy as np
 import simpy
 
 from ..disturbances import displacement, drift_step
-from ..power import Battery, load_W, solar_power_W
+from ..power import Battery, load_W, node_dissipation_W, solar_power_W
 from ..source.model import SourceModel
+from ..thermal.loads import EnvironmentLoads
 from ..thermal.network import ThermalNetwork, fibre_offset_um
 from .orbitdata import OrbitData
 
@@ -44,6 +45,9 @@ class Satellite:
         self.duration_s = duration_s
         self.step_s = scenario.mission.step_s
         self.thermal = ThermalNetwork(scenario.thermal)
+        # Sun, albedo (visible sunlit cap) and Earth IR on the structure, at any time t.
+        self.loads = EnvironmentLoads.from_geometry(orbit.t_s, orbit.sunlit_fraction, orbit.albedo_view_factor,
+                                                    orbit.earth_view_factor, scenario.thermal)
         self.battery = Battery.from_config(scenario.power)
         self.min_soc = scenario.schedule.min_soc if scenario.schedule.min_soc is not None else scenario.power.min_soc
         self.setpoint_C = scenario.thermal.oven.setpoint_C
@@ -59,6 +63,10 @@ class Satellite:
         self.pending_alignment_s = 0.0  # alignment time since the last step, charged to the battery then
         # Ledgers the reports read.
         self.energy = {"alignment_Wh": 0.0, "heater_Wh": 0.0, "deficit_Wh": 0.0}
+        # The battery's losses and any unserved load of a step are known only after it (the heater
+        # is solved inside the thermal step): they are settled in the structure's heat of the next
+        # step. Electrical energy delivered = thermal.dissipated_J + heat_owed_J at any time.
+        self.heat_owed_J = 0.0
         self.uptime_s = {"all": 0.0, "pass": 0.0, "pass_total": 0.0}
         self.pairs_in_passes = 0.0
         self.min_soc_seen = self.battery.soc
@@ -107,13 +115,19 @@ class Satellite:
             self.sunlit = float(self.orbit.sunlit_fraction[i])
             # Load shedding: below this charge the power system denies the oven heater.
             self.heater_shed = self.battery.soc <= cfg_p.heater_shed_soc
-            self.thermal.step(dt, self.sunlit, available_W=0.0 if self.heater_shed else None)
-            self.heater_W = self.thermal.heater_W
-            generation = float(solar_power_W(self.sunlit, cfg_p))
-            # Alignment ran for pending_alignment_s of the last step: charge its average power.
+            # Alignment ran for pending_alignment_s of the last step: its average power heats the bench now.
             align_W = cfg_p.alignment_power_W * min(self.pending_alignment_s, dt) / dt
             self.pending_alignment_s = max(0.0, self.pending_alignment_s - dt)
+            structure_W, bench_W = self.dissipation_W(align_W)
+            owed_J, self.heat_owed_J = self.heat_owed_J, 0.0
+            self.thermal.step(dt, absorbed_W=self.loads.absorbed_W(self.env.now), structure_W=structure_W + owed_J / dt,
+                              bench_W=bench_W, available_W=0.0 if self.heater_shed else None)
+            self.heater_W = self.thermal.heater_W
+            generation = float(solar_power_W(self.sunlit, cfg_p))
+            led = self.battery.ledger
+            losses0 = led.charge_loss_Wh + led.discharge_loss_Wh
             _, deficit = self.battery.step(dt, generation, load_W(cfg_p, self.heater_W, True, False) + align_W)
+            self.heat_owed_J = (led.charge_loss_Wh + led.discharge_loss_Wh - losses0 - deficit) * 3600.0
             self.energy["heater_Wh"] += self.heater_W * dt / 3600
             self.energy["deficit_Wh"] += deficit
             self.energy["alignment_Wh"] += align_W * dt / 3600
@@ -125,6 +139,14 @@ class Satellite:
                 self._sample()
                 self._next_sample_s += self.scenario.mission.timeline_step_s
             yield self.env.timeout(dt)
+
+    def dissipation_W(self, alignment_W: float = 0.0) -> tuple[float, float]:
+        """Electrical heat of the loads other than the heater: ``(structure_W, bench_W)`` [W].
+
+        Args:
+            alignment_W: the stage drivers' mean power over the interval [W] (on the bench).
+        """
+        return node_dissipation_W(self.scenario.power, self.scenario.thermal.bench.dissipation_W, alignment_W)
 
     def flush(self) -> None:
         """At the end of a run: book the alignment energy spent since the last step."""
