@@ -15,13 +15,15 @@ orbit:
   eccentricity: 0.0
   raan_deg: 0.0                 # with the Sun at RA ~ 90 deg: ascending node at 06:00 local time
   start_utc: "2017-06-21T00:00:00Z"
-# In constant sunlight the optical bench runs at 32-35 C, above the leo crystal's 28.4 C
-# peak: a heater-only oven cannot cool, so the crystal would sit off phase matching (try it:
-# poling_period_um 19.388 gives uptime ~0.2). A shorter poling period moves the peak above
-# the hot case: python -m mission.source scenarios/dawn_dusk.yaml prints 44.76 C.
-source:
-  crystal:
-    poling_period_um: 19.33
+# The leo crystal (19.388 um, peak 28.42 C). Riding the terminator, the satellite sees mostly
+# night-side Earth: the albedo of the visible sunlit cap is ~8 W, and the bench settles at
+# 21.5-22.4 C, 6 K below the set point, which a heater-only oven holds on 0.34 W
+# (design/earth_loads.md). A crystal re-poled to 19.33 um (peak 44.8 C) is not needed; it
+# would cost 0.74 W more heater.
 thermal:
   oven:
-    setpoint_C: 44.8
+    setpoint_C: 28.4
+  initial:                      # the periodic state (last day of a 75-orbit run)
+    structure_C: 15.0
+    bench_C: 21.6
+    oven_C: 28.4

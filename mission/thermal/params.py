@@ -134,10 +134,11 @@ class EnvironmentConfig:
 
 @dataclass(frozen=True)
 class InitialTemperaturesConfig:
-    """Node temperatures at the start of the run (near the orbit-mean state by default)."""
+    """Node temperatures at the start of the run (by default the orbit-mean state of the
+    default ~500 km orbit: the last day of a 60-orbit leo run, design/earth_loads.md)."""
 
-    structure_C: float = spec(7.0, doc="structure [degC]", gt=_ABSOLUTE_ZERO_C)
-    bench_C: float = spec(14.5, doc="optical bench [degC]", gt=_ABSOLUTE_ZERO_C)
+    structure_C: float = spec(2.0, doc="structure [degC]", gt=_ABSOLUTE_ZERO_C)
+    bench_C: float = spec(9.8, doc="optical bench [degC]", gt=_ABSOLUTE_ZERO_C)
     oven_C: float = spec(28.0, doc="crystal oven [degC]", gt=_ABSOLUTE_ZERO_C)
 
 
