@@ -8,7 +8,7 @@ from hypothesis import strategies as st
 
 from mission.config import parse
 from mission.errors import ScenarioError
-from mission.power import Battery, PowerConfig, load_W, solar_power_W
+from mission.power import Battery, PowerConfig, load_W, node_dissipation_W, solar_power_W
 
 one_milliwatt_hour = 1e-3
 one_step_s = 30.0
@@ -140,3 +140,15 @@ def test_battery_rejects_bad_arguments():
         Battery(0.0)
     with pytest.raises(ValueError, match="must be >= 0"):
         Battery(100.0).step(30.0, -1.0, 0.0)
+
+
+@pytest.mark.parametrize("payload_on", [True, False])
+@pytest.mark.parametrize("alignment_W", [0.0, 10.0])
+def test_every_load_but_the_heater_is_heat_in_the_structure_or_on_the_bench(payload_on, alignment_W):
+    cfg = config()
+    structure_W, bench_W = node_dissipation_W(cfg, 3.0, alignment_W, payload_on)
+    # Energy: the two nodes get exactly the load the battery serves (heater excluded, it heats the oven).
+    assert structure_W + bench_W == pytest.approx(load_W(cfg, 0.0, payload_on) + alignment_W, rel=1e-12)
+    # Place: the drivers and the payload's bench share on the bench, the platform in the structure.
+    assert bench_W == pytest.approx((3.0 if payload_on else 0.0) + alignment_W)
+    assert structure_W >= cfg.base_load_W

@@ -49,6 +49,8 @@ def test_numbers_written_the_pyyaml_way_are_coerced():
         ({"seed": 1.5}, r"^seed=1\.5: expected a whole number"),
         ({"bench": {"input_fibre": {"focal_length_um": 300, "fibre_to_lens_um": 200}}},
          r"^bench\.input_fibre\.fibre_to_lens_um=200\.0: must exceed focal_length_um=300"),
+        ({"thermal": {"bench": {"dissipation_W": 20}}},
+         r"^thermal\.bench\.dissipation_W=20\.0: the bench's heat is part of power\.payload_load_W \(15 W\)"),
     ],
 )
 def test_bad_values_name_the_field_the_value_and_the_fix(data, message):

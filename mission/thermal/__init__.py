@@ -1,5 +1,6 @@
 """Thermal physics of the satellite: a lumped RC network (structure -> bench -> oven), the
-oven's PI heater, the orbital heat loads (albedo and Earth IR by geometry), and the bench's thermal expansion that moves the input fibre.
+oven's PI heater, the orbital heat loads (albedo and Earth IR by geometry), and the bench's
+thermal expansion that moves the input fibre.
 
 Pure models: floats and numpy arrays in, no simulation framework.
 """

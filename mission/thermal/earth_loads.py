@@ -4,8 +4,8 @@ A flat surface facing nadir at radius ``r = H R`` from a spherical Earth of radi
 sees the whole visible cap (central angle ``lambda < lambda_0 = arccos(1/H)``). Its view
 factor to Earth is the classic plate-to-sphere result (Gilmore, *Spacecraft Thermal Control
 Handbook* vol. 1, 2nd ed., 2002, ch. 2, planetary view factors; Howell's *Catalog of
-Radiation Heat Transfer Configuration Factors*, differential plane element whose normal passes through the sphere's
-centre):
+Radiation Heat Transfer Configuration Factors*, differential plane element whose normal
+passes through the sphere's centre):
 
     F = 1 / H^2 = (R / (R + h))^2.
 
@@ -47,7 +47,7 @@ EARTH_MEAN_RADIUS_M = 6_371_008.8
 
 # Cap quadrature: Gauss-Legendre in the central angle, midpoint in azimuth. The integrand has
 # a kink at the terminator, so convergence is algebraic there; 96 x 192 nodes agree with
-# 384 x 768 to < 2e-4 of F at every zenith angle (checked by the tests against 1/H^2).
+# 384 x 768 to < 1e-6 at every zenith angle (design/earth_loads.md).
 _N_RING = 96
 _N_AZIMUTH = 192
 # Table resolution (see albedo_view_factor for the interpolation error).
@@ -59,8 +59,8 @@ _N_ZENITH = round(180.0 / _ZENITH_STEP_DEG) + 1
 def nadir_view_factor(altitude_m, earth_radius_m: float = EARTH_MEAN_RADIUS_M):
     """View factor from a nadir-facing plate to a spherical Earth, ``(R / (R + h))^2``.
 
-    Gilmore (2002) ch. 2; Howell's catalog (plane element facing the sphere). 0.862 at 500 km, 0.881 at 420 km, 0.812 at
-    700 km.
+    Gilmore (2002) ch. 2; Howell's catalog (plane element facing the sphere). 0.860 at
+    500 km, 0.880 at 420 km, 0.812 at 700 km.
 
     Args:
         altitude_m: height of the plate above the sphere [m], scalar or array (> 0).

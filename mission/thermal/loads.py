@@ -53,8 +53,10 @@ class EnvironmentLoads:
         Args:
             t_s: sample times [s].
             sunlit_fraction: visible fraction of the solar disc at each sample, in [0, 1].
-            albedo_view_factor: ``K`` at each sample (:func:`~mission.thermal.earth_loads.albedo_view_factor`).
-            earth_view_factor: ``F`` at each sample (:func:`~mission.thermal.earth_loads.nadir_view_factor`).
+            albedo_view_factor: ``K`` at each sample
+                (:func:`~mission.thermal.earth_loads.albedo_view_factor`).
+            earth_view_factor: ``F`` at each sample
+                (:func:`~mission.thermal.earth_loads.nadir_view_factor`).
             cfg: the thermal section. A fixed ``environment.earth_view_factor`` replaces ``F``
                 and scales ``K`` by the same ratio (the attitude's share of the Earth seen).
         """
@@ -114,7 +116,8 @@ def sun_tracking_terms_W(cfg: ThermalConfig) -> tuple[float, float]:
     f = SUN_TRACKING_VIEW_FACTOR if env.earth_view_factor is None else env.earth_view_factor
     solar_W = st.absorptivity * env.solar_constant_W_per_m2 * st.sun_facing_area_m2
     # Albedo is sunlight reflected by Earth: same absorptivity, same on/off as the sun.
-    albedo_W = st.absorptivity * env.solar_constant_W_per_m2 * env.albedo_fraction * f * st.earth_facing_area_m2
+    albedo_W = (st.absorptivity * env.solar_constant_W_per_m2 * env.albedo_fraction * f
+                * st.earth_facing_area_m2)
     # Kirchhoff: a grey surface absorbs IR with its IR emissivity.
     earth_ir_W = st.emissivity * env.earth_ir_W_per_m2 * f * st.earth_facing_area_m2
     return solar_W + albedo_W, earth_ir_W

@@ -76,7 +76,8 @@ def heat_balance_W(cfg: ThermalConfig, temperatures_K, absorbed_W: float, struct
     st = cfg.structure
     g_sb = cfg.bench.conductance_to_structure_W_per_K
     g_bo = cfg.oven.conductance_to_bench_W_per_K
-    rad = st.emissivity * STEFAN_BOLTZMANN_W_PER_M2_K4 * st.area_m2 * (ts ** 4 - cfg.environment.deep_space_K ** 4)
+    esa = st.emissivity * STEFAN_BOLTZMANN_W_PER_M2_K4 * st.area_m2
+    rad = esa * (ts ** 4 - cfg.environment.deep_space_K ** 4)
     return np.array([absorbed_W + structure_W - rad + g_sb * (tb - ts),
                      bench_W + g_sb * (ts - tb) + g_bo * (to - tb),
                      heater_W + g_bo * (tb - to)])
