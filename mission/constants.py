@@ -11,6 +11,7 @@ __all__ = [
     "ZERO_CELSIUS_K",
     "EARTH_MU_M3_S2",
     "EARTH_RADIUS_M",
+    "EARTH_MEAN_RADIUS_M",
     "SUN_RADIUS_M",
     "SECONDS_PER_HOUR",
     "SECONDS_PER_DAY",
@@ -28,6 +29,9 @@ ZERO_CELSIUS_K = 273.15
 EARTH_MU_M3_S2 = 3.986004418e14
 #: Earth's equatorial radius [m] (WGS84 semi-major axis), used as the radius of the shadowing sphere.
 EARTH_RADIUS_M = 6_378_137.0
+#: Earth's mean radius R1 [m] (IUGG; Moritz, *Geodetic Reference System 1980*): the sphere of the
+#: view-factor and albedo integrals (thermal loads).
+EARTH_MEAN_RADIUS_M = 6_371_008.8
 #: Nominal solar radius [m] (IAU 2015 Resolution B3: 695,700 km; 696,000 km is the classic
 #: value used here, as in Montenbruck & Gill, *Satellite Orbits*, 2000, Sec. 3.4.2).
 SUN_RADIUS_M = 696_000_000.0

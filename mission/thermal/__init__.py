@@ -1,5 +1,6 @@
 """Thermal physics of the satellite: a lumped RC network (structure -> bench -> oven), the
-oven's PI heater, and the bench's thermal expansion that moves the input fibre.
+oven's PI heater, the orbital heat loads (albedo and Earth IR by geometry), and the bench's
+thermal expansion that moves the input fibre.
 
 Pure models: floats and numpy arrays in, no simulation framework.
 """
@@ -14,6 +15,7 @@ from typing import Any
 _EXPORTS = {
     "BenchNodeConfig": "config",
     "EnvironmentConfig": "config",
+    "EnvironmentLoads": "loads",
     "InitialTemperaturesConfig": "config",
     "NODES": "network",
     "OvenConfig": "config",
@@ -22,9 +24,12 @@ _EXPORTS = {
     "ThermalConfig": "config",
     "ThermalNetwork": "network",
     "ThermalState": "network",
+    "albedo_view_factor": "earth_loads",
     "fibre_offset_um": "network",
+    "heat_balance_W": "network",
     "heater_limit_W": "heater",
-    "structure_load_W": "network",
+    "nadir_view_factor": "earth_loads",
+    "structure_load_W": "loads",
 }
 
 __all__ = sorted(_EXPORTS)
