@@ -11,7 +11,7 @@ from .api import BenchmarkResult, SimulationResult, benchmark, load_scenario, si
 from .errors import MissionError, ModelFileError, ScenarioError
 from .scenario import Scenario
 
-__version__ = "0.1.0"
+from ._version import __version__
 
 __all__ = ["BenchmarkResult", "MissionError", "ModelFileError", "Scenario", "ScenarioError", "SimulationResult",
            "__version__", "benchmark", "load_scenario", "simulate"]

@@ -46,7 +46,7 @@ def main(argv: list[str] | None = None) -> int:
         print(_usage())
         return 0
     if args[0] == "--version":
-        from .. import __version__
+        from .._version import __version__
 
         print(f"mission {__version__}")
         return 0

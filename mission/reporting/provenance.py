@@ -18,7 +18,7 @@ def write_provenance(out_dir: Path, scenario_yaml: str, argv: list[str], seed: i
     import numpy
     import scipy
 
-    from .. import __version__
+    from .._version import __version__
 
     out_dir = Path(out_dir)
     write_text(out_dir / "scenario.resolved.yaml", scenario_yaml)

@@ -19,7 +19,7 @@ from typing import Any
 
 import pandas as pd
 
-from .. import __version__
+from .._version import __version__
 from ..experiment.trials import draw_trials, run_trials_with
 from ..controllers.config import SACConfig
 from ..controllers.sac import MDP_KEYS, Policy, SACController

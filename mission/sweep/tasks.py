@@ -221,7 +221,7 @@ def plan(scenario, controllers: list[str], seeds: int, orbits: float, chunk_orbi
     orbit, which a worker keeps for the next task (an orbit depends on the segment and the
     orbit fields, not on the seed). The manifest lists the tasks by variant, seed, segment.
     """
-    from .. import __version__
+    from .._version import __version__
 
     variants = build_variants(scenario)
     segs = segments(orbits, chunk_orbits)
