@@ -8,7 +8,9 @@ dotted YAML path, the value and what is accepted.
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
+from datetime import timedelta
 from pathlib import Path
 from typing import Any
 
@@ -16,6 +18,7 @@ import yaml
 
 from .schema import describe, parse, resolve_path, spec, split_path, to_plain
 from .errors import MissionError, ScenarioError
+from .yamlio import load_yaml_text, read_yaml_file
 from .experiment.config import BenchmarkConfig
 from .controllers.config import ControllersConfig
 from .disturbances import DisturbanceConfig
@@ -26,7 +29,12 @@ from .thermal.config import ThermalConfig
 from .source.config import BenchConfig, SourceConfig
 from .sweep.config import SweepConfig
 
-__all__ = ["Scenario", "load_scenario", "scenario_from_dict", "dump_scenario", "apply_changes", "parse_assignments"]
+#: The longest mission one run may cover (orbits x period) [days]: ten years.
+MAX_MISSION_DAYS = 3660
+#: A scenario's name becomes a folder under reports/: nothing that could climb out of it.
+_SAFE_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]{0,63}$")
+
+__all__ = ["MAX_MISSION_DAYS", "Scenario", "load_scenario", "scenario_from_dict", "dump_scenario", "apply_changes", "parse_assignments"]
 
 
 @dataclass(frozen=True)
@@ -63,10 +71,29 @@ class Scenario:
         """
         return scenario_from_dict(apply_changes(to_plain(self), changes, _where))
 
+    def check_span(self, orbits: float, where: str = "mission.orbits") -> None:
+        """A mission of ``orbits`` orbits must fit the shipped ephemeris and :data:`MAX_MISSION_DAYS`."""
+        from .orbit.elements import EPHEMERIS_RANGE_UTC, orbit_period_estimate_s, orbit_start_utc
+
+        start = orbit_start_utc(self.orbit)
+        days = orbits * orbit_period_estimate_s(self.orbit) / 86400.0
+        if days > MAX_MISSION_DAYS:
+            raise ScenarioError(where, orbits, f"{days:.0f} days of mission; at most {MAX_MISSION_DAYS} days "
+                                "(split longer studies into runs)")
+        first, last = EPHEMERIS_RANGE_UTC
+        end = start + timedelta(days=days)
+        if start < first or end > last:
+            raise ScenarioError("orbit.start_utc", start.isoformat(), f"the mission ({start:%Y-%m-%d} to {end:%Y-%m-%d}) "
+                                f"must lie within the shipped Sun ephemeris (DE421: {first:%Y-%m-%d} to {last:%Y-%m-%d})")
+
     def validate(self, path: str) -> None:
         """Cross-section checks: sweep paths that name no field, budgets that can never be met."""
+        if not _SAFE_NAME.match(self.name):
+            raise ScenarioError("name", self.name, "a short name for the report folder: letters, digits, '.', '_' or "
+                                "'-', starting with a letter or digit, at most 64 characters")
         for i, axis in enumerate(self.sweep.grid):
             resolve_path(Scenario, axis.path, f"sweep.grid[{i}].path")
+        self.check_span(self.mission.orbits, "mission.orbits")
         sac = self.controllers.sac
         s = self.schedule
         step = sac.t_step_s if "sac" in self.mission.controllers else 1.0
@@ -122,9 +149,9 @@ def parse_assignments(items: list[str] | tuple[str, ...], where: str = "--set") 
             raise MissionError(f"{where} {item!r}: write PATH=VALUE, e.g. {where} thermal.oven.setpoint_C=30")
         key, text = (part.strip() for part in item.split("=", 1))
         try:
-            value = yaml.safe_load(text) if text else ""
-        except yaml.YAMLError:
-            value = text
+            value = load_yaml_text(text, f"{where} {key}") if text else ""
+        except MissionError:
+            value = text  # not YAML on its own (e.g. a: b): the schema checks it as a string
         out[key] = value
     return out
 
@@ -145,18 +172,7 @@ def load_scenario(path: str | Path) -> Scenario:
         MissionError: the file is missing or is not valid YAML.
         ScenarioError: a field is unknown, of the wrong type or out of range.
     """
-    p = Path(path)
-    if not p.is_file():
-        raise MissionError(f"scenario file {str(p)!r} not found: give the path of a YAML scenario, e.g. scenarios/leo.yaml")
-    try:
-        data = yaml.safe_load(p.read_text(encoding="utf-8"))
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
-        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
-        raise MissionError(f"{p}: not valid YAML{where}: {problem}") from None
-    except UnicodeDecodeError:
-        raise MissionError(f"{p}: not a text file; a scenario is a UTF-8 YAML file") from None
+    data = read_yaml_file(path)
     return scenario_from_dict(data)
 
 

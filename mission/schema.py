@@ -26,6 +26,10 @@ __all__ = ["spec", "parse", "to_plain", "describe", "FieldDoc", "split_path", "r
 T = TypeVar("T")
 
 _NUMBER = re.compile(r"^[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$")
+#: The longest list any scenario field accepts (stations, events, sweep values).
+MAX_LIST_ITEMS = 1000
+#: The longest string any scenario field accepts.
+MAX_STRING_CHARS = 10_000
 _TOKEN = re.compile(r"^([A-Za-z_][A-Za-z0-9_]*)(?:\[(\d+)\])?$")
 
 
@@ -120,6 +124,8 @@ def _coerce(tp: Any, value: Any, path: str, meta: Mapping[str, Any]) -> Any:
         args = get_args(tp)
         if isinstance(value, (str, bytes, Mapping)) or not isinstance(value, (list, tuple)):
             raise ScenarioError(path, value, f"expected a {_type_name(tp)} ({doc})")
+        if len(value) > MAX_LIST_ITEMS:
+            raise ScenarioError(path, f"<list of {len(value)}>", f"at most {MAX_LIST_ITEMS} entries ({doc})")
         if len(args) == 2 and args[1] is Ellipsis:
             elem_types = [args[0]] * len(value)
         else:
@@ -136,6 +142,8 @@ def _coerce(tp: Any, value: Any, path: str, meta: Mapping[str, Any]) -> Any:
     if tp is str:
         if not isinstance(value, str):
             raise ScenarioError(path, value, f"expected a string ({doc})")
+        if "\x00" in value or len(value) > MAX_STRING_CHARS:
+            raise ScenarioError(path, value, f"a string of at most {MAX_STRING_CHARS} characters and no NUL ({doc})")
         return value
     if tp in (float, int):
         num: Any = value

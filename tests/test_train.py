@@ -41,4 +41,4 @@ def test_bad_override_is_one_line(tmp_path):
     assert proc.returncode == 2 and "Traceback" not in proc.stderr
     assert "controllers.sac.gamma=2.0: must be >= 0 and <= 1" in proc.stderr.strip().splitlines()[-1]
     proc = _train("--steps", "10", "--resume", str(tmp_path / "nothing"))
-    assert proc.returncode == 2 and "no checkpoint.zip there" in proc.stderr
+    assert proc.returncode == 2 and "--resume" in proc.stderr and "no such folder" in proc.stderr

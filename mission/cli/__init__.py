@@ -11,6 +11,7 @@ import argparse
 import functools
 import sys
 from collections.abc import Callable
+from pathlib import Path
 from typing import TYPE_CHECKING
 
 from ..errors import MissionError
@@ -19,7 +20,8 @@ from ..reporting.provenance import write_provenance
 if TYPE_CHECKING:
     from ..scenario import Scenario
 
-__all__ = ["guarded", "write_provenance", "EXIT_USAGE", "EXIT_INTERRUPTED", "add_set_option", "scenario_with_sets", "Formatter"]
+__all__ = ["guarded", "write_provenance", "EXIT_USAGE", "EXIT_INTERRUPTED", "add_set_option", "scenario_with_sets", "Formatter", "apply_flags",
+           "check_workers", "add_force_option", "stamp", "claim_out"]
 
 EXIT_USAGE = 2
 EXIT_INTERRUPTED = 130
@@ -38,6 +40,12 @@ def guarded(main: Callable[..., int]) -> Callable[..., int]:
         except KeyboardInterrupt:
             print("interrupted: finished outputs are kept, nothing half-written was left", file=sys.stderr)
             return EXIT_INTERRUPTED
+        except OSError as exc:  # a full disk, a read-only folder, a path that is a file: one line with the path
+            where = exc.filename or "a file"
+            what = exc.strerror or type(exc).__name__
+            print(f"error: {where}: {what}; free some space or choose another folder with --out "
+                  "(finished outputs are kept)", file=sys.stderr)
+            return EXIT_USAGE
 
     return wrapper
 
@@ -60,3 +68,52 @@ def scenario_with_sets(path: str, sets: list[str]) -> Scenario:
     scenario = load_scenario(path)
     changes = parse_assignments(sets)
     return scenario.replace("--set", **changes) if changes else scenario
+
+
+def apply_flags(scenario: Scenario, flags: dict[str, tuple[str, object]]) -> Scenario:
+    """Apply ``{"--orbits": ("mission.orbits", 45.0), ...}`` (None values skipped) through the schema.
+
+    A number typed on the command line meets the same limits as one in the YAML file (one
+    size/limit policy): ``--orbits inf`` or ``--seed -5`` is a one-line error naming the flag.
+    """
+    from ..errors import ScenarioError
+
+    changes = {path: value for path, value in flags.values() if value is not None}
+    if not changes:
+        return scenario
+    try:
+        return scenario.replace("command line", **changes)
+    except ScenarioError as exc:
+        flag = next((f for f, (path, v) in flags.items() if path == exc.path and v is not None), None)
+        if flag is None:
+            raise
+        raise MissionError(f"{flag}={flags[flag][1]!r} ({exc.path}): {exc.expected}") from None
+
+
+#: More local worker processes than this is a typo, not a plan (each holds a whole mission).
+MAX_WORKERS = 256
+
+
+def check_workers(workers: int | None, flag: str = "--workers") -> None:
+    """Reject a negative or absurd worker count with one line."""
+    if workers is not None and not 0 <= workers <= MAX_WORKERS:
+        raise MissionError(f"{flag}={workers}: must be between 0 (in this process) and {MAX_WORKERS}")
+
+
+def add_force_option(parser: argparse.ArgumentParser) -> None:
+    """``--force``: replace the outputs of an earlier run in ``--out`` (a folder mission wrote only)."""
+    parser.add_argument("--force", action="store_true", help="replace an earlier run's outputs in --out")
+
+
+def stamp() -> str:
+    """The UTC time stamp that names default output folders (``20261215T114500Z``)."""
+    from datetime import datetime, timezone
+
+    return datetime.now(timezone.utc).strftime("%Y%m%dT%H%M%SZ")
+
+
+def claim_out(out: Path, kind: str, force: bool, argv: list[str], prog: str, resume: bool = False):
+    """Claim the output folder for this command (see :mod:`mission.reporting.outdir`)."""
+    from ..reporting.outdir import claim
+
+    return claim(out, kind, force=force, resume=resume, command=" ".join([prog, *argv]))

@@ -13,8 +13,8 @@ import sys
 from pathlib import Path
 
 from ..controllers.config import CONTROLLER_NAMES
-from ..errors import MissionError
-from . import Formatter, add_set_option, guarded, scenario_with_sets
+from . import (Formatter, add_force_option, add_set_option, apply_flags, check_workers, claim_out, guarded,
+               scenario_with_sets, stamp)
 
 __all__ = ["main"]
 
@@ -38,9 +38,10 @@ def _parser(prog: str | None = None) -> argparse.ArgumentParser:
                         help=f"comma-separated, from: {', '.join(CONTROLLER_NAMES)}")
     parser.add_argument("--seed", type=int, default=None, help="seed (default: the scenario's)")
     parser.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
-    parser.add_argument("--out", default=None, help="output folder (default reports/<scenario>/benchmark)")
+    parser.add_argument("--out", default=None, help="output folder (default reports/<scenario>/benchmark-<UTC stamp>)")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     add_set_option(parser)
+    add_force_option(parser)
     return parser
 
 
@@ -53,16 +54,16 @@ def main(argv: list[str] | None = None, prog: str | None = None) -> int:
     from ..controllers.registry import make_controller, parse_names
     argv = list(sys.argv[1:] if argv is None else argv)
     args = _parser(prog).parse_args(argv)
-    scenario = scenario_with_sets(args.scenario, args.set)
-    trials = args.trials if args.trials is not None else scenario.benchmark.trials
-    if trials < 1:
-        raise MissionError(f"--trials={trials}: must be >= 1")
-    seed = args.seed if args.seed is not None else scenario.seed
+    check_workers(args.workers)
+    scenario = apply_flags(scenario_with_sets(args.scenario, args.set),
+                           {"--trials": ("benchmark.trials", args.trials), "--seed": ("seed", args.seed)})
+    trials, seed = scenario.benchmark.trials, scenario.seed
     names = parse_names(args.controllers)
     for name in names:
         make_controller(name, scenario)  # fail fast (a missing model file) before any work
-    out = Path(args.out) if args.out else Path("reports") / scenario.name / "benchmark"
-    run = benchmark_job(scenario, names, trials, seed, out, workers=args.workers, progress=not args.quiet, argv=argv)
+    out = Path(args.out) if args.out else Path("reports") / scenario.name / f"benchmark-{stamp()}"
+    with claim_out(out, "benchmark", args.force, argv, prog or "python -m mission.benchmark"):
+        run = benchmark_job(scenario, names, trials, seed, out, workers=args.workers, progress=not args.quiet, argv=argv)
     with pd.option_context("display.width", 120, "display.max_columns", 20):
         print(run.auc.to_string(index=False, float_format=lambda v: f"{v:.4f}"))
     print(f"{trials} trials x {len(names)} controllers in {run.wall_s:.1f} s; wrote {out}/trials.csv, auc.csv, roc.png")

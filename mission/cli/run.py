@@ -21,11 +21,11 @@ from __future__ import annotations
 import argparse
 import sys
 import time
-from datetime import datetime, timezone
 from pathlib import Path
 
 from ..errors import MissionError
-from . import Formatter, add_set_option, guarded, scenario_with_sets
+from . import (Formatter, add_force_option, add_set_option, apply_flags, check_workers, claim_out, guarded,
+               scenario_with_sets, stamp)
 
 __all__ = ["main"]
 
@@ -76,6 +76,7 @@ def _parser(prog: str | None = None) -> argparse.ArgumentParser:
                                                          "$DASK_SCHEDULER_ADDRESS; 'local' forces the local pool)")
     sweep.add_argument("--resume", default=None, metavar="DIR", help="continue the sweep in DIR: run only its missing tasks")
     add_set_option(parser)
+    add_force_option(parser)
     return parser
 
 
@@ -84,6 +85,7 @@ def main(argv: list[str] | None = None, prog: str | None = None) -> int:
     """Run the mission for each controller and write the report (or run a sweep)."""
     argv = list(sys.argv[1:] if argv is None else argv)
     args = _parser(prog).parse_args(argv)
+    args.prog = prog or "python -m mission.run"
     if args.scenario is None and args.resume is None:
         raise MissionError("give a scenario file, e.g. python -m mission.run scenarios/leo.yaml (or --resume DIR)")
     if args.resume is not None:
@@ -102,19 +104,18 @@ def _single(args, argv: list[str], scenario) -> int:
 
     from ..engine.job import mission_job
 
-    orbits = args.orbits if args.orbits is not None else scenario.mission.orbits
-    if not orbits > 0:
-        raise MissionError(f"--orbits={orbits:g}: must be > 0")
-    seed = args.seed if args.seed is not None else scenario.seed
+    scenario = apply_flags(scenario, {"--orbits": ("mission.orbits", args.orbits), "--seed": ("seed", args.seed)})
+    orbits, seed = scenario.mission.orbits, scenario.seed
     names = _controllers(args.controllers, scenario)
-    stamp = datetime.now(timezone.utc).strftime("%Y%m%dT%H%M%SZ")
-    out = Path(args.out) if args.out else Path("reports") / scenario.name / stamp
+    out = Path(args.out) if args.out else Path("reports") / scenario.name / stamp()
+    claim = claim_out(out, "run", args.force, argv, args.prog)
     print(f"{scenario.name}: propagating {orbits:g} orbits ...", file=sys.stderr)
     bar = tqdm(total=len(names) * orbits, unit="orbit", desc="mission", disable=args.quiet, file=sys.stderr)
     try:
         run = mission_job(scenario, names, seed, orbits, out, argv, progress=bar.update, on_start=bar.set_postfix_str)
     finally:
         bar.close()
+        claim.release()
     summary = pd.read_csv(out / "summary.csv")
     cols = ["controller", "recalibrations", "aligned_fraction", "roc_auc", "median_time_to_align_s", "uptime", "pass_uptime",
             "alignment_energy_Wh", "heater_energy_Wh", "min_state_of_charge"]
@@ -152,7 +153,7 @@ def _sweep(args, argv: list[str], scenario=None) -> int:
     elif args.out:
         out = Path(args.out)
     else:
-        out = Path("reports") / scenario.name / datetime.now(timezone.utc).strftime("%Y%m%dT%H%M%SZ")
+        out = Path("reports") / scenario.name / stamp()
     # Without a scenario file, --resume repeats the manifest's options; given ones must match it.
     recorded = manifest if (manifest is not None and args.scenario is None) else {}
     orbits = args.orbits if args.orbits is not None else recorded.get("orbits", scenario.mission.orbits)
@@ -161,19 +162,19 @@ def _sweep(args, argv: list[str], scenario=None) -> int:
     base_seed = args.seed if args.seed is not None else recorded.get("base_seed", scenario.seed)
     default_names = ",".join(recorded["controllers"]) if recorded else None
     names = _controllers(args.controllers or default_names, scenario)
-    if not orbits > 0:
-        raise MissionError(f"--orbits={orbits:g}: must be > 0")
-    if seeds < 1:
-        raise MissionError(f"--seeds={seeds}: must be >= 1")
-    if not chunk > 0:
-        raise MissionError(f"--chunk-orbits={chunk:g}: must be > 0")
-    if args.workers is not None and args.workers < 0:
-        raise MissionError(f"--workers={args.workers}: must be >= 0 (0 runs the tasks in this process)")
+    # Typed numbers meet the scenario's own limits (the recorded ones were checked when recorded).
+    apply_flags(scenario, {"--orbits": ("mission.orbits", args.orbits), "--seeds": ("sweep.seeds", args.seeds),
+                           "--chunk-orbits": ("sweep.chunk_orbits", args.chunk_orbits), "--seed": ("seed", args.seed)})
+    check_workers(args.workers)
+    claim = claim_out(out, "sweep", args.force, argv, args.prog, resume=args.resume is not None)
     scheduler = scheduler_address(args.scheduler)
     if scheduler and args.workers is not None:
         print(f"note: --workers is ignored: the tasks run on the Dask cluster at {scheduler}", file=sys.stderr)
-    info = run_sweep(scenario, names, seeds, orbits, chunk, base_seed, out, workers=args.workers, scheduler=scheduler,
-                     resume=args.resume is not None, quiet=args.quiet, argv=argv)
+    try:
+        info = run_sweep(scenario, names, seeds, orbits, chunk, base_seed, out, workers=args.workers, scheduler=scheduler,
+                         resume=args.resume is not None, quiet=args.quiet, argv=argv)
+    finally:
+        claim.release()
     comp = pd.read_csv(out / "comparison.csv")
     if len(comp):
         values = value_columns(RunStore(out).read_manifest())

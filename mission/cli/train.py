@@ -12,7 +12,7 @@ import json
 import sys
 from pathlib import Path
 
-from . import Formatter, guarded, scenario_with_sets
+from . import Formatter, add_force_option, apply_flags, claim_out, guarded, scenario_with_sets, stamp
 
 __all__ = ["main"]
 
@@ -34,7 +34,7 @@ def _parser(prog: str | None = None) -> argparse.ArgumentParser:
     parser.add_argument("scenario", help="scenario YAML, e.g. scenarios/leo.yaml")
     parser.add_argument("--steps", type=int, default=None, help="total environment steps (default: controllers.sac.total_steps)")
     parser.add_argument("--seed", type=int, default=None, help="training seed (default: the scenario's)")
-    parser.add_argument("--out", default=None, help="run folder (default reports/<scenario>/train)")
+    parser.add_argument("--out", default=None, help="run folder (default reports/<scenario>/train-<UTC stamp>)")
     parser.add_argument("--resume", default=None, metavar="DIR", help="continue the run in DIR from its last checkpoint")
     parser.add_argument("--export", default=None, metavar="PATH", help="also write the best policy to PATH (e.g. models/sac_leo.safetensors)")
     parser.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
@@ -42,6 +42,7 @@ def _parser(prog: str | None = None) -> argparse.ArgumentParser:
                              "(e.g. --set gamma=0.9)")
     parser.add_argument("--sb3-defaults", action="store_true", help="use stable-baselines3's SAC defaults instead of Table S1 (for comparison)")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_force_option(parser)
     return parser
 
 
@@ -51,11 +52,14 @@ def main(argv: list[str] | None = None, prog: str | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     args = _parser(prog).parse_args(argv)
     sets = [item if "." in item.split("=", 1)[0] else f"controllers.sac.{item.strip()}" for item in args.set]
-    scenario = scenario_with_sets(args.scenario, sets)
+    scenario = apply_flags(scenario_with_sets(args.scenario, sets),
+                           {"--steps": ("controllers.sac.total_steps", args.steps), "--seed": ("seed", args.seed)})
     from ..rl.train import train  # needs the rl extra; a one-line error without it
 
-    result = train(scenario, steps=args.steps, seed=args.seed, out=Path(args.out) if args.out else None,
-                   resume=Path(args.resume) if args.resume else None, export=Path(args.export) if args.export else None,
-                   sb3_defaults=args.sb3_defaults, progress=not args.quiet, argv=argv)
+    out = Path(args.resume or args.out or Path("reports") / scenario.name / f"train-{stamp()}")
+    with claim_out(out, "train", args.force, argv, prog or "python -m mission.train", resume=args.resume is not None):
+        result = train(scenario, out=out,
+                       resume=Path(args.resume) if args.resume else None, export=Path(args.export) if args.export else None,
+                       sb3_defaults=args.sb3_defaults, progress=not args.quiet, argv=argv)
     print(json.dumps(result))
     return 0

@@ -91,7 +91,7 @@ class SACConfig:
     r_scale_um: float = spec(100.0, doc="radius normalisation of the state [um]", gt=0)
     z_scale_um: float = spec(1000.0, doc="axial normalisation of the state, around Z0 [um]", gt=0)
     # Training (python -m mission.train); Table S1 where it gives a value.
-    total_steps: int = spec(300_000, doc="training steps (Table S1: 12 000 000; the issue asks for <= 500 000)", ge=1)
+    total_steps: int = spec(300_000, doc="training steps (Table S1: 12 000 000; the issue asks for <= 500 000)", ge=1, le=100_000_000)
     batch_size: int = spec(128, doc="minibatch size (Table S1: 128)", ge=1)
     learning_rate: float = spec(3e-4, doc="Adam learning rate (Table S1: 3e-4)", gt=0)
     gamma: float = spec(0.0003, doc="discount factor (Table S1 prints 0.0003; kept as printed, see DESIGN.md)", ge=0, le=1)

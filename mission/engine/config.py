@@ -15,8 +15,8 @@ __all__ = ["MissionConfig", "MonitorConfig", "ScheduleConfig"]
 class MonitorConfig:
     """The on-board monitor: compares the measured count rate with what the crystal predicts."""
 
-    interval_s: float = spec(300.0, doc="time between monitor counts while nominal [s]", gt=0)
-    gate_s: float = spec(1.0, doc="monitor counting gate [s]", gt=0)
+    interval_s: float = spec(300.0, doc="time between monitor counts while nominal [s]", ge=1, le=86400)
+    gate_s: float = spec(1.0, doc="monitor counting gate [s]", ge=1e-3, le=3600)
     trigger_fraction: float = spec(0.9, doc="ask for a recalibration when measured / predicted rate falls below this", gt=0, le=1)
     confirmations: int = spec(2, doc="consecutive low counts needed before asking (guards against noise)", ge=1, le=100)
 
@@ -30,7 +30,7 @@ class ScheduleConfig:
     max_alignment_s_per_orbit: float = spec(2400.0, doc="alignment time allowed per orbit [s]", gt=0)
     pass_guard_s: float = spec(120.0, doc="no window may start this close before a ground pass [s]", ge=0)
     align_during_passes: bool = spec(False, doc="allow alignment during ground passes (the source must deliver then)")
-    retry_s: float = spec(120.0, doc="how long a refused request waits before asking again [s]", gt=0)
+    retry_s: float = spec(120.0, doc="how long a refused request waits before asking again [s]", ge=1, le=86400)
 
 
 @dataclass(frozen=True)
@@ -38,9 +38,9 @@ class MissionConfig:
     """What a mission run covers."""
 
     orbits: float = spec(15.0, doc="orbits to simulate (15 ~ one day in LEO)", gt=0, le=100_000)
-    step_s: float = spec(30.0, doc="time step of the orbit, thermal and power models [s]", gt=0, le=600)
+    step_s: float = spec(30.0, doc="time step of the orbit, thermal and power models [s]", ge=1, le=600)
     controllers: tuple[str, ...] = spec(("ha", "sac"), doc="controllers to compare, each in its own run of the same mission")
-    timeline_step_s: float = spec(60.0, doc="sampling of timeline.parquet [s]", gt=0)
+    timeline_step_s: float = spec(60.0, doc="sampling of timeline.parquet [s]", ge=1, le=86400)
     nominal_temperature_C: float | None = spec(None, doc="crystal temperature defining the nominal pair rate; null = the oven setpoint",
                                                ge=-50, le=250)
 

@@ -71,7 +71,7 @@ class OrbitConfig:
 
     tle_line1: str | None = spec(None, doc="TLE line 1 (69 columns, checksum verified)")
     tle_line2: str | None = spec(None, doc="TLE line 2 (69 columns, checksum verified)")
-    altitude_km: float | None = spec(None, doc="mean altitude a - R_earth of the mean elements [km]", gt=0.0)
+    altitude_km: float | None = spec(None, doc="mean altitude a - R_earth of the mean elements [km]", gt=0.0, le=40_000.0)
     inclination_deg: float | None = spec(None, doc="inclination [deg]", ge=0.0, le=180.0)
     eccentricity: float | None = spec(None, doc="eccentricity (default 0)", ge=0.0, lt=1.0)
     raan_deg: float | None = spec(None, doc="right ascension of the ascending node [deg] (default 0)", ge=-360.0, le=360.0)

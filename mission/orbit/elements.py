@@ -3,12 +3,24 @@
 from __future__ import annotations
 
 import math
-from datetime import datetime, timezone
+from datetime import datetime, timedelta, timezone
+from typing import TYPE_CHECKING
 
-from ..constants import EARTH_MU_M3_S2, EARTH_RADIUS_M
+from ..constants import EARTH_MU_M3_S2, EARTH_RADIUS_M, SECONDS_PER_DAY
 from ..errors import ScenarioError
 
-__all__ = ["MIN_PERIGEE_ALTITUDE_KM", "parse_utc", "check_tle", "semi_major_axis_m", "kepler_period_s"]
+if TYPE_CHECKING:
+    from .config import OrbitConfig
+
+__all__ = ["MIN_PERIGEE_ALTITUDE_KM", "MIN_MEAN_MOTION_REV_PER_DAY", "MAX_MEAN_MOTION_REV_PER_DAY", "EPHEMERIS_RANGE_UTC",
+           "parse_utc", "check_tle", "tle_mean_motion_rev_per_day", "orbit_start_utc", "orbit_period_estimate_s", "semi_major_axis_m", "kepler_period_s"]
+
+#: Mean motions of Earth orbits this simulator flies: GEO (1.0027 rev/day) to 150 km (~16.5 rev/day).
+MIN_MEAN_MOTION_REV_PER_DAY = 0.9
+MAX_MEAN_MOTION_REV_PER_DAY = 17.0
+#: The span of the shipped Sun ephemeris, JPL DE421 (skyfield-data): 1899-07-29 to 2053-10-09. A
+#: mission must start and end inside it (a day's margin each side).
+EPHEMERIS_RANGE_UTC = (datetime(1899, 7, 30, tzinfo=timezone.utc), datetime(2053, 10, 8, tzinfo=timezone.utc))
 
 #: Below this perigee altitude an uncontrolled satellite re-enters within days
 #: (drag lifetime at 150 km is ~1 day; e.g. Wertz & Larson, SMAD 3rd ed., Fig. 8-4).
@@ -46,6 +58,9 @@ def check_tle(line1: str, line2: str, where: str = "orbit") -> None:
     from sgp4.io import twoline2rv, verify_checksum
 
     for name, line in (("tle_line1", line1), ("tle_line2", line2)):
+        if len(line.rstrip()) != 69:
+            raise ScenarioError(f"{where}.{name}", line, f"a TLE line has 69 columns, this one {len(line.rstrip())}: "
+                                "copy the whole line")
         try:
             verify_checksum(line)
         except ValueError as exc:
@@ -58,9 +73,20 @@ def check_tle(line1: str, line2: str, where: str = "orbit") -> None:
         line = line2 if name == "tle_line2" else line1
         raise ScenarioError(f"{where}.{name}", line, f"sgp4 rejects it: {_one_line(exc)}") from None
     satrec = Satrec.twoline2rv(line1, line2)
+    revs = tle_mean_motion_rev_per_day(line1, line2)
+    if not MIN_MEAN_MOTION_REV_PER_DAY <= revs <= MAX_MEAN_MOTION_REV_PER_DAY:
+        raise ScenarioError(f"{where}.tle_line2", line2, f"mean motion {revs:g} rev/day: an Earth orbit from LEO to GEO "
+                            f"has {MIN_MEAN_MOTION_REV_PER_DAY:g} to {MAX_MEAN_MOTION_REV_PER_DAY:g}")
     error, _, _ = satrec.sgp4_tsince(0.0)
     if error:
         raise ScenarioError(f"{where}.tle_line2", line2, f"SGP4 cannot propagate it: {SGP4_ERRORS[error]}")
+
+
+def tle_mean_motion_rev_per_day(line1: str, line2: str) -> float:
+    """The TLE's (Kozai) mean motion [rev/day], as SGP4 reads it."""
+    from sgp4.api import Satrec
+
+    return float(Satrec.twoline2rv(line1, line2).no_kozai) * 1440.0 / (2.0 * math.pi)
 
 
 def _one_line(exc: Exception) -> str:
@@ -80,3 +106,22 @@ def kepler_period_s(semi_major_m: float) -> float:
     """Kepler's third law, T = 2 pi sqrt(a^3 / mu) [s] (e.g. Vallado, *Fundamentals of
     Astrodynamics and Applications*, 4th ed., eq. 1-27)."""
     return 2.0 * math.pi * math.sqrt(semi_major_m**3 / EARTH_MU_M3_S2)
+
+
+def orbit_start_utc(cfg: OrbitConfig) -> datetime:
+    """``t = 0`` of a run: ``start_utc``, else the element epoch (mean elements) or the TLE epoch."""
+    if cfg.start_utc is not None:
+        return parse_utc(cfg.start_utc, "orbit.start_utc")
+    if not cfg.uses_tle:
+        return parse_utc(cfg.epoch_utc or "", "orbit.epoch_utc")
+    from sgp4.api import Satrec
+
+    sat = Satrec.twoline2rv(cfg.tle_line1, cfg.tle_line2)
+    return datetime(2000, 1, 1, 12, tzinfo=timezone.utc) + timedelta(days=sat.jdsatepoch + sat.jdsatepochF - 2451545.0)
+
+
+def orbit_period_estimate_s(cfg: OrbitConfig) -> float:
+    """The orbital period [s]: from the TLE's mean motion, or Kepler's law for mean elements."""
+    if cfg.uses_tle:
+        return SECONDS_PER_DAY / tle_mean_motion_rev_per_day(cfg.tle_line1 or "", cfg.tle_line2 or "")
+    return kepler_period_s(semi_major_axis_m(cfg.altitude_km or 0.0))

@@ -65,7 +65,7 @@ class SweepConfig:
                                        factory=tuple)
     seeds: int = spec(1, doc="replicates: independent seeds per variant and controller (--seeds overrides)", ge=1, le=100_000)
     chunk_orbits: float = spec(15.0, doc="orbits per task: a long mission is split into independent segments this long "
-                                         "(--chunk-orbits overrides)", gt=0, le=100_000)
+                                         "(--chunk-orbits overrides)", ge=0.1, le=100_000)
 
     def validate(self, path: str) -> None:
         paths = [a.path for a in self.grid]

@@ -1,0 +1,123 @@
+"""Output folders: one run per folder, claimed and locked, never mixed with another run's files.
+
+:func:`claim` is called before a command writes anything:
+
+* a path that exists and is not a folder is refused;
+* a folder that another live process is writing to (an exclusive ``flock`` on ``.mission.lock``)
+  is refused;
+* a folder that holds another run's outputs (its ``.mission-run.json``) or any other files is
+  refused, unless ``force``: then a folder of ours is emptied first (a folder without our marker
+  is never emptied: it may be the user's);
+* a sweep resumed in its own folder (``resume=True``, same kind) is allowed.
+
+The claim writes the marker and holds the lock until :meth:`Claim.release` (or process exit).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+from dataclasses import dataclass
+from datetime import datetime, timezone
+from pathlib import Path
+from typing import IO, Any
+
+from ..errors import MissionError
+from .files import write_text
+
+__all__ = ["Claim", "claim", "MARKER", "LOCK"]
+
+MARKER = ".mission-run.json"
+LOCK = ".mission.lock"
+
+
+@dataclass
+class Claim:
+    """A claimed output folder; the lock is held while this object lives."""
+
+    path: Path
+    kind: str
+    _lock: IO[Any] | None = None
+
+    def release(self) -> None:
+        """Let other runs claim the folder (its outputs stay)."""
+        if self._lock is not None:
+            self._lock.close()  # closing the descriptor drops the flock
+            self._lock = None
+
+    def __enter__(self) -> Claim:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.release()
+
+
+def _lock(path: Path) -> IO[Any] | None:
+    try:
+        import fcntl
+    except ImportError:  # pragma: no cover - no flock (Windows): the marker check still applies
+        return None
+    handle = open(path / LOCK, "a+")  # noqa: SIM115 - held for the run's life
+    try:
+        fcntl.flock(handle.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        handle.close()
+        raise MissionError(f"{path}: another mission command is writing there right now; wait for it or choose "
+                           "another --out") from None
+    return handle
+
+
+def _ours(path: Path) -> dict[str, Any] | None:
+    try:
+        return json.loads((path / MARKER).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+
+
+def claim(path: str | Path, kind: str, force: bool = False, resume: bool = False, command: str = "") -> Claim:
+    """Claim ``path`` for a run of ``kind`` (``run``, ``sweep``, ``benchmark``, ``source``, ``train``, ...).
+
+    Raises:
+        MissionError: one line naming the folder and the way out (``--force``, another ``--out``).
+    """
+    out = Path(path)
+    if resume and not out.is_dir():
+        raise MissionError(f"--resume {out}: no such folder; start a {kind} with --out {out} first")
+    if out.exists() and not out.is_dir():
+        raise MissionError(f"--out {out}: is a file, not a folder; give a folder for the outputs")
+    out.mkdir(parents=True, exist_ok=True)
+    handle = _lock(out)
+    try:
+        previous = _ours(out)
+        others = [p for p in out.iterdir() if p.name not in (MARKER, LOCK)]
+        if resume:
+            # A folder without the marker (written by the Python API) is checked by the job itself
+            # (a sweep's manifest, a training checkpoint); one with another kind's marker is refused here.
+            if previous is not None and previous.get("kind") != kind:
+                raise MissionError(f"--resume {out}: not a {kind} folder written by mission; start a {kind} with --out "
+                                   "in a new folder")
+        elif others or previous is not None:
+            was = previous.get("kind") if previous is not None else ("sweep" if (out / "manifest.json").is_file() else None)
+            if was == "sweep" and kind == "sweep" and not force:
+                raise MissionError(f"--out {out}: already holds a sweep; continue it with --resume {out}, choose another "
+                                   "--out, or add --force to replace it")
+            if not force:
+                what = (f"the outputs of another {was} ({(previous or {}).get('command', '')!s:.80})"
+                        if was is not None else f"{len(others)} other files")
+                raise MissionError(f"--out {out}: already holds {what}; choose another --out, or add --force to replace it")
+            if was is None:
+                raise MissionError(f"--out {out}: holds files that mission did not write; --force only replaces a "
+                                   "mission output folder, so choose another --out")
+            for p in others:
+                shutil.rmtree(p) if p.is_dir() and not p.is_symlink() else p.unlink()
+        if not resume:
+            write_text(out / MARKER, json.dumps({
+                "kind": kind, "command": command, "pid": os.getpid(),
+                "started_utc": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+            }, indent=2) + "\n")
+    except BaseException:
+        if handle is not None:
+            handle.close()
+        raise
+    return Claim(out, kind, handle)
