@@ -11,17 +11,38 @@ The HA mimics a manual laboratory alignment of the input fibre:
 3. **Alternating searches**: an axial line search along z, then a radial search with a
    four-point square around the current point, and again, each probe judged against the last
    good point with the standardized statistic ``W`` (:func:`w_statistic`) at a one-sided
-   normal threshold (99.5 % axial, 99.9 % radial) plus the minimum-count conditions.
-   A first worse axial step is an overshoot: reverse and shrink the step to 2/3. Two (or
-   three) consecutive results without an improvement send the fibre back to the last good
-   point and end that axis' search. Several cycles (axial + radial) without a significant
-   improvement re-initialise the search at ``Z0`` with the initial steps.
+   normal threshold (99.5 % axial, 99.9 % radial) plus the minimum-count conditions. Each
+   judgement has three outcomes, and they take different branches:
+
+   * **better** (W above the threshold *and* the counts above the "better" floor): accept
+     the probe as the new good point; go on the same way with the same step.
+   * **worse** (W below minus the threshold *and*, axially, the counts above the "worse"
+     floor): a significant loss. A first worse axial step is an overshoot: reverse and
+     shrink the step to 2/3; a radial square whose best probe is worse holds the peak
+     inside it: shrink it to 2/3. The ``worse_to_back``-th (2 or 3) consecutive worse
+     result sends the fibre back to the last good point and ends that axis' search.
+   * **inconclusive** (|W| below the threshold, or a significant W on too few counts): an
+     axial probe first gathers more counts at the same place (the gate doubles, up to its
+     time limit ``axial_gate_s``) and is judged again; still inconclusive, the step is kept
+     (no reversal, no shrink) and the search turns to the other axis (Note 2: "terminate the
+     current axis search in favour of exploring another"). A radial square keeps its step.
+
+   Several cycles (axial + radial) without a significant improvement re-initialise the
+   search at ``Z0`` with the initial steps. Note 2's "decision tree that analyzes up to four
+   previous measurements ... based on consecutive failures" needs no more memory than this:
+   the last good point and one streak counter of consecutive worse results (at most
+   ``worse_to_back`` <= 3 of them, plus the good point: four measurements), so it is
+   implemented as that streak counter.
 4. It never stops by itself after a successful verification: the driver ends it at 90 % of
    the theoretical maximum rate or at the time limit (3600 s).
 
 Each axial or radial measurement counts for at least its minimum gate (default 31 s, the
 paper's t_step; the Methods' "minimum time constraints"), then on until its minimum counts
-or its time limit. How each ambiguity of Note 2 was read: ``design/heuristic.md``.
+or its time limit. The count floors and time limits bind only where the detector sees few
+counts (a dim source on a dark detector: under ~80 counts/s in all at the defaults); a high
+background dilutes the signal's share of the rate, so that W needs the longer gates an
+inconclusive axial probe asks for. How each ambiguity of Note 2 was read:
+``design/heuristic.md``.
 
 The decision state is explicit (:class:`HAState`, ``controller.state``) and every branch
 taken is appended to ``controller.events`` (e.g. ``("overshoot", 266.7)``), so tests and
@@ -89,7 +110,8 @@ class HAConfig:
     radial_confidence: float = spec(0.999, doc="one-sided confidence of a radial decision (paper: 99.9 %)", gt=0.5, lt=1)
     axial_min_gate_s: float = spec(
         31.0, doc="shortest axial measurement [s] (Methods: 'minimum time constraints'; 31 s = the paper's t_step)", ge=0)
-    axial_gate_s: float = spec(60.0, doc="time limit of one axial measurement [s]", gt=0)
+    axial_gate_s: float = spec(
+        60.0, doc="time limit of one axial measurement, counts gathered after an inconclusive look included [s]", gt=0)
     axial_better_min_counts: int = spec(
         5000, doc="counts an axial measurement needs to confirm an improvement; the gate stops when it has them", ge=1)
     axial_worse_min_counts: int = spec(500, doc="counts an axial measurement needs to call a position worse", ge=1)
@@ -150,7 +172,8 @@ class HAState:
         good: the last good point and its measurement (every W is taken against it).
         axial_step_um, radial_step_um: the current steps [um].
         axial_dir: +1 or -1, the direction of the next axial step.
-        streak: consecutive results without improvement in the current search.
+        streak: consecutive significantly worse results in the current search (Note 2's
+            decision tree over the last measurements reduces to this one counter).
         failed_cycles: consecutive axial+radial cycles without an accepted improvement.
         cycles, reinits: counters.
     """
@@ -178,7 +201,10 @@ class HeuristicController(Controller):
         state: the decision state of the current (or last) run.
         events: the branches taken, in order, as tuples ``(kind, *details)``: ``("jump", z)``,
             ``("verify", passed, counts, elapsed_s)``, ``("abort",)``, ``("restart",)``,
-            ``("accept_axial", z)``, ``("overshoot", new_step)``, ``("inconclusive_axial", z)``,
+            ``("accept_axial", z)``, ``("overshoot", new_step)``,
+            ``("more_counts", z, counts, elapsed_s)`` (an inconclusive axial look counted on),
+            ``("inconclusive_axial", z, why)`` and ``("inconclusive_radial", x, y, why)`` (``why``:
+            ``"w"``, W not significant, or ``"counts"``, significant on too few counts),
             ``("accept_radial", x, y)``, ``("radial_shrink", new_step)``,
             ``("back_to_good", (x, y, z))``, ``("cycle_failed", n)``, ``("reinit",)``.
     """
@@ -224,14 +250,39 @@ class HeuristicController(Controller):
         pos = yield from self._move(x, y, z)
         return (yield from self._count(pos, *self._gates(kind)))
 
-    def _judge(self, new: Sample, ref: Sample, z_thr: float, better_min: int, worse_min: int) -> str:
-        """'better', 'worse' or 'inconclusive': W against the threshold and the count conditions."""
+    def _judge(self, new: Sample, ref: Sample, z_thr: float, better_min: int, worse_min: int) -> tuple[str, str]:
+        """``(verdict, why)``: 'better', 'worse' or 'inconclusive', from W, the threshold and the count floors.
+
+        ``why`` says what an inconclusive verdict lacked: ``"w"`` (|W| below the threshold) or
+        ``"counts"`` (W significant, but the new measurement is below its count floor).
+        """
         w = w_statistic(new.counts, new.elapsed_s, ref.counts, ref.elapsed_s, self.config.pseudo_count)
-        if w > z_thr and new.counts >= better_min:
-            return "better"
-        if w < -z_thr and new.counts >= worse_min:
-            return "worse"
-        return "inconclusive"
+        if w > z_thr:
+            return ("better", "") if new.counts >= better_min else ("inconclusive", "counts")
+        if w < -z_thr:
+            return ("worse", "") if new.counts >= worse_min else ("inconclusive", "counts")
+        return "inconclusive", "w"
+
+    def _axial_probe(self, z: float):
+        """Probe ``z`` at the good point's (x, y); count on while W is inconclusive and time is left.
+
+        Returns ``(sample, verdict, why)``. The first look is the usual gate (minimum time, then
+        on to ``axial_better_min_counts`` or the time limit); an inconclusive look doubles the
+        gate, up to ``axial_gate_s`` in all, and is judged again on all its counts. (Judging
+        after each look is a sequential test: with two looks, the default, its false-alarm
+        rate is at most twice the nominal 0.5 %.)
+        """
+        cfg, g = self.config, self.state.good
+        pos = yield from self._move(g.x_um, g.y_um, z)
+        new = yield from self._count(pos, *self._gates("axial"))
+        floors = (cfg.axial_better_min_counts, cfg.axial_worse_min_counts)
+        verdict, why = self._judge(new, g, cfg.z_axial, *floors)
+        while verdict == "inconclusive" and new.elapsed_s < cfg.axial_gate_s:
+            more = yield Measure(min(max(new.elapsed_s, 1.0), cfg.axial_gate_s - new.elapsed_s))
+            new = Sample(*pos, new.counts + int(more.counts), new.elapsed_s + float(more.elapsed_s))
+            self.events.append(("more_counts", new.z_um, new.counts, new.elapsed_s))
+            verdict, why = self._judge(new, g, cfg.z_axial, *floors)
+        return new, verdict, why
 
     # --- the algorithm --------------------------------------------------------------------------
     def run(self, task: AlignTask, rng: np.random.Generator):
@@ -287,21 +338,25 @@ class HeuristicController(Controller):
         improved = False
         while True:
             g = st.good
-            new = yield from self._probe(g.x_um, g.y_um, g.z_um + st.axial_dir * st.axial_step_um, "axial")
-            verdict = self._judge(new, g, cfg.z_axial, cfg.axial_better_min_counts, cfg.axial_worse_min_counts)
+            new, verdict, why = yield from self._axial_probe(g.z_um + st.axial_dir * st.axial_step_um)
             if verdict == "better":
                 st.good, st.streak, improved = new, 0, True
                 self.events.append(("accept_axial", new.z_um))
                 continue  # keep going the same way with the same step
+            if verdict == "inconclusive":
+                # No significant difference even with more counts: keep the step and the
+                # direction, and explore the other axis (the radial search starts from g).
+                self.events.append(("inconclusive_axial", new.z_um, why))
+                return improved
             st.streak += 1
             if st.streak >= cfg.worse_to_back:
                 yield from self._back_to_good(st)
                 return improved
-            # An overshoot (or a step too small to tell): the peak is behind us or near,
-            # so look on the other side of the good point with a finer step.
+            # A significant loss: an overshoot. The peak is behind us, so look on the other
+            # side of the good point with a finer step.
             st.axial_dir = -st.axial_dir
             st.axial_step_um = max(st.axial_step_um * cfg.shrink_factor, cfg.axial_min_step_um)
-            self.events.append(("overshoot", st.axial_step_um) if verdict == "worse" else ("inconclusive_axial", new.z_um))
+            self.events.append(("overshoot", st.axial_step_um))
 
     def _radial(self, st: HAState):
         """Four-point squares around the last good point; True if an improvement was accepted."""
@@ -314,15 +369,20 @@ class HeuristicController(Controller):
                 probes.append((yield from self._probe(g.x_um + dx, g.y_um + dy, g.z_um, "radial")))
             best = max(probes, key=lambda p: p.rate_hz)
             # Acceptance needs the probe to have reached its minimum counts within the time limit.
-            if self._judge(best, g, cfg.z_radial, cfg.radial_min_counts, 1) == "better":
+            verdict, why = self._judge(best, g, cfg.z_radial, cfg.radial_min_counts, 1)
+            if verdict == "better":
                 st.good, st.streak, improved = best, 0, True
                 self.events.append(("accept_radial", best.x_um, best.y_um))
                 continue  # a new square around the better point
+            if verdict == "inconclusive":
+                # The best probe cannot be told from g: keep the square's size, try the other axis.
+                self.events.append(("inconclusive_radial", best.x_um, best.y_um, why))
+                return improved
             st.streak += 1
             if st.streak >= cfg.worse_to_back:
                 yield from self._back_to_good(st)
                 return improved
-            # No probe is better: the peak lies inside the square, so tighten it.
+            # Every probe is significantly worse: the peak lies inside the square, so tighten it.
             st.radial_step_um = max(s * cfg.shrink_factor, cfg.radial_min_step_um)
             self.events.append(("radial_shrink", st.radial_step_um))
 

@@ -41,6 +41,31 @@ def _setup(offset=(0.0, 0.0, 0.0), start_xy=(0.0, 0.0), start_dz=0.0, success_fr
     return bench, task
 
 
+# Benches built for the branches the leo bench never reaches (there, >= 18 500 counts per 31 s gate).
+def _dim(bench):
+    """A dim source on a dark detector: the pump 500x weaker (40 signal counts/s at the peak), 5 dark counts/s.
+
+    (A cooled SNSPD's dark rate is of that order.) At these rates the count floors (5000 / 500)
+    and the 60 s time limits bind: a full 60 s gate holds at most ~2700 counts.
+    """
+    bench.source_rate_hz /= 500.0
+    bench.detector = dataclasses.replace(bench.detector, dark_count_rate_hz=5.0, background_rate_hz=0.0)
+    return bench
+
+
+def _bright_background(bench):
+    """Stray light of 10^6 counts/s (50 ns dead time, SNSPD-like): the signal is 2 % of the rate."""
+    bench.detector = dataclasses.replace(bench.detector, background_rate_hz=1.0e6, dead_time_s=50e-9)
+    return bench
+
+
+def _task(bench, success_fraction=2.0, time_limit_s=3600.0):
+    return AlignTask(
+        max_rate_hz=bench.max_rate_hz, noise_rate_hz=float(bench.detector.rate(0.0)), z0_um=bench.z0_um,
+        stage=bench.stage, start=bench.position, success_fraction=success_fraction, time_limit_s=time_limit_s,
+    )
+
+
 def _drive(ha, bench, task, seed=0, max_requests=400, until=None, before=None):
     """Run the HA's requests on the bench, recording ``(request, reply, events so far)``.
 
@@ -250,6 +275,106 @@ def test_radial_square_shrinks_when_the_peak_is_inside_it():
     _drive(ha, bench, task, until=lambda ev: any(e[0] == "radial_shrink" for e in ev))
     assert ha.events[-1] == ("radial_shrink", pytest.approx(10.0))
     assert ha.state.good.xyz[:2] == pytest.approx((0.0, 0.0), abs=1e-9)
+
+
+# --- count floors, time limits, worse vs inconclusive ----------------------------------------
+def _after(log, events, kind):
+    """The requests made after the first event of ``kind``."""
+    i = _first(events, kind)
+    return [req for req, _, n in log if n > i]
+
+
+def test_the_worse_floor_decides_between_overshoot_and_inconclusive_on_a_dim_source():
+    # At the axial optimum a 1.5 mm step loses ~40 %: W ~ -16, clearly significant, but the
+    # probe registers only ~29 counts/s, ~1700 counts by its 60 s limit.
+    def first_axial(worse_min):
+        bench, _ = _setup()
+        bench = _dim(bench)
+        ha = HeuristicController(HAConfig(axial_step_um=1500.0, axial_worse_min_counts=worse_min))
+        log = _drive(ha, bench, _task(bench), until=lambda ev: len(ev) >= 3)
+        return ha, log
+
+    ha, log = first_axial(500)  # above the floor: a worse step, reversed and shrunk
+    assert ha.events[2] == ("overshoot", pytest.approx(1000.0)) and ha.state.axial_dir == -1
+    ha_high, log_high = first_axial(5000)  # below the floor: not "worse", only inconclusive
+    assert ha_high.events[2][0::2] == ("inconclusive_axial", "counts")
+    assert ha_high.state.axial_step_um == 1500.0 and ha_high.state.axial_dir == 1  # the step is kept
+    # The time limit bound the probe: 31 s, then on to the 60 s limit without reaching 5000 counts.
+    probe = [rep for req, rep, _ in log_high if isinstance(req, Measure)][1:3]
+    assert sum(r.elapsed_s for r in probe) == pytest.approx(60.0) and sum(r.counts for r in probe) < 5000
+    # The trajectories part: back across Z0 at 2/3 the step, or on to the radial square at Z0.
+    z0 = ha.state.good.z_um
+    nxt, nxt_high = _moves(log)[2], _moves(log_high)[2]
+    assert nxt.z_um == pytest.approx(z0 - 1000.0)
+    assert nxt_high.z_um == pytest.approx(z0) and nxt_high.r_um == pytest.approx(HAConfig().radial_step_um)
+
+
+def test_the_better_floor_holds_back_an_improvement_on_a_dim_source():
+    # The optimum 1.5 mm out: +400 um raises the rate by ~20 % (W ~ 6) on ~34 counts/s.
+    def accepted(better_min):
+        bench, _ = _setup(offset=(0.0, 0.0, 1500.0))
+        bench = _dim(bench)
+        ha = HeuristicController(HAConfig(axial_step_um=400.0, axial_better_min_counts=better_min))
+        _drive(ha, bench, _task(bench), until=lambda ev: len(ev) >= 3)
+        return ha.events[2]
+
+    assert accepted(1500)[0] == "accept_axial"
+    assert accepted(5000)[0::2] == ("inconclusive_axial", "counts")
+
+
+def test_the_radial_count_floor_binds_within_the_time_limit_on_a_dim_source():
+    # The optimum 20 um off in y: the +y probe is ~1.8x brighter than g (W ~ 20), on < 2500 counts in 60 s.
+    def first_radial(min_counts):
+        bench, _ = _setup(offset=(0.0, 20.0, 0.0))
+        bench = _dim(bench)
+        ha = HeuristicController(HAConfig(radial_min_counts=min_counts))
+        _drive(ha, bench, _task(bench), max_requests=200,
+               until=lambda ev: any(e[0] in ("accept_radial", "inconclusive_radial") for e in ev))
+        return next(e for e in ha.events if e[0] in ("accept_radial", "inconclusive_radial"))
+
+    assert first_radial(1000)[0] == "accept_radial"
+    event = first_radial(5000)
+    assert event[0] == "inconclusive_radial" and event[3] == "counts"
+
+
+def test_an_inconclusive_axial_probe_gathers_counts_then_keeps_the_step():
+    # The optimum 300 um out, the probe 600 um out: the same coupling on both sides, W ~ N(0, 1).
+    bench, task = _setup(offset=(0.0, 0.0, 300.0), success_fraction=2.0)
+    ha = HeuristicController()
+    log = _drive(ha, bench, task, until=lambda ev: any(e[0] == "inconclusive_axial" for e in ev))
+    kinds = [e[0] for e in ha.events]
+    assert kinds[:4] == ["jump", "verify", "more_counts", "inconclusive_axial"]
+    assert ha.events[2][3] == pytest.approx(HAConfig().axial_gate_s)  # counted on to the 60 s limit
+    assert ha.events[3][2] == "w"
+    assert ha.state.axial_step_um == HAConfig().axial_step_um and ha.state.axial_dir == 1  # no reversal, no shrink
+    # ...and without the extra time (limit = minimum gate) it does not count on.
+    ha2 = HeuristicController(HAConfig(axial_gate_s=31.0))
+    _drive(ha2, *_setup(offset=(0.0, 0.0, 300.0), success_fraction=2.0),
+           until=lambda ev: any(e[0] == "inconclusive_axial" for e in ev))
+    assert [e[0] for e in ha2.events][:3] == ["jump", "verify", "inconclusive_axial"]
+
+
+def test_counting_on_decides_what_a_short_gate_cannot_under_a_bright_background():
+    # 300 um from the axial optimum the coupling is 2.5 % lower. On the leo bench that is W ~ -15
+    # in one 31 s gate; under 10^6 counts/s of stray light the signal is 2 % of the rate and
+    # E[W] = -2.3 at 31 s (decided 39 % of the time), -4.2 after counting on to 240 s (> 95 %).
+    def first_verdicts(background, gate_s, seeds=range(20)):
+        kinds = []
+        for seed in seeds:
+            bench, _ = _setup()
+            if background:
+                bench = _bright_background(bench)
+            ha = HeuristicController(HAConfig(axial_step_um=300.0, axial_gate_s=gate_s))
+            _drive(ha, bench, _task(bench), seed=seed,
+                   until=lambda ev: any(e[0] in ("overshoot", "inconclusive_axial", "accept_axial") for e in ev))
+            kinds.append(next(e[0] for e in ha.events if e[0] in ("overshoot", "inconclusive_axial", "accept_axial")))
+        return kinds
+
+    assert first_verdicts(False, 31.0, range(5)) == ["overshoot"] * 5  # a dark bench decides at once
+    short, long = first_verdicts(True, 31.0), first_verdicts(True, 240.0)
+    # 20 trials each: 7.8 +- 2.2 expected decided with the short gate, >= 19 with the long one.
+    assert short.count("overshoot") <= 12 and long.count("overshoot") >= 16, (short, long)
+    assert "accept_axial" not in short + long  # a worse position is never taken for better
 
 
 # --- repeated failure ------------------------------------------------------------------------
