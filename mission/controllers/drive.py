@@ -12,6 +12,10 @@ of time at the target rate, on the controller's clock, and declares success only
 count reaches the target too; a position whose confirmation failed is not confirmed again. Without it a controller that gates for milliseconds would be
 scored aligned on one lucky reading (a true 85 % passes a 100-count check a third of the
 time); with 10 000 counts a true 88 % passes 1.4 % of the time.
+
+The oracle is not run on a fixed bench: :func:`run_trial` reports its lower bound
+(:func:`mission.controllers.oracle.alignment_bound`, via a controller's ``bound_trial``
+method), the shortest time any controller could need under this rule.
 """
 
 from __future__ import annotations
@@ -159,7 +163,14 @@ class Episode:
 
 def run_trial(controller: Controller, bench: Bench, task: AlignTask, rng: np.random.Generator,
               record_trace: bool = False) -> TrialResult:
-    """Run a controller on a fixed bench until aligned or out of time (the benchmark)."""
+    """Run a controller on a fixed bench until aligned or out of time (the benchmark).
+
+    A controller with a ``bound_trial(bench, task)`` method (the oracle) is not run: its
+    result is that bound, which needs no random numbers.
+    """
+    bound = getattr(controller, "bound_trial", None)
+    if bound is not None:
+        return bound(bench, task)
     episode = Episode(controller, bench, task, rng, record_trace)
     while not episode.done:
         episode.step()

@@ -5,7 +5,7 @@ import pytest
 import simpy
 
 from mission.controllers.base import AlignTask, Controller, Measure, MoveTo
-from mission.controllers.drive import align_process, run_trial
+from mission.controllers.drive import Episode, align_process, run_trial
 from mission.controllers.oracle import Oracle
 from mission.scenario import load_scenario
 from mission.source.model import SourceModel
@@ -20,6 +20,14 @@ def _setup(offset=(10.0, -5.0, 200.0)):
     task = AlignTask(bench.max_rate_hz, float(bench.detector.rate(0.0)), bench.z0_um, bench.stage, bench.position,
                      truth=bench.optimum_position())
     return bench, task
+
+
+def _episode(controller, bench, task, rng):
+    """Run a controller through the driver step by step (run_trial reports the oracle's bound instead)."""
+    episode = Episode(controller, bench, task, rng)
+    while not episode.done:
+        episode.step()
+    return episode.result
 
 
 class Scripted(Controller):
@@ -46,7 +54,7 @@ def test_time_is_the_sum_of_moves_and_gates():
 
 def test_success_is_the_first_measurement_at_90_percent():
     bench, task = _setup()
-    res = run_trial(Oracle(), bench, task, np.random.default_rng(1))
+    res = _episode(Oracle(), bench, task, np.random.default_rng(1))
     assert res.aligned and res.measurements == 1
     assert res.time_to_align_s == pytest.approx(res.move_s + 100 / task.target_rate_hz)
     assert res.final_efficiency == pytest.approx(1.0)
@@ -73,7 +81,7 @@ def test_simpy_process_takes_the_same_time_on_the_clock():
     res = proc.value
     assert res.aligned and env.now == pytest.approx(res.time_to_align_s)
     bench2, task2 = _setup()
-    assert run_trial(Oracle(), bench2, task2, np.random.default_rng(1)).time_to_align_s == pytest.approx(env.now)
+    assert _episode(Oracle(), bench2, task2, np.random.default_rng(1)).time_to_align_s == pytest.approx(env.now)
 
 
 def test_short_lucky_readings_are_confirmed_by_the_referee():

@@ -278,12 +278,6 @@ def test_radial_square_shrinks_when_the_peak_is_inside_it():
 
 
 # --- count floors, time limits, worse vs inconclusive ----------------------------------------
-def _after(log, events, kind):
-    """The requests made after the first event of ``kind``."""
-    i = _first(events, kind)
-    return [req for req, _, n in log if n > i]
-
-
 def test_the_worse_floor_decides_between_overshoot_and_inconclusive_on_a_dim_source():
     # At the axial optimum a 1.5 mm step loses ~40 %: W ~ -16, clearly significant, but the
     # probe registers only ~29 counts/s, ~1700 counts by its 60 s limit.
@@ -341,7 +335,7 @@ def test_an_inconclusive_axial_probe_gathers_counts_then_keeps_the_step():
     # The optimum 300 um out, the probe 600 um out: the same coupling on both sides, W ~ N(0, 1).
     bench, task = _setup(offset=(0.0, 0.0, 300.0), success_fraction=2.0)
     ha = HeuristicController()
-    log = _drive(ha, bench, task, until=lambda ev: any(e[0] == "inconclusive_axial" for e in ev))
+    _drive(ha, bench, task, until=lambda ev: any(e[0] == "inconclusive_axial" for e in ev))
     kinds = [e[0] for e in ha.events]
     assert kinds[:4] == ["jump", "verify", "more_counts", "inconclusive_axial"]
     assert ha.events[2][3] == pytest.approx(HAConfig().axial_gate_s)  # counted on to the 60 s limit
@@ -451,3 +445,22 @@ def test_same_seed_gives_the_same_trace_and_branches():
     a, b, c = once(5), once(5), once(6)
     assert a == b
     assert a[0] != c[0]
+
+
+def test_the_worse_floor_changes_the_benchmark_where_it_binds_and_only_there():
+    from mission.benchmark import run_benchmark
+
+    def trials(scenario, worse_min):
+        ha = HAConfig(axial_worse_min_counts=worse_min)
+        sc = dataclasses.replace(scenario, controllers=dataclasses.replace(scenario.controllers, ha=ha))
+        return run_benchmark(sc, ["ha"], 6, seed=4, progress=False)
+
+    src = _SCENARIO.source
+    dim = dataclasses.replace(_SCENARIO, source=dataclasses.replace(
+        src, pump=dataclasses.replace(src.pump, power_mW=src.pump.power_mW / 500),
+        detector=dataclasses.replace(src.detector, dark_count_rate_hz=5.0, background_rate_hz=0.0)))
+    # leo: >= 18 500 counts in every 31 s gate, so a floor of 1 or 5000 cannot matter (the same trials).
+    assert trials(_SCENARIO, 1).equals(trials(_SCENARIO, 5000))
+    a, b = trials(dim, 1), trials(dim, 5000)
+    assert not a.equals(b)
+    assert (a.measurements != b.measurements).any()
