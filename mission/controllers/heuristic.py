@@ -25,14 +25,20 @@ The HA mimics a manual laboratory alignment of the input fibre:
      axial probe first gathers more counts at the same place (the gate doubles, up to its
      time limit ``axial_gate_s``) and is judged again; still inconclusive, the step is kept
      (no reversal, no shrink) and the search turns to the other axis (Note 2: "terminate the
-     current axis search in favour of exploring another"). A radial square keeps its step.
+     current axis search in favour of exploring another"). Note 2 gives the radial search
+     no "worse" rule: a square without a better probe shrinks, inconclusive or not (kept at
+     its size it would only repeat itself; when its probes straddle the peak, only a
+     smaller square gets closer). Such squares are logged as ``inconclusive_radial``.
+
+   An axial step that would leave the stage's travel turns back before it is taken (a
+   step clipped at the limit would only re-measure the good point, inconclusively).
 
    Several cycles (axial + radial) without a significant improvement re-initialise the
    search at ``Z0`` with the initial steps. Note 2's "decision tree that analyzes up to four
    previous measurements ... based on consecutive failures" needs no more memory than this:
-   the last good point and one streak counter of consecutive worse results (at most
-   ``worse_to_back`` <= 3 of them, plus the good point: four measurements), so it is
-   implemented as that streak counter.
+   the last good point and one streak counter of consecutive failures (worse axial steps,
+   squares without a better probe; at most ``worse_to_back`` <= 3 of them, plus the good
+   point: four measurements), so it is implemented as that streak counter.
 4. It never stops by itself after a successful verification: the driver ends it at 90 % of
    the theoretical maximum rate or at the time limit (3600 s).
 
@@ -172,8 +178,9 @@ class HAState:
         good: the last good point and its measurement (every W is taken against it).
         axial_step_um, radial_step_um: the current steps [um].
         axial_dir: +1 or -1, the direction of the next axial step.
-        streak: consecutive significantly worse results in the current search (Note 2's
-            decision tree over the last measurements reduces to this one counter).
+        streak: consecutive failures in the current search: significantly worse axial steps,
+            radial squares without a better probe (Note 2's decision tree over the last
+            measurements reduces to this one counter).
         failed_cycles: consecutive axial+radial cycles without an accepted improvement.
         cycles, reinits: counters.
     """
@@ -206,6 +213,7 @@ class HeuristicController(Controller):
             ``("inconclusive_axial", z, why)`` and ``("inconclusive_radial", x, y, why)`` (``why``:
             ``"w"``, W not significant, or ``"counts"``, significant on too few counts),
             ``("accept_radial", x, y)``, ``("radial_shrink", new_step)``,
+            ``("travel_limit", z)`` (an axial step that would leave the stage's travel turns back),
             ``("back_to_good", (x, y, z))``, ``("cycle_failed", n)``, ``("reinit",)``.
     """
 
@@ -215,6 +223,7 @@ class HeuristicController(Controller):
         self.config = config if config is not None else HAConfig()
         self.state = HAState()
         self.events: list[tuple] = []
+        self._z_travel = (-math.inf, math.inf)
 
     # --- the requests, wrapped so that the HA thinks in Cartesian (x, y, z) -------------------
     def _move(self, x: float, y: float, z: float):
@@ -287,7 +296,7 @@ class HeuristicController(Controller):
     # --- the algorithm --------------------------------------------------------------------------
     def run(self, task: AlignTask, rng: np.random.Generator):
         cfg, st = self.config, HAState()
-        self.state, self.events = st, []
+        self.state, self.events, self._z_travel = st, [], (task.stage.z_min_um, task.stage.z_max_um)
         x0, y0 = cartesian(task.start[0], task.start[1])
         while True:
             st.phase = "jump"
@@ -338,6 +347,13 @@ class HeuristicController(Controller):
         improved = False
         while True:
             g = st.good
+            z_lo, z_hi = self._z_travel
+            if not z_lo <= g.z_um + st.axial_dir * st.axial_step_um <= z_hi:
+                # The step would run into the stage's travel limit: turn (no measurement needed).
+                st.axial_dir = -st.axial_dir
+                self.events.append(("travel_limit", g.z_um))
+                if not z_lo <= g.z_um + st.axial_dir * st.axial_step_um <= z_hi:
+                    return improved  # a step longer than the travel either way: nothing to probe
             new, verdict, why = yield from self._axial_probe(g.z_um + st.axial_dir * st.axial_step_um)
             if verdict == "better":
                 st.good, st.streak, improved = new, 0, True
@@ -375,14 +391,16 @@ class HeuristicController(Controller):
                 self.events.append(("accept_radial", best.x_um, best.y_um))
                 continue  # a new square around the better point
             if verdict == "inconclusive":
-                # The best probe cannot be told from g: keep the square's size, try the other axis.
+                # No probe is better, but the best cannot be told from g either (too close, or
+                # too few counts): logged, then treated like a worse square. A square kept at
+                # its size would repeat itself, and when its probes straddle the peak only a
+                # smaller square gets closer.
                 self.events.append(("inconclusive_radial", best.x_um, best.y_um, why))
-                return improved
             st.streak += 1
             if st.streak >= cfg.worse_to_back:
                 yield from self._back_to_good(st)
                 return improved
-            # Every probe is significantly worse: the peak lies inside the square, so tighten it.
+            # No probe is better: the peak lies inside the square, so tighten it.
             st.radial_step_um = max(s * cfg.shrink_factor, cfg.radial_min_step_um)
             self.events.append(("radial_shrink", st.radial_step_um))
 

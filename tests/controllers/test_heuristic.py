@@ -256,6 +256,18 @@ def test_three_worse_results_when_configured():
     assert [e[0] for e in ha.events][2:4] == ["overshoot", "overshoot"]
 
 
+def test_an_axial_step_past_the_stages_travel_turns_back_unmeasured():
+    # The stage ends 300 um beyond Z0: a 600 um step out would be clipped onto the good
+    # point's neighbourhood and re-measure it; the HA turns and steps inwards instead.
+    bench, task = _setup(success_fraction=2.0)
+    bench.stage = dataclasses.replace(bench.stage, z_max_um=bench.z0_um + 300.0)
+    task = dataclasses.replace(task, stage=bench.stage)
+    ha = HeuristicController()
+    log = _drive(ha, bench, task, max_requests=4)
+    assert ha.events[2] == ("travel_limit", pytest.approx(task.z0_um))
+    assert _moves(log)[1].z_um == pytest.approx(task.z0_um - HAConfig().axial_step_um)
+
+
 # --- the radial search ----------------------------------------------------------------------
 def test_radial_square_accepts_the_best_of_four_probes():
     bench, task = _setup(offset=(0.0, 20.0, 0.0), success_fraction=2.0)  # the optimum is +y
