@@ -19,10 +19,10 @@ from pathlib import Path
 import pandas as pd
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from alignment import case_scenario  # noqa: E402
+from alignment import case_scenario
 
-from mission.benchmark import auc_table, run_benchmark  # noqa: E402
-from mission.scenario import load_scenario  # noqa: E402
+from mission.benchmark import auc_table, run_benchmark
+from mission.scenario import load_scenario
 
 
 def variant(scenario, gate_s, speed):
