@@ -41,7 +41,8 @@ class HAConfig:
     radial_confidence: float = spec(0.999, doc="one-sided confidence of a radial decision (paper: 99.9 %)", gt=0.5, lt=1)
     axial_min_gate_s: float = spec(
         31.0, doc="shortest axial measurement [s] (Methods: 'minimum time constraints'; 31 s = the paper's t_step)", ge=0)
-    axial_gate_s: float = spec(60.0, doc="time limit of one axial measurement [s]", gt=0)
+    axial_gate_s: float = spec(
+        60.0, doc="time limit of one axial measurement, counts gathered after an inconclusive look included [s]", gt=0)
     axial_better_min_counts: int = spec(
         5000, doc="counts an axial measurement needs to confirm an improvement; the gate stops when it has them", ge=1)
     axial_worse_min_counts: int = spec(500, doc="counts an axial measurement needs to call a position worse", ge=1)
