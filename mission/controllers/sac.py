@@ -13,6 +13,7 @@ tanh squashing of ``SquashedDiagGaussianDistribution``).
 
 from __future__ import annotations
 
+import hashlib
 import json
 from dataclasses import dataclass
 from pathlib import Path
@@ -28,7 +29,9 @@ __all__ = ["Policy", "SACController", "MDP_KEYS", "TRAIN_HINT", "SHIPPED_POLICIE
 
 #: The MDP settings a policy must have been trained with to be used with a scenario.
 MDP_KEYS = ("t_step_s", "r_step_max_um", "theta_step_max_rad", "z_step_max_um", "observations", "r_scale_um", "z_scale_um")
-TRAIN_HINT = "train one with: python -m mission.train scenarios/leo.yaml --export {path}"
+TRAIN_HINT = "train one with: python -m mission.train scenarios/leo.yaml --export PATH"
+#: A policy of 2 x 256 units is ~300 kB; a file far bigger is not one.
+MAX_POLICY_BYTES = 50_000_000
 #: The policies shipped inside the package (``mission/models/``), found by file name.
 SHIPPED_POLICIES = Path(__file__).resolve().parent.parent / "models"
 _LAYERS = ("latent_pi.0", "latent_pi.2", "mu")
@@ -81,28 +84,79 @@ class Policy:
             tensors[f"{k}.weight"] = np.ascontiguousarray(w, dtype=np.float32)
             tensors[f"{k}.bias"] = np.ascontiguousarray(b, dtype=np.float32)
         atomic_write(path, lambda p: save_file(tensors, str(p)))
-        write_text(Path(str(path) + ".json"), json.dumps(self.meta, indent=2, sort_keys=True) + "\n")
+        meta = {**self.meta, "weights_sha256": hashlib.sha256(path.read_bytes()).hexdigest()}
+        write_text(Path(str(path) + ".json"), json.dumps(meta, indent=2, sort_keys=True) + "\n")
         return path
 
     @classmethod
-    def load(cls, path: str | Path) -> "Policy":
-        """Read a policy file; a missing or malformed one raises :class:`ModelFileError`."""
+    def load(cls, path: str | Path) -> Policy:
+        """Read and validate a policy file; anything wrong raises one :class:`ModelFileError` line.
+
+        Checked in full before use: both files exist and are small, the JSON is an object with its
+        ``mdp`` section, the tensors are exactly the three layers of an actor with consistent
+        shapes, every weight is finite, and their SHA-256 equals ``weights_sha256`` in the JSON
+        (a flipped byte is caught, not flown).
+        """
         path = Path(path)
         hint = TRAIN_HINT.format(path=path)
         meta_path = Path(str(path) + ".json")
+        where = f"SAC policy {str(path)!r}"
         if not path.is_file() or not meta_path.is_file():
-            raise ModelFileError(f"SAC policy {str(path)!r} (and its .json) not found: {hint}")
+            raise ModelFileError(f"{where} (and its .json) not found: {hint}")
+        bad = f"{where} is not a mission policy file:"
         try:
-            from safetensors.numpy import load_file
-
-            state = load_file(str(path))
-            meta = json.loads(meta_path.read_text(encoding="utf-8"))
-            policy = cls.from_state_dict(state, meta)
+            for p in (path, meta_path):
+                if p.stat().st_size > MAX_POLICY_BYTES:
+                    raise ModelFileError(f"{bad} {p.name} is {p.stat().st_size} bytes, more than a policy "
+                                         f"({MAX_POLICY_BYTES}); {hint}")
+            raw = path.read_bytes()
+            meta_text = meta_path.read_text(encoding="utf-8")
+        except ModelFileError:
+            raise
+        except OSError as exc:
+            raise ModelFileError(f"{where}: cannot read it ({exc.strerror or type(exc).__name__}); {hint}") from None
+        except UnicodeDecodeError:
+            raise ModelFileError(f"{bad} its .json is not UTF-8 text; {hint}") from None
+        try:
+            meta = json.loads(meta_text)
+        except ValueError as exc:
+            raise ModelFileError(f"{bad} its .json is not valid JSON ({exc.msg}); {hint}") from None
+        if not isinstance(meta, dict) or not isinstance(meta.get("mdp"), dict):
+            raise ModelFileError(f"{bad} its .json must be an object with an 'mdp' section (the MDP it was trained "
+                                 f"on); {hint}")
+        digest = hashlib.sha256(raw).hexdigest()
+        if meta.get("weights_sha256") != digest:
+            raise ModelFileError(f"{bad} the weights do not match the sha256 recorded in its .json (a damaged or "
+                                 f"swapped file); {hint}")
+        try:
+            from safetensors.numpy import load as load_bytes
         except ImportError:
             raise ModelFileError("reading a SAC policy needs the safetensors package: pip install safetensors") from None
-        except Exception as exc:  # a truncated or foreign file: say which and how to fix it
-            raise ModelFileError(f"SAC policy {str(path)!r} is not a mission policy file ({type(exc).__name__}: {exc}); {hint}") from None
+        try:
+            state = load_bytes(raw)
+        except Exception as exc:  # noqa: BLE001 - a foreign file: say which and how to fix it
+            raise ModelFileError(f"{bad} not a safetensors file ({type(exc).__name__}); {hint}") from None
+        expected = {f"{k}.{part}" for k in _LAYERS for part in ("weight", "bias")}
+        if set(state) != expected:
+            odd = sorted(set(state) ^ expected)
+            raise ModelFileError(f"{bad} it holds {len(state)} tensors, not the actor's {len(expected)} (differs in "
+                                 f"{', '.join(odd[:3])}); {hint}")
+        policy = cls.from_state_dict(state, meta)
+        policy.validate(bad, hint)
         return policy
+
+    def validate(self, where: str = "SAC policy:", hint: str = "") -> None:
+        """Shapes that chain input -> 2 hidden layers -> 3 actions, and finite weights."""
+        previous = None
+        for name, (w, b) in zip(_LAYERS, self.weights):
+            if w.ndim != 2 or b.shape != (w.shape[0],) or (previous is not None and w.shape[1] != previous):
+                raise ModelFileError(f"{where} layer {name} has weights {w.shape} and bias {b.shape}, which do not "
+                                     f"chain; {hint}")
+            if not (np.all(np.isfinite(w)) and np.all(np.isfinite(b))):
+                raise ModelFileError(f"{where} layer {name} holds NaN or infinite weights; {hint}")
+            previous = w.shape[0]
+        if self.weights[-1][0].shape[0] != 3:
+            raise ModelFileError(f"{where} it gives {self.weights[-1][0].shape[0]} actions, not 3 (dr, dtheta, dz); {hint}")
 
     def check(self, cfg: SACConfig, path: str | Path) -> None:
         """Raise :class:`ModelFileError` unless the policy was trained on ``cfg``'s MDP."""

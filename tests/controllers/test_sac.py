@@ -26,7 +26,7 @@ def test_numpy_forward_matches_stable_baselines3():
     sb3 = pytest.importorskip("stable_baselines3")
     import gymnasium as gym
 
-    import mission.controllers  # noqa: F401
+    import mission.rl  # noqa: F401  (registers the environment)
 
     env = gym.make("mission/FiberAlign-v0", scenario="scenarios/leo.yaml")
     model = sb3.SAC("MlpPolicy", env, seed=0, device="cpu", policy_kwargs=dict(net_arch=[32, 32]))
