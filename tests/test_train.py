@@ -23,7 +23,8 @@ def test_train_checkpoint_resume_export(tmp_path):
     out = tmp_path / "run"
     first = _train("--steps", "150", "--seed", "3", "--out", str(out))
     assert first.returncode == 0, first.stderr
-    assert (out / "checkpoint.zip").is_file() and (out / "replay_buffer.pkl").is_file()
+    assert (out / "checkpoint.pt").is_file() and (out / "replay_buffer.npz").is_file() and (out / "checkpoint.json").is_file()
+    assert not list(out.glob("*.pkl")) and not list(out.glob("*.zip"))  # nothing that would need unpickling
     assert list(pd.read_csv(out / "eval.csv").steps) == [150]
     export = tmp_path / "p.safetensors"
     second = _train("--steps", "300", "--resume", str(out), "--export", str(export))
@@ -42,3 +43,44 @@ def test_bad_override_is_one_line(tmp_path):
     assert "controllers.sac.gamma=2.0: must be >= 0 and <= 1" in proc.stderr.strip().splitlines()[-1]
     proc = _train("--steps", "10", "--resume", str(tmp_path / "nothing"))
     assert proc.returncode == 2 and "--resume" in proc.stderr and "no such folder" in proc.stderr
+
+
+class _Payload:
+    """Unpickling this runs code: it creates the file named by ``path``."""
+
+    def __init__(self, path):
+        self.path = str(path)
+
+    def __reduce__(self):
+        return (open, (self.path, "w"))
+
+
+def test_a_crafted_checkpoint_folder_runs_no_code(tmp_path):
+    import pickle
+
+    import numpy as np
+
+    out = tmp_path / "crafted"
+    out.mkdir()
+    sentinel = tmp_path / "pwned"
+    # Every file a resume could read, each a pickle whose loading would create the sentinel file.
+    for name in ("checkpoint.pt", "checkpoint.zip", "replay_buffer.pkl"):
+        (out / name).write_bytes(pickle.dumps(_Payload(sentinel)))
+    with open(out / "replay_buffer.npz", "wb") as f:
+        np.savez(f, rewards=np.array([_Payload(sentinel)], dtype=object))
+    (out / "checkpoint.json").write_text(json.dumps({"hyper": {}, "num_timesteps": 1, "n_updates": 0, "buffer_pos": 0,
+                                                     "buffer_full": False}))
+    proc = _train("--steps", "10", "--resume", str(out))
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr
+    assert not sentinel.exists()
+    assert len(proc.stderr.strip().splitlines()) == 1 and "--resume" in proc.stderr
+
+
+def test_train_with_its_progress_bar(tmp_path):
+    # SB3's progress bar needs tqdm and rich (the rl extra installs both): the README's command, not --quiet.
+    proc = subprocess.run([sys.executable, "-m", "mission.train", "scenarios/smoke.yaml", "--steps", "60",
+                           "--set", "eval_every_steps=60", "--set", "eval_trials=2", "--set", "learning_starts=20",
+                           "--set", "batch_size=16", "--set", "hidden_units=16", "--out", str(tmp_path / "bar")],
+                          cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert json.loads(proc.stdout.strip().splitlines()[-1])["steps"] == 60

@@ -4,7 +4,8 @@ stable-baselines3 SAC on ``mission/FiberAlign-v0`` with the paper's Table S1 as 
 (every one overridable in the scenario's ``controllers.sac`` or with ``--set KEY=VALUE``).
 As it trains it evaluates the deterministic policy's modified AUC on a fixed held-out set
 of start points every ``eval_every_steps`` and appends it to ``DIR/eval.csv``; it writes a
-checkpoint (model + replay buffer) at each evaluation, so ``--resume DIR`` continues a
+checkpoint (weights, optimizer states and the replay buffer as plain arrays; no pickle,
+see :mod:`.checkpoint`) at each evaluation, so ``--resume DIR`` continues a
 stopped run where it left off. The best policy so far is exported (weights only) to
 ``DIR/policy.safetensors`` and, with ``--export PATH``, to PATH at the end.
 """
@@ -25,12 +26,13 @@ from ..controllers.config import SACConfig
 from ..controllers.sac import MDP_KEYS, Policy, SACController
 from ..errors import MissionError
 from ..metrics import alignment_stats
-from ..reporting.files import atomic_write, write_csv
+from ..reporting.files import write_csv
 from ..reporting.provenance import write_provenance
 from ..scenario import Scenario, dump_scenario
 from ..schema import to_plain
 from ..source.model import SourceModel
 from . import ENV_ID
+from .checkpoint import load_checkpoint, save_checkpoint
 
 __all__ = ["train", "evaluate_policy", "EVAL_SEED_OFFSET"]
 
@@ -95,25 +97,22 @@ def train(scenario: Scenario, steps: int | None = None, seed: int | None = None,
     if total < 1:
         raise MissionError(f"--steps={total}: must be >= 1")
     out = Path(resume or out or Path("reports") / scenario.name / "train")
-    checkpoint = out / "checkpoint.zip"
-    if resume and not checkpoint.is_file():
-        raise MissionError(f"--resume {out}: no checkpoint.zip there; start a run with --out {out} first")
     out.mkdir(parents=True, exist_ok=True)
     torch.set_num_threads(1)  # small networks: threads cost more than they give on 2 cores
 
     env = gym.make(ENV_ID, scenario=scenario)
+    kwargs: dict[str, Any] = {} if sb3_defaults else dict(
+        batch_size=cfg.batch_size, learning_rate=cfg.learning_rate, gamma=cfg.gamma, buffer_size=cfg.buffer_size,
+        learning_starts=cfg.learning_starts, train_freq=cfg.train_freq, gradient_steps=cfg.gradient_steps, tau=cfg.tau,
+        policy_kwargs=dict(net_arch=[cfg.hidden_units, cfg.hidden_units]),
+    )
+    hyper = {"sb3_defaults": sb3_defaults, **{k: v for k, v in kwargs.items() if k != "policy_kwargs"},
+             "hidden_units": cfg.hidden_units}
+    model = SAC("MlpPolicy", env, seed=seed, device="cpu", verbose=0, **kwargs)
     if resume:
-        model = SAC.load(checkpoint, env=env, device="cpu")
-        if (out / "replay_buffer.pkl").is_file():
-            model.load_replay_buffer(out / "replay_buffer.pkl")
+        seed = load_checkpoint(model, out, hyper)  # weights and arrays only: a crafted folder runs no code
         print(f"resuming {out} at step {model.num_timesteps}", file=sys.stderr)
     else:
-        kwargs = {} if sb3_defaults else dict(
-            batch_size=cfg.batch_size, learning_rate=cfg.learning_rate, gamma=cfg.gamma, buffer_size=cfg.buffer_size,
-            learning_starts=cfg.learning_starts, train_freq=cfg.train_freq, gradient_steps=cfg.gradient_steps, tau=cfg.tau,
-            policy_kwargs=dict(net_arch=[cfg.hidden_units, cfg.hidden_units]),
-        )
-        model = SAC("MlpPolicy", env, seed=seed, device="cpu", verbose=0, **kwargs)
         write_provenance(out, dump_scenario(scenario), ["mission.train", *argv], seed)
         (out / "eval.csv").unlink(missing_ok=True)
     eval_seed = seed + EVAL_SEED_OFFSET
@@ -149,8 +148,7 @@ def train(scenario: Scenario, steps: int | None = None, seed: int | None = None,
             if res["auc"] > self.best:
                 self.best = res["auc"]
                 policy.save(best_path)
-            atomic_write(checkpoint, lambda p: self.model.save(p))
-            atomic_write(out / "replay_buffer.pkl", lambda p: self.model.save_replay_buffer(p))
+            save_checkpoint(self.model, out, hyper, seed)
             print(f"step {self.num_timesteps}: eval AUC {res['auc']:.4f} (best {self.best:.4f}), "
                   f"aligned {res['aligned_fraction']:.2f}", file=sys.stderr)
 
