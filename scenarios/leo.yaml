@@ -68,6 +68,10 @@ power:
   min_soc: 0.3
   alignment_power_W: 10
 
+# disturbances: the defaults of mission/disturbances.py, all assumed (its docstring says why):
+# a mount relaxing with tau = 1 day, 2 um of creep per axis, momentum dumps 4/day (5 um lateral,
+# 150 um axial), thruster firings 0.3/day (15 / 400 um), a snap at 30 % of eclipse exits (6 / 100 um).
+
 schedule:
   max_window_s: 1800
   max_alignment_s_per_orbit: 2400

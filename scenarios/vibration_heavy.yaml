@@ -12,8 +12,17 @@ mission:
 thermal:
   oven:
     setpoint_C: 28.4
+# Every number here is assumed (no published on-orbit record of fibre-mount shifts; see
+# mission/disturbances.py): the default events at 6x / 13x / 3.3x their rates with larger
+# knocks, and twice the default creep, on a stiffer mount that relaxes in 6 h rather than the
+# default day (with a day, the stationary axial spread would be 1,130 um against the 1,380 um
+# between Z0 and the stage's near end). Stationary spread: 24 um per lateral axis and 570 um
+# axially (disturbances.stationary_sigma_um); an optimum beyond the stage's travel rests on the
+# end stop, and the summary counts that time (travel_held_s).
 disturbances:
-  drift_um_per_sqrt_h: 1.0
+  relaxation_time_h: 6.0
+  creep_lateral_sigma_um: 4.0
+  creep_axial_sigma_um: 4.0
   events:
     - {name: wheel_desaturation, trigger: poisson, rate_per_day: 24, lateral_sigma_um: 8, axial_sigma_um: 200}
     - {name: thruster_firing, trigger: poisson, rate_per_day: 4, lateral_sigma_um: 20, axial_sigma_um: 500}

@@ -44,7 +44,7 @@ def test_alignment_energy_is_power_times_working_time():
 def test_no_alignment_during_ground_passes():
     def overlap(allow):
         sc = scenario_from_dict({"seed": 7, "mission": {"orbits": 3, "controllers": ["ha"], "timeline_step_s": 30.0},
-                                 "disturbances": {"drift_um_per_sqrt_h": 20.0},  # frequent recalibrations
+                                 "disturbances": {"creep_lateral_sigma_um": 20.0, "relaxation_time_h": 2.0},  # frequent recalibrations
                                  "schedule": {"align_during_passes": allow, "pass_guard_s": 0.0 if allow else 120.0}})
         tl = pd.DataFrame(run_mission(sc, "ha", seed=11, orbits=3, orbit=ORBIT).timeline)
         assert (tl["mode"] == "aligning").sum() > 0 and tl.in_pass.sum() > 0

@@ -3,14 +3,14 @@
 ``run_mission(scenario, "ha", seed=1)`` builds the SimPy environment, the
 :class:`~mission.engine.satellite.Satellite` (orbit events, thermal, power, disturbances)
 and the :class:`~mission.engine.alignment.Recalibrator` (monitor, scheduler, controller),
-runs it for ``mission.orbits`` orbits and returns plain records. The orbit and the
-disturbances come from streams that do not depend on the controller, so every controller
-faces the same mission.
+runs it for ``mission.orbits`` orbits and returns plain records. The orbit does not depend on
+the controller, and every source of randomness draws from its own named stream of the seed
+(:mod:`mission.streams`: ``creep``, ``event:<name>``, ``monitor``, ``alignment``), none keyed
+by the controller, so every controller faces the same mission.
 """
 
 from __future__ import annotations
 
-import zlib
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -19,6 +19,7 @@ import simpy
 from ..controllers import make_controller
 from ..reporting.metrics import modified_auc
 from ..source.model import SourceModel
+from ..streams import ALIGNMENT, MONITOR, stream
 from .alignment import Recalibrator
 from .orbitdata import OrbitData, orbit_data
 from .satellite import Satellite
@@ -55,14 +56,8 @@ def orbit_for(scenario, orbits: float | None = None) -> OrbitData:
     return orbit_data(scenario.orbit, scenario.stations, duration, scenario.mission.step_s)
 
 
-def _streams(seed: int, controller: str):
-    dist = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(3,)))
-    align = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(4, zlib.crc32(controller.encode()))))
-    return dist, align
-
-
 def run_mission(scenario, controller: str, seed: int | None = None, orbits: float | None = None,
-                orbit: OrbitData | None = None, progress=None) -> MissionResult:
+                orbit: OrbitData | None = None, progress=None, timeline: bool = True) -> MissionResult:
     """Run the mission with one controller.
 
     Args:
@@ -72,16 +67,16 @@ def run_mission(scenario, controller: str, seed: int | None = None, orbits: floa
         orbits: orbits to simulate (default: ``mission.orbits``).
         orbit: a precomputed orbit (from :func:`orbit_for`) to share between controllers.
         progress: called with the number of orbits done since the last call (a progress bar's ``update``).
+        timeline: record the timeline (a sweep's long tasks do not: it grows with the run).
     """
     seed = scenario.seed if seed is None else seed
     n = scenario.mission.orbits if orbits is None else orbits
     orbit = orbit_for(scenario, n) if orbit is None else orbit
     duration = n * orbit.period_s
     model = SourceModel.from_config(scenario.source, scenario.bench)
-    dist_rng, align_rng = _streams(seed, controller)
     env = simpy.Environment()
-    sat = Satellite(env, scenario, orbit, model, dist_rng, duration)
-    recal = Recalibrator(sat, make_controller(controller, scenario), align_rng)
+    sat = Satellite(env, scenario, orbit, model, seed, duration, timeline=timeline)
+    recal = Recalibrator(sat, make_controller(controller, scenario), stream(seed, ALIGNMENT), stream(seed, MONITOR))
     done = 0.0
     while done < n:  # run orbit by orbit so a progress bar can follow
         step = min(1.0, n - done)
@@ -113,5 +108,5 @@ def summarise(scenario, controller: str, seed: int, orbits: float, duration_s: f
         "pairs_delivered_in_passes": sat.pairs_in_passes,
         "alignment_energy_Wh": sat.energy["alignment_Wh"], "heater_energy_Wh": sat.energy["heater_Wh"],
         "energy_deficit_Wh": sat.energy["deficit_Wh"], "min_state_of_charge": sat.min_soc_seen,
-        "vibration_events": len(sat.vibrations),
+        "vibration_events": len(sat.vibrations), "travel_held_s": sat.travel_held_s,
     }

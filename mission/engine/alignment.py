@@ -29,14 +29,16 @@ class Recalibrator:
     Args:
         sat: the satellite.
         controller: the alignment controller.
-        rng: the random stream for monitor and alignment counts.
+        rng: the random stream of the alignment counts (the controller's episodes).
+        monitor_rng: the random stream of the monitor's counts (default: ``rng``).
     """
 
-    def __init__(self, sat: Satellite, controller, rng: np.random.Generator):
+    def __init__(self, sat: Satellite, controller, rng: np.random.Generator, monitor_rng: np.random.Generator | None = None):
         self.sat = sat
         self.env = sat.env
         self.controller = controller
         self.rng = rng
+        self.monitor_rng = rng if monitor_rng is None else monitor_rng
         self.mon = sat.scenario.monitor
         self.sched = sat.scenario.schedule
         self.records: list[dict] = []
@@ -59,7 +61,7 @@ class Recalibrator:
             if self.sat.mode != "nominal":
                 low = 0
                 continue
-            counts, dt = self.sat.bench.measure(self.rng, self.mon.gate_s)
+            counts, dt = self.sat.bench.measure(self.monitor_rng, self.mon.gate_s)
             predicted = self.sat.predicted_max_rate_hz()
             low = low + 1 if counts / dt < self.mon.trigger_fraction * predicted else 0
             if low >= self.mon.confirmations:

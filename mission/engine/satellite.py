@@ -11,10 +11,11 @@ from __future__ import annotations
 import numpy as np
 import simpy
 
-from ..disturbances import displacement, drift_step
+from ..disturbances import Mount, clamp_to_travel, eclipse_exit_knock, poisson_gap_s, displacement
 from ..power import Battery, load_W, solar_power_W
 from ..source.model import SourceModel
 from ..thermal.network import ThermalNetwork, fibre_offset_um
+from ..streams import CREEP, event_stream, stream
 from .orbitdata import OrbitData
 
 __all__ = ["Satellite", "MODES"]
@@ -30,17 +31,18 @@ class Satellite:
         scenario: the validated scenario.
         orbit: the precomputed orbit.
         model: the source model (crystal, coupling, detector, stage).
-        rng: this run's random stream for disturbances (its own, split from the run's seed).
+        seed: the run's seed; the creep and each event kind draw from their own named stream of it.
         duration_s: how long the run lasts [s].
+        timeline: whether to sample ``timeline`` (off for long sweep tasks: it grows with the run).
     """
 
     def __init__(self, env: simpy.Environment, scenario, orbit: OrbitData, model: SourceModel,
-                 rng: np.random.Generator, duration_s: float):
+                 seed: int, duration_s: float, timeline: bool = True):
         self.env = env
         self.scenario = scenario
         self.orbit = orbit
         self.model = model
-        self.rng = rng
+        self.seed = seed
         self.duration_s = duration_s
         self.step_s = scenario.mission.step_s
         self.thermal = ThermalNetwork(scenario.thermal)
@@ -52,7 +54,10 @@ class Satellite:
         self.bench = model.bench(self.thermal.state.oven_C)
         self.brightness = float(model.crystal.brightness_rel(self.thermal.state.oven_C))  # refreshed each step
         self.mode = "nominal"
-        self.shock_um = np.zeros(3)  # vibration + creep, accumulated
+        self.mount = Mount(scenario.disturbances, stream(seed, CREEP), self.step_s)
+        self.shock_um = np.zeros(3)  # the mount's offset (creep + knocks) now
+        self.travel_held_s = 0.0  # time the optimum rested on the end of the stage's travel
+        self._held = False
         self.sunlit = float(orbit.sunlit_fraction[0])
         self.heater_W = self.thermal.heater_W
         self.heater_shed = False
@@ -64,16 +69,17 @@ class Satellite:
         self.min_soc_seen = self.battery.soc
         self.vibrations: list[dict] = []
         self.timeline: list[dict] = []
-        self._next_sample_s = 0.0
+        self._next_sample_s = 0.0 if timeline else float("inf")
         self.signals = {k: env.event() for k in ("eclipse_start", "eclipse_end", "pass_start", "pass_end")}
         self._refresh_bench()
         env.process(self.environment())
         env.process(self.orbit_events())
         for event in scenario.disturbances.events:
+            rng = stream(seed, event_stream(event.name))
             if event.trigger == "poisson" and event.rate_per_day > 0:
-                env.process(self.poisson_vibration(event))
+                env.process(self.poisson_vibration(event, rng))
             elif event.trigger == "eclipse_exit":
-                env.process(self.eclipse_exit_vibration(event))
+                env.process(self.eclipse_exit_vibration(event, rng))
 
     # --- derived state ------------------------------------------------------------------
 
@@ -92,7 +98,9 @@ class Satellite:
     def _refresh_bench(self) -> None:
         th = self.scenario.thermal.bench
         drift = np.array(fibre_offset_um(self.thermal.state.bench_C, th.reference_C, th.expansion_um_per_K), dtype=float)
-        self.bench.optimum_offset_um = tuple(float(v) for v in drift + self.shock_um)
+        # The stage's travel is enforced: the optimum cannot leave what the stage reaches (end stops).
+        offset, self._held = clamp_to_travel(drift + self.shock_um, self.bench.z0_um, self.bench.stage)
+        self.bench.optimum_offset_um = tuple(float(v) for v in offset)
         self.brightness = float(self.model.crystal.brightness_rel(self.thermal.state.oven_C))
         self.bench.source_rate_hz = float(self.model.photon_rate_for_brightness(self.brightness))
 
@@ -118,7 +126,7 @@ class Satellite:
             self.energy["deficit_Wh"] += deficit
             self.energy["alignment_Wh"] += align_W * dt / 3600
             self.min_soc_seen = min(self.min_soc_seen, self.battery.soc)
-            self.shock_um = self.shock_um + drift_step(self.scenario.disturbances, dt, self.rng)
+            self.shock_um = self.mount.offset_at(self.env.now + dt)
             self._refresh_bench()
             self._account(dt)
             if self.env.now >= self._next_sample_s:
@@ -135,6 +143,7 @@ class Satellite:
         rel = self.relative_pair_rate()
         ok = rel >= 0.9
         self.uptime_s["all"] += dt if ok else 0.0
+        self.travel_held_s += dt if self._held else 0.0
         if self.in_pass:
             self.uptime_s["pass_total"] += dt
             self.uptime_s["pass"] += dt if ok else 0.0
@@ -165,22 +174,23 @@ class Satellite:
             old.succeed(ev)
 
     def knock(self, name: str, dxyz: np.ndarray) -> None:
-        """Displace the optimum by a vibration event."""
-        self.shock_um = self.shock_um + dxyz
+        """Knock the mount (a vibration event): the optimum moves by ``dxyz``, then relaxes back."""
+        self.mount.knock(self.env.now, dxyz)
+        self.shock_um = self.mount.offset_at(self.env.now)
         self._refresh_bench()
         self.vibrations.append({"time_s": float(self.env.now), "event": name, "dx_um": float(dxyz[0]),
                                 "dy_um": float(dxyz[1]), "dz_um": float(dxyz[2])})
 
-    def poisson_vibration(self, event):
-        """A Poisson process of one vibration kind."""
-        mean_gap = 86400.0 / event.rate_per_day
+    def poisson_vibration(self, event, rng: np.random.Generator):
+        """A Poisson process of one vibration kind (its own stream: same draws as :func:`poisson_knocks`)."""
         while True:
-            yield self.env.timeout(self.rng.exponential(mean_gap))
-            self.knock(event.name, displacement(event, self.rng))
+            yield self.env.timeout(poisson_gap_s(event, rng))
+            self.knock(event.name, displacement(event, rng))
 
-    def eclipse_exit_vibration(self, event):
-        """The thermal snap as the structure comes out of eclipse."""
+    def eclipse_exit_vibration(self, event, rng: np.random.Generator):
+        """The thermal snap as the structure comes out of eclipse (drawn at every exit, fired with its probability)."""
         while True:
             yield self.signals["eclipse_end"]
-            if self.rng.random() < event.probability:
-                self.knock(event.name, displacement(event, self.rng))
+            d = eclipse_exit_knock(event, rng)
+            if d is not None:
+                self.knock(event.name, d)

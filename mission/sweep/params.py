@@ -14,7 +14,7 @@ Example::
       chunk_orbits: 15
       grid:
         - {path: power.capacity_Wh, values: [100, 200, 400]}
-        - {path: disturbances.drift_um_per_sqrt_h, values: [0.5, 2.0]}
+        - {path: disturbances.relaxation_time_h, values: [6, 24]}
 """
 
 from __future__ import annotations
