@@ -10,8 +10,8 @@ what it finished.
 
 Sweeps: with ``--seeds``, ``--workers``, ``--scheduler``, ``--chunk-orbits`` or ``--resume``
 (or a ``sweep:`` section with a grid or several seeds in the scenario) the run becomes a sweep
-(:mod:`mission.sweep`): variants x controllers x seeds x segments of ``--chunk-orbits`` orbits,
-each an independent task, run on a local process pool (``--workers``, default the CPU count) or
+(:mod:`mission.sweep`): variants x controllers x seeds, each task one continuous mission of
+``--orbits`` (or, with ``--chunk-orbits C``, independent segments of C orbits), run on a local process pool (``--workers``, default the CPU count) or
 a Dask cluster (``--scheduler tcp://HOST:8786``, default ``$DASK_SCHEDULER_ADDRESS``), streamed
 to ``DIR/parts/`` as they finish; ``--resume DIR`` runs only the tasks missing there.
 """
@@ -93,8 +93,9 @@ def _parser() -> argparse.ArgumentParser:
     sweep = parser.add_argument_group("sweeps (any of these makes the run a sweep; see mission.sweep)")
     sweep.add_argument("--seeds", type=int, default=None, help="independent seeds (replicates) per variant and controller "
                                                                "(default: sweep.seeds)")
-    sweep.add_argument("--chunk-orbits", type=float, default=None, help="orbits per task: longer runs are split into "
-                                                                        "independent segments (default: sweep.chunk_orbits)")
+    sweep.add_argument("--chunk-orbits", type=float, default=None, help="cut each mission into independent segments of "
+                                                                        "this many orbits, each from the initial state "
+                                                                        "(default: sweep.chunk_orbits; none: continuous)")
     sweep.add_argument("--workers", type=int, default=None, help="local worker processes (default: the CPU count; 0: in "
                                                                  "this process)")
     sweep.add_argument("--scheduler", default=None, help="Dask scheduler address, e.g. tcp://10.0.0.5:8786 (default: "
@@ -158,7 +159,7 @@ def _single(args, argv: list[str], scenario) -> int:
 
 
 def _sweep(args, argv: list[str], scenario=None) -> int:
-    """A sweep: variants x controllers x seeds x segments as independent tasks (mission.sweep)."""
+    """A sweep: variants x controllers x seeds (x segments) as independent tasks (mission.sweep)."""
     from .sweep import run_sweep
     from .sweep.executor import scheduler_address
     from .sweep.report import display_comparison
@@ -194,7 +195,7 @@ def _sweep(args, argv: list[str], scenario=None) -> int:
         raise MissionError(f"--orbits={orbits:g}: must be > 0")
     if seeds < 1:
         raise MissionError(f"--seeds={seeds}: must be >= 1")
-    if not chunk > 0:
+    if chunk is not None and not chunk > 0:
         raise MissionError(f"--chunk-orbits={chunk:g}: must be > 0")
     if args.workers is not None and args.workers < 0:
         raise MissionError(f"--workers={args.workers}: must be >= 0 (0 runs the tasks in this process)")

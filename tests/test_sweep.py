@@ -32,8 +32,8 @@ sweep:
 """
 OPTS = dict(controllers=["ha", "oracle"], seeds=3, orbits=1.5, chunk_orbits=0.5)
 CLI_OPTS = ["--controllers", "ha,oracle", "--seeds", "3", "--orbits", "1.5", "--chunk-orbits", "0.5", "--quiet"]
-N_TASKS = 2 * 3 * 3  # variants x seeds x segments (a task runs both controllers)
-N_ROWS = 2 * N_TASKS
+N_TASKS = 2 * 3 * 3 * 2  # variants x seeds x segments x controllers
+N_ROWS = N_TASKS
 
 
 @pytest.fixture(scope="module")
@@ -90,7 +90,8 @@ def test_reference_tables_are_whole_and_sorted(reference):
     assert page.count("data:image/png;base64,") >= 2 and "Comparison" in page and "roc.png" in page
     assert (reference / "metrics_vs_disturbances_events_0_rate_per_day.png").stat().st_size > 10_000
     manifest = json.loads((reference / "manifest.json").read_text())
-    assert [t["id"] for t in manifest["tasks"]] == list(tasks[tasks.controller == "ha"].task)
+    assert [t["id"] for t in manifest["tasks"]] == list(tasks.task)  # the manifest lists the tasks in table order
+    assert manifest["continuous"] is False and "independent segments of 0.5 orbits" in page
     assert len(json.loads((reference / "run_stats.json").read_text())) > 0
 
 
@@ -109,7 +110,7 @@ def test_local_pool_and_dask_cluster_give_the_same_tables_with_a_worker_lost(sce
     assert info["backend"] == "local process pool" and info["ran"] == N_TASKS
     _same_tables(reference, pool)
     # The cluster's workers inherit the hook: the worker running this task dies on its first attempt.
-    victim = "v0001-s0001-g00001"
+    victim = "v0001-s0001-g00001-oracle"
     marker = tmp_path / "crashed"
     monkeypatch.setenv(CRASH_ENV, f"{victim}@{marker}")
     with distributed.LocalCluster(n_workers=2, processes=True, threads_per_worker=1, host="127.0.0.1",
@@ -123,7 +124,7 @@ def test_local_pool_and_dask_cluster_give_the_same_tables_with_a_worker_lost(sce
 
 def test_a_pool_worker_that_dies_mid_task_is_retried(scenario, reference, tmp_path, monkeypatch):
     marker = tmp_path / "crashed"
-    monkeypatch.setenv(CRASH_ENV, f"v0000-s0002-g00000@{marker}")
+    monkeypatch.setenv(CRASH_ENV, f"v0000-s0002-g00000-ha@{marker}")
     out = tmp_path / "run"
     info = run_sweep(scenario, base_seed=scenario.seed, out=out, workers=2, quiet=True, **OPTS)
     assert marker.exists() and info["resubmitted"] >= 1
@@ -193,6 +194,32 @@ def test_a_task_is_run_mission_on_its_segment(scenario, reference):
     for key in ("recalibrations", "uptime", "alignment_energy_Wh", "heater_energy_Wh", "vibration_events"):
         assert row[key] == res.summary[key]
     assert segments(1.5, 0.5) == [(0.0, 0.5), (0.5, 0.5), (1.0, 0.5)] and segments(1.0, 0.75) == [(0.0, 0.75), (0.0 + 0.75, 0.25)]
+
+
+def test_a_sweep_is_continuous_by_default_one_task_per_controller(scenario, tmp_path):
+    """Without chunk_orbits a task is the whole mission: the state carries on, where segments restart it."""
+    out = tmp_path / "continuous"
+    opts = dict(controllers=["ha", "oracle"], seeds=2, orbits=1.0)
+    info = run_sweep(scenario, base_seed=scenario.seed, out=out, workers=0, quiet=True, chunk_orbits=None, **opts)
+    assert info["ran"] == 2 * 2 * 2  # variants x seeds x controllers: the parallelism
+    tasks = pd.read_csv(out / "tasks.csv")
+    assert (tasks.segment == 0).all() and (tasks.orbits == 1.0).all() and tasks.task.is_unique
+    manifest = json.loads((out / "manifest.json").read_text())
+    assert manifest["continuous"] is True and manifest["chunk_orbits"] is None
+    assert "as one continuous mission each" in (out / "report.html").read_text()
+    # A task is run_mission over the whole length, from the scenario's start.
+    row = tasks[(tasks.variant == 1) & (tasks.controller == "oracle") & (tasks.seed_index == 1)].iloc[0]
+    variant = segment_scenario(plan(scenario, ["oracle"], 2, 1.0, None, scenario.seed).variants[1].plain, 0.0)
+    res = run_mission(variant, "oracle", seed=derive_seed(scenario.seed, 1, 0), orbits=1.0)
+    for key in ("recalibrations", "uptime", "alignment_energy_Wh", "min_state_of_charge", "vibration_events"):
+        assert row[key] == res.summary[key]
+    # Cut into segments, the same seed flies a different mission: each segment restarts the battery.
+    seg = run_sweep(scenario, base_seed=scenario.seed, out=tmp_path / "seg", workers=0, quiet=True, chunk_orbits=0.5,
+                    **opts)
+    assert seg["ran"] == 2 * info["ran"]
+    chunked = pd.read_csv(tmp_path / "seg" / "tasks.csv")
+    first = chunked[(chunked.variant == 1) & (chunked.controller == "oracle") & (chunked.seed_index == 1)]
+    assert list(first.start_orbit) == [0.0, 0.5] and first.min_state_of_charge.min() != row.min_state_of_charge
 
 
 def test_pooled_metrics_agree_with_their_own_records(reference):

@@ -1,4 +1,4 @@
-"""The ``sweep:`` section of a scenario: which fields to vary, over how many seeds and in what chunks.
+"""The ``sweep:`` section of a scenario: which fields to vary, over how many seeds, continuous or in chunks.
 
 A sweep is a grid: each entry of ``grid`` names one scenario field by its dotted YAML path
 (``power.capacity_Wh``, ``disturbances.events[0].rate_per_day``) and the values to try; the
@@ -10,8 +10,7 @@ variant as a whole scenario (:func:`mission.sweep.tasks.build_variants`).
 Example::
 
     sweep:
-      seeds: 4
-      chunk_orbits: 15
+      seeds: 4                # chunk_orbits: 15 would cut each mission into independent one-day segments
       grid:
         - {path: power.capacity_Wh, values: [100, 200, 400]}
         - {path: disturbances.relaxation_time_h, values: [6, 24]}
@@ -68,8 +67,9 @@ class SweepConfig:
     grid: tuple[SweepAxis, ...] = spec(doc="the fields to vary and their values; the variants are every combination",
                                        factory=tuple)
     seeds: int = spec(1, doc="replicates: independent seeds per variant and controller (--seeds overrides)", ge=1, le=100_000)
-    chunk_orbits: float = spec(15.0, doc="orbits per task: a long mission is split into independent segments this long "
-                                         "(--chunk-orbits overrides)", gt=0, le=100_000)
+    chunk_orbits: float | None = spec(None, doc="null: each task is one continuous mission of the requested length; a "
+                                                "number cuts it into independent segments this long, each from the "
+                                                "initial state (--chunk-orbits overrides)", gt=0, le=100_000)
 
     def validate(self, path: str) -> None:
         paths = [a.path for a in self.grid]

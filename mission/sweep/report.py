@@ -162,16 +162,23 @@ def write_report(out: Path, manifest: dict, comp: pd.DataFrame, seeds: pd.DataFr
         figs.append(plot_rocs(recal, manifest["variants"], horizons, controllers, out / "roc.png",
                               f"Modified ROC of {name}'s recalibrations"))
     n_tasks = len(manifest["tasks"])
+    chunk = manifest["chunk_orbits"]
+    how = ("as one continuous mission each" if chunk is None else
+           f"cut into independent segments of {chunk:g} orbits, each from the initial state")
     intro = (f"{scenario.get('description', '').strip()} Sweep: {len(manifest['variants'])} variant(s) x "
-             f"{len(controllers)} controller(s) x {manifest['seeds']} seed(s) x {manifest['orbits']:g} orbits in segments "
-             f"of {manifest['chunk_orbits']:g} orbits = {n_tasks} tasks (base seed {manifest['base_seed']}).")
+             f"{len(controllers)} controller(s) x {manifest['seeds']} seed(s) x {manifest['orbits']:g} orbits, {how}: "
+             f"{n_tasks} tasks (base seed {manifest['base_seed']}).")
     notes = [
         f"Each cell: the pooled estimate over the tasks (seeds x segments) and its {level:.0%} percentile-bootstrap "
         "interval, resampling whole tasks. roc_auc pools every recalibration (the paper's modified AUC, 60 min "
         "horizon); uptime and pass_uptime are time-weighted; energies are per orbit.",
-        "A segment is an independent mission of chunk_orbits orbits starting at its place in the orbit (same "
-        "geometry, seasons and passes as a continuous run) from the scenario's initial state; every controller and "
-        "variant of a (seed, segment) faces the same random stream.",
+        ("Continuous missions: each task flies the whole mission, carrying its thermal, power, alignment and "
+         "mount state from start to end." if chunk is None else
+         f"Independent segments: each task is a mission of {chunk:g} orbits starting at its place in the orbit (same "
+         "geometry, seasons and passes as a continuous run) from the scenario's initial state (oven, battery, a freshly "
+         "aligned fibre, a mount at rest); the state does not carry over between segments."),
+        "Every controller and variant of a (seed, segment) faces the same disturbances: each source (creep, each "
+        "event kind, monitor and alignment counts) draws from its own named stream of the seed.",
     ]
     write_html(out / "report.html", f"sweep report — {name}", intro,
                [("Comparison (per variant and controller)", display_comparison(comp, values) if len(comp) else comp),

@@ -35,10 +35,13 @@ from .tasks import plan as make_plan
 __all__ = ["run_sweep", "finalize"]
 
 
-def run_sweep(scenario, controllers: list[str], seeds: int, orbits: float, chunk_orbits: float, base_seed: int, out: Path,
+def run_sweep(scenario, controllers: list[str], seeds: int, orbits: float, chunk_orbits: float | None, base_seed: int, out: Path,
               workers: int | None = None, scheduler: str | None = None, resume: bool = False, quiet: bool = False,
               argv: list[str] | None = None, retries: int = 2) -> dict:
     """Run (or continue) a sweep in ``out``; returns what was done (paths, counts, timings).
+
+    ``chunk_orbits`` None: every task is one continuous mission of ``orbits``; a number cuts
+    each mission into independent segments of that many orbits (:mod:`.tasks`).
 
     Raises:
         MissionError: the folder holds another sweep, a task failed, or a worker was lost too often.

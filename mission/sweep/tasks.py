@@ -1,26 +1,31 @@
 """The plan of a sweep and the one function its workers run.
 
-A **task** is ``(variant, seed_index, segment)``: every controller flying one segment of the
-mission of one scenario variant with one replicate's seed (one summary row per controller).
-The controllers of a segment share its orbit propagation, about a fifth of the work, which a
-task per controller would repeat on each worker. A task is a pure function of its fields —
-:func:`run_task` returns the same records wherever and whenever it runs — so tasks can run in
-any order, on any worker, any number of times.
+A **task** is ``(variant, seed_index, segment, controller)``: one controller flying one
+mission (or one segment of it) of one scenario variant with one replicate's seed (one summary
+row). A task is a pure function of its fields — :func:`run_task` returns the same records
+wherever and whenever it runs — so tasks can run in any order, on any worker, any number of
+times; the parallelism comes from seeds, variants and controllers.
 
 * **Variants**: every combination of the ``sweep.grid`` values, each built by writing the
   values into the scenario's plain dict and re-parsing it (so every variant is validated
   like a scenario file).
-* **Segments**: a mission of N orbits is split into ``ceil(N / chunk_orbits)`` independent
-  segments; segment k starts at orbit ``k * chunk_orbits`` (``orbit.start_utc`` moved on by
-  that many periods, so the orbit geometry, seasons and passes are those of a continuous
-  run) from the scenario's initial state (thermal, battery, a freshly aligned fibre).
-  Long runs therefore use flat memory, resume at a fine grain and spread over workers.
+* **Continuous by default**: without ``chunk_orbits`` a task is the whole mission of the
+  requested length, one continuous run carrying its thermal, power and alignment state and
+  the mount's disturbances from start to end: a year is a year.
+* **Segments** (``chunk_orbits`` given): a mission of N orbits is split into
+  ``ceil(N / chunk_orbits)`` *independent* segments; segment k starts at orbit
+  ``k * chunk_orbits`` (``orbit.start_utc`` moved on by that many periods, so the orbit
+  geometry, seasons and passes are those of a continuous run) from the scenario's initial
+  state (thermal, battery, a freshly aligned fibre, a mount at rest). The report says which
+  of the two a sweep was.
 * **Seeds**: each (replicate, segment) gets its own seed from
   ``numpy.random.SeedSequence(base_seed, spawn_key=(seed_index, segment))`` — keyed by the
   task's identity, never by the order tasks finish. The variant and the controller are not in
-  the key on purpose: every controller and every variant of a (replicate, segment) faces the
-  same random stream (common random numbers), so their differences are theirs, not noise.
-  The engine splits that seed into the disturbance stream and a per-controller count stream.
+  the key on purpose: the engine splits the seed into named streams (:mod:`mission.streams`:
+  the creep, each event kind, the monitor's and the alignment counts), none keyed by the
+  controller, and each draws the same numbers whatever the variant's values, so every
+  controller and every variant of a (replicate, segment) faces the same disturbances (common
+  random numbers): their differences are theirs, not noise.
 """
 
 from __future__ import annotations
@@ -69,7 +74,8 @@ class Task:
     start_orbit: float
     orbits: float
     seed: int
-    controllers: tuple[str, ...]
+    controller: str
+    controller_index: int  # its place in the sweep's controller list (the order of the tables)
     values: tuple[tuple[str, Any], ...]
     scenario: dict = field(compare=False, repr=False, hash=False)
     inputs: tuple[tuple[str, str], ...] = ()  # (file, sha256) the task reads: a worker checks it has the same
@@ -77,18 +83,17 @@ class Task:
     @property
     def id(self) -> str:
         """The task's name, also its file name in the run folder."""
-        return f"v{self.variant:04d}-s{self.seed_index:04d}-g{self.segment:05d}"
+        return f"v{self.variant:04d}-s{self.seed_index:04d}-g{self.segment:05d}-{self.controller}"
 
     @property
     def sort_key(self) -> tuple:
-        """The order of the manifest: variant, seed, segment (rows are then ordered by controller as given)."""
-        return (self.variant, self.seed_index, self.segment)
+        """The order of the manifest and of the tables: variant, controller (as given), seed, segment."""
+        return (self.variant, self.controller_index, self.seed_index, self.segment)
 
     def describe(self) -> dict:
         """The task as the manifest lists it."""
-        return {"id": self.id, "variant": self.variant, "seed_index": self.seed_index, "segment": self.segment,
-                "start_orbit": self.start_orbit, "orbits": self.orbits, "seed": self.seed,
-                "controllers": list(self.controllers)}
+        return {"id": self.id, "variant": self.variant, "controller": self.controller, "seed_index": self.seed_index,
+                "segment": self.segment, "start_orbit": self.start_orbit, "orbits": self.orbits, "seed": self.seed}
 
 
 @dataclass(frozen=True)
@@ -204,8 +209,10 @@ def derive_seed(base_seed: int, seed_index: int, segment: int) -> int:
     return int(state[0] >> np.uint64(1))
 
 
-def segments(orbits: float, chunk_orbits: float) -> list[tuple[float, float]]:
-    """``(start_orbit, orbits)`` of each segment of a mission of ``orbits`` orbits."""
+def segments(orbits: float, chunk_orbits: float | None) -> list[tuple[float, float]]:
+    """``(start_orbit, orbits)`` of each segment of a mission of ``orbits`` orbits (None: one, continuous)."""
+    if chunk_orbits is None:
+        return [(0.0, float(orbits))]
     n = max(1, math.ceil(orbits / chunk_orbits - 1e-9))
     out = []
     for k in range(n):
@@ -216,27 +223,30 @@ def segments(orbits: float, chunk_orbits: float) -> list[tuple[float, float]]:
     return out
 
 
-def plan(scenario, controllers: list[str], seeds: int, orbits: float, chunk_orbits: float, base_seed: int) -> Plan:
-    """Variants x seeds x segments (each task runs every controller).
+def plan(scenario, controllers: list[str], seeds: int, orbits: float, chunk_orbits: float | None,
+         base_seed: int) -> Plan:
+    """Variants x seeds x segments x controllers, one task each (``chunk_orbits`` None: one continuous segment).
 
-    The queue runs segment by segment (then variant, then seed): neighbours in it share an
-    orbit, which a worker keeps for the next task (an orbit depends on the segment and the
-    orbit fields, not on the seed). The manifest lists the tasks by variant, seed, segment.
+    The queue runs segment by segment (then variant, seed, controller): neighbours in it share
+    an orbit, which a worker keeps for the next task (an orbit depends on the segment and the
+    orbit fields, not on the seed or the controller). The manifest lists the tasks in the
+    order of the tables: variant, controller, seed, segment.
     """
     from .. import __version__
 
     variants = build_variants(scenario)
     segs = segments(orbits, chunk_orbits)
     names = tuple(controllers)
-    inputs = {v.index: input_files(v.plain, names) for v in variants}
+    inputs = {v.index: input_files(v.plain, names) for v in variants}  # (the manifest lists them per variant)
     tasks = []
     for g, (start, length) in enumerate(segs):
         for v in variants:
             for s in range(seeds):
-                tasks.append(Task(v.index, s, g, start, length, derive_seed(base_seed, s, g), names, v.values, v.plain,
-                                  inputs[v.index]))
+                for c, name in enumerate(names):
+                    tasks.append(Task(v.index, s, g, start, length, derive_seed(base_seed, s, g), name, c, v.values,
+                                      v.plain, input_files(v.plain, (name,))))
     manifest = {
-        "format": "mission-sweep/1",
+        "format": "mission-sweep/2",  # 2: a task per controller; continuous unless chunk_orbits
         "mission": __version__,
         "numpy": np.__version__,
         "scenario": to_plain(scenario),
@@ -245,6 +255,7 @@ def plan(scenario, controllers: list[str], seeds: int, orbits: float, chunk_orbi
         "base_seed": base_seed,
         "orbits": orbits,
         "chunk_orbits": chunk_orbits,
+        "continuous": chunk_orbits is None,
         "variants": [{"variant": v.index, "values": {p: val for p, val in v.values}} for v in variants],
         "input_files": {name: digest for v in variants for name, digest in inputs[v.index]},
         "tasks": [t.describe() for t in sorted(tasks, key=lambda t: t.sort_key)],  # in the order of the tables
@@ -325,7 +336,7 @@ def run_task(task: Task) -> dict:
 
 
 def _run_task(task: Task) -> dict:
-    """Run one task; returns its rows (``summary``: one dict per controller, ``recalibrations``) and ``stats``.
+    """Run one task; returns its rows (``summary``: one row, ``recalibrations``) and ``stats``.
 
     ``stats`` (wall time, the worker's peak memory) describe the run, not the result: they are
     kept out of the tables so that the tables are bit-identical wherever the task ran.
@@ -342,16 +353,16 @@ def _run_task(task: Task) -> dict:
     okey = (scenario.orbit, scenario.stations, scenario.mission.step_s, task.orbits)
     orbit = _cached(_orbits, okey, lambda: orbit_for(scenario, task.orbits))
     offset_s = task.start_orbit * orbit.period_s
-    summary, recal = [], []
-    for name in task.controllers:
-        res = run_mission(scenario, name, seed=task.seed, orbits=task.orbits, orbit=orbit)
-        ident = {"task": task.id, "variant": task.variant, **{p: v for p, v in task.values},
-                 "controller": name, "seed_index": task.seed_index, "segment": task.segment}
-        rest = {k: v for k, v in res.summary.items() if k not in ("scenario", "controller", "orbits", "seed")}
-        summary.append({"scenario": res.scenario, **ident, "start_orbit": task.start_orbit, "orbits": task.orbits,
-                        "seed": task.seed, "duration_s": res.duration_s, **rest})
-        recal.extend({"task": task.id, "variant": task.variant, "seed_index": task.seed_index, "segment": task.segment,
-                      **r, "mission_start_s": offset_s + r["start_s"]} for r in res.recalibrations)
+    name = task.controller
+    # No timeline: a continuous task's would grow with the mission (a year at 60 s is ~10^6 rows).
+    res = run_mission(scenario, name, seed=task.seed, orbits=task.orbits, orbit=orbit, timeline=False)
+    ident = {"task": task.id, "variant": task.variant, **{p: v for p, v in task.values},
+             "controller": name, "seed_index": task.seed_index, "segment": task.segment}
+    rest = {k: v for k, v in res.summary.items() if k not in ("scenario", "controller", "orbits", "seed")}
+    summary = [{"scenario": res.scenario, **ident, "start_orbit": task.start_orbit, "orbits": task.orbits,
+                "seed": task.seed, "duration_s": res.duration_s, **rest}]
+    recal = [{"task": task.id, "variant": task.variant, "seed_index": task.seed_index, "segment": task.segment,
+              **r, "mission_start_s": offset_s + r["start_s"]} for r in res.recalibrations]
     # A run leaves reference cycles (SimPy processes and the satellite refer to each other) holding its
     # arrays; the collector's oldest generation runs rarely, so collect now: flat memory over any task count.
     gc.collect()
