@@ -1,4 +1,4 @@
-"""A simulated year of leo.yaml with HA and SAC: wall time (target <= 10 min on 2 cores) and peak memory.
+"""A year of leo.yaml, one continuous mission per controller (HA, SAC): wall time (target <= 10 min on 2 cores), peak memory.
 
     python benchmarks/mission_year.py [--lengths 463,5560] [--controllers ha,sac] [--workers 2]
 
@@ -6,9 +6,11 @@ Runs ``python -m mission.run scenarios/leo.yaml --orbits N --controllers ... --w
 each length (default: a month and a year, ~463 and ~5,560 orbits) in a fresh process and
 prints its wall time, simulated days per second, and the peak resident memory of the command
 and of its busiest worker (each measured with ``getrusage(RUSAGE_SELF).ru_maxrss`` in that
-process; the workers report theirs with each result). Memory should not grow with the
-number of orbits: every task is one segment of ``sweep.chunk_orbits`` orbits and its results
-go to disk as it finishes. Without ``models/sac_leo.safetensors`` it measures ``ha,oracle``
+process; the workers report theirs with each result). Every task is one controller's
+continuous mission of the whole length (the sweep's default), so the two controllers run side
+by side on the two workers; a worker's memory grows with the orbit it holds (~10 MB per
+1,000 orbits), not with a timeline (sweep tasks keep none). ``--chunk-orbits C`` measures the
+old cut into independent segments instead. Without ``models/sac_leo.safetensors`` it measures ``ha,oracle``
 instead, and says so.
 """
 

@@ -2,8 +2,8 @@
 
     python benchmarks/sweep_speedup.py [--scenario scenarios/leo.yaml] [--orbits 300] [--seeds 4] [--repeats 2]
 
-Runs the same sweep (controllers x seeds x segments of 15 orbits; 80 tasks of ~0.5 s by
-default) on a local process pool of 1 and of 2 workers, alternately ``--repeats`` times, keeps
+Runs the same sweep (controllers x seeds x independent segments of 15 orbits, a task each;
+160 tasks of ~0.25 s by default) on a local process pool of 1 and of 2 workers, alternately ``--repeats`` times, keeps
 the fastest wall time of each, checks that both give byte-identical tables, and prints the
 speed-up of the whole command and of its parallel part (the tasks, without the pool's start and
 the final tables and report), with the machine's load average (other processes on the same

@@ -31,8 +31,11 @@ doi:10.1017/aer.2024.33) average out over the 1–120 s count gates and are not 
 published on-orbit record of fibre-mount shifts was found; every disturbance number below and
 in ``scenarios/*.yaml`` is therefore **assumed**, sized so that a typical knock costs a few
 percent of coupling and the larger ones exceed the 90 % lateral tolerance (~7 um). The
-relaxation time (1 day) is assumed too: longer than an orbit, so that a knock needs a
-recalibration, and shorter than the weeks between orbit-keeping burns.
+relaxation time (12 h) is assumed too: longer than an orbit, so that a knock needs a
+recalibration, and short enough that the optimum stays inside the stage's travel: with the
+default events, 16 simulated years of the pure process reached the stage's near end once with
+12 h, against 5 times with 24 h (the knocks are heavy-tailed: a 3-sigma thruster knock is
+1.2 mm).
 
 Randomness: each source draws from its own named stream (:mod:`mission.streams`) and draws
 the same numbers whatever its sigmas (a sigma of 0 scales a drawn normal to 0), so variants
@@ -69,9 +72,9 @@ class VibrationEvent:
 #: Defaults for a ~100 kg LEO satellite (all **assumed**, see the module docstring):
 #: momentum dumps a few times a day (magnetorquer or thruster desaturation), an orbit-keeping
 #: burn every few days, and a thermal snap ("clank" of a joint or deployable) at 30 % of the
-#: eclipse exits. Stationary spread with the default creep and a 1-day relaxation, on leo
-#: (15.2 eclipse exits a day): 13 um per lateral axis, 300 um axially
-#: (:func:`stationary_sigma_um`), inside the stage's 500 um radius and the 1,380 um between
+#: eclipse exits. Stationary spread with the default creep and a 12 h relaxation, on leo
+#: (15.2 eclipse exits a day): 9.3 um per lateral axis, 214 um axially
+#: (:func:`stationary_sigma_um`), against the stage's 500 um radius and the 1,380 um between
 #: the optimum Z0 and the stage's near end.
 DEFAULT_EVENTS = (
     VibrationEvent("wheel_desaturation", "poisson", 4.0, 1.0, 5.0, 150.0),
@@ -85,10 +88,10 @@ class DisturbanceConfig:
     """The mount (relaxation, creep) and the vibration events that knock it."""
 
     events: tuple[VibrationEvent, ...] = spec(doc="kinds of vibration event", factory=lambda: DEFAULT_EVENTS)
-    relaxation_time_h: float = spec(24.0, doc="relaxation time of the mount: a knock or creep offset decays as "
+    relaxation_time_h: float = spec(12.0, doc="relaxation time of the mount: a knock or creep offset decays as "
                                               "exp(-t/tau) [h] (assumed)", gt=0, le=1e5)
     creep_lateral_sigma_um: float = spec(2.0, doc="stationary spread of the mount's creep per lateral axis [um] "
-                                                  "(assumed; 0.58 um/sqrt(h) at short times with tau = 1 day)",
+                                                  "(assumed; 0.82 um/sqrt(h) at short times with tau = 12 h)",
                                          ge=0, le=1e4)
     creep_axial_sigma_um: float = spec(2.0, doc="stationary spread of the mount's axial creep [um] (assumed)",
                                        ge=0, le=1e5)

@@ -69,7 +69,7 @@ power:
   alignment_power_W: 10
 
 # disturbances: the defaults of mission/disturbances.py, all assumed (its docstring says why):
-# a mount relaxing with tau = 1 day, 2 um of creep per axis, momentum dumps 4/day (5 um lateral,
+# a mount relaxing with tau = 12 h, 2 um of creep per axis, momentum dumps 4/day (5 um lateral,
 # 150 um axial), thruster firings 0.3/day (15 / 400 um), a snap at 30 % of eclipse exits (6 / 100 um).
 
 schedule:

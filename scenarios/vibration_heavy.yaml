@@ -15,7 +15,7 @@ thermal:
 # Every number here is assumed (no published on-orbit record of fibre-mount shifts; see
 # mission/disturbances.py): the default events at 6x / 13x / 3.3x their rates with larger
 # knocks, and twice the default creep, on a stiffer mount that relaxes in 6 h rather than the
-# default day (with a day, the stationary axial spread would be 1,130 um against the 1,380 um
+# default 12 h (with 12 h, the stationary axial spread would be 800 um against the 1,380 um
 # between Z0 and the stage's near end). Stationary spread: 24 um per lateral axis and 570 um
 # axially (disturbances.stationary_sigma_um); an optimum beyond the stage's travel rests on the
 # end stop, and the summary counts that time (travel_held_s).

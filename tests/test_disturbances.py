@@ -98,10 +98,12 @@ def test_thirty_day_spread_matches_the_analytic_stationary_value():
 
 
 def test_the_default_mount_stays_inside_the_stage_travel_for_thirty_days():
-    """The leo defaults (tau = 1 day): the axial spread is ~300 um, the near end of the travel 1,380 um from Z0."""
+    """The leo defaults (tau = 12 h): the axial spread is ~210 um, the near end of the travel 1,380 um from Z0."""
     cfg = DisturbanceConfig()
     sigma = stationary_sigma_um(cfg, eclipse_exits_per_day=86400.0 / PERIOD_S)
-    assert sigma == pytest.approx([13.04, 13.04, 303.1], rel=1e-3)
+    # By hand, tau/2 = 6 h = 0.25 day: lateral 4 + 0.25 (4 * 25 + 0.3 * 225 + 0.3 * 15.24 * 36) = 87.0 um^2,
+    # axial 4 + 0.25 (4 * 150^2 + 0.3 * 400^2 + 0.3 * 15.24 * 100^2) = 45,935 um^2.
+    assert sigma == pytest.approx([9.33, 9.33, 214.3], rel=1e-3)
     path = _mount_path(cfg, seed=7, days=30.0, sample_s=300.0)
     assert np.hypot(path[:, 0], path[:, 1]).max() < 500.0 and -1380.0 < path[:, 2].min() and path[:, 2].max() < 2420.0
 
