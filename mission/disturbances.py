@@ -52,9 +52,9 @@ import numpy as np
 from .config import spec
 from .errors import ScenarioError
 
-__all__ = ["VibrationEvent", "DisturbanceConfig", "DEFAULT_EVENTS", "Mount", "displacement", "poisson_gap_s",
-           "eclipse_exit_knock", "poisson_knocks", "transition", "advance", "relax", "creep_sigma_um",
-           "stationary_sigma_um", "clamp_to_travel"]
+__all__ = ["DEFAULT_EVENTS", "DisturbanceConfig", "Mount", "VibrationEvent", "advance", "clamp_to_travel",
+           "creep_sigma_um", "displacement", "eclipse_exit_knock", "poisson_gap_s", "poisson_knocks", "relax",
+           "stationary_sigma_um", "transition"]
 
 
 @dataclass(frozen=True)

@@ -19,7 +19,7 @@ import zlib
 
 import numpy as np
 
-__all__ = ["CREEP", "MONITOR", "ALIGNMENT", "ROOT_KEY", "event_stream", "stream"]
+__all__ = ["ALIGNMENT", "CREEP", "MONITOR", "ROOT_KEY", "event_stream", "stream"]
 
 #: First spawn-key word of every named stream (keeps them apart from other uses of the seed).
 ROOT_KEY = 0x6D69_7373  # "miss"

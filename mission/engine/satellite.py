@@ -11,11 +11,11 @@ from __future__ import annotations
 import numpy as np
 import simpy
 
-from ..disturbances import Mount, clamp_to_travel, eclipse_exit_knock, poisson_gap_s, displacement
+from ..disturbances import Mount, clamp_to_travel, displacement, eclipse_exit_knock, poisson_gap_s
 from ..power import Battery, load_W, solar_power_W
 from ..source.model import SourceModel
-from ..thermal.network import ThermalNetwork, fibre_offset_um
 from ..streams import CREEP, event_stream, stream
+from ..thermal.network import ThermalNetwork, fibre_offset_um
 from .orbitdata import OrbitData
 
 __all__ = ["Satellite", "MODES"]

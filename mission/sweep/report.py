@@ -177,8 +177,8 @@ def write_report(out: Path, manifest: dict, comp: pd.DataFrame, seeds: pd.DataFr
          f"Independent segments: each task is a mission of {chunk:g} orbits starting at its place in the orbit (same "
          "geometry, seasons and passes as a continuous run) from the scenario's initial state (oven, battery, a freshly "
          "aligned fibre, a mount at rest); the state does not carry over between segments."),
-        "Every controller and variant of a (seed, segment) faces the same disturbances: each source (creep, each "
-        "event kind, monitor and alignment counts) draws from its own named stream of the seed.",
+        ("Every controller and variant of a (seed, segment) faces the same disturbances: each source (creep, each "
+         "event kind, monitor and alignment counts) draws from its own named stream of the seed."),
     ]
     write_html(out / "report.html", f"sweep report — {name}", intro,
                [("Comparison (per variant and controller)", display_comparison(comp, values) if len(comp) else comp),
