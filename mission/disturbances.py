@@ -225,9 +225,11 @@ class Mount:
         self._kick = np.zeros(3)
 
     def _samples(self, k: int) -> np.ndarray:
-        while self._newest < k:
-            from scipy.signal import lfilter
+        # Imported here, not at the top: scipy.signal would more than double the cost of importing
+        # the scenario schema (which imports this module for DisturbanceConfig).
+        from scipy.signal import lfilter
 
+        while self._newest < k:
             noise = self.rng.standard_normal((self.block, 3)) * self._noise
             # x[n] = a x[n-1] + noise[n]: the exact OU recursion, run by a first-order filter.
             steps = lfilter([1.0], [1.0, -self._a], noise, axis=0, zi=(self._a * self._last)[None, :])[0]
