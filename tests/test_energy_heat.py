@@ -25,7 +25,7 @@ def fly(scenario):
     env = simpy.Environment()
     model = SourceModel.from_config(scenario.source, scenario.bench)
     duration_s = DAY_ORBITS * ORBIT.period_s
-    sat = Satellite(env, scenario, ORBIT, model, np.random.default_rng(1), duration_s)
+    sat = Satellite(env, scenario, ORBIT, model, 1, duration_s)
     Recalibrator(sat, make_controller("oracle", scenario), np.random.default_rng(2))
     env.run(until=duration_s)
     return sat

@@ -47,8 +47,9 @@ timeline.parquet, figures and report.html to --out (default reports/<scenario>/<
 each controller's tables are written as soon as it finishes.
 
 Any sweep option (or a sweep: section with a grid or several seeds) makes it a sweep over
-variants x seeds x controllers on a local process pool or a Dask cluster, streamed to
-DIR/parts/ as tasks finish; --resume DIR runs only the tasks missing there.
+variants x seeds x controllers, each task one continuous mission of --orbits (or, with
+--chunk-orbits C, independent segments of C orbits), on a local process pool or a Dask
+cluster, streamed to DIR/parts/ as tasks finish; --resume DIR runs only the tasks missing there.
 
 example:
   mission run scenarios/leo.yaml
@@ -68,8 +69,9 @@ def _parser(prog: str | None = None) -> argparse.ArgumentParser:
     sweep = parser.add_argument_group("sweeps (any of these makes the run a sweep; see mission.sweep)")
     sweep.add_argument("--seeds", type=int, default=None, help="independent seeds (replicates) per variant and controller "
                                                                "(default: sweep.seeds)")
-    sweep.add_argument("--chunk-orbits", type=float, default=None, help="orbits per task: longer runs are split into "
-                                                                        "independent segments (default: sweep.chunk_orbits)")
+    sweep.add_argument("--chunk-orbits", type=float, default=None, help="cut each mission into independent segments of "
+                                                                        "this many orbits, each from the initial state "
+                                                                        "(default: sweep.chunk_orbits; none: continuous)")
     sweep.add_argument("--workers", type=int, default=None, help="local worker processes (default: the CPU count; 0: in "
                                                                  "this process)")
     sweep.add_argument("--scheduler", default=None, help="Dask scheduler address, e.g. tcp://10.0.0.5:8786 (default: "
@@ -128,7 +130,7 @@ def _single(args, argv: list[str], scenario) -> int:
 
 
 def _sweep(args, argv: list[str], scenario=None) -> int:
-    """A sweep: variants x controllers x seeds x segments as independent tasks (mission.sweep)."""
+    """A sweep: variants x controllers x seeds (x segments) as independent tasks (mission.sweep)."""
     import pandas as pd
 
     from ..sweep import run_sweep

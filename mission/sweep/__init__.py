@@ -1,6 +1,6 @@
 """Sweeps: one pure function, (variant, controller, seed, segment) -> records, mapped over an executor.
 
-* :mod:`.params` — the ``sweep:`` scenario section (grid of dotted paths and values).
+* :mod:`.config` — the ``sweep:`` scenario section (grid of dotted paths and values).
 * :mod:`.tasks` — the plan (variants, segments, seeds) and the task function a worker runs.
 * :mod:`.executor` — a local process pool, a Dask cluster or in-process; retries lost tasks.
 * :mod:`.store` — the run folder: manifest, one Parquet file per finished task, resume.
@@ -8,7 +8,7 @@
 * :mod:`.report` — plots against the swept parameters, ROC curves, ``report.html``.
 * :mod:`.runner` — :func:`run_sweep`, what ``python -m mission.run`` calls with sweep options.
 
-Importing this package is cheap (the scenario schema imports :mod:`.params`).
+Importing this package is cheap (the scenario schema imports :mod:`.config`).
 """
 
 from __future__ import annotations

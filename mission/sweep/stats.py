@@ -25,6 +25,8 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from ..metrics import alignment_stats
+
 __all__ = ["METRICS", "bootstrap_ratio", "sort_tasks", "sort_recalibrations", "per_seed", "comparison", "value_columns"]
 
 #: The compared metrics: name -> (numerator, denominator) of per-task columns.
@@ -102,11 +104,9 @@ def _ratio(g: pd.DataFrame, metric: str) -> float:
 
 
 def _recal_stats(recal: pd.DataFrame) -> dict:
-    if recal.empty:
-        return {"aligned_fraction": float("nan"), "median_align_s": float("nan")}
-    t = recal["time_to_align_s"].to_numpy(dtype=float)
-    ok = np.isfinite(t)
-    return {"aligned_fraction": float(ok.mean()), "median_align_s": float(np.median(t[ok])) if ok.any() else float("nan")}
+    """The aligned share and the median time to align of pooled recalibrations (:func:`mission.metrics.alignment_stats`)."""
+    stats = alignment_stats(recal["time_to_align_s"].to_numpy(dtype=float) if len(recal) else np.array([]))
+    return {"aligned_fraction": stats["aligned_fraction"], "median_time_to_align_s": stats["median_time_to_align_s"]}
 
 
 def per_seed(tasks: pd.DataFrame, recal: pd.DataFrame, values: list[str]) -> pd.DataFrame:
