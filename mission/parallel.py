@@ -10,14 +10,46 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import multiprocessing
+import os
 import sys
 from collections.abc import Callable, Iterator, Sequence
 from typing import Any, TypeVar
 
-__all__ = ["InProcessExecutor", "process_context", "make_executor", "map_unordered"]
+__all__ = ["InProcessExecutor", "process_context", "make_executor", "map_unordered", "die_with_parent", "init_worker"]
 
 T = TypeVar("T")
 R = TypeVar("R")
+
+
+_PR_SET_PDEATHSIG = 1  # <linux/prctl.h>
+
+
+def die_with_parent() -> None:
+    """Ask the kernel to end this process when its parent dies (Linux ``PR_SET_PDEATHSIG``).
+
+    A pool worker's parent is the forkserver, which exits when the command does (its "alive" pipe
+    closes), so a SIGKILLed command leaves no worker computing a mission nobody will read. Elsewhere
+    (no prctl) it does nothing: the pool's pipes still end idle workers.
+    """
+    import signal
+
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(_PR_SET_PDEATHSIG, int(signal.SIGTERM), 0, 0, 0)
+        if os.getppid() == 1:  # the parent died before the call: nobody to wait for
+            os._exit(1)
+    except (OSError, AttributeError):
+        pass
+
+
+def init_worker() -> None:
+    """Pool initializer for every worker: die with the parent; leave Ctrl-C to the command."""
+    import signal
+
+    die_with_parent()
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 class InProcessExecutor(cf.Executor):
@@ -39,8 +71,7 @@ def process_context(preload: Sequence[str] = ()) -> Any:
     methods = multiprocessing.get_all_start_methods()
     if "forkserver" in methods:
         ctx = multiprocessing.get_context("forkserver")
-        if preload:
-            ctx.set_forkserver_preload(list(preload))
+        ctx.set_forkserver_preload(["mission._forkserver", *preload])  # the server dies with this process
         return ctx
     return multiprocessing.get_context("spawn")
 
@@ -49,7 +80,7 @@ def make_executor(workers: int, preload: Sequence[str] = ()) -> cf.Executor:
     """``workers`` <= 1: in this process; else a process pool of that many workers."""
     if workers <= 1:
         return InProcessExecutor()
-    return cf.ProcessPoolExecutor(max_workers=workers, mp_context=process_context(preload))
+    return cf.ProcessPoolExecutor(max_workers=workers, mp_context=process_context(preload), initializer=init_worker)
 
 
 def map_unordered(fn: Callable[[T], R], items: Sequence[T], workers: int = 1,

@@ -19,12 +19,12 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import functools
-import multiprocessing
 import os
 from collections import OrderedDict, deque
 from collections.abc import Callable, Iterable
 
 from ..errors import MissionError
+from ..parallel import InProcessExecutor, process_context
 from .tasks import CRASH_ENV, Task, init_worker, run_task
 
 __all__ = ["Lane", "Backend", "SerialBackend", "PoolBackend", "DaskBackend", "make_backend", "run_tasks", "scheduler_address"]
@@ -80,34 +80,13 @@ class Backend:
         self.close(interrupted=exc_type is not None)
 
 
-class _InProcess(cf.Executor):
-    def submit(self, fn, /, *args, **kwargs):
-        f: cf.Future = cf.Future()
-        try:
-            f.set_result(fn(*args, **kwargs))
-        except BaseException as exc:  # noqa: BLE001 - handed to the caller through the future
-            if isinstance(exc, KeyboardInterrupt):
-                raise
-            f.set_exception(exc)
-        return f
-
-
 class SerialBackend(Backend):
     """Every task in this process, in order."""
 
     name = "in-process executor"
 
     def __init__(self):
-        self.lanes = [Lane(_InProcess)]
-
-
-def _context():
-    methods = multiprocessing.get_all_start_methods()
-    if "forkserver" in methods:  # no fork of a threaded parent; workers start from a clean, preloaded server
-        ctx = multiprocessing.get_context("forkserver")
-        ctx.set_forkserver_preload(["mission.sweep.tasks", "mission.engine"])
-        return ctx
-    return multiprocessing.get_context("spawn")
+        self.lanes = [Lane(InProcessExecutor)]
 
 
 class PoolBackend(Backend):
@@ -124,7 +103,7 @@ class PoolBackend(Backend):
         if workers < 1:
             raise MissionError(f"--workers={workers}: a pool needs at least 1 worker (0 runs in this process)")
         self.workers = workers
-        ctx = _context()
+        ctx = process_context(["mission.sweep.tasks", "mission.engine.run"])
         env = {CRASH_ENV: os.environ[CRASH_ENV]} if os.environ.get(CRASH_ENV) else {}
         make = functools.partial(cf.ProcessPoolExecutor, 1, mp_context=ctx, initializer=init_worker, initargs=(env,))
         self.lanes = [Lane(make) for _ in range(workers)]

@@ -299,11 +299,12 @@ def segment_scenario(plain: dict, start_orbit: float):
 
 
 def init_worker(env: dict[str, str]) -> None:
-    """Pool initializer: forward the variables a worker must see (the test hook); leave Ctrl-C to the command."""
-    import signal
+    """Pool initializer: forward the variables a worker must see (the test hook); die with the parent, leave
+    Ctrl-C to the command (:func:`mission.parallel.init_worker`)."""
+    from ..parallel import init_worker as common
 
     os.environ.update(env)
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    common()
 
 
 def _crash_hook(task_id: str) -> None:
