@@ -135,7 +135,9 @@ def test_a_pool_worker_that_dies_mid_task_is_retried(scenario, reference, tmp_pa
 
 
 def _stored(folder: Path) -> int:
-    return len([p for p in folder.glob("*.parquet") if not p.name.startswith(".")]) if folder.is_dir() else 0
+    """Tasks committed under ``parts/``: their receipts (the commit record, written after the parts)."""
+    receipts = folder.parent / "receipts"
+    return len([p for p in receipts.glob("*.json") if not p.name.startswith(".")]) if receipts.is_dir() else 0
 
 
 def test_killed_run_resumes_to_the_same_tables(grid_file, reference, tmp_path):
@@ -339,3 +341,29 @@ def test_a_worker_refuses_a_policy_file_other_than_the_planned_one(tmp_path):
     model.write_bytes(b"weights v2")  # retrained between planning and running
     with pytest.raises(ModelFileError, match=r"policy\.safetensors: not the file the sweep was planned with"):
         _check_inputs(task)
+
+
+# --- damaged parts are run again, never loaded ------------------------------------------------
+
+
+def test_a_damaged_or_swapped_part_is_detected_and_rerun(scenario, reference, tmp_path):
+    import shutil
+
+    from mission.sweep.store import RunStore
+
+    out = tmp_path / "copy"
+    shutil.copytree(reference, out)
+    summaries = sorted((out / "parts" / "summary").glob("*.parquet"))
+    recals = sorted((out / "parts" / "recalibrations").glob("*.parquet"))
+    flipped, truncated, swapped_a, swapped_b = summaries[0], summaries[1], summaries[2], summaries[3]
+    data = bytearray(flipped.read_bytes())
+    data[len(data) // 2] ^= 0x10  # one flipped bit
+    flipped.write_bytes(bytes(data))
+    truncated.write_bytes(truncated.read_bytes()[:100])  # a disk that filled up mid-write
+    shutil.copy(swapped_a, swapped_b)  # another task's part under this task's name
+    recals[0].write_bytes(recals[0].read_bytes()[:50])
+    damaged = {flipped.stem, truncated.stem, swapped_b.stem, recals[0].stem}
+    assert RunStore(out).done() == {p.stem for p in summaries} - damaged
+    info = run_sweep(scenario, base_seed=scenario.seed, out=out, workers=0, quiet=True, resume=True, **OPTS)
+    assert info["ran"] == len(damaged) and info["already_done"] == N_TASKS - len(damaged)
+    _same_tables(reference, out)  # the final tables equal the uninterrupted run's, byte for byte

@@ -5,17 +5,20 @@ Layout::
     manifest.json                     the resolved scenario, the options and every task (what --resume checks)
     parts/summary/<task>.parquet      a finished task's rows, one per controller (written last: its commit record)
     parts/recalibrations/<task>.parquet   that task's recalibrations (absent when it had none)
+    parts/receipts/<task>.json        the commit record: the task id and each part's SHA-256
 
 Each part is written to a temporary file beside it and renamed into place (``os.replace``),
-the recalibrations first and the summary row last, so a task counts as done exactly when its
-summary part exists, and a run killed at any moment leaves only whole files (and perhaps a
-temporary ``.*`` file, which is ignored and cleaned). ``--resume`` runs the tasks whose
-summary part is missing; a recalibrations part without its summary (killed in between) is
-simply rewritten with the same content.
+the recalibrations first, then the summary row, then the receipt, so a task counts as done
+exactly when its receipt exists **and** every part it names is there with that content: a run
+killed at any moment leaves only whole files (and perhaps a temporary ``.*`` file, which is
+ignored and cleaned), and a part that was truncated, had a bit flipped or was copied from
+another task fails its hash and is simply run again by ``--resume`` (never loaded, never an
+error). Parts without a receipt (killed in between) are rewritten with the same content.
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 from pathlib import Path
@@ -29,6 +32,7 @@ from ..reporting.files import atomic_write, write_text
 __all__ = ["RunStore", "manifest_difference"]
 
 KINDS = ("summary", "recalibrations")
+RECEIPTS = "receipts"
 
 
 def manifest_difference(old: Any, new: Any, path: str = "") -> str | None:
@@ -85,7 +89,7 @@ class RunStore:
         self.check_new()
         self.root.mkdir(parents=True, exist_ok=True)
         self.lock()
-        for kind in KINDS:
+        for kind in (*KINDS, RECEIPTS):
             (self.parts / kind).mkdir(parents=True, exist_ok=True)
         write_text(self.manifest_path, json.dumps(manifest, indent=1) + "\n")
 
@@ -106,7 +110,7 @@ class RunStore:
             raise MissionError(f"--resume {self.root}: this command's sweep differs from the one there ({diff}); "
                                "repeat its command (see provenance.json), or start a new --out folder")
         self.lock()
-        for kind in KINDS:
+        for kind in (*KINDS, RECEIPTS):
             (self.parts / kind).mkdir(parents=True, exist_ok=True)
         self.clean()
 
@@ -130,7 +134,7 @@ class RunStore:
     def clean(self) -> int:
         """Remove temporary files left by a run that was killed while writing; returns how many."""
         n = 0
-        for kind in KINDS:
+        for kind in (*KINDS, RECEIPTS):
             for p in (self.parts / kind).glob(".*"):
                 p.unlink(missing_ok=True)
                 n += 1
@@ -142,22 +146,54 @@ class RunStore:
         folder = self.parts / kind
         return sorted(p for p in folder.glob("*.parquet") if not p.name.startswith(".")) if folder.is_dir() else []
 
+    def _receipt(self, task: str) -> dict | None:
+        try:
+            receipt = json.loads((self.parts / RECEIPTS / f"{task}.json").read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            return None
+        return receipt if isinstance(receipt, dict) and receipt.get("task") == task else None
+
+    def _intact(self, task: str) -> bool:
+        """The task's receipt names it, and each part it lists is there with the recorded SHA-256."""
+        receipt = self._receipt(task)
+        if receipt is None or not isinstance(receipt.get("sha256"), dict) or "summary" not in receipt["sha256"]:
+            return False
+        for kind, digest in receipt["sha256"].items():
+            if kind not in KINDS:
+                return False
+            part = self.parts / kind / f"{task}.parquet"
+            try:
+                if hashlib.sha256(part.read_bytes()).hexdigest() != digest:
+                    return False
+            except OSError:
+                return False
+        return True
+
     def done(self) -> set[str]:
-        """The ids of the tasks finished here."""
-        return {p.stem for p in self._files("summary")}
+        """The ids of the tasks finished here whose parts are intact (a damaged one is run again)."""
+        return {p.stem for p in self._files("summary") if self._intact(p.stem)}
 
     def write(self, result: dict) -> None:
-        """Store one task's result: its recalibrations, then its summary row (the commit)."""
+        """Store one task's result: its recalibrations, its summary row, then the receipt (the commit)."""
         task = result["task"]
+        digests = {}
+        stale = self.parts / "recalibrations" / f"{task}.parquet"
         if result["recalibrations"]:
             frame = pd.DataFrame(result["recalibrations"])
-            atomic_write(self.parts / "recalibrations" / f"{task}.parquet", lambda p: frame.to_parquet(p, index=False))
+            atomic_write(stale, lambda p: frame.to_parquet(p, index=False))
+            digests["recalibrations"] = hashlib.sha256(stale.read_bytes()).hexdigest()
+        else:
+            stale.unlink(missing_ok=True)  # a damaged earlier attempt's file must not be loaded with this one
         row = pd.DataFrame(result["summary"])
-        atomic_write(self.parts / "summary" / f"{task}.parquet", lambda p: row.to_parquet(p, index=False))
+        summary = self.parts / "summary" / f"{task}.parquet"
+        atomic_write(summary, lambda p: row.to_parquet(p, index=False))
+        digests["summary"] = hashlib.sha256(summary.read_bytes()).hexdigest()
+        write_text(self.parts / RECEIPTS / f"{task}.json", json.dumps({"task": task, "sha256": digests}) + "\n")
 
     def load(self, kind: str, tasks: set[str] | None = None) -> pd.DataFrame:
         """Every part of ``kind`` (of the finished ``tasks`` only, when given), concatenated."""
         done = self.done() if tasks is None else tasks
-        frames = [pd.read_parquet(p) for p in self._files(kind) if p.stem in done]
+        listed = {t for t in done if kind in ((self._receipt(t) or {}).get("sha256") or {})}
+        frames = [pd.read_parquet(p) for p in self._files(kind) if p.stem in listed]
         frames = [f for f in frames if len(f)]
         return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
