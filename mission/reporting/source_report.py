@@ -28,7 +28,7 @@ if TYPE_CHECKING:
     from ..scenario import Scenario
 
 __all__ = ["TABLE_COLUMNS", "crystal_table", "plot_crystal", "coupling_table", "plot_coupling", "summary_lines",
-           "write_source_report"]
+           "headline_table", "write_source_report"]
 
 TABLE_COLUMNS = (
     "temperature_C", "delta_k_per_m", "signal_nm", "idler_nm", "opening_angle_deg",
@@ -240,12 +240,72 @@ def summary_lines(model: SourceModel) -> list[str]:
     ]
 
 
+def headline_table(model: SourceModel) -> pd.DataFrame:
+    """The headline numbers of a design as a table: quantity, value (with its unit), what it means."""
+    from . import fmt
+
+    cr, c = model.crystal, model.coupling
+    t_deg = cr.degeneracy_temperature_C()
+    t_peak = cr.peak_brightness_temperature_C()
+    bench = model.bench(t_peak)
+    q = fmt.quantity
+    rows = [
+        ("degeneracy temperature", q(t_deg, "°C", 4), "collinear degenerate SPDC; no collinear pairs below it"),
+        ("peak brightness at", q(t_peak, "°C", 4), f"{t_peak - t_deg:+.2f} K from degeneracy"),
+        ("temperature acceptance (FWHM)", q(cr.temperature_acceptance_K(), "K"), "brightness ≥ half its peak"),
+        ("free-space waists", f"{q(c.waists_um[0], 'µm')} / {q(c.waists_um[1], 'µm')}", "input / output fibre"),
+        ("coupling optimum Z0", q(c.optimum_z_um, "µm", 4), f"peak coupling efficiency η = {c.peak_efficiency:.4f}"),
+        ("lateral tolerance", q(c.lateral_tolerance_um(), "µm"), f"1/e²; {q(c.lateral_tolerance_um(0.9), 'µm')} at 90 %"),
+        ("axial tolerance", q(c.axial_tolerance_um(), "µm"), f"1/e²; {q(c.axial_tolerance_um(0.9), 'µm')} at 90 %"),
+        ("max count rate at peak", q(bench.max_rate_hz, "/s"), f"noise {q(model.detector.noise_rate_hz, '/s')}"),
+    ]
+    return pd.DataFrame(rows, columns=["quantity", "value", "meaning"])
+
+
+_SOURCE_CAPTIONS = {
+    "crystal_wavelengths_angle_dk.png": "Against the crystal temperature: the collinear phase-matched signal and idler "
+    "wavelengths (none below the degeneracy temperature T_deg, dashed), the external opening angle of the degenerate "
+    "non-collinear emission (zero where collinear pairs exist), and the degenerate collinear wave-vector mismatch |Δk| "
+    "on a log scale.",
+    "crystal_spectrum_brightness.png": "Against the crystal temperature: the mean and mode of the pair spectrum, its "
+    "standard deviation and FWHM, and the relative brightness ∝ ∫ sinc²(ΔkL/2) dω with its peak and its FWHM "
+    "temperature acceptance (shaded).",
+    "crystal_biphoton.png": "The biphoton amplitude sinc(ΔkL/2) over the signal wavelength (monochromatic pump, 1-D "
+    "plane-wave model) at 25 °C and at the peak-brightness temperature.",
+    "coupling_map.png": "Fibre-to-fibre Gaussian-mode coupling efficiency η over lateral offset r and lens separation z "
+    "(contours at 1/e², 0.5 and 0.9; dashed: the optimum Z0), and its lateral and axial cuts through the optimum with "
+    "the 90 % alignment criterion.",
+}
+
+
+def _write_source_page(out: Path, scenario: Scenario, model: SourceModel, table: pd.DataFrame, step_K: float,
+                       figures: list[Path]) -> Path:
+    from .html import Page
+
+    cr = model.crystal
+    t_deg, t_peak = cr.degeneracy_temperature_C(), cr.peak_brightness_temperature_C()
+    every = max(1, int(round(5.0 / step_K)))
+    shown = pd.concat([table.iloc[::every], crystal_table(cr, [t_deg, t_peak])]).sort_values("temperature_C")
+    page = Page(f"Source characterisation — {scenario.name}", _describe(cr) + ".")
+    page.heading("Headline numbers")
+    page.table(headline_table(model), "The numbers a designer checks first.", table_id="headline", formatted=True)
+    page.heading("Crystal against temperature")
+    page.table(shown, f"Every 5 K from 0 to 100 °C, plus the degeneracy ({t_deg:.2f} °C) and peak-brightness "
+                      f"({t_peak:.2f} °C) temperatures; source_vs_temperature.csv has every {step_K:g} K. Collinear "
+                      "wavelengths are blank (—) below the degeneracy temperature, where no collinear solution exists.",
+               table_id="crystal")
+    page.heading("Figures")
+    for path in figures:
+        page.figure(path, _SOURCE_CAPTIONS.get(path.name, path.stem.replace("_", " ")))
+    return page.write(out / "report.html")
+
+
 def write_source_report(out: Path, scenario: Scenario, step_K: float = 0.5, argv: list[str] | tuple[str, ...] = ()
                         ) -> tuple[list[str], list[Path]]:
     """Tabulate and draw a source design into ``out``; return the headline lines and the figures.
 
     Writes ``source_vs_temperature.csv`` (0-100 C in ``step_K`` steps), ``coupling_map.csv``
-    (0-150 um lateral x 0-4000 um axial), the PNG figures and the provenance.
+    (0-150 um lateral x 0-4000 um axial), the PNG figures, ``report.html`` and the provenance.
     """
     from ..scenario import dump_scenario
 
@@ -258,4 +318,5 @@ def write_source_report(out: Path, scenario: Scenario, step_K: float = 0.5, argv
     write_csv(out / "coupling_map.csv", cmap)
     figures = plot_crystal(model.crystal, table, out) + [plot_coupling(model, cmap, out)]
     write_provenance(out, dump_scenario(scenario), ["mission.source", *argv], scenario.seed)
+    _write_source_page(out, scenario, model, table, step_K, figures)
     return lines, figures

@@ -1,0 +1,119 @@
+"""The mission run's page: what was flown, the summary, the pass table, recalibrations and figures.
+
+Called once at the end of a run by :func:`mission.reporting.mission_report.write_mission_outputs`;
+also writes ``passes.csv`` (the pass table in numbers, UTC as ISO 8601).
+"""
+
+from __future__ import annotations
+
+from datetime import datetime
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import pandas as pd
+
+from . import fmt
+from .files import write_csv
+from .groundtrack import plot_ground_track
+from .html import Page
+from .mission_report import SUMMARY_NOTES, plot_mission_roc, recalibrations_display, summary_display
+from .passes import display_passes, pass_table, start_datetime
+from .timeline import busiest_orbit, plot_mission_timeline
+
+if TYPE_CHECKING:
+    from ..engine.orbitdata import OrbitData
+    from ..engine.run import MissionResult
+    from ..scenario import Scenario
+
+__all__ = ["write_mission_page", "PASS_CAPTION"]
+
+PASS_CAPTION = (
+    "Every ground pass of the run, in time order. Rise and set are where the elevation crosses the station's "
+    "minimum (refined between orbit samples); culmination is the time of highest elevation (from the elevation "
+    "every 5 s). Pairs delivered and uptime per pass are approximate: they are integrated from the {step:g} s "
+    "timeline samples (each held until the next), so each end of a pass is uncertain by up to one sample; the "
+    "summary's totals are exact (integrated every {engine:g} s). Per-pass pairs summed: {sums}."
+)
+
+
+def _iso(start: datetime | None, t_s: float) -> str:
+    text = fmt.utc(start, t_s)
+    return text.replace(" ", "T") + "Z" if text != fmt.MISSING else ""
+
+
+def write_mission_page(out: Path, scenario: Scenario, results: list[MissionResult], orbit: OrbitData,
+                       summary: pd.DataFrame, recal: pd.DataFrame, timeline: pd.DataFrame) -> list[Path]:
+    """Draw the figures, write ``passes.csv`` and ``report.html``; return the figures."""
+    controllers = [r.controller for r in results]
+    duration = max((r.duration_s for r in results), default=0.0)
+    orbits = max((r.orbits for r in results), default=0.0)
+    start = start_datetime(scenario)
+    passes = pass_table(scenario, orbit, timeline, controllers, duration)
+    write_csv(out / "passes.csv", passes.assign(rise_utc=[_iso(start, t) for t in passes.rise_s],
+                                                culmination_utc=[_iso(start, t) for t in passes.culmination_s],
+                                                set_utc=[_iso(start, t) for t in passes.set_s]))
+    stations = [s.name for s in scenario.stations]
+    name = scenario.name
+    figs: list[tuple[Path, str]] = []
+    figs.append((plot_mission_timeline(timeline, recal, orbit, controllers, stations, out / "timeline.png",
+                                       (0.0, duration), f"{name}: {orbits:g} orbits, every controller", start),
+                 f"The whole run ({fmt.duration(duration)}), every controller on the same axes. Top: eclipses, ground "
+                 "passes (coloured by station) and each controller's recalibration windows. Below: the delivered pair "
+                 "rate relative to nominal (dotted: the 90 % uptime threshold), how far the coupling optimum has "
+                 "moved from its nominal place (thermal drift plus vibration), the structure, bench and oven "
+                 "temperatures, and the battery's state of charge; eclipses shaded grey. Quantities that do not depend "
+                 "on the controller are drawn once ('all controllers')."))
+    k = busiest_orbit(recal, orbits)
+    period = orbit.period_s
+    span = (k * period, min((k + 1) * period, duration))
+    figs.append((plot_mission_timeline(timeline, recal, orbit, controllers, stations, out / "timeline_orbit.png",
+                                       span, f"{name}: orbit {k}, every controller", start),
+                 f"Zoom on orbit {k} (mission time {fmt.mission_time(span[0])} to {fmt.mission_time(span[1])}, "
+                 f"from {fmt.utc(start, span[0])} UTC), the orbit with the most recalibrations: the same panels as "
+                 "the whole-run figure."))
+    figs.append(plot_ground_track(scenario, orbit, duration, out / "ground_track.png"))
+    if len(recal):
+        figs.append((plot_mission_roc(recal, out / "roc.png", scenario.benchmark.time_limit_s,
+                                      title=f"Modified ROC of {name}'s recalibrations"),
+                     "The modified ROC of the mission's recalibrations: A(t), the share of recalibrations aligned "
+                     "within t minutes of controller working time, each controller on the same axes with its AUC and "
+                     "number of recalibrations. The oracle (dashed, if it flew) knows where the optimum is and pays "
+                     "only for the move and one verification count: a reference for the others, not a controller "
+                     "that could fly."))
+    page = Page(f"Mission report — {name}", scenario.description.strip())
+    end = duration
+    page.meta([
+        ("scenario", name),
+        ("controllers", ", ".join(controllers)),
+        ("span", f"{orbits:g} orbits = {fmt.duration(duration)} (orbital period {fmt.duration(period)})"),
+        ("start (UTC)", f"{fmt.utc(start, 0.0)} (mission time T+00:00:00)"),
+        ("end (UTC)", f"{fmt.utc(start, end)} ({fmt.mission_time(end)})"),
+        ("seed", str(results[0].seed) if results else fmt.MISSING),
+        ("ground stations", ", ".join(f"{s.name} (ε ≥ {s.min_elevation_deg:g}°)" for s in scenario.stations) or "none"),
+        ("passes", f"{len(passes)}, {fmt.duration(float(passes.duration_s.sum()))} in all"),
+    ])
+    page.heading("Summary")
+    page.table(summary_display(summary), "One column per controller; every controller flew the same orbit, "
+                                         "temperatures and vibration.", table_id="summary", formatted=True)
+    page.bullets(list(SUMMARY_NOTES))
+    page.heading("Passes")
+    sums = "; ".join(f"{c}: {fmt.count(passes[f'pairs_{c}'].sum(), 'pairs')} (summary: "
+                     f"{fmt.count(summary.set_index('controller').pairs_delivered_in_passes.get(c), 'pairs')})"
+                     for c in controllers if f"pairs_{c}" in passes)
+    page.table(display_passes(passes, start, controllers),
+               PASS_CAPTION.format(step=scenario.mission.timeline_step_s, engine=scenario.mission.step_s,
+                                   sums=sums or "no passes"), table_id="passes", formatted=True)
+    page.heading("Recalibrations")
+    shown = recalibrations_display(recal, start)
+    more = f" (the first 200 of {len(recal)}; all are in recalibrations.csv)" if len(recal) > 200 else ""
+    page.table(shown, "Each recalibration: when it started, how long its windows lasted in all, what triggered it, "
+                      f"whether the controller reached 90 % of the maximum count rate and how long it worked{more}.",
+               table_id="recalibrations", formatted=True)
+    page.heading("Figures")
+    for path, caption in figs:
+        page.figure(path, caption)
+    page.heading("Files")
+    page.paragraph("summary.csv, recalibrations.csv, passes.csv, vibrations.csv and timeline.parquet hold every number "
+                   "shown here; scenario.resolved.yaml and provenance.json say how to repeat the run.")
+    page.write(out / "report.html")
+    return [p for p, _ in figs]

@@ -1,0 +1,143 @@
+"""The pass table: every ground pass with its station, rise/culmination/set in UTC and what it delivered.
+
+The passes (rise and set refined between samples, culmination elevation) come from the
+orbit (:class:`mission.engine.orbitdata.OrbitData`). The culmination *time* is not stored
+there: it is found here from the station's elevation sampled every 5 s across the pass,
+refined by the parabola through the highest sample and its neighbours (the elevation is
+smooth near its peak except for a pass through the zenith, where the cusp is sharper than
+the parabola and the time is still right to a sample).
+
+Pairs delivered and uptime per pass are integrated from the run's timeline, which is
+sampled every ``mission.timeline_step_s`` (60 s by default): each sample holds for the
+interval that follows it. The mission summary's totals are integrated on the engine's own
+step (``mission.step_s``) and are exact; the per-pass figures are approximate to about one
+timeline sample at each end of a pass, and the report's caption says so.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from datetime import datetime
+from typing import TYPE_CHECKING
+
+import numpy as np
+import pandas as pd
+
+from . import fmt
+
+if TYPE_CHECKING:
+    from ..engine.orbitdata import OrbitData
+    from ..scenario import Scenario
+
+__all__ = ["start_datetime", "culmination_times_s", "pass_frame", "pass_metrics", "pass_table", "display_passes"]
+
+
+def start_datetime(scenario: Scenario) -> datetime:
+    """The UTC instant of mission time 0 (``orbit.start_utc``, else the element epoch)."""
+    from ..orbit.ephemeris import start_time
+
+    return start_time(scenario.orbit).utc_datetime()
+
+
+def culmination_times_s(scenario: Scenario, passes, step_s: float = 5.0) -> np.ndarray:
+    """The time of highest elevation of each pass [s from the start] (see the module notes)."""
+    from ..orbit.track import track_at_times
+
+    if not passes:
+        return np.array([])
+    grids = [np.arange(p.start_s, p.end_s + step_s, step_s).clip(max=p.end_s) for p in passes]
+    track = track_at_times(scenario.orbit, scenario.stations, np.concatenate(grids))
+    out, k = [], 0
+    for p, g in zip(passes, grids, strict=True):
+        el = track.elevation_deg[p.station_index, k:k + len(g)]
+        k += len(g)
+        j = int(np.argmax(el))
+        t = float(g[j])
+        if 0 < j < len(g) - 1:
+            y0, y1, y2 = el[j - 1], el[j], el[j + 1]
+            den = y0 - 2 * y1 + y2
+            if den < 0:
+                t += 0.5 * step_s * (y0 - y2) / den
+        out.append(t)
+    return np.array(out)
+
+
+def pass_frame(scenario: Scenario, orbit: OrbitData, duration_s: float | None = None) -> pd.DataFrame:
+    """One row per pass (within ``duration_s``): station, rise/culmination/set [s], max elevation, eclipse."""
+    ps = [p for p in orbit.passes if duration_s is None or p.start_s < duration_s]
+    names = [s.name for s in scenario.stations]
+    culm = culmination_times_s(scenario, ps)
+    return pd.DataFrame({
+        "station": [names[p.station_index] if p.station_index < len(names) else str(p.station_index) for p in ps],
+        "rise_s": [p.start_s for p in ps],
+        "culmination_s": culm,
+        "set_s": [p.end_s for p in ps],
+        "max_elevation_deg": [p.max_elevation_deg for p in ps],
+        "duration_s": [p.end_s - p.start_s for p in ps],
+        "in_eclipse": [p.in_eclipse for p in ps],
+    })
+
+
+def _hold_weights(t: np.ndarray, end: float, a: float, b: float) -> np.ndarray:
+    """Seconds of ``[a, b]`` covered by each sample, each holding until the next (the last until ``end``)."""
+    right = np.append(t[1:], max(end, t[-1]))
+    return np.clip(np.minimum(right, b) - np.maximum(t, a), 0.0, None)
+
+
+def pass_metrics(passes: pd.DataFrame, timeline: pd.DataFrame, scenario: Scenario, controllers: Sequence[str],
+                 duration_s: float) -> pd.DataFrame:
+    """Per pass and controller: pairs delivered into the fibre and the share of the pass at >= 90 % of nominal.
+
+    The pair rate at a sample is ``photon_rate(brightness) * coupling_efficiency`` (the
+    engine's own expression, :meth:`mission.engine.satellite.Satellite._account`).
+    """
+    from ..source.model import SourceModel
+
+    model = SourceModel.from_config(scenario.source, scenario.bench)
+    rows = []
+    for name in controllers:
+        tl = timeline[timeline.controller == name].sort_values("time_s")
+        if tl.empty:
+            continue
+        t = tl.time_s.to_numpy(float)
+        rate = np.asarray(model.photon_rate_for_brightness(tl.brightness_rel.to_numpy(float)), float) \
+            * tl.coupling_efficiency.to_numpy(float)
+        ok = tl.pair_rate_rel.to_numpy(float) >= 0.9
+        for i, p in passes.iterrows():
+            end = min(p.set_s, duration_s)
+            w = _hold_weights(t, duration_s, p.rise_s, end)
+            covered = float(w.sum())
+            rows.append({"pass": i, "controller": name, "pairs": float(np.dot(w, rate)),
+                         "uptime": float(np.dot(w, ok)) / covered if covered > 0 else float("nan")})
+    return pd.DataFrame(rows, columns=["pass", "controller", "pairs", "uptime"])
+
+
+def pass_table(scenario: Scenario, orbit: OrbitData, timeline: pd.DataFrame, controllers: Sequence[str],
+               duration_s: float) -> pd.DataFrame:
+    """The pass list with, per controller, ``pairs_<name>`` and ``uptime_<name>`` columns (numbers, not text)."""
+    passes = pass_frame(scenario, orbit, duration_s)
+    metrics = pass_metrics(passes, timeline, scenario, controllers, duration_s)
+    for name in controllers:
+        m = metrics[metrics.controller == name].set_index("pass")
+        passes[f"pairs_{name}"] = m.pairs.reindex(passes.index)
+        passes[f"uptime_{name}"] = m.uptime.reindex(passes.index)
+    return passes
+
+
+def display_passes(table: pd.DataFrame, start: datetime | None, controllers: Sequence[str]) -> pd.DataFrame:
+    """The pass table as the report shows it: UTC beside mission time, units, one pair of columns per controller."""
+    out = pd.DataFrame({
+        "station": table.station,
+        "rise (UTC)": [fmt.utc(start, t) for t in table.rise_s],
+        "mission time": [fmt.mission_time(t) for t in table.rise_s],
+        "culmination (UTC)": [fmt.utc(start, t)[11:] for t in table.culmination_s],
+        "set (UTC)": [fmt.utc(start, t)[11:] for t in table.set_s],
+        "max elevation": [fmt.quantity(v, "°") for v in table.max_elevation_deg],
+        "duration": [fmt.duration(v) for v in table.duration_s],
+        "satellite in": ["eclipse" if v else "sunlight" for v in table.in_eclipse],
+    })
+    for name in controllers:
+        if f"pairs_{name}" in table:
+            out[f"pairs delivered, {name}"] = [fmt.count(v) for v in table[f"pairs_{name}"]]
+            out[f"uptime, {name}"] = [fmt.percent(v) for v in table[f"uptime_{name}"]]
+    return out

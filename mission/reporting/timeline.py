@@ -1,0 +1,154 @@
+"""The mission timeline, every controller on the same axes: events, pair rate, offsets, temperatures, charge.
+
+One figure per span (the whole run, and a zoom on one orbit). The top panel is an event
+chart (eclipses, passes, each controller's recalibration windows), so the shading needs no
+legend over the data; the other panels overlay one line per controller where the quantity
+depends on the controller, and one line marked "all controllers" where it does not (the
+orbit and disturbances are shared; only alignment heat and power differ). Legends sit to
+the right of the axes. A UTC axis runs along the top beside mission time.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from datetime import datetime
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .files import save_figure
+from .roc import controller_label
+
+__all__ = ["plot_mission_timeline", "busiest_orbit"]
+
+
+def _colors(controllers: Sequence[str]) -> dict[str, str]:
+    out, k = {}, 0
+    for name in controllers:
+        if name == "oracle":
+            out[name] = "k"
+        else:
+            out[name] = f"C{k % 10}"
+            k += 1
+    return out
+
+
+def busiest_orbit(recal: pd.DataFrame, orbits: float) -> int:
+    """The orbit with the most recalibrations (all controllers), or 0."""
+    if recal.empty or "orbit" not in recal:
+        return 0
+    k = int(recal.orbit.value_counts().idxmax())
+    return min(k, max(0, int(np.ceil(orbits)) - 1))
+
+
+def _same(frames: list[pd.DataFrame], column: str, tol: float) -> bool:
+    ref = frames[0][column].to_numpy(float)
+    return all(len(f) == len(ref) and np.nanmax(np.abs(f[column].to_numpy(float) - ref), initial=0.0) <= tol
+               for f in frames[1:])
+
+
+def _utc_axis(ax, start: datetime | None) -> None:
+    if start is None:
+        return
+    import matplotlib.dates as mdates
+
+    base = mdates.date2num(start.replace(tzinfo=None))
+    sec = ax.secondary_xaxis("top", functions=(lambda h: base + h / 24.0, lambda d: (d - base) * 24.0))
+    loc = mdates.AutoDateLocator(minticks=3, maxticks=8)
+    sec.xaxis.set_major_locator(loc)
+    sec.xaxis.set_major_formatter(mdates.ConciseDateFormatter(loc))
+    sec.set_xlabel("UTC", fontsize=9)
+    sec.tick_params(labelsize=8)
+
+
+def plot_mission_timeline(timeline: pd.DataFrame, recal: pd.DataFrame, orbit, controllers: Sequence[str],
+                          stations: Sequence[str], out: Path, span_s: tuple[float, float], title: str,
+                          start: datetime | None = None) -> Path:
+    """Draw the timeline of ``span_s`` with all ``controllers`` overlaid (see the module notes)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    t0, t1 = span_s
+    colors = _colors(controllers)
+    per = {n: timeline[(timeline.controller == n) & (timeline.time_s >= t0) & (timeline.time_s <= t1)]
+           for n in controllers}
+    per = {n: f for n, f in per.items() if len(f)}
+    names = list(per)
+    frames = list(per.values())
+    fig, axes = plt.subplots(6, 1, figsize=(11, 13), sharex=True,
+                             gridspec_kw={"height_ratios": [0.5 + 0.18 * (len(names) + 2), 2, 1.4, 1.4, 1.4, 1.2]})
+    ev = axes[0]
+    rows = ["eclipse", "pass"] + [f"recal. {n}" for n in names]
+    ecl = [(max(a, t0) / 3600, (min(b, t1) - max(a, t0)) / 3600) for a, b in orbit.eclipses if b >= t0 and a <= t1]
+    ev.broken_barh(ecl, (0.6, 0.8), color="#445")
+    for p in orbit.passes:
+        if p.end_s >= t0 and p.start_s <= t1:
+            a = max(p.start_s, t0)
+            ev.broken_barh([(a / 3600, (min(p.end_s, t1) - a) / 3600)], (1.6, 0.8), color=f"C{p.station_index % 10}")
+            if t1 - t0 <= 2 * 86400 and p.station_index < len(stations):
+                ev.text(min(p.end_s, t1) / 3600, 2.0, " " + stations[p.station_index], fontsize=7, va="center",
+                        clip_on=True)
+    for i, n in enumerate(names):
+        rc = recal[recal.controller == n] if len(recal) else recal
+        bars = [(max(r.start_s, t0) / 3600, max((min(r.end_s, t1) - max(r.start_s, t0)) / 3600, 1e-3))
+                for r in rc.itertuples() if r.end_s >= t0 and r.start_s <= t1]
+        ev.broken_barh(bars, (2.9 + i, 0.6), color=colors[n])
+    ev.set_yticks([1.0, 2.0] + [3.2 + i for i in range(len(names))], rows, fontsize=8)
+    ev.set_ylim(0.4, 3.2 + len(names) + 0.2)
+    ev.invert_yaxis()
+    ev.set_title(title)
+    _utc_axis(ev, start)
+
+    def shade(ax):
+        for a, b in orbit.eclipses:
+            if b >= t0 and a <= t1:
+                ax.axvspan(max(a, t0) / 3600, min(b, t1) / 3600, color="#445", alpha=0.10, lw=0)
+
+    def lines(ax, column, ylabel, transform=None, shared_tol=None, **kw):
+        if shared_tol is not None and len(frames) > 1 and _same(frames, column, shared_tol):
+            f = frames[0]
+            y = f[column] if transform is None else transform(f)
+            ax.plot(f.time_s / 3600, y, color="C7", label="all controllers", **kw)
+        else:
+            for n, f in per.items():
+                y = f[column] if transform is None else transform(f)
+                ax.plot(f.time_s / 3600, y, color=colors[n], label=controller_label(n) if n != "oracle" else "oracle",
+                        **kw)
+        ax.set_ylabel(ylabel)
+
+    ax = axes[1]
+    lines(ax, "pair_rate_rel", "pair rate / nominal", lw=1.1)
+    ax.axhline(0.9, color="grey", ls=":", lw=1, label="90 % (uptime threshold)")
+    ax.set_ylim(0, 1.05)
+    ax = axes[2]
+    lines(ax, "optimum_dx_um", "lateral offset of\nthe optimum [µm]",
+          transform=lambda f: np.hypot(f.optimum_dx_um, f.optimum_dy_um), shared_tol=0.05, lw=1.0)
+    ax = axes[3]
+    lines(ax, "optimum_dz_um", "axial offset of\nthe optimum [µm]", shared_tol=0.05, lw=1.0)
+    ax = axes[4]
+    if frames:
+        f = frames[0]
+        ax.plot(f.time_s / 3600, f.structure_C, color="C8", label="structure")
+        ax.plot(f.time_s / 3600, f.bench_C, color="C9", label="optical bench")
+        oven = ax.twinx()
+        oven.plot(f.time_s / 3600, f.oven_C, color="C3", lw=1.0, label="crystal oven (right axis)")
+        oven.ticklabel_format(axis="y", useOffset=False)
+        oven.set_ylabel("oven [°C]", color="C3")
+        h1, l1 = ax.get_legend_handles_labels()
+        h2, l2 = oven.get_legend_handles_labels()
+        ax.legend(h1 + h2, l1 + l2, loc="upper left", bbox_to_anchor=(1.08, 1.0), fontsize=8, frameon=False)
+    ax.set_ylabel("temperature [°C]")
+    ax = axes[5]
+    lines(ax, "state_of_charge", "state of charge", shared_tol=1e-4, lw=1.1)
+    ax.set_xlabel("mission time [h]")
+    for i, ax in enumerate(axes[1:], start=1):
+        shade(ax)
+        ax.grid(alpha=0.25)
+        if i != 4 and ax.get_legend_handles_labels()[0]:
+            ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False)
+    axes[-1].set_xlim(t0 / 3600, t1 / 3600)
+    fig.tight_layout()
+    return save_figure(out, fig)
