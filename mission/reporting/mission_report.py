@@ -62,7 +62,8 @@ def write_timeline(path: Path, frame: pd.DataFrame) -> Path:
 
 def plot_mission_roc(recal: pd.DataFrame, out: Path, horizon_s: float = 3600.0, title: str = "") -> Path:
     """A(t) of the mission's recalibrations, every controller on one axes (the paper's modified ROC)."""
-    curves: list[tuple[str, np.ndarray, dict]] = [(name, g.time_to_align_s.to_numpy(dtype=float), {}) for name, g in recal.groupby("controller", sort=False)]
+    curves: list[tuple[str, np.ndarray, dict]] = [(name, g.time_to_align_s.to_numpy(dtype=float), {})
+                                                  for name, g in recal.groupby("controller", sort=False)]
     return plot_roc_curves(curves, out, horizon_s, title or "Modified ROC of the mission's recalibrations",
                            ylabel="A(t): share of recalibrations aligned within t")
 
