@@ -23,7 +23,7 @@ from datetime import datetime, timedelta, timezone
 import numpy as np
 import pandas as pd
 
-__all__ = ["NBSP", "sig", "quantity", "duration", "count", "percent", "auc", "utc", "mission_time", "label",
+__all__ = ["NBSP", "sig", "plain", "quantity", "duration", "count", "percent", "auc", "utc", "mission_time", "label",
            "format_value", "format_table", "COLUMNS"]
 
 NBSP = "\u00a0"
@@ -130,6 +130,14 @@ def mission_time(t_s: float) -> str:
     return f"T+{days}{NBSP}d{NBSP}{clock}" if days else f"T+{clock}"
 
 
+def plain(x: float, digits: int = 4) -> str:
+    """Like :func:`sig` but without trailing zeros: ``2.0 -> "2"``, ``1.25 -> "1.25"``."""
+    text = sig(x, digits)
+    if "." in text and "×" not in text:
+        text = text.rstrip("0").rstrip(".")
+    return text
+
+
 def _yes_no(x) -> str:
     return MISSING if _bad(x) else ("yes" if bool(x) else "no")
 
@@ -153,7 +161,7 @@ COLUMNS: dict[str, tuple[str, Callable]] = {
     "vibration_events": ("vibration events", _integer),
     "trials": ("trials", _integer),
     "attempts": ("attempts", _integer),
-    "orbits": ("orbits", lambda v: sig(v, 4)),
+    "orbits": ("orbits", plain),
     "seed": ("seed", lambda v: MISSING if _bad(v) else str(int(v))),
     "orbit": ("orbit", lambda v: MISSING if _bad(v) else str(int(v))),
     "trial": ("trial", lambda v: MISSING if _bad(v) else str(int(v))),

@@ -34,11 +34,12 @@ p,li{max-width:95ch}
 .meta dt{font-weight:600;float:left;clear:left;width:11em}.meta dd{margin:0 0 .15em 11.5em}
 .box{max-width:100%;overflow-x:auto;margin:.6em 0 1.2em;border:1px solid #e3e7ea;border-radius:4px}
 table{border-collapse:collapse;font-size:13px;font-variant-numeric:tabular-nums;width:auto;max-width:100%}
-caption{caption-side:top;text-align:left;color:#4b5560;font-size:12.5px;padding:6px 8px;max-width:100%}
+.cap{text-align:left;color:#4b5560;font-size:12.5px;padding:6px 8px;margin:0;max-width:110ch}
 th,td{border-bottom:1px solid #e8ebee;padding:4px 6px;vertical-align:top}
 th{background:#f4f6f8;text-align:left;font-weight:600;max-width:14em;overflow-wrap:break-word}
 td{text-align:right}td.text{text-align:left}
 tbody tr:nth-child(even){background:#fafbfc}
+table.wide{font-size:11.5px}table.wide th,table.wide td{padding:3px 4px}table.wide th{hyphens:auto}
 figure{margin:1.4em 0}img{max-width:100%;height:auto;display:block;border:1px solid #eef0f2}
 figcaption{color:#4b5560;font-size:13px;margin-top:.4em;max-width:95ch}
 code{background:#f4f6f8;padding:0 3px;border-radius:3px;overflow-wrap:anywhere}
@@ -62,9 +63,11 @@ def table_html(frame: pd.DataFrame, caption: str = "", table_id: str | None = No
     text_cols = [i for i, c in enumerate(shown.columns)
                  if not pd.api.types.is_numeric_dtype(shown[c]) or pd.api.types.is_bool_dtype(shown[c])]
     ident = f' id="{html.escape(table_id)}"' if table_id else ""
-    out = [f'<div class="box"><table{ident}>']
-    if caption:
-        out.append(f"<caption>{html.escape(caption)}</caption>")
+    out = ['<div class="box">']
+    if caption:  # above the table, as wide as the box (a <caption> is only as wide as its table)
+        out.append(f'<p class="cap">{html.escape(caption)}</p>')
+    wide = ' class="wide"' if len(cells.columns) > 12 else ""  # many columns: smaller type, so they fit
+    out.append(f"<table{ident}{wide}>")
     out.append("<thead><tr>" + "".join(f"<th>{html.escape(str(c))}</th>" for c in cells.columns) + "</tr></thead><tbody>")
     for row in cells.itertuples(index=False):
         out.append("<tr>" + "".join(
@@ -98,7 +101,7 @@ class Page:
     headings: list[tuple[str, str]] = field(default_factory=list)
 
     def heading(self, text: str, level: int = 2) -> None:
-        ident = slug(text)
+        ident = "sec-" + slug(text)  # never the id of a table in the section
         if level == 2:
             self.headings.append((ident, text))
         self.parts.append(f'<h{level} id="{ident}">{html.escape(text)}</h{level}>')

@@ -56,7 +56,7 @@ def write_mission_page(out: Path, scenario: Scenario, results: list[MissionResul
     name = scenario.name
     figs: list[tuple[Path, str]] = []
     figs.append((plot_mission_timeline(timeline, recal, orbit, controllers, stations, out / "timeline.png",
-                                       (0.0, duration), f"{name}: {orbits:g} orbits, every controller", start),
+                                       (0.0, duration), f"{name}: {fmt.plain(orbits)} orbits, every controller", start),
                  f"The whole run ({fmt.duration(duration)}), every controller on the same axes. Top: eclipses, ground "
                  "passes (coloured by station) and each controller's recalibration windows. Below: the delivered pair "
                  "rate relative to nominal (dotted: the 90 % uptime threshold), how far the coupling optimum has "
@@ -85,7 +85,7 @@ def write_mission_page(out: Path, scenario: Scenario, results: list[MissionResul
     page.meta([
         ("scenario", name),
         ("controllers", ", ".join(controllers)),
-        ("span", f"{orbits:g} orbits = {fmt.duration(duration)} (orbital period {fmt.duration(period)})"),
+        ("span", f"{fmt.plain(orbits)} orbits = {fmt.duration(duration)} (orbital period {fmt.duration(period)})"),
         ("start (UTC)", f"{fmt.utc(start, 0.0)} (mission time T+00:00:00)"),
         ("end (UTC)", f"{fmt.utc(start, end)} ({fmt.mission_time(end)})"),
         ("seed", str(results[0].seed) if results else fmt.MISSING),
