@@ -23,7 +23,7 @@ from datetime import datetime, timedelta, timezone
 import numpy as np
 import pandas as pd
 
-__all__ = ["NBSP", "sig", "plain", "quantity", "duration", "count", "percent", "auc", "utc", "mission_time", "label",
+__all__ = ["NBSP", "sig", "plain", "celsius", "quantity", "duration", "count", "percent", "auc", "utc", "mission_time", "label",
            "format_value", "format_table", "COLUMNS"]
 
 NBSP = "\u00a0"
@@ -49,10 +49,8 @@ def sig(x: float, digits: int = 3) -> str:
         decimals = max(0, digits - 1 - mag)
         text = f"{round(x, decimals):.{decimals}f}"
         return text.replace("-", "−")
-    mant = x / 10.0 ** mag
-    if round(abs(mant), digits - 1) >= 10:  # 9.996e5 rounds to 10.0 x 10^5
-        mant, mag = mant / 10, mag + 1
-    return f"{mant:.{digits - 1}f}{NBSP}×{NBSP}10{str(mag).translate(_SUPER)}".replace("-", "−", 1)
+    mant_text, exp_text = f"{x:.{digits - 1}e}".split("e")  # Python rounds (9.996e5 -> 1.00e+06) and handles subnormals
+    return f"{mant_text}{NBSP}×{NBSP}10{str(int(exp_text)).translate(_SUPER)}".replace("-", "−", 1)
 
 
 def quantity(x: float, unit: str, digits: int = 3) -> str:
@@ -130,6 +128,13 @@ def mission_time(t_s: float) -> str:
     return f"T+{days}{NBSP}d{NBSP}{clock}" if days else f"T+{clock}"
 
 
+def celsius(x: float, decimals: int = 2) -> str:
+    """A temperature to a fixed number of decimals (``4.00 °C``, ``27.998 -> 28.00 °C``)."""
+    if _bad(x) or abs(float(x)) >= 1e4:
+        return quantity(x, "°C")
+    return f"{float(x):.{decimals}f}{NBSP}°C".replace("-", "−")
+
+
 def plain(x: float, digits: int = 4) -> str:
     """Like :func:`sig` but without trailing zeros: ``2.0 -> "2"``, ``1.25 -> "1.25"``."""
     text = sig(x, digits)
@@ -183,7 +188,7 @@ _SUFFIXES: tuple[tuple[str, str, Callable], ...] = (
     ("_s", "", duration),
     ("_Wh", "", lambda v: quantity(v * 1e3, "mWh") if not _bad(v) and 0 < abs(v) < 0.1 else quantity(v, "Wh")),
     ("_W", "", lambda v: quantity(v, "W")),
-    ("_C", "", lambda v: quantity(v, "°C", 4)),
+    ("_C", "", lambda v: celsius(v)),
     ("_K", "", lambda v: quantity(v, "K")),
     ("_deg", "", lambda v: quantity(v, "°")),
     ("_um", "", lambda v: quantity(v, "µm")),

@@ -32,7 +32,7 @@ h3{font-size:1.05em;margin:1.2em 0 .3em}
 p,li{max-width:95ch}
 .meta{color:#4b5560;font-size:.92em}
 .meta dt{font-weight:600;float:left;clear:left;width:11em}.meta dd{margin:0 0 .15em 11.5em}
-.box{max-width:100%;overflow-x:auto;margin:.6em 0 1.2em;border:1px solid #e3e7ea;border-radius:4px}
+.box{width:fit-content;max-width:100%;overflow-x:auto;margin:.6em 0 1.2em;border:1px solid #e3e7ea;border-radius:4px}
 table{border-collapse:collapse;font-size:13px;font-variant-numeric:tabular-nums;width:auto;max-width:100%}
 .cap{text-align:left;color:#4b5560;font-size:12.5px;padding:6px 8px;margin:0;max-width:110ch}
 th,td{border-bottom:1px solid #e8ebee;padding:4px 6px;vertical-align:top}
@@ -41,7 +41,7 @@ td{text-align:right}td.text{text-align:left}
 tbody tr:nth-child(even){background:#fafbfc}
 table.wide{font-size:11.5px}table.wide th,table.wide td{padding:3px 4px}table.wide th{hyphens:auto}
 figure{margin:1.4em 0}img{max-width:100%;height:auto;display:block;border:1px solid #eef0f2}
-figcaption{color:#4b5560;font-size:13px;margin-top:.4em;max-width:95ch}
+figcaption{color:#4b5560;font-size:13px;margin-top:.4em;max-width:95ch}.file{color:#7a848d;font-size:12px}
 code{background:#f4f6f8;padding:0 3px;border-radius:3px;overflow-wrap:anywhere}
 nav{font-size:.92em}nav a{margin-right:1em}
 """
@@ -83,7 +83,8 @@ def figure_html(path: Path, caption: str, alt: str = "") -> str:
     """A PNG embedded as a data URI, with its caption."""
     data = base64.b64encode(Path(path).read_bytes()).decode("ascii")
     return (f'<figure><img alt="{html.escape(alt or caption)}" src="data:image/png;base64,{data}">'
-            f"<figcaption>{html.escape(caption)}</figcaption></figure>")
+            f'<figcaption>{html.escape(caption)} <span class="file">({html.escape(Path(path).name)})</span>'
+            "</figcaption></figure>")
 
 
 @dataclass

@@ -284,13 +284,16 @@ def _write_source_page(out: Path, scenario: Scenario, model: SourceModel, table:
 
     cr = model.crystal
     t_deg, t_peak = cr.degeneracy_temperature_C(), cr.peak_brightness_temperature_C()
+    t = table["temperature_C"].to_numpy()
+    on_5K = np.isclose(t / 5.0, np.round(t / 5.0), atol=1e-6)
     every = max(1, int(round(5.0 / step_K)))
-    shown = pd.concat([table.iloc[::every], crystal_table(cr, [t_deg, t_peak])]).sort_values("temperature_C")
+    rows, grid = (table[on_5K], "Every 5 K") if on_5K.sum() >= 3 else (table.iloc[::every], f"Every {every * step_K:g} K")
+    shown = pd.concat([rows, crystal_table(cr, [t_deg, t_peak])]).sort_values("temperature_C")
     page = Page(f"Source characterisation — {scenario.name}", _describe(cr) + ".")
     page.heading("Headline numbers")
     page.table(headline_table(model), "The numbers a designer checks first.", table_id="headline", formatted=True)
     page.heading("Crystal against temperature")
-    page.table(shown, f"Every 5 K from 0 to 100 °C, plus the degeneracy ({t_deg:.2f} °C) and peak-brightness "
+    page.table(shown, f"{grid} from 0 to 100 °C, plus the degeneracy ({t_deg:.2f} °C) and peak-brightness "
                       f"({t_peak:.2f} °C) temperatures; source_vs_temperature.csv has every {step_K:g} K. Collinear "
                       "wavelengths are blank (—) below the degeneracy temperature, where no collinear solution exists.",
                table_id="crystal")

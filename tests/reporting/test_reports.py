@@ -65,7 +65,8 @@ def test_pages_show_no_exponent_notation_and_caption_every_figure(report_folders
     assert not re.search(r"\d[eE][+-]?\d", page.all_text), re.findall(r"\S*\d[eE][+-]?\d\S*", page.all_text)[:5]
     assert page.captions, "a report without figures"
     for caption in page.captions:
-        assert len(caption) > 40 and not caption.strip().endswith(".png"), caption
+        words = re.sub(r"\(\S+\.png\)\s*$", "", caption).strip()  # the file's name follows the caption
+        assert len(words) > 40 and ".png" not in words, caption
 
 
 def test_mission_page_has_the_pass_table_with_utc_and_station(report_folders):
