@@ -17,7 +17,7 @@ from .files import write_csv
 from .groundtrack import plot_ground_track
 from .html import Page
 from .mission_report import SUMMARY_NOTES, plot_mission_roc, recalibrations_display, summary_display
-from .passes import display_passes, pass_table, start_datetime
+from .passes import display_passes, merge_intervals, pairs_in_any_pass, pass_table, start_datetime
 from .timeline import busiest_orbit, plot_mission_timeline
 
 if TYPE_CHECKING:
@@ -32,7 +32,9 @@ PASS_CAPTION = (
     "minimum (refined between orbit samples); culmination is the time of highest elevation (from the elevation "
     "every 5 s). Pairs delivered and uptime per pass are approximate: they are integrated from the {step:g} s "
     "timeline samples (each held until the next), so each end of a pass is uncertain by up to one sample; the "
-    "summary's totals are exact (integrated every {engine:g} s). Per-pass pairs summed: {sums}."
+    "summary's totals are integrated on the engine's {engine:g} s step. Passes of neighbouring stations overlap, so "
+    "the per-pass figures add up to more than the time in passes; counting each second once, the timeline gives "
+    "{sums}."
 )
 
 
@@ -80,6 +82,7 @@ def write_mission_page(out: Path, scenario: Scenario, results: list[MissionResul
                      "number of recalibrations. The oracle (dashed, if it flew) knows where the optimum is and pays "
                      "only for the move and one verification count: a reference for the others, not a controller "
                      "that could fly."))
+    in_view = sum(b - a for a, b in merge_intervals(list(zip(passes.rise_s, passes.set_s, strict=True))))
     page = Page(f"Mission report — {name}", scenario.description.strip())
     end = duration
     page.meta([
@@ -90,16 +93,16 @@ def write_mission_page(out: Path, scenario: Scenario, results: list[MissionResul
         ("end (UTC)", f"{fmt.utc(start, end)} ({fmt.mission_time(end)})"),
         ("seed", str(results[0].seed) if results else fmt.MISSING),
         ("ground stations", ", ".join(f"{s.name} (ε ≥ {s.min_elevation_deg:g}°)" for s in scenario.stations) or "none"),
-        ("passes", f"{len(passes)}, {fmt.duration(float(passes.duration_s.sum()))} in all"),
+        ("passes", f"{len(passes)}; some station sees the satellite for {fmt.duration(in_view)} in all"),
     ])
     page.heading("Summary")
     page.table(summary_display(summary), "One column per controller; every controller flew the same orbit, "
                                          "temperatures and vibration.", table_id="summary", formatted=True)
     page.bullets(list(SUMMARY_NOTES))
     page.heading("Passes")
-    sums = "; ".join(f"{c}: {fmt.count(passes[f'pairs_{c}'].sum(), 'pairs')} (summary: "
-                     f"{fmt.count(summary.set_index('controller').pairs_delivered_in_passes.get(c), 'pairs')})"
-                     for c in controllers if f"pairs_{c}" in passes)
+    exact = summary.set_index("controller").pairs_delivered_in_passes
+    sums = "; ".join(f"{c}: {fmt.count(pairs_in_any_pass(passes, timeline, scenario, c, duration), 'pairs')} (summary: "
+                     f"{fmt.count(exact.get(c), 'pairs')})" for c in controllers if f"pairs_{c}" in passes)
     page.table(display_passes(passes, start, controllers),
                PASS_CAPTION.format(step=scenario.mission.timeline_step_s, engine=scenario.mission.step_s,
                                    sums=sums or "no passes"), table_id="passes", formatted=True)

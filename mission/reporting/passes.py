@@ -29,7 +29,8 @@ if TYPE_CHECKING:
     from ..engine.orbitdata import OrbitData
     from ..scenario import Scenario
 
-__all__ = ["start_datetime", "culmination_times_s", "pass_frame", "pass_metrics", "pass_table", "display_passes"]
+__all__ = ["start_datetime", "culmination_times_s", "pass_frame", "pass_metrics", "pass_table", "pairs_in_any_pass", "merge_intervals",
+           "display_passes"]
 
 
 def start_datetime(scenario: Scenario) -> datetime:
@@ -110,6 +111,31 @@ def pass_metrics(passes: pd.DataFrame, timeline: pd.DataFrame, scenario: Scenari
             rows.append({"pass": i, "controller": name, "pairs": float(np.dot(w, rate)),
                          "uptime": float(np.dot(w, ok)) / covered if covered > 0 else float("nan")})
     return pd.DataFrame(rows, columns=["pass", "controller", "pairs", "uptime"])
+
+
+def merge_intervals(intervals: list[tuple[float, float]]) -> list[tuple[float, float]]:
+    """Merge overlapping intervals."""
+    out: list[tuple[float, float]] = []
+    for a, b in sorted(intervals):
+        if out and a <= out[-1][1]:
+            out[-1] = (out[-1][0], max(out[-1][1], b))
+        else:
+            out.append((a, b))
+    return out
+
+
+def pairs_in_any_pass(passes: pd.DataFrame, timeline: pd.DataFrame, scenario: Scenario, controller: str,
+                      duration_s: float) -> float:
+    """Pairs delivered while at least one station sees the satellite, from the timeline.
+
+    Passes of neighbouring stations overlap (their visibility circles do), so the sum over
+    passes counts the shared seconds twice; this counts each second once, as the mission
+    summary's ``pairs_delivered_in_passes`` does, and is the figure to compare with it.
+    """
+    union = merge_intervals([(float(a), float(min(b, duration_s))) for a, b in zip(passes.rise_s, passes.set_s, strict=True)])
+    spans = pd.DataFrame({"rise_s": [a for a, _ in union], "set_s": [b for _, b in union]})
+    m = pass_metrics(spans, timeline, scenario, [controller], duration_s)
+    return float(m.pairs.sum())
 
 
 def pass_table(scenario: Scenario, orbit: OrbitData, timeline: pd.DataFrame, controllers: Sequence[str],

@@ -81,10 +81,21 @@ def test_mission_page_has_the_pass_table_with_utc_and_station(report_folders):
     # The smoke orbit starts 2017-05-22T00:00:00Z (the Micius default); its first pass is over Xinglong near T+3 h.
     assert rows[0][0] == "Xinglong" and rows[0][1].startswith("2017-05-22 03:")
     assert rows[0][2].startswith("T+03:")
-    # Per-pass pairs (60 s timeline) agree with the engine's exact total (30 s steps) within 10 %.
+    # Pairs while any station sees the satellite, from the 60 s timeline, against the engine's own total (30 s
+    # steps, in or out of a pass by the state at each step's start): they differ by at most one engine step at
+    # each end of each stretch of pass time.
+    from mission.reporting.passes import pairs_in_any_pass
+    from mission.scenario import load_scenario
+
+    from .conftest import SMOKE
+
+    scenario = load_scenario(SMOKE)
+    timeline = pd.read_parquet(folder / "timeline.parquet")
     summary = pd.read_csv(folder / "summary.csv").set_index("controller")
+    tolerance = 2 * scenario.mission.step_s * len(passes) / passes.duration_s.sum()
     for name in ("ha", "oracle"):
-        assert passes[f"pairs_{name}"].sum() == pytest.approx(summary.pairs_delivered_in_passes[name], rel=0.10)
+        assert pairs_in_any_pass(passes, timeline, scenario, name, 1e12) == pytest.approx(
+            summary.pairs_delivered_in_passes[name], rel=tolerance)
 
 
 def test_mission_summary_is_one_column_per_controller_with_units(report_folders):
