@@ -118,5 +118,11 @@ def write_mission_page(out: Path, scenario: Scenario, results: list[MissionResul
     page.heading("Files")
     page.paragraph("summary.csv, recalibrations.csv, passes.csv, vibrations.csv and timeline.parquet hold every number "
                    "shown here; scenario.resolved.yaml and provenance.json say how to repeat the run.")
+    from .czml import czml_available, write_czml
+
+    if czml_available():
+        write_czml(out / "orbit.czml", scenario, orbit, duration)
+        page.paragraph("orbit.czml: the orbit, eclipses, stations and passes on the run's UTC clock, for Cesium (drop it "
+                       "on https://sandcastle.cesium.com).")
     page.write(out / "report.html")
     return [p for p, _ in figs]

@@ -1,0 +1,113 @@
+"""A CZML export of the run's orbit, eclipses and ground passes, for viewing in Cesium (optional ``czml`` extra).
+
+``orbit.czml`` holds, on the run's UTC clock:
+
+* ``satellite``: the SGP4 position in the Earth-fixed frame (ITRS, Cesium's ``FIXED``) every
+  ``step_s``, Lagrange-interpolated, with its path half an orbit ahead and behind;
+* ``eclipse``: a dark marker on the satellite, shown only while it is in the Earth's shadow
+  (the eclipse intervals of the run, sunlit fraction < 0.5);
+* one packet per station (a labelled point), and one per pass: the line of sight from the
+  station to the satellite, shown from rise to set.
+
+Drop the file on https://sandcastle.cesium.com (or any Cesium viewer) to watch the run. Written
+with the ``czml3`` library (``pip install 'mission[czml]'``); without it,
+:func:`write_czml` raises a one-line :class:`~mission.errors.MissionError`.
+"""
+
+from __future__ import annotations
+
+from datetime import datetime, timedelta, timezone
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ..constants import SECONDS_PER_DAY
+from ..errors import MissionError
+from .files import write_text
+
+if TYPE_CHECKING:
+    from ..engine.orbitdata import OrbitData
+    from ..scenario import Scenario
+
+__all__ = ["czml_available", "fixed_positions_m", "write_czml"]
+
+_MAX_SAMPLES = 20_000
+
+
+def czml_available() -> bool:
+    """Whether the optional ``czml3`` library is installed."""
+    try:
+        import czml3  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def fixed_positions_m(scenario: Scenario, t_s: np.ndarray) -> np.ndarray:
+    """The satellite's Earth-fixed (ITRS) position at mission times ``t_s``, shape (N, 3) [m]."""
+    from skyfield.framelib import itrs
+
+    from ..orbit.ephemeris import load_timescale, satellite_from_config, start_time
+
+    sat = satellite_from_config(scenario.orbit)
+    t0 = start_time(scenario.orbit, sat)
+    t = load_timescale().tt_jd(t0.whole, t0.tt_fraction + np.asarray(t_s, float) / SECONDS_PER_DAY)
+    return sat.at(t).frame_xyz(itrs).m.T
+
+
+def _iso(start: datetime, t_s: float) -> str:
+    return (start + timedelta(seconds=float(t_s))).astimezone(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
+
+
+def write_czml(out: Path, scenario: Scenario, orbit: OrbitData, duration_s: float, step_s: float = 60.0) -> Path:
+    """Write ``out`` (a ``.czml`` file) with the orbit, eclipses, stations and passes of ``[0, duration_s]``."""
+    try:
+        from czml3 import Clock, Color, Document, Label, Packet, Point, Polyline, Position
+        from czml3 import Path as CzPath
+        from czml3.enums import InterpolationAlgorithms
+        from czml3.properties import PositionList
+        from czml3.types import TimeInterval, TimeIntervalCollection
+    except ImportError:
+        raise MissionError("the CZML export needs the czml3 library: pip install 'mission[czml]'") from None
+    from .passes import start_datetime
+
+    start = start_datetime(scenario)
+    step = max(step_s, duration_s / _MAX_SAMPLES)
+    t = np.append(np.arange(0.0, duration_s, step), duration_s)
+    xyz = fixed_positions_m(scenario, t)
+    samples = np.column_stack([t, xyz]).ravel().tolist()
+    whole = TimeInterval(start=_iso(start, 0.0), end=_iso(start, duration_s))
+
+    def during(spans) -> TimeIntervalCollection | None:
+        values = [TimeInterval(start=_iso(start, a), end=_iso(start, min(b, duration_s))) for a, b in spans if a < duration_s]
+        return TimeIntervalCollection(values=values) if values else None
+
+    packets = [
+        Packet(id="document", name=f"{scenario.name}: orbit, eclipses and passes", version="1.0",
+               clock=Clock(interval=whole, currentTime=_iso(start, 0.0), multiplier=60.0)),
+        Packet(id="satellite", name="satellite", availability=whole,
+               position=Position(epoch=_iso(start, 0.0), cartesian=samples, referenceFrame="FIXED",
+                                 interpolationAlgorithm=InterpolationAlgorithms.LAGRANGE, interpolationDegree=5),
+               point=Point(pixelSize=8.0, color=Color(rgba=[255, 200, 0, 255])),
+               path=CzPath(leadTime=orbit.period_s / 2, trailTime=orbit.period_s / 2, width=1.5, resolution=step),
+               label=Label(text="satellite", font="12pt sans-serif")),
+    ]
+    shadow = during(orbit.eclipses)
+    if shadow is not None:
+        packets.append(Packet(id="eclipse", name="satellite in eclipse", availability=shadow,
+                              position=Position(reference="satellite#position"),
+                              point=Point(pixelSize=12.0, color=Color(rgba=[40, 40, 90, 255]))))
+    for k, st in enumerate(scenario.stations):
+        packets.append(Packet(id=f"station-{k}", name=st.name,
+                              position=Position(cartographicDegrees=[st.longitude_deg, st.latitude_deg, st.altitude_m]),
+                              point=Point(pixelSize=9.0, color=Color(rgba=[0, 160, 255, 255])),
+                              label=Label(text=st.name, font="12pt sans-serif")))
+    for i, p in enumerate(q for q in orbit.passes if q.start_s < duration_s):
+        name = scenario.stations[p.station_index].name if p.station_index < len(scenario.stations) else str(p.station_index)
+        packets.append(Packet(
+            id=f"pass-{i}", name=f"pass {i}: {name}, max elevation {p.max_elevation_deg:.1f}°",
+            availability=TimeInterval(start=_iso(start, p.start_s), end=_iso(start, min(p.end_s, duration_s))),
+            polyline=Polyline(positions=PositionList(references=[f"station-{p.station_index}#position",
+                                                                 "satellite#position"]), width=2.0)))
+    return write_text(out, Document(packets=packets).dumps())
