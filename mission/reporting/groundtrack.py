@@ -18,6 +18,7 @@ import numpy as np
 
 from ..constants import EARTH_RADIUS_M, SECONDS_PER_DAY
 from .files import save_figure
+from .timeline import station_color
 
 if TYPE_CHECKING:
     from ..engine.orbitdata import OrbitData
@@ -92,7 +93,7 @@ def plot_ground_track(scenario: Scenario, orbit: OrbitData, duration_s: float, o
     ax.plot(ecl_lon, ecl_lat, color="#334", lw=1.0, ls="--", label="in eclipse")
     names = [s.name for s in scenario.stations]
     for k, st in enumerate(scenario.stations):
-        color = f"C{k % 10}"
+        color = station_color(k)
         mine = [(p.start_s, p.end_s) for p in orbit.passes if p.station_index == k and p.start_s <= span]
         m = _in_intervals(t, mine)
         if m.any():

@@ -66,6 +66,14 @@ def crystal_table(crystal: Crystal, temperatures_C: ArrayLike) -> pd.DataFrame:
     return table[list(TABLE_COLUMNS)]
 
 
+def _legend(ax: plt.Axes, below: bool = False) -> None:
+    """The legend beside (or below) the axes, never over the curves."""
+    if below:
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.2), fontsize=8, frameon=False, ncol=2)
+    else:
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False)
+
+
 def _mark_t_deg(ax: plt.Axes, t_deg: float, label: bool = True) -> None:
     ax.axvline(t_deg, color="grey", ls="--", lw=1, label=f"$T_{{deg}}$ = {t_deg:.2f} °C" if label else None)
 
@@ -104,14 +112,14 @@ def _plot_wavelengths_angle_dk(crystal: Crystal, table: pd.DataFrame, t: np.ndar
     _mark_t_deg(ax, t_deg)
     ax.set_ylabel("wavelength (nm)")
     ax.set_title("Collinear phase-matched wavelengths (none below $T_{deg}$)")
-    ax.legend(loc="best", fontsize=8)
+    _legend(ax)
 
     ax = axes[1]
     ax.plot(t, table["opening_angle_deg"], color="tab:green", label="degenerate pair, external half-angle")
     _mark_t_deg(ax, t_deg)
     ax.set_ylabel("opening angle in air (deg)")
     ax.set_title("Non-collinear emission angle (0 where collinear pairs exist)")
-    ax.legend(loc="best", fontsize=8)
+    _legend(ax)
 
     ax = axes[2]
     dk = np.abs(table["delta_k_per_m"].to_numpy())
@@ -120,7 +128,7 @@ def _plot_wavelengths_angle_dk(crystal: Crystal, table: pd.DataFrame, t: np.ndar
     ax.set_ylabel(r"$\log_{10}(|\Delta k|$ / (rad/m))")
     ax.set_xlabel("crystal temperature (°C)")
     ax.set_title(r"Wave-vector mismatch $\Delta k = k_p - 2k_s - 2\pi/\Lambda(T)$ (<0 below, >0 above $T_{deg}$)")
-    ax.legend(loc="best", fontsize=8)
+    _legend(ax)
     fig.suptitle(_describe(crystal), fontsize=9)
     fig.tight_layout()
     path = out / "crystal_wavelengths_angle_dk.png"
@@ -137,7 +145,7 @@ def _plot_spectrum_brightness(crystal: Crystal, table: pd.DataFrame, t: np.ndarr
     ax.set_ylabel("wavelength (nm)")
     ax.set_title(f"Pair spectrum (window {crystal.window_signal_min_nm:g}–"
                  f"{1 / (1 / crystal.pump_nm - 1 / crystal.window_signal_min_nm):.0f} nm): mean and mode")
-    ax.legend(loc="best", fontsize=8)
+    _legend(ax)
 
     ax = axes[1]
     ax.plot(t, table["spectrum_std_nm"], label="standard deviation")
@@ -145,7 +153,7 @@ def _plot_spectrum_brightness(crystal: Crystal, table: pd.DataFrame, t: np.ndarr
     _mark_t_deg(ax, t_deg)
     ax.set_ylabel("width (nm)")
     ax.set_title("Spectral width")
-    ax.legend(loc="best", fontsize=8)
+    _legend(ax)
 
     ax = axes[2]
     ax.plot(t, table["brightness_rel"], color="k", label="relative brightness")
@@ -160,7 +168,7 @@ def _plot_spectrum_brightness(crystal: Crystal, table: pd.DataFrame, t: np.ndarr
     ax.set_ylabel("brightness / max")
     ax.set_xlabel("crystal temperature (°C)")
     ax.set_title(r"Brightness $\propto \int \mathrm{sinc}^2(\Delta k L/2)\, d\omega$")
-    ax.legend(loc="best", fontsize=8)
+    _legend(ax)
     fig.suptitle(_describe(crystal), fontsize=9)
     fig.tight_layout()
     path = out / "crystal_spectrum_brightness.png"
@@ -176,7 +184,7 @@ def _plot_biphoton(crystal: Crystal, t_peak: float, out: Path) -> Path:
     ax.set_xlabel("signal wavelength (nm)")
     ax.set_ylabel(r"Re $\phi$ = sinc($\Delta k L/2$)  (Im $\phi$ = 0)")
     ax.set_title("Biphoton amplitude (monochromatic pump, 1-D)\nat 25 °C and at the peak-brightness temperature", fontsize=10)
-    ax.legend(loc="best", fontsize=8)
+    _legend(ax)
     fig.suptitle(_describe(crystal), fontsize=9)
     fig.tight_layout()
     path = out / "crystal_biphoton.png"
@@ -211,13 +219,13 @@ def plot_coupling(model: SourceModel, table: pd.DataFrame, out_dir: Path) -> Pat
     axes[1].plot(rr, c.efficiency(rr, 0.0, z0))
     axes[1].axhline(0.9, color="grey", ls=":", label="90 % (alignment criterion)")
     axes[1].set(xlabel="lateral offset r [µm] at z = Z0", ylabel="η", title="lateral cut")
-    axes[1].legend()
+    _legend(axes[1], below=True)
     zz = np.linspace(z.min(), z.max(), 400)
     axes[2].plot(zz, c.efficiency(0.0, 0.0, zz))
     axes[2].axvline(z0, color="r", ls="--", lw=0.8, label="Z0")
     axes[2].axhline(0.9, color="grey", ls=":", label="90 %")
     axes[2].set(xlabel="lens separation z [µm] at r = 0", ylabel="η", title="axial cut")
-    axes[2].legend()
+    _legend(axes[2], below=True)
     fig.suptitle(f"Fibre-to-fibre Gaussian-mode coupling (waists {c.waists_um[0]:.1f} / {c.waists_um[1]:.1f} µm)")
     return save_figure(out_dir / "coupling_map.png", fig)
 

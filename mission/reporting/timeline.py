@@ -20,7 +20,12 @@ import pandas as pd
 from .files import save_figure
 from .roc import controller_label
 
-__all__ = ["plot_mission_timeline", "busiest_orbit"]
+__all__ = ["plot_mission_timeline", "busiest_orbit", "station_color"]
+
+
+def station_color(index: int) -> str:
+    """A station's colour in every figure (C4 on: C0-C3 are the controllers')."""
+    return f"C{(index + 4) % 10}"
 
 
 def _colors(controllers: Sequence[str]) -> dict[str, str]:
@@ -79,25 +84,25 @@ def plot_mission_timeline(timeline: pd.DataFrame, recal: pd.DataFrame, orbit, co
     names = list(per)
     frames = list(per.values())
     fig, axes = plt.subplots(6, 1, figsize=(11, 13), sharex=True,
-                             gridspec_kw={"height_ratios": [0.5 + 0.18 * (len(names) + 2), 2, 1.4, 1.4, 1.4, 1.2]})
+                             gridspec_kw={"height_ratios": [0.4 + 0.2 * (len(names) + len(stations) + 1), 2, 1.4, 1.4, 1.4, 1.2]})
     ev = axes[0]
-    rows = ["eclipse", "pass"] + [f"recal. {n}" for n in names]
+    # One row each: eclipses, each station's passes, each controller's recalibration windows.
+    rows = ["eclipse"] + [f"pass {s}" for s in stations] + [f"recal. {n}" for n in names]
     ecl = [(max(a, t0) / 3600, (min(b, t1) - max(a, t0)) / 3600) for a, b in orbit.eclipses if b >= t0 and a <= t1]
     ev.broken_barh(ecl, (0.6, 0.8), color="#445")
     for p in orbit.passes:
-        if p.end_s >= t0 and p.start_s <= t1:
+        if p.end_s >= t0 and p.start_s <= t1 and p.station_index < len(stations):
             a = max(p.start_s, t0)
-            ev.broken_barh([(a / 3600, (min(p.end_s, t1) - a) / 3600)], (1.6, 0.8), color=f"C{p.station_index % 10}")
-            if t1 - t0 <= 2 * 86400 and p.station_index < len(stations):
-                ev.text(min(p.end_s, t1) / 3600, 2.0, " " + stations[p.station_index], fontsize=7, va="center",
-                        clip_on=True)
+            ev.broken_barh([(a / 3600, max((min(p.end_s, t1) - a) / 3600, 1e-3))], (1.6 + p.station_index, 0.8),
+                           color=station_color(p.station_index))
+    first = 2 + len(stations)
     for i, n in enumerate(names):
         rc = recal[recal.controller == n] if len(recal) else recal
         bars = [(max(r.start_s, t0) / 3600, max((min(r.end_s, t1) - max(r.start_s, t0)) / 3600, 1e-3))
                 for r in rc.itertuples() if r.end_s >= t0 and r.start_s <= t1]
-        ev.broken_barh(bars, (2.9 + i, 0.6), color=colors[n])
-    ev.set_yticks([1.0, 2.0] + [3.2 + i for i in range(len(names))], rows, fontsize=8)
-    ev.set_ylim(0.4, 3.2 + len(names) + 0.2)
+        ev.broken_barh(bars, (first + i - 0.3, 0.6), color=colors[n])
+    ev.set_yticks(range(1, len(rows) + 1), rows, fontsize=8)
+    ev.set_ylim(0.4, len(rows) + 0.6)
     ev.invert_yaxis()
     ev.set_title(title)
     _utc_axis(ev, start)

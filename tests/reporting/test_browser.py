@@ -89,9 +89,11 @@ def test_report_in_chromium(browser, report_folders, tmp_path, kind):
     page.screenshot(path=str(shot))
     _save_small_png(shot, os.environ.get("MISSION_SCREENSHOTS"))
     if kind == "run":
-        passes = tmp_path / "run_report_passes.png"
-        page.locator("#passes").locator("xpath=..").screenshot(path=str(passes))
-        _save_small_png(passes, os.environ.get("MISSION_SCREENSHOTS"))
+        for name, locator in (("passes", page.locator("#passes").locator("xpath=..")),
+                              ("timeline", page.locator("figure").first), ("ground_track", page.locator("figure").nth(2))):
+            part = tmp_path / f"run_report_{name}.png"
+            locator.screenshot(path=str(part))
+            _save_small_png(part, os.environ.get("MISSION_SCREENSHOTS"))
     page.close()
     assert errors == []
     assert m["scrollWidth"] <= m["viewport"] == VIEWPORT["width"]
