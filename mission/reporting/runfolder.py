@@ -29,9 +29,25 @@ KINDS = ("run", "sweep", "benchmark", "source")
 _STAMP = re.compile(r"^(\d{4})(\d{2})(\d{2})T(\d{2})(\d{2})(\d{2})Z$")
 
 
+#: The marker a command leaves in the folder it claims (``mission.reporting.outdir``, when present).
+MARKER = ".mission-run.json"
+
+
 def folder_kind(folder: Path) -> str | None:
-    """The kind of output folder (one of :data:`KINDS`), or None when no command wrote it."""
+    """The kind of output folder (one of :data:`KINDS`), or None when no command wrote it.
+
+    The files decide (a claimed folder whose command stopped before writing them is not a run
+    yet); the claim marker, where there is one, only settles which command it was.
+    """
     f = Path(folder)
+    marked = _read_json(f / MARKER).get("kind")
+    by_files = _kind_by_files(f)
+    if by_files is not None and marked in KINDS and marked != by_files:
+        return None  # the files are another command's: do not guess
+    return by_files
+
+
+def _kind_by_files(f: Path) -> str | None:
     if (f / "manifest.json").is_file():
         return "sweep"
     if (f / "summary.csv").is_file() and (f / "timeline.parquet").is_file():
@@ -80,7 +96,7 @@ def _stamp(folder: Path, provenance: dict[str, Any]) -> str:
     if m:
         y, mo, d, h, mi, s = m.groups()
         return f"{y}-{mo}-{d}T{h}:{mi}:{s}Z"
-    started = str(provenance.get("started_utc", ""))
+    started = str(provenance.get("started_utc", "") or _read_json(folder / MARKER).get("started_utc", ""))
     return started.replace("+00:00", "Z")
 
 

@@ -20,7 +20,7 @@ from .files import write_text
 from .html import CSS
 from .runfolder import RunFolder, read_folder
 
-__all__ = ["INDEX_COLUMNS", "index_runs", "headline", "write_runs_index"]
+__all__ = ["INDEX_COLUMNS", "index_runs", "headline", "write_runs_index", "write_index_html"]
 
 INDEX_COLUMNS = ["path", "kind", "scenario", "controllers", "stamp", "seed", "span", "headline", "report"]
 
@@ -119,3 +119,10 @@ def write_runs_index(frame: pd.DataFrame, out: Path, title: str = "Runs") -> Pat
             '<div class="box"><table id="runs"><thead><tr>' + "".join(f"<th>{h}</th>" for h in head)
             + "</tr></thead><tbody>" + "".join(rows) + "</tbody></table></div></body></html>")
     return write_text(out, body)
+
+
+def write_index_html(root: Path, table: pd.DataFrame | None = None) -> Path:
+    """Write ``root/index.html``: the index of the run folders under ``root`` (``table``, else :func:`index_runs`)."""
+    root = Path(root)
+    frame = index_runs(root) if table is None else table
+    return write_runs_index(frame, root / "index.html", title=f"Runs under {root}")

@@ -8,7 +8,7 @@ import yaml
 
 from mission.errors import MissionError
 from mission.reporting.compare import compare_runs
-from mission.reporting.runs import INDEX_COLUMNS, index_runs, write_runs_index
+from mission.reporting.runs import INDEX_COLUMNS, index_runs, write_index_html, write_runs_index
 
 
 @pytest.fixture
@@ -66,10 +66,11 @@ def test_index_has_one_row_per_folder_with_kind_and_headline(report_folders, tmp
     assert "ha: uptime" in row.headline and "%" in row.headline
     assert index.stamp.is_monotonic_decreasing
     assert (index.report != "").all()
-    out = write_runs_index(index, root / "index.html")
-    text = out.read_text(encoding="utf-8")
-    for rel in index.report:
-        assert f'href="{rel}"' in text and (root / rel).is_file()
+    for out in (write_runs_index(index, root / "runs.html"), write_index_html(root, index)):
+        text = out.read_text(encoding="utf-8")
+        for rel in index.report:
+            assert f'href="{rel}"' in text and (root / rel).is_file()
+    assert write_index_html(root) == root / "index.html"
 
 
 def test_index_of_an_empty_or_missing_root_is_empty(tmp_path):
