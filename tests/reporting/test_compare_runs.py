@@ -37,7 +37,8 @@ def test_compare_lists_what_differs_and_the_differences(two_runs, tmp_path):
     assert (same.B_minus_A == 0).all()
     text = page.read_text(encoding="utf-8")
     assert "thermal.oven.setpoint_C" in text and "−5.00\u00a0pp" in text
-    assert text.count("<img") == 2
+    has_recal = len(pd.read_csv(a / "recalibrations.csv")) > 0
+    assert text.count("<img") == (2 if has_recal else 1)  # the ROC only when there were recalibrations
 
 
 @pytest.mark.parametrize("kind", ["benchmark", "source", "sweep"])

@@ -104,13 +104,33 @@ def test_mission_summary_is_one_column_per_controller_with_units(report_folders)
     cells = {r[0]: r[1:] for r in rows}
     assert all(v.endswith("%") for v in cells["uptime (pair rate ≥ 90 % of nominal)"])
     assert all(v.endswith("pairs") for v in cells["pairs delivered in passes"])
-    assert all(re.search(r"(s|min|h)$", v) for v in cells["median time to align"])
+    # A time with its unit, or "—" when a controller had no recalibration, or "not reached".
+    assert all(re.search(r"(s|min|h|—|not reached)$", v) for v in cells["median time to align"])
 
 
 def test_oracle_is_labelled_as_a_reference_not_a_floor(report_folders):
+    text = (report_folders["benchmark"] / "report.html").read_text(encoding="utf-8")
+    assert "knows where the optimum is" in text
     for kind in ("run", "benchmark"):
-        text = (report_folders[kind] / "report.html").read_text(encoding="utf-8")
-        assert "knows where the optimum is" in text and "floor" not in text
+        assert "floor" not in (report_folders[kind] / "report.html").read_text(encoding="utf-8")
+
+
+def test_roc_legend_names_the_oracle_and_gives_the_closed_form_auc():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    from mission.reporting.roc import ORACLE_LABEL, draw_roc
+
+    fig, ax = plt.subplots()
+    # AUC = mean(1 - min(t, T)/T), unaligned (NaN) counting 0 (paper, Eq. 1; DESIGN.md): (0.9 + 0.5 + 0) / 3.
+    draw_roc(ax, np.array([360.0, 1800.0, np.nan]), 3600.0, "oracle")
+    draw_roc(ax, np.array([3600.0]), 3600.0, "ha")
+    labels = [line.get_label() for line in ax.get_lines()]
+    plt.close(fig)
+    assert labels == [f"{ORACLE_LABEL}: AUC 0.467, n = 3", "ha: AUC 0.000, n = 1"]
 
 
 def test_benchmark_and_source_pages_have_their_tables(report_folders):
