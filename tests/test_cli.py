@@ -100,7 +100,7 @@ def test_mission_run_end_to_end(tmp_path):
                 "coupling_efficiency", "brightness_rel", "pair_rate_rel", "mode"]:
         assert col in tl.columns
     page = (out / "report.html").read_text()
-    assert page.count("data:image/png;base64,") >= 4 and "<table" in page
+    assert page.count("data:image/png;base64,") >= 3 and "<table" in page  # timelines (run, orbit) and ground track
     assert (out / "scenario.resolved.yaml").is_file() and "mission.run" in (out / "provenance.json").read_text()
     assert "uptime" in proc.stdout and "report:" in proc.stdout
 

@@ -28,7 +28,7 @@ if TYPE_CHECKING:
     from ..scenario import Scenario
 
 __all__ = ["TABLE_COLUMNS", "crystal_table", "plot_crystal", "coupling_table", "plot_coupling", "summary_lines",
-           "write_source_report"]
+           "headline_table", "write_source_report"]
 
 TABLE_COLUMNS = (
     "temperature_C", "delta_k_per_m", "signal_nm", "idler_nm", "opening_angle_deg",
@@ -64,6 +64,14 @@ def crystal_table(crystal: Crystal, temperatures_C: ArrayLike) -> pd.DataFrame:
         "brightness_rel": crystal.brightness_rel(t),
     })
     return table[list(TABLE_COLUMNS)]
+
+
+def _legend(ax: plt.Axes, below: bool = False) -> None:
+    """The legend beside (or below) the axes, never over the curves."""
+    if below:
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.2), fontsize=8, frameon=False, ncol=2)
+    else:
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False)
 
 
 def _mark_t_deg(ax: plt.Axes, t_deg: float, label: bool = True) -> None:
@@ -104,14 +112,14 @@ def _plot_wavelengths_angle_dk(crystal: Crystal, table: pd.DataFrame, t: np.ndar
     _mark_t_deg(ax, t_deg)
     ax.set_ylabel("wavelength (nm)")
     ax.set_title("Collinear phase-matched wavelengths (none below $T_{deg}$)")
-    ax.legend(loc="best", fontsize=8)
+    _legend(ax)
 
     ax = axes[1]
     ax.plot(t, table["opening_angle_deg"], color="tab:green", label="degenerate pair, external half-angle")
     _mark_t_deg(ax, t_deg)
     ax.set_ylabel("opening angle in air (deg)")
     ax.set_title("Non-collinear emission angle (0 where collinear pairs exist)")
-    ax.legend(loc="best", fontsize=8)
+    _legend(ax)
 
     ax = axes[2]
     dk = np.abs(table["delta_k_per_m"].to_numpy())
@@ -120,7 +128,7 @@ def _plot_wavelengths_angle_dk(crystal: Crystal, table: pd.DataFrame, t: np.ndar
     ax.set_ylabel(r"$\log_{10}(|\Delta k|$ / (rad/m))")
     ax.set_xlabel("crystal temperature (°C)")
     ax.set_title(r"Wave-vector mismatch $\Delta k = k_p - 2k_s - 2\pi/\Lambda(T)$ (<0 below, >0 above $T_{deg}$)")
-    ax.legend(loc="best", fontsize=8)
+    _legend(ax)
     fig.suptitle(_describe(crystal), fontsize=9)
     fig.tight_layout()
     path = out / "crystal_wavelengths_angle_dk.png"
@@ -137,7 +145,7 @@ def _plot_spectrum_brightness(crystal: Crystal, table: pd.DataFrame, t: np.ndarr
     ax.set_ylabel("wavelength (nm)")
     ax.set_title(f"Pair spectrum (window {crystal.window_signal_min_nm:g}–"
                  f"{1 / (1 / crystal.pump_nm - 1 / crystal.window_signal_min_nm):.0f} nm): mean and mode")
-    ax.legend(loc="best", fontsize=8)
+    _legend(ax)
 
     ax = axes[1]
     ax.plot(t, table["spectrum_std_nm"], label="standard deviation")
@@ -145,7 +153,7 @@ def _plot_spectrum_brightness(crystal: Crystal, table: pd.DataFrame, t: np.ndarr
     _mark_t_deg(ax, t_deg)
     ax.set_ylabel("width (nm)")
     ax.set_title("Spectral width")
-    ax.legend(loc="best", fontsize=8)
+    _legend(ax)
 
     ax = axes[2]
     ax.plot(t, table["brightness_rel"], color="k", label="relative brightness")
@@ -160,7 +168,7 @@ def _plot_spectrum_brightness(crystal: Crystal, table: pd.DataFrame, t: np.ndarr
     ax.set_ylabel("brightness / max")
     ax.set_xlabel("crystal temperature (°C)")
     ax.set_title(r"Brightness $\propto \int \mathrm{sinc}^2(\Delta k L/2)\, d\omega$")
-    ax.legend(loc="best", fontsize=8)
+    _legend(ax)
     fig.suptitle(_describe(crystal), fontsize=9)
     fig.tight_layout()
     path = out / "crystal_spectrum_brightness.png"
@@ -176,7 +184,7 @@ def _plot_biphoton(crystal: Crystal, t_peak: float, out: Path) -> Path:
     ax.set_xlabel("signal wavelength (nm)")
     ax.set_ylabel(r"Re $\phi$ = sinc($\Delta k L/2$)  (Im $\phi$ = 0)")
     ax.set_title("Biphoton amplitude (monochromatic pump, 1-D)\nat 25 °C and at the peak-brightness temperature", fontsize=10)
-    ax.legend(loc="best", fontsize=8)
+    _legend(ax)
     fig.suptitle(_describe(crystal), fontsize=9)
     fig.tight_layout()
     path = out / "crystal_biphoton.png"
@@ -211,13 +219,13 @@ def plot_coupling(model: SourceModel, table: pd.DataFrame, out_dir: Path) -> Pat
     axes[1].plot(rr, c.efficiency(rr, 0.0, z0))
     axes[1].axhline(0.9, color="grey", ls=":", label="90 % (alignment criterion)")
     axes[1].set(xlabel="lateral offset r [µm] at z = Z0", ylabel="η", title="lateral cut")
-    axes[1].legend()
+    _legend(axes[1], below=True)
     zz = np.linspace(z.min(), z.max(), 400)
     axes[2].plot(zz, c.efficiency(0.0, 0.0, zz))
     axes[2].axvline(z0, color="r", ls="--", lw=0.8, label="Z0")
     axes[2].axhline(0.9, color="grey", ls=":", label="90 %")
     axes[2].set(xlabel="lens separation z [µm] at r = 0", ylabel="η", title="axial cut")
-    axes[2].legend()
+    _legend(axes[2], below=True)
     fig.suptitle(f"Fibre-to-fibre Gaussian-mode coupling (waists {c.waists_um[0]:.1f} / {c.waists_um[1]:.1f} µm)")
     return save_figure(out_dir / "coupling_map.png", fig)
 
@@ -240,12 +248,75 @@ def summary_lines(model: SourceModel) -> list[str]:
     ]
 
 
+def headline_table(model: SourceModel) -> pd.DataFrame:
+    """The headline numbers of a design as a table: quantity, value (with its unit), what it means."""
+    from . import fmt
+
+    cr, c = model.crystal, model.coupling
+    t_deg = cr.degeneracy_temperature_C()
+    t_peak = cr.peak_brightness_temperature_C()
+    bench = model.bench(t_peak)
+    q = fmt.quantity
+    rows = [
+        ("degeneracy temperature", q(t_deg, "°C", 4), "collinear degenerate SPDC; no collinear pairs below it"),
+        ("peak brightness at", q(t_peak, "°C", 4), f"{t_peak - t_deg:+.2f} K from degeneracy"),
+        ("temperature acceptance (FWHM)", q(cr.temperature_acceptance_K(), "K"), "brightness ≥ half its peak"),
+        ("free-space waists", f"{q(c.waists_um[0], 'µm')} / {q(c.waists_um[1], 'µm')}", "input / output fibre"),
+        ("coupling optimum Z0", q(c.optimum_z_um, "µm", 4), f"peak coupling efficiency η = {c.peak_efficiency:.4f}"),
+        ("lateral tolerance", q(c.lateral_tolerance_um(), "µm"), f"1/e²; {q(c.lateral_tolerance_um(0.9), 'µm')} at 90 %"),
+        ("axial tolerance", q(c.axial_tolerance_um(), "µm"), f"1/e²; {q(c.axial_tolerance_um(0.9), 'µm')} at 90 %"),
+        ("max count rate at peak", q(bench.max_rate_hz, "/s"), f"noise {q(model.detector.noise_rate_hz, '/s')}"),
+    ]
+    return pd.DataFrame(rows, columns=["quantity", "value", "meaning"])
+
+
+_SOURCE_CAPTIONS = {
+    "crystal_wavelengths_angle_dk.png": "Against the crystal temperature: the collinear phase-matched signal and idler "
+    "wavelengths (none below the degeneracy temperature T_deg, dashed), the external opening angle of the degenerate "
+    "non-collinear emission (zero where collinear pairs exist), and the degenerate collinear wave-vector mismatch |Δk| "
+    "on a log scale.",
+    "crystal_spectrum_brightness.png": "Against the crystal temperature: the mean and mode of the pair spectrum, its "
+    "standard deviation and FWHM, and the relative brightness ∝ ∫ sinc²(ΔkL/2) dω with its peak and its FWHM "
+    "temperature acceptance (shaded).",
+    "crystal_biphoton.png": "The biphoton amplitude sinc(ΔkL/2) over the signal wavelength (monochromatic pump, 1-D "
+    "plane-wave model) at 25 °C and at the peak-brightness temperature.",
+    "coupling_map.png": "Fibre-to-fibre Gaussian-mode coupling efficiency η over lateral offset r and lens separation z "
+    "(contours at 1/e², 0.5 and 0.9; dashed: the optimum Z0), and its lateral and axial cuts through the optimum with "
+    "the 90 % alignment criterion.",
+}
+
+
+def _write_source_page(out: Path, scenario: Scenario, model: SourceModel, table: pd.DataFrame, step_K: float,
+                       figures: list[Path]) -> Path:
+    from .html import Page
+
+    cr = model.crystal
+    t_deg, t_peak = cr.degeneracy_temperature_C(), cr.peak_brightness_temperature_C()
+    t = table["temperature_C"].to_numpy()
+    on_5K = np.isclose(t / 5.0, np.round(t / 5.0), atol=1e-6)
+    every = max(1, int(round(5.0 / step_K)))
+    rows, grid = (table[on_5K], "Every 5 K") if on_5K.sum() >= 3 else (table.iloc[::every], f"Every {every * step_K:g} K")
+    shown = pd.concat([rows, crystal_table(cr, [t_deg, t_peak])]).sort_values("temperature_C")
+    page = Page(f"Source characterisation — {scenario.name}", _describe(cr) + ".")
+    page.heading("Headline numbers")
+    page.table(headline_table(model), "The numbers a designer checks first.", table_id="headline", formatted=True)
+    page.heading("Crystal against temperature")
+    page.table(shown, f"{grid} from 0 to 100 °C, plus the degeneracy ({t_deg:.2f} °C) and peak-brightness "
+                      f"({t_peak:.2f} °C) temperatures; source_vs_temperature.csv has every {step_K:g} K. Collinear "
+                      "wavelengths are blank (—) below the degeneracy temperature, where no collinear solution exists.",
+               table_id="crystal")
+    page.heading("Figures")
+    for path in figures:
+        page.figure(path, _SOURCE_CAPTIONS.get(path.name, path.stem.replace("_", " ")))
+    return page.write(out / "report.html")
+
+
 def write_source_report(out: Path, scenario: Scenario, step_K: float = 0.5, argv: list[str] | tuple[str, ...] = ()
                         ) -> tuple[list[str], list[Path]]:
     """Tabulate and draw a source design into ``out``; return the headline lines and the figures.
 
     Writes ``source_vs_temperature.csv`` (0-100 C in ``step_K`` steps), ``coupling_map.csv``
-    (0-150 um lateral x 0-4000 um axial), the PNG figures and the provenance.
+    (0-150 um lateral x 0-4000 um axial), the PNG figures, ``report.html`` and the provenance.
     """
     from ..scenario import dump_scenario
 
@@ -258,4 +329,5 @@ def write_source_report(out: Path, scenario: Scenario, step_K: float = 0.5, argv
     write_csv(out / "coupling_map.csv", cmap)
     figures = plot_crystal(model.crystal, table, out) + [plot_coupling(model, cmap, out)]
     write_provenance(out, dump_scenario(scenario), ["mission.source", *argv], scenario.seed)
+    _write_source_page(out, scenario, model, table, step_K, figures)
     return lines, figures
