@@ -41,7 +41,7 @@ from ..config import spec
 from ..source.bench import cartesian, cylindrical
 from .base import AlignTask, Controller, Measure, MoveTo
 
-__all__ = ["ModelBasedConfig", "ModelBasedController", "PeakModel", "spiral_points"]
+__all__ = ["Design", "ModelBasedConfig", "ModelBasedController", "PeakModel", "spiral_points"]
 
 
 @dataclass(frozen=True)
@@ -70,6 +70,22 @@ class ModelBasedConfig:
 
             raise ScenarioError(f"{path}.min_gate_s" if path else "min_gate_s", self.min_gate_s,
                                 f"must not exceed max_gate_s = {self.max_gate_s:g}")
+
+
+class Design:
+    """Probe points ``(n, 3)`` [um] prepared for many likelihood evaluations: their distinct z values.
+
+    Attributes:
+        points: the points as a float array (n, 3).
+        z_unique: the distinct z values, sorted [um].
+        z_index: for each point, the index of its z in ``z_unique``.
+    """
+
+    __slots__ = ("points", "z_unique", "z_index")
+
+    def __init__(self, points):
+        self.points = np.atleast_2d(np.asarray(points, dtype=float))
+        self.z_unique, self.z_index = np.unique(self.points[:, 2], return_inverse=True)
 
 
 @dataclass(frozen=True)
@@ -130,22 +146,37 @@ class PeakModel:
         return self.rate_and_jacobian(points, theta)[0]
 
     def rate_and_jacobian(self, points, theta):
-        """The mean rate (n,) and its derivatives with respect to ``theta`` (n, 4)."""
-        p = np.atleast_2d(np.asarray(points, dtype=float))
+        """The mean rate (n,) and its derivatives with respect to ``theta`` (n, 4).
+
+        ``points`` may be a :class:`Design` (the same points, prepared once for many calls).
+        """
+        design = points if isinstance(points, Design) else Design(points)
+        p = design.points
         x0, y0, z0, s = theta
-        dx, dy, d = p[:, 0] - x0, p[:, 1] - y0, p[:, 2] - z0
-        amp, kap = self._amp_kappa(d)
+        dx, dy = p[:, 0] - x0, p[:, 1] - y0
+        # The axial terms depend on z only, and probes share few z values (a search or a
+        # round of lateral probes stays at one z): evaluate them once per distinct z.
+        du = design.z_unique - z0
         h = 1e-3 * self.rayleigh_um
-        amp_p, kap_p = self._amp_kappa(d + h)
-        amp_m, kap_m = self._amp_kappa(d - h)
+        k = du.size
+        amp3, kap3 = self._amp_kappa(np.concatenate([du, du + h, du - h]))  # one call: elementwise, same values
+        amp_u, amp_pu, amp_mu = amp3[:k], amp3[k:2 * k], amp3[2 * k:]
+        kap_u, kap_pu, kap_mu = kap3[:k], kap3[k:2 * k], kap3[2 * k:]
+        inv = design.z_index
+        amp, kap = amp_u[inv], kap_u[inv]
         r2 = dx * dx + dy * dy
         eta = amp * np.exp(-kap * r2)
         a = self.signal_hz * np.exp(s)
         true = a * eta + self.noise_hz
         m = true / (1 + true * self.dead_time_s)
         dm = a / (1 + true * self.dead_time_s) ** 2  # g'(R) * P e^s
-        deta_dd = eta * ((amp_p - amp_m) / (2 * h * amp) - r2 * (kap_p - kap_m) / (2 * h))
-        jac = np.column_stack([dm * eta * 2 * kap * dx, dm * eta * 2 * kap * dy, -dm * deta_dd, dm * eta])
+        deta_dd = eta * (((amp_pu - amp_mu) / (2 * h * amp_u))[inv] - r2 * (kap_pu - kap_mu)[inv] / (2 * h))
+        jac = np.empty((p.shape[0], 4))
+        dme = dm * eta
+        jac[:, 0] = dme * 2 * kap * dx
+        jac[:, 1] = dme * 2 * kap * dy
+        jac[:, 2] = -dm * deta_dd
+        jac[:, 3] = dme
         return m, jac
 
     def fisher(self, points, gates_s, theta) -> np.ndarray:
@@ -170,6 +201,7 @@ class PeakModel:
         mean, sig = np.asarray(prior_mean, dtype=float), np.asarray(prior_sigma, dtype=float)
         scale = np.array([1.0, 1.0, 0.1 * self.rayleigh_um, 0.05])  # well-conditioned coordinates
         counts, gates_s = np.asarray(counts, dtype=float), np.asarray(gates_s, dtype=float)
+        points = points if isinstance(points, Design) else Design(points)
 
         def objective(u):
             th = u * scale

@@ -62,7 +62,7 @@ def _streams(seed: int, controller: str):
 
 
 def run_mission(scenario, controller: str, seed: int | None = None, orbits: float | None = None,
-                orbit: OrbitData | None = None, progress=None) -> MissionResult:
+                orbit: OrbitData | None = None, progress=None, stepping: str = "batch") -> MissionResult:
     """Run the mission with one controller.
 
     Args:
@@ -72,6 +72,8 @@ def run_mission(scenario, controller: str, seed: int | None = None, orbits: floa
         orbits: orbits to simulate (default: ``mission.orbits``).
         orbit: a precomputed orbit (from :func:`orbit_for`) to share between controllers.
         progress: called with the number of orbits done since the last call (a progress bar's ``update``).
+        stepping: ``"batch"`` (lazy batches of steps) or ``"reference"`` (one SimPy event per
+            step, the 30-s reference; same mission, same numbers up to rounding).
     """
     seed = scenario.seed if seed is None else seed
     n = scenario.mission.orbits if orbits is None else orbits
@@ -80,7 +82,7 @@ def run_mission(scenario, controller: str, seed: int | None = None, orbits: floa
     model = SourceModel.from_config(scenario.source, scenario.bench)
     dist_rng, align_rng = _streams(seed, controller)
     env = simpy.Environment()
-    sat = Satellite(env, scenario, orbit, model, dist_rng, duration)
+    sat = Satellite(env, scenario, orbit, model, dist_rng, duration, stepping)
     recal = Recalibrator(sat, make_controller(controller, scenario), align_rng)
     done = 0.0
     while done < n:  # run orbit by orbit so a progress bar can follow
@@ -89,6 +91,7 @@ def run_mission(scenario, controller: str, seed: int | None = None, orbits: floa
         done += step
         if progress is not None:
             progress(step)
+    sat.sync(duration)
     recal.close()  # a recalibration still under way when the run ends is recorded, unfinished
     sat.flush()
     summary = summarise(scenario, controller, seed, n, duration, sat, recal.records)

@@ -59,6 +59,7 @@ class Recalibrator:
             if self.sat.mode != "nominal":
                 low = 0
                 continue
+            self.sat.sync()
             counts, dt = self.sat.bench.measure(self.rng, self.mon.gate_s)
             predicted = self.sat.predicted_max_rate_hz()
             low = low + 1 if counts / dt < self.mon.trigger_fraction * predicted else 0
@@ -73,6 +74,7 @@ class Recalibrator:
     def window_allowed_s(self) -> float:
         """How long a window may run if it started now [s] (0: not now)."""
         sat, s, now = self.sat, self.sched, self.env.now
+        sat.sync()
         if sat.battery.soc < sat.min_soc:
             return 0.0
         in_pass = sat.in_pass
@@ -97,6 +99,7 @@ class Recalibrator:
         """One recalibration: possibly several windows, one controller episode."""
         sat = self.sat
         power_W = sat.scenario.power.alignment_power_W
+        sat.sync()
         episode = Episode(self.controller, sat.bench, self._task(), self.rng)
         self._open = rec = {
             "controller": self.controller.name, "orbit": self.orbit_number(), "start_s": float(self.env.now),
@@ -111,17 +114,17 @@ class Recalibrator:
                 yield self.env.timeout(min(self.sched.retry_s, max(sat.duration_s - self.env.now, 1e-6)))
                 continue
             rec["windows"] += 1
-            sat.mode = "aligning"
+            sat.mode = "aligning"  # (takes the steps up to now: the task below reads the bench as it is)
             # The crystal may have moved since the last window: the success rule follows it.
             episode.task = dataclasses.replace(episode.task, max_rate_hz=sat.predicted_max_rate_hz(),
                                                truth=sat.bench.optimum_position())
             t_open = float(self.env.now)
             orbit = self.orbit_number()
             # The window closes early if the charge falls to the floor while it runs.
-            while not episode.done and self.env.now - t_open < allowed and sat.battery.soc >= sat.min_soc:
-                dt = episode.step()
+            while not episode.done and self.env.now - t_open < allowed and (sat.sync() or sat.battery.soc >= sat.min_soc):
+                dt = episode.step()  # on the bench as it is now (synced just above)
                 if dt > 0:
-                    sat.pending_alignment_s += dt  # charged to the battery at the next environment step
+                    sat.add_alignment_s(dt)  # charged to the battery at the next steps
                     rec["energy_Wh"] += power_W * dt / 3600
                     self.used_by_orbit[orbit] = self.used_by_orbit.get(orbit, 0.0) + dt
                     yield self.env.timeout(dt)
@@ -136,6 +139,7 @@ class Recalibrator:
             return
         episode = rec.pop("episode")
         res = episode.result
+        self.sat.sync()
         self.records.append({
             **{k: rec[k] for k in ("controller", "orbit", "start_s")}, "end_s": float(self.env.now),
             "trigger": rec["trigger"], "aligned": bool(res.aligned),

@@ -6,6 +6,7 @@ the orbit does not depend on the controller.
 
 from __future__ import annotations
 
+import bisect
 from dataclasses import dataclass
 
 import numpy as np
@@ -45,7 +46,15 @@ class OrbitData:
 
     def in_pass(self, t_s: float) -> bool:
         """Whether some station sees the satellite at ``t_s``."""
-        return any(p.start_s <= t_s < p.end_s for p in self._near(t_s))
+        starts = self.__dict__.get("_starts_list")
+        if starts is None:
+            starts = [p.start_s for p in self.passes]
+            object.__setattr__(self, "_starts_list", starts)
+        i = bisect.bisect_right(starts, t_s)  # the passes that started by t_s; the last three may still run
+        for p in self.passes[max(0, i - 3):i]:
+            if p.start_s <= t_s < p.end_s:
+                return True
+        return False
 
     def next_pass_start(self, t_s: float) -> float:
         """Start of the next pass after ``t_s`` [s] (inf if none)."""

@@ -23,6 +23,7 @@ All lengths are in micrometres (the natural unit of the bench); wavelengths in n
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -135,6 +136,31 @@ class Coupling:
         axial = np.asarray(z_um, dtype=float) - (s1 + s2)
         lateral = np.hypot(x_um, y_um)
         return mode_overlap(w1, w2, axial, lateral, self._lam_um)
+
+    def efficiency_scalar(self, x_um: float, y_um: float, z_um: float) -> float:
+        """:meth:`efficiency` of one position, in real arithmetic without numpy (the engine's hot path).
+
+        The overlap of :func:`mode_overlap` with ``a1 = k (z1 + i d) / (2 (d^2 + z1^2))`` and
+        ``a2* = k / (2 z2)`` written out in real and imaginary parts; agrees with it to rounding.
+        """
+        half_k, z1, beta, axial0 = self._scalar_constants
+        d = z_um - axial0
+        den = d * d + z1 * z1
+        re, im = half_k * z1 / den, half_k * d / den
+        sr = re + beta
+        s2 = sr * sr + im * im
+        amplitude = 4.0 * re * beta / s2
+        kappa = 2.0 * beta * (re * sr + im * im) / s2
+        return amplitude * math.exp(-kappa * (x_um * x_um + y_um * y_um))
+
+    @cached_property
+    def _scalar_constants(self) -> tuple[float, float, float, float]:
+        w1, s1, w2, s2 = self._waists
+        lam = self._lam_um
+        k = 2 * math.pi / lam
+        z1 = math.pi * w1**2 / lam
+        z2 = math.pi * w2**2 / lam
+        return 0.5 * k, z1, k / (2 * z2), s1 + s2
 
     @cached_property
     def optimum_z_um(self) -> float:

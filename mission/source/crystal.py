@@ -352,6 +352,24 @@ class Crystal:
         rel = np.clip(rel, 0.0, 1.0)  # spline overshoot near the peak is < 1e-9
         return float(rel) if t.ndim == 0 else rel
 
+    def brightness_rel_scalar(self, temperature_C: float) -> float:
+        """:meth:`brightness_rel` of one temperature, without numpy (the engine's hot path).
+
+        The same cubic spline, evaluated by Horner's rule on its coefficients (agrees with
+        :meth:`brightness_rel` to rounding, ~1e-16); outside ``TABLE_RANGE_C`` it falls back to
+        :meth:`brightness_rel`.
+        """
+        x0, h, n, coef, inv_max = _brightness_horner(self)
+        t = float(temperature_C)
+        u = (t - x0) / h
+        if not 0.0 <= u <= n:
+            return float(self.brightness_rel(t))
+        i = min(int(u), n - 1)
+        c3, c2, c1, c0 = coef[i]
+        dx = t - (x0 + i * h)
+        rel = (((c3 * dx + c2) * dx + c1) * dx + c0) * inv_max
+        return 0.0 if rel < 0.0 else (1.0 if rel > 1.0 else rel)
+
     def peak_brightness_temperature_C(self) -> float:
         """Temperature of maximum brightness (bounded optimisation, cached)."""
         return _brightness_peak(self)[0]
@@ -437,3 +455,12 @@ def _brightness_peak(crystal: Crystal) -> tuple[float, float]:
 def _brightness_table(crystal: Crystal) -> tuple[CubicSpline, float]:
     t_grid, b = _brightness_grid(crystal)
     return CubicSpline(t_grid, b), _brightness_peak(crystal)[1]
+
+
+@functools.lru_cache(maxsize=32)
+def _brightness_horner(crystal: Crystal) -> tuple[float, float, int, list, float]:
+    """The table spline as plain floats: ``(x0, h, intervals, [(c3, c2, c1, c0)], 1 / B_max)``."""
+    spline, b_max = _brightness_table(crystal)
+    x = spline.x
+    coef = [tuple(float(v) for v in col) for col in spline.c.T]
+    return float(x[0]), float(x[1] - x[0]), len(x) - 1, coef, 1.0 / b_max
