@@ -32,6 +32,7 @@ Model of the mean registered count at probe ``p`` with gate ``S`` [s]::
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -240,14 +241,15 @@ class PeakModel:
         return float(minimize_scalar(info, bounds=(1e-3 * zr, 3 * zr), method="bounded").x)
 
 
+@functools.lru_cache(maxsize=16)
 def spiral_points(spacing_um: float, r_max_um: float):
-    """Square-grid points around the axis, nearest first (a spiral outwards) [um]."""
+    """Square-grid points around the axis, nearest first (a spiral outwards) [um] (a tuple, cached)."""
     n = int(np.ceil(r_max_um / spacing_um))
     ii, jj = np.meshgrid(np.arange(-n, n + 1), np.arange(-n, n + 1))
     xy = np.column_stack([ii.ravel(), jj.ravel()]) * spacing_um
     r = np.hypot(xy[:, 0], xy[:, 1])
     order = np.lexsort((np.arctan2(xy[:, 1], xy[:, 0]), np.round(r / spacing_um, 6)))
-    return [tuple(p) for p in xy[order] if np.hypot(*p) <= r_max_um]
+    return tuple(tuple(p) for p in xy[order][np.hypot(xy[order][:, 0], xy[order][:, 1]) <= r_max_um].tolist())
 
 
 class ModelBasedController(Controller):
