@@ -24,8 +24,6 @@ import time
 from datetime import datetime, timezone
 from pathlib import Path
 
-import pandas as pd
-
 from .cli import guarded, write_provenance
 from .errors import MissionError
 from .scenario import dump_scenario, load_scenario
@@ -45,6 +43,8 @@ def _controllers(arg: str | None, scenario) -> list[str]:
 
 
 def _write_outputs(out: Path, scenario, results, orbit, figures_too: bool) -> list[Path]:
+    import pandas as pd
+
     from .reporting.files import write_csv
     from .reporting.mission_report import SUMMARY_COLUMNS, plot_mission_roc, plot_timeline, write_html, write_timeline
 
@@ -147,6 +147,8 @@ def _single(args, argv: list[str], scenario) -> int:
         _write_outputs(out, scenario, results, orbit, figures_too=False)  # keep what is finished
     bar.close()
     _write_outputs(out, scenario, results, orbit, figures_too=True)
+    import pandas as pd
+
     summary = pd.read_csv(out / "summary.csv")
     cols = ["controller", "recalibrations", "aligned_fraction", "roc_auc", "median_align_s", "uptime", "pass_uptime",
             "alignment_energy_Wh", "heater_energy_Wh", "min_state_of_charge"]
@@ -203,6 +205,8 @@ def _sweep(args, argv: list[str], scenario=None) -> int:
         print(f"note: --workers is ignored: the tasks run on the Dask cluster at {scheduler}", file=sys.stderr)
     info = run_sweep(scenario, names, seeds, orbits, chunk, base_seed, out, workers=args.workers, scheduler=scheduler,
                      resume=args.resume is not None, quiet=args.quiet, argv=argv)
+    import pandas as pd
+
     comp = pd.read_csv(out / "comparison.csv")
     if len(comp):
         values = value_columns(RunStore(out).read_manifest())

@@ -35,7 +35,6 @@ from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
-from scipy.stats import norm
 
 from ..config import spec
 from ..errors import ScenarioError
@@ -114,12 +113,16 @@ class HAConfig:
     @property
     def z_axial(self) -> float:
         """The one-sided normal threshold of the axial search (2.5758 at 99.5 %)."""
-        return float(norm.ppf(self.axial_confidence))
+        from scipy.special import ndtri  # = scipy.stats.norm.ppf, without importing scipy.stats (~1 s)
+
+        return float(ndtri(self.axial_confidence))
 
     @property
     def z_radial(self) -> float:
         """The one-sided normal threshold of the radial search (3.0902 at 99.9 %)."""
-        return float(norm.ppf(self.radial_confidence))
+        from scipy.special import ndtri
+
+        return float(ndtri(self.radial_confidence))
 
 
 @dataclass(frozen=True)

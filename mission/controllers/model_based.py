@@ -36,7 +36,6 @@ import functools
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import minimize, minimize_scalar
 
 from ..config import spec
 from ..source.bench import cartesian, cylindrical
@@ -199,6 +198,8 @@ class PeakModel:
         The Gaussian prior (``prior_mean``, ``prior_sigma``, 4 each) regularises what the counts
         cannot tell (the axial side of the peak, before any axial probe).
         """
+        from scipy.optimize import minimize  # lazily: scipy.optimize costs ~0.5 s to import
+
         mean, sig = np.asarray(prior_mean, dtype=float), np.asarray(prior_sigma, dtype=float)
         scale = np.array([1.0, 1.0, 0.1 * self.rayleigh_um, 0.05])  # well-conditioned coordinates
         counts, gates_s = np.asarray(counts, dtype=float), np.asarray(gates_s, dtype=float)
@@ -223,6 +224,8 @@ class PeakModel:
 
     def design_radius_um(self) -> float:
         """The lateral offset of largest radial Fisher information ``(dm/dr)^2 / m`` at the peak [um]."""
+        from scipy.optimize import minimize_scalar
+
         rho = self.lateral_radius_um
         info = lambda r: -float(self.fisher([[r, 0.0, 0.0]], 1.0, (0.0, 0.0, 0.0, 0.0))[0, 0])  # noqa: E731
         return float(minimize_scalar(info, bounds=(1e-3 * rho, 2 * rho), method="bounded").x)
@@ -233,6 +236,8 @@ class PeakModel:
         Axial probes are long moves (the peak is ~100x wider along z), so the cost that matters
         is ``d / speed + settle``, not the gate: maximise ``F_zz(d) / (d / speed + settle)``.
         """
+        from scipy.optimize import minimize_scalar
+
         zr = self.rayleigh_um
 
         def info(d):

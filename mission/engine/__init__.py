@@ -12,16 +12,13 @@ from __future__ import annotations
 
 import zlib
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
-import simpy
 
-from ..controllers import make_controller
-from ..reporting.metrics import modified_auc
-from ..source.model import SourceModel
-from .alignment import Recalibrator
-from .orbitdata import OrbitData, orbit_data
-from .satellite import Satellite
+if TYPE_CHECKING:  # the run's modules are imported when a run starts: reading a scenario needs none of them
+    from .orbitdata import OrbitData
+    from .satellite import Satellite
 
 __all__ = ["MissionResult", "run_mission", "orbit_for", "orbit_period_s", "summarise"]
 
@@ -50,6 +47,8 @@ def orbit_period_s(orbit_cfg) -> float:
 
 def orbit_for(scenario, orbits: float | None = None) -> OrbitData:
     """The orbit of a run (computed once, shared by the controllers)."""
+    from .orbitdata import orbit_data
+
     n = scenario.mission.orbits if orbits is None else orbits
     duration = n * orbit_period_s(scenario.orbit)
     return orbit_data(scenario.orbit, scenario.stations, duration, scenario.mission.step_s)
@@ -75,6 +74,13 @@ def run_mission(scenario, controller: str, seed: int | None = None, orbits: floa
         stepping: ``"batch"`` (lazy batches of steps) or ``"reference"`` (one SimPy event per
             step, the 30-s reference; same mission, same numbers up to rounding).
     """
+    import simpy
+
+    from ..controllers import make_controller
+    from ..source.model import SourceModel
+    from .alignment import Recalibrator
+    from .satellite import Satellite
+
     seed = scenario.seed if seed is None else seed
     n = scenario.mission.orbits if orbits is None else orbits
     orbit = orbit_for(scenario, n) if orbit is None else orbit
@@ -101,6 +107,8 @@ def run_mission(scenario, controller: str, seed: int | None = None, orbits: floa
 def summarise(scenario, controller: str, seed: int, orbits: float, duration_s: float, sat: Satellite,
               records: list[dict]) -> dict:
     """One summary row of a run."""
+    from ..reporting.metrics import modified_auc
+
     t = np.array([r["time_to_align_s"] for r in records], dtype=float)
     aligned = np.isfinite(t)
     horizon = scenario.benchmark.time_limit_s

@@ -17,7 +17,6 @@ from datetime import timezone
 from typing import NamedTuple
 
 import numpy as np
-from scipy.optimize import brentq
 
 from ..errors import MissionError
 from .ephemeris import load_ephemeris, load_timescale, satellite_from_config, start_time
@@ -271,6 +270,8 @@ def _root_in_bracket(f: Callable[[float], float], t0: float, t1: float) -> float
         return t0
     if f0 * f1 > 0:  # rounding at an end of the interpolant: fall back to the chord
         return t0 + (t1 - t0) * 0.5
+    from scipy.optimize import brentq  # lazily: reading a scenario needs no scipy.optimize
+
     return t0 + brentq(f, 0.0, t1 - t0, xtol=1e-4)
 
 

@@ -28,7 +28,6 @@ from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
-from scipy.optimize import minimize_scalar
 
 __all__ = ["FocusedMode", "Coupling", "image_waist", "mode_overlap"]
 
@@ -169,6 +168,8 @@ class Coupling:
         For two waists this is where the waist planes coincide; it is found numerically so
         the answer stays right if the model grows (tilt, apertures).
         """
+        from scipy.optimize import minimize_scalar  # lazily: a CLI's --help needs no scipy.optimize
+
         w1, s1, w2, s2 = self._waists
         guess = s1 + s2
         span = 20 * np.pi * max(w1, w2) ** 2 / self._lam_um

@@ -23,8 +23,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.interpolate import CubicSpline
-from scipy.optimize import brentq, minimize_scalar
 
 SPEED_OF_LIGHT_M_PER_S = 299_792_458.0
 
@@ -386,6 +384,8 @@ class Crystal:
             near = t_peak
             while f(near + step) > 0:
                 near += step
+            from scipy.optimize import brentq  # (scipy imported lazily: a CLI starts faster)
+
             edges.append(brentq(f, *sorted((near, near + step)), xtol=1e-6))
         return float(edges[1] - edges[0])
 
@@ -429,6 +429,8 @@ def _stats_from_density(om: NDArray, lam_nm: NDArray, w: NDArray, p_w: NDArray) 
 
 @functools.lru_cache(maxsize=32)
 def _degeneracy_temperature_C(crystal: Crystal) -> float:
+    from scipy.optimize import brentq
+
     return float(brentq(lambda tc: float(crystal.delta_k_degenerate_per_m(tc)), -100.0, 250.0, xtol=1e-9))
 
 
@@ -446,13 +448,18 @@ def _brightness_peak(crystal: Crystal) -> tuple[float, float]:
     t_grid, b = _brightness_grid(crystal)
     k = int(np.argmax(b))
     lo, hi = t_grid[max(k - 1, 0)], t_grid[min(k + 1, len(t_grid) - 1)]
+    from scipy.optimize import minimize_scalar
+
     res = minimize_scalar(lambda tc: -float(crystal.brightness_raw(tc)), bounds=(lo, hi),
                           method="bounded", options={"xatol": 1e-6})
     return float(res.x), float(-res.fun)
 
 
 @functools.lru_cache(maxsize=32)
-def _brightness_table(crystal: Crystal) -> tuple[CubicSpline, float]:
+def _brightness_table(crystal: Crystal):
+    """``(CubicSpline through the table, B_max)``."""
+    from scipy.interpolate import CubicSpline
+
     t_grid, b = _brightness_grid(crystal)
     return CubicSpline(t_grid, b), _brightness_peak(crystal)[1]
 
