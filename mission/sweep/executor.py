@@ -105,7 +105,7 @@ def _context():
     methods = multiprocessing.get_all_start_methods()
     if "forkserver" in methods:  # no fork of a threaded parent; workers start from a clean, preloaded server
         ctx = multiprocessing.get_context("forkserver")
-        ctx.set_forkserver_preload(["mission.sweep.tasks", "mission.engine"])
+        ctx.set_forkserver_preload(["mission.sweep.tasks", "mission.engine", "mission.engine.warm"])
         return ctx
     return multiprocessing.get_context("spawn")
 

@@ -1,0 +1,207 @@
+"""Engine speed: seconds per simulated day, accuracy against the 30-s reference, sweeps, a year.
+
+    python benchmarks/engine_speed.py [--scenarios leo,iss_like,...] [--controllers oracle,ha,sac,model]
+                                      [--sweep-tasks 16,4] [--year] [--skip-sweep]
+
+Prints, in one run (issue 14):
+
+1. **Seconds per simulated day**, one process, after a warm-up, for each scenario and controller,
+   with the batch stepping (the engine) and the per-step reference (one SimPy event per 30-s
+   step, ``stepping="reference"``: the engine as it was) measured back to back, and their ratio.
+   Targets: oracle <= 0.1 s, HA and SAC <= 0.2 s, model <= 0.5 s on leo.
+2. **Accuracy**: the largest temperature and uptime differences between the two steppings
+   (the issue allows 0.05 K and 0.002), and for the thermal network alone the 30-s Euler and
+   the long-interval integrator (:mod:`mission.thermal.integrate`) against scipy's LSODA on a
+   day of each scenario's loads.
+3. **Sweep speed-up** of 2 workers over 1 on N-task sweeps (``--sweep-tasks``; each task is one
+   seed x 15 orbits x the controllers ``--sweep-controllers``), tables checked identical.
+4. With ``--year``: a continuous simulated year of leo (5,560 orbits) per controller, the
+   controllers spread over 2 processes (the orbit propagated once, before the pool forks),
+   wall time and each process's peak memory.
+
+Timings on a shared machine are noisy: read the ratios measured in the same run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import multiprocessing
+import os
+import resource
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from mission.engine import orbit_for, run_mission  # noqa: E402
+from mission.scenario import load_scenario  # noqa: E402
+
+TEMPS = ("structure_C", "bench_C", "oven_C")
+
+
+def _day(scenario, name, orbit, orbits, stepping):
+    t0 = time.perf_counter()
+    res = run_mission(scenario, name, orbits=orbits, orbit=orbit, stepping=stepping)
+    return time.perf_counter() - t0, res
+
+
+def per_day(scenarios, controllers, orbits):
+    print(f"1-2. seconds per simulated day ({orbits:g} orbits, one process) and batch-vs-reference differences")
+    print(f"{'scenario':16s} {'controller':10s} {'reference s/day':>15s} {'batch s/day':>12s} {'speed-up':>8s} "
+          f"{'max dT [K]':>11s} {'d uptime':>9s}")
+    worst = {}
+    for name in scenarios:
+        sc = load_scenario(ROOT / "scenarios" / f"{name}.yaml")
+        orbit = orbit_for(sc, orbits)
+        days = orbits * orbit.period_s / 86400
+        run_mission(sc, "oracle", orbits=1, orbit=orbit)  # warm-up: tables, caches, imports
+        for c in controllers:
+            w_ref, ref = _day(sc, c, orbit, orbits, "reference")
+            w_new, new = _day(sc, c, orbit, orbits, "batch")
+            d_t = max(max(abs(a[k] - b[k]) for a, b in zip(ref.timeline, new.timeline)) for k in TEMPS)
+            d_up = abs(ref.summary["uptime"] - new.summary["uptime"])
+            worst[c] = max(worst.get(c, 0.0), w_new / days)
+            print(f"{name:16s} {c:10s} {w_ref / days:15.3f} {w_new / days:12.3f} {w_ref / w_new:7.1f}x "
+                  f"{d_t:11.2e} {d_up:9.2e}", flush=True)
+    print("   worst batch s/day: " + ", ".join(f"{c} {v:.3f}" for c, v in worst.items())
+          + " (targets: oracle 0.1, ha 0.2, sac 0.2, model 0.5)")
+
+
+def thermal_accuracy(scenarios):
+    from scipy.integrate import solve_ivp
+
+    from mission.thermal.integrate import IntegrationStats, integrate, network_rhs
+    from mission.thermal.network import ThermalNetwork, _structure_load_terms_W
+    from mission.thermal.params import ZERO_CELSIUS_K as K0
+
+    print("\n2b. thermal network alone, one day of each scenario's loads (orbit samples held over their 30-s step), "
+          "max |T - T_LSODA| over the nodes (structure, bench, oven) [K]")
+    for name in scenarios:
+        sc = load_scenario(ROOT / "scenarios" / f"{name}.yaml")
+        orbit = orbit_for(sc, 15)
+        cfg, dt, sun = sc.thermal, sc.mission.step_s, orbit.sunlit_fraction
+        n = len(sun) - 1
+        per_sun, always = _structure_load_terms_W(cfg)
+        net = ThermalNetwork(cfg)
+        y0 = [net.state.structure_C + K0, net.state.bench_C + K0, net.state.oven_C + K0, net.heater.integral_W]
+        t0 = time.perf_counter()
+        ref = [[net.state.structure_C, net.state.bench_C, net.state.oven_C]]
+        for k in range(n):
+            s = net.step(dt, float(sun[k]))
+            ref.append([s.structure_C, s.bench_C, s.oven_C])
+        w_euler = time.perf_counter() - t0
+        ref = np.array(ref)
+        rhs, jac = network_rhs(cfg, lambda t: per_sun * float(sun[min(int(math.floor(t / dt)), n)]) + always,
+                               lambda t: cfg.bench.dissipation_W, lambda t: cfg.oven.max_power_W)
+        breaks = (np.nonzero(np.diff(sun[:n]) != 0)[0] + 1) * dt
+        grid = np.arange(n + 1) * dt
+        stats = IntegrationStats()
+        t0 = time.perf_counter()
+        fast = integrate(rhs, jac, 0.0, y0, grid, breaks, rtol=1e-6, atol=1e-4, stats=stats)[:, :3] - K0
+        w_fast = time.perf_counter() - t0
+        edges = [0.0, *breaks.tolist(), grid[-1]]
+        y, lsoda = np.array(y0), [np.array(y0)]
+        t0 = time.perf_counter()
+        for a, b in zip(edges[:-1], edges[1:]):
+            mid = 0.5 * (a + b)
+            sol = solve_ivp(lambda t, yy: rhs(mid, yy), (a, b), y, method="LSODA", rtol=1e-10, atol=1e-8,
+                            t_eval=grid[(grid > a) & (grid <= b)])
+            lsoda.extend(sol.y.T)
+            y = sol.y[:, -1]
+        w_lsoda = time.perf_counter() - t0
+        lsoda = np.array(lsoda)[:, :3] - K0
+        settled = grid > 600
+        e_euler = np.abs(ref - lsoda).max(axis=0)
+        e_euler_settled = np.abs(ref[settled] - lsoda[settled]).max(axis=0)
+        e_fast = np.abs(fast - lsoda).max(axis=0)
+        print(f"   {name:16s} 30-s Euler {np.round(e_euler, 4)} (after 10 min {np.round(e_euler_settled, 4)}), "
+              f"integrator {np.round(e_fast, 4)} in {stats.steps} steps ({stats.rejected} rejected); "
+              f"wall: Euler {w_euler * 1e3:.0f} ms, integrator {w_fast * 1e3:.0f} ms, LSODA {w_lsoda * 1e3:.0f} ms")
+
+
+def sweep_speedup(task_counts, controllers, scenario_name):
+    from mission.sweep import run_sweep
+
+    print(f"\n3. sweep speed-up, 2 workers over 1 ({scenario_name}, controllers {','.join(controllers)}, "
+          f"each task one seed x 15 orbits; cpu_count={os.cpu_count()}, load {os.getloadavg()[0]:.2f})")
+    sc = load_scenario(ROOT / "scenarios" / f"{scenario_name}.yaml")
+    for n in task_counts:
+        walls, phases, outs = {}, {}, {}
+        with tempfile.TemporaryDirectory() as tmp:
+            for workers in (1, 2):
+                out = Path(tmp) / f"w{workers}"
+                t0 = time.perf_counter()
+                info = run_sweep(sc, controllers, n, 15.0, 15.0, sc.seed, out, workers=workers, quiet=True)
+                walls[workers] = time.perf_counter() - t0
+                phases[workers] = info["tasks_phase_s"]
+                outs[workers] = out
+            same = all((outs[1] / t).read_bytes() == (outs[2] / t).read_bytes()
+                       for t in ("tasks.csv", "summary.csv", "comparison.csv", "recalibrations.csv"))
+        print(f"   {n:3d} tasks: 1 worker {walls[1]:.1f} s, 2 workers {walls[2]:.1f} s: {walls[1] / walls[2]:.2f}x "
+              f"(tasks phase {phases[1]:.1f} -> {phases[2]:.1f} s: {phases[1] / phases[2]:.2f}x); tables identical: {same}",
+              flush=True)
+
+
+_YEAR: dict = {}
+
+
+def _year_one(name):
+    sc, orbit, orbits = _YEAR["scenario"], _YEAR["orbit"], _YEAR["orbits"]
+    t0 = time.perf_counter()
+    res = run_mission(sc, name, orbits=orbits, orbit=orbit)
+    return (name, time.perf_counter() - t0, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+            res.summary["uptime"], res.summary["recalibrations"])
+
+
+def year(controllers, orbits):
+    print(f"\n4. a continuous simulated year: leo, {orbits:g} orbits per controller, one mission each, 2 processes")
+    sc = load_scenario(ROOT / "scenarios" / "leo.yaml")
+    t0 = time.perf_counter()
+    _YEAR.update(scenario=sc, orbit=orbit_for(sc, orbits), orbits=orbits)
+    t_orbit = time.perf_counter() - t0
+    print(f"   orbit propagated once: {t_orbit:.1f} s", flush=True)
+    t1 = time.perf_counter()
+    ctx = multiprocessing.get_context("fork")
+    # Longest first, so that two processes finish together.
+    order = sorted(controllers, key=lambda c: {"model": 0, "sac": 1, "ha": 2, "spsa": 3}.get(c, 9))
+    with ctx.Pool(2) as pool:
+        for name, wall, rss, up, recal in pool.imap_unordered(_year_one, order):
+            print(f"   {name:7s} {wall:6.1f} s ({wall / (orbits * _YEAR['orbit'].period_s / 86400):.3f} s/day), "
+                  f"peak RSS {rss:.0f} MB, uptime {up:.4f}, {recal} recalibrations", flush=True)
+    t_pool = time.perf_counter() - t1
+    print(f"   year x {len(controllers)} controllers: {t_orbit + t_pool:.1f} s wall in all "
+          f"({t_orbit:.1f} s orbit + {t_pool:.1f} s missions on 2 processes; target <= 120 s)")
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--scenarios", default="leo,iss_like,dawn_dusk,power_starved,vibration_heavy")
+    ap.add_argument("--controllers", default="oracle,ha,sac,model")
+    ap.add_argument("--orbits", type=float, default=15.0)
+    ap.add_argument("--sweep-tasks", default="16,4")
+    ap.add_argument("--sweep-controllers", default="ha,oracle")
+    ap.add_argument("--skip-sweep", action="store_true")
+    ap.add_argument("--year", action="store_true", help="also run the continuous year (minutes)")
+    ap.add_argument("--year-controllers", default="ha,sac,model,spsa,oracle")
+    ap.add_argument("--year-orbits", type=float, default=5560.0)
+    a = ap.parse_args()
+    t0 = time.perf_counter()
+    scenarios = a.scenarios.split(",")
+    per_day(scenarios, a.controllers.split(","), a.orbits)
+    thermal_accuracy(scenarios)
+    if not a.skip_sweep:
+        sweep_speedup([int(n) for n in a.sweep_tasks.split(",")], a.sweep_controllers.split(","), "leo")
+    if a.year:
+        year(a.year_controllers.split(","), a.year_orbits)
+    print(f"\n(total {time.perf_counter() - t0:.0f} s; load average {os.getloadavg()[0]:.2f})")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,15 @@
+"""Importing this module readies a process for runs: the run's modules and the offline ephemeris.
+
+A sweep's worker pool preloads it in its fork server (:mod:`mission.sweep.executor`), so every
+worker starts with what each would otherwise import and load on its first task (~2 s: SimPy,
+scipy.optimize, the controllers, the JPL ephemeris and the time scale).
+"""
+
+from ..controllers import heuristic, model_based, oracle, spsa  # noqa: F401
+from ..orbit import track  # noqa: F401
+from ..orbit.ephemeris import load_ephemeris, load_timescale
+from ..source import crystal  # noqa: F401
+from . import alignment, orbitdata, satellite  # noqa: F401
+
+load_timescale()
+load_ephemeris()
