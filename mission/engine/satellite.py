@@ -26,7 +26,7 @@ import math
 import numpy as np
 import simpy
 
-from ..disturbances import displacement, drift_step
+from ..disturbances import displacement
 from ..power import Battery, load_W, solar_power_W
 from ..source.model import SourceModel
 from ..thermal.network import ThermalNetwork
@@ -208,14 +208,14 @@ class Satellite:
         self.sunlit = sun[-1]
         self.heater_W = heat[-1]
         # The bench, step by step: thermal drift + vibration + creep, brightness, coupling, accounting.
-        up, dist = self.uptime_s, self.scenario.disturbances
+        up = self.uptime_s
         pos = self.bench.position
         in_pass = self.orbit.in_pass
         sample_dt = sc.mission.timeline_step_s
+        creep = self._creep_steps(dts)
         for k in range(n):
             dt = dts[k]
-            step = drift_step(dist, dt, self.creep_rng)
-            shock = self.shock_um = self.shock_um + step
+            shock = self.shock_um = self.shock_um + creep[k]
             offset, bright, rate, eff = self._bench_state(temps_b[k], temps_o[k], shock, pos)
             rel = bright / self.nominal_brightness * eff / self._peak
             ok = rel >= 0.9
@@ -240,6 +240,20 @@ class Satellite:
         self.bench.optimum_offset_um = offset
         self.brightness = bright
         self.bench.source_rate_hz = rate
+
+    def _creep_steps(self, dts: list[float]) -> np.ndarray:
+        """The mount's creep over consecutive steps of lengths ``dts``: ``(len(dts), 3)`` increments [um].
+
+        One draw per step from the creep stream, all steps of a batch in one call (the same numbers
+        as :func:`~mission.disturbances.drift_step` step by step: a ``Generator`` draws its normals
+        one after the other). A bounded (Ornstein-Uhlenbeck) offset would advance exactly over
+        each ``dt`` here, from the offset it keeps.
+        """
+        sigma = self.scenario.disturbances.drift_um_per_sqrt_h
+        if sigma == 0:
+            return np.zeros((len(dts), 3))
+        scale = sigma * np.sqrt(np.asarray(dts, dtype=float) / 3600.0)
+        return self.creep_rng.normal(0.0, scale[:, None], (len(dts), 3))
 
     def _bench_state(self, bench_C: float, oven_C: float, shock_um, position):
         """The optimum's offset, brightness, source rate and coupling for the given state (scalars).
@@ -280,7 +294,7 @@ class Satellite:
             self.energy["deficit_Wh"] += deficit
             self.energy["alignment_Wh"] += align_W * dt / 3600
             self.min_soc_seen = min(self.min_soc_seen, self.battery.soc)
-            self.shock_um = self.shock_um + drift_step(self.scenario.disturbances, dt, self.creep_rng)
+            self.shock_um = self.shock_um + self._creep_steps([dt])[0]
             self._refresh_bench()
             self._account(dt)
             if self.env.now >= self._next_sample_s:

@@ -10,6 +10,7 @@ Nothing here knows about SimPy: callers add up the times the methods return.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -21,13 +22,15 @@ __all__ = ["Stage", "Bench", "cartesian", "cylindrical"]
 
 
 def cartesian(r_um: float, theta_rad: float) -> tuple[float, float]:
-    """``(x, y)`` of a cylindrical lateral position [um]."""
+    """``(x, y)`` of a cylindrical lateral position [um] (floats or arrays)."""
+    if isinstance(r_um, float) and isinstance(theta_rad, float):  # the hot path: plain math, no numpy call
+        return r_um * math.cos(theta_rad), r_um * math.sin(theta_rad)
     return r_um * np.cos(theta_rad), r_um * np.sin(theta_rad)
 
 
 def cylindrical(x_um: float, y_um: float) -> tuple[float, float]:
     """``(r, theta)`` of a lateral position, theta wrapped to (-pi, pi] [um, rad]."""
-    return float(np.hypot(x_um, y_um)), float(np.arctan2(y_um, x_um))
+    return math.hypot(x_um, y_um), math.atan2(y_um, x_um)
 
 
 @dataclass(frozen=True)
@@ -50,9 +53,10 @@ class Stage:
     def clip(self, r_um: float, theta_rad: float, z_um: float) -> tuple[float, float, float]:
         """The nearest reachable position (r >= 0, r <= r_max, z within travel)."""
         if r_um < 0:  # a negative radius is the point on the other side of the axis
-            r_um, theta_rad = -r_um, theta_rad + np.pi
-        theta_rad = float(np.angle(np.exp(1j * theta_rad)))
-        return min(r_um, self.r_max_um), theta_rad, float(np.clip(z_um, self.z_min_um, self.z_max_um))
+            r_um, theta_rad = -r_um, theta_rad + math.pi
+        theta_rad = math.atan2(math.sin(theta_rad), math.cos(theta_rad))  # wrapped to (-pi, pi]
+        z = float(z_um)
+        return min(float(r_um), self.r_max_um), theta_rad, (self.z_min_um if z < self.z_min_um else min(z, self.z_max_um))
 
     def travel_time_s(self, start: tuple[float, float, float], end: tuple[float, float, float]) -> float:
         """Time to move between two cylindrical positions and settle [s]."""
@@ -94,10 +98,10 @@ class Bench:
     def efficiency(self, position: tuple[float, float, float] | None = None) -> float:
         """The true coupling efficiency at ``position`` (default: where the stage is)."""
         r, th, z = self.position if position is None else position
-        x, y = cartesian(r, th)
+        x, y = cartesian(float(r), float(th))
         dx, dy, dz = self.optimum_offset_um
         # The optimum moved by dz: the optics see the separation z - dz.
-        return float(self.coupling.efficiency(x - dx, y - dy, z - dz))
+        return self.coupling.efficiency_scalar(x - dx, y - dy, float(z) - dz)
 
     def optimum_position(self) -> tuple[float, float, float]:
         """The stage position of peak coupling now ``(r, theta, z)``."""

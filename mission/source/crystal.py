@@ -357,7 +357,11 @@ class Crystal:
         :meth:`brightness_rel` to rounding, ~1e-16); outside ``TABLE_RANGE_C`` it falls back to
         :meth:`brightness_rel`.
         """
-        x0, h, n, coef, inv_max = _brightness_horner(self)
+        table = self.__dict__.get("_horner")
+        if table is None:  # cached on the instance: an lru_cache lookup would hash the dataclass per call
+            table = _brightness_horner(self)
+            object.__setattr__(self, "_horner", table)
+        x0, h, n, coef, inv_max = table
         t = float(temperature_C)
         u = (t - x0) / h
         if not 0.0 <= u <= n:
