@@ -1,7 +1,7 @@
 """Engine speed: seconds per simulated day, accuracy against the 30-s reference, sweeps, a year.
 
     python benchmarks/engine_speed.py [--scenarios leo,iss_like,...] [--controllers oracle,ha,sac,model]
-                                      [--sweep-tasks 16,4] [--year] [--skip-sweep]
+                                      [--sweep-tasks 16,4] [--year] [--skip-sweep] [--baseline DIR]
 
 Prints, in one run (issue 14):
 
@@ -46,13 +46,14 @@ TEMPS = ("structure_C", "bench_C", "oven_C")
 
 
 def _day(scenario, name, orbit, orbits, stepping):
-    t0 = time.perf_counter()
+    # CPU time of this process: on a shared machine it is what one core spends (wall adds the waits).
+    t0 = time.process_time()
     res = run_mission(scenario, name, orbits=orbits, orbit=orbit, stepping=stepping)
-    return time.perf_counter() - t0, res
+    return time.process_time() - t0, res
 
 
 def per_day(scenarios, controllers, orbits):
-    print(f"1-2. seconds per simulated day ({orbits:g} orbits, one process) and batch-vs-reference differences")
+    print(f"1-2. CPU seconds per simulated day ({orbits:g} orbits, one process) and batch-vs-reference differences")
     print(f"{'scenario':16s} {'controller':10s} {'reference s/day':>15s} {'batch s/day':>12s} {'speed-up':>8s} "
           f"{'max dT [K]':>11s} {'d uptime':>9s}")
     worst = {}
@@ -71,6 +72,35 @@ def per_day(scenarios, controllers, orbits):
                   f"{d_t:11.2e} {d_up:9.2e}", flush=True)
     print("   worst batch s/day: " + ", ".join(f"{c} {v:.3f}" for c, v in worst.items())
           + " (targets: oracle 0.1, ha 0.2, sac 0.2, model 0.5)")
+
+
+_BASELINE_SNIPPET = """
+import sys, time
+from mission.engine import orbit_for, run_mission
+from mission.scenario import load_scenario
+orbits = float(sys.argv[3])
+for name in sys.argv[1].split(","):
+    sc = load_scenario(f"scenarios/{name}.yaml"); orbit = orbit_for(sc, orbits)
+    run_mission(sc, "oracle", orbits=1, orbit=orbit)
+    for c in sys.argv[2].split(","):
+        t0 = time.process_time(); run_mission(sc, c, orbits=orbits, orbit=orbit); w = time.process_time() - t0
+        print(name, c, w / (orbits * orbit.period_s / 86400), flush=True)
+"""
+
+
+def baseline(path, scenarios, controllers, orbits):
+    """CPU s/day of another checkout of the project (e.g. ``git archive <commit> | tar -x -C DIR``)."""
+    import subprocess
+
+    print(f"\n1b. baseline: the checkout at {path} (its own engine), CPU s/day, same scenarios")
+    proc = subprocess.run([sys.executable, "-c", _BASELINE_SNIPPET, ",".join(scenarios), ",".join(controllers), str(orbits)],
+                          cwd=path, env={**os.environ, "PYTHONPATH": str(path)}, capture_output=True, text=True)
+    if proc.returncode != 0:
+        print(proc.stderr[-2000:])
+        return
+    for line in proc.stdout.splitlines():
+        name, c, v = line.split()
+        print(f"   {name:16s} {c:10s} {float(v):8.3f}")
 
 
 def thermal_accuracy(scenarios):
@@ -187,6 +217,7 @@ def main() -> int:
     ap.add_argument("--sweep-tasks", default="16,4")
     ap.add_argument("--sweep-controllers", default="ha,oracle")
     ap.add_argument("--skip-sweep", action="store_true")
+    ap.add_argument("--baseline", default=None, help="a checkout of an earlier version to time in the same run")
     ap.add_argument("--year", action="store_true", help="also run the continuous year (minutes)")
     ap.add_argument("--year-controllers", default="ha,sac,model,spsa,oracle")
     ap.add_argument("--year-orbits", type=float, default=5560.0)
@@ -194,6 +225,8 @@ def main() -> int:
     t0 = time.perf_counter()
     scenarios = a.scenarios.split(",")
     per_day(scenarios, a.controllers.split(","), a.orbits)
+    if a.baseline:
+        baseline(Path(a.baseline), scenarios, a.controllers.split(","), a.orbits)
     thermal_accuracy(scenarios)
     if not a.skip_sweep:
         sweep_speedup([int(n) for n in a.sweep_tasks.split(",")], a.sweep_controllers.split(","), "leo")

@@ -33,6 +33,7 @@ Model of the mean registered count at probe ``p`` with gate ``S`` [s]::
 from __future__ import annotations
 
 import functools
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -40,6 +41,12 @@ import numpy as np
 from ..config import spec
 from ..source.bench import cartesian, cylindrical
 from .base import AlignTask, Controller, Measure, MoveTo
+
+#: Rounds of failed checks at a settled lateral estimate after which z is probed although the
+#: fit predicts the target there (see ModelBasedController.run).
+_DISBELIEF_ROUNDS = 2
+#: Up to this many readings the likelihood is summed in plain floats (faster than numpy calls).
+_FEW_POINTS = 16
 
 __all__ = ["Design", "ModelBasedConfig", "ModelBasedController", "PeakModel", "spiral_points"]
 
@@ -81,11 +88,13 @@ class Design:
         z_index: for each point, the index of its z in ``z_unique``.
     """
 
-    __slots__ = ("points", "z_unique", "z_index")
+    __slots__ = ("points", "z_unique", "z_index", "point_list", "z_list", "index_list")
 
     def __init__(self, points):
         self.points = np.atleast_2d(np.asarray(points, dtype=float))
         self.z_unique, self.z_index = np.unique(self.points[:, 2], return_inverse=True)
+        self.point_list, self.z_list = self.points.tolist(), self.z_unique.tolist()  # for the plain-float path
+        self.index_list = self.z_index.tolist()
 
 
 @dataclass(frozen=True)
@@ -192,6 +201,50 @@ class PeakModel:
         value = float(np.sum(mu - counts * np.log(mu)))
         return value, jac.T @ (gates_s - counts / m)
 
+    def _neg_log_likelihood_few(self, theta, design: "Design", counts: list, gates_s: list):
+        """:meth:`neg_log_likelihood` in plain floats, for the few points of most fits (no numpy call per term)."""
+        k = 2 * math.pi / self.wavelength_um
+        z1 = math.pi * self.waist1_um**2 / self.wavelength_um
+        beta = k / (2 * math.pi * self.waist2_um**2 / self.wavelength_um)
+        half_k = 0.5 * k
+        amp0 = 4 * (half_k / z1) * beta / (half_k / z1 + beta) ** 2
+        h = 1e-3 * self.rayleigh_um
+
+        def amp_kappa(d):
+            den = d * d + z1 * z1
+            re, im = half_k * z1 / den, half_k * d / den
+            s2 = (re + beta) ** 2 + im * im
+            return 4 * re * beta / s2 / amp0, 2 * beta * (re * re + im * im + beta * re) / s2
+
+        x0, y0, z0, s = (float(v) for v in theta)
+        axial = []
+        for zu in design.z_list:
+            d = zu - z0
+            amp, kap = amp_kappa(d)
+            amp_p, kap_p = amp_kappa(d + h)
+            amp_m, kap_m = amp_kappa(d - h)
+            axial.append((amp, kap, (amp_p - amp_m) / (2 * h * amp), (kap_p - kap_m) / (2 * h)))
+        a = self.signal_hz * math.exp(s)
+        tau, noise = self.dead_time_s, self.noise_hz
+        value = g0 = g1 = g2 = g3 = 0.0
+        for (px, py, _), iz, n_c, s_g in zip(design.point_list, design.index_list, counts, gates_s):
+            amp, kap, damp, dkap = axial[iz]
+            dx, dy = px - x0, py - y0
+            r2 = dx * dx + dy * dy
+            eta = amp * math.exp(-kap * r2)
+            true = a * eta + noise
+            m = true / (1 + true * tau)
+            dm = a / (1 + true * tau) ** 2
+            mu = s_g * m
+            value += mu - n_c * math.log(mu)
+            w = s_g - n_c / m
+            dme = dm * eta
+            g0 += w * dme * 2 * kap * dx
+            g1 += w * dme * 2 * kap * dy
+            g2 -= w * dm * eta * (damp - r2 * dkap)
+            g3 += w * dme
+        return value, np.array([g0, g1, g2, g3])
+
     def fit(self, points, counts, gates_s, starts, prior_mean, prior_sigma, bounds=None) -> tuple[np.ndarray, float]:
         """Maximum a-posteriori ``theta`` from several ``starts``: ``(theta, -log posterior)``.
 
@@ -205,18 +258,27 @@ class PeakModel:
         counts, gates_s = np.asarray(counts, dtype=float), np.asarray(gates_s, dtype=float)
         points = points if isinstance(points, Design) else Design(points)
 
+        few = len(points.points) <= _FEW_POINTS
+        n_list, s_list = counts.tolist(), gates_s.tolist()
+
         def objective(u):
             th = u * scale
-            v, g = self.neg_log_likelihood(th, points, counts, gates_s)
+            if few:
+                v, g = self._neg_log_likelihood_few(th, points, n_list, s_list)
+            else:
+                v, g = self.neg_log_likelihood(th, points, counts, gates_s)
             z = (th - mean) / sig
             return v + 0.5 * float(z @ z), (g + z / sig) * scale
 
         ub = None if bounds is None else [(lo / sc, hi / sc) for (lo, hi), sc in zip(bounds, scale)]
-        best = (None, np.inf)
+        best, tried = (None, np.inf), set()
         for start in starts:
             u0 = np.asarray(start, dtype=float) / scale
             if ub is not None:
                 u0 = np.clip(u0, [b[0] for b in ub], [b[1] for b in ub])
+            if tuple(u0.tolist()) in tried:
+                continue  # the same start gives the same answer (the first fit: estimate = prior mean)
+            tried.add(tuple(u0.tolist()))
             res = minimize(objective, u0, jac=True, method="SLSQP", bounds=ub)
             if res.fun < best[1]:
                 best = (res.x * scale, float(res.fun))
@@ -360,7 +422,7 @@ class ModelBasedController(Controller):
         est = prior_mean.copy()
         z_cur = float(task.start[2])
         spiral, spiral_i = spiral_points(cfg.search_spacing_fraction * rho, st.r_max_um), 0
-        rounds = axial_tries = 0
+        rounds = axial_tries = disbelieved = 0
         searching = not significant()
         while True:
             if searching:  # coarse search: counts are indistinguishable from noise
@@ -388,7 +450,12 @@ class ModelBasedController(Controller):
                 if predicted(est, here) < task.target_rate_hz:
                     break  # the fit no longer believes this point is aligned: probe
             settled = lateral_sigma(est) < cfg.lateral_settled_um
-            axial_short = settled and predicted(est, (est[0], est[1], z_cur)) < task.target_rate_hz
+            believes = predicted(est, (est[0], est[1], z_cur)) >= task.target_rate_hz
+            # Checks at a settled lateral estimate that keep failing while the fit still predicts the
+            # target there: the fit has absorbed an axial offset into the amplitude (a defocused peak
+            # looks like a dimmer one laterally), so z is what limits, whatever the fit says.
+            disbelieved = disbelieved + 1 if settled and believes else 0
+            axial_short = settled and (not believes or disbelieved >= _DISBELIEF_ROUNDS)
             design, dirs = [], []
             if not axial_short:  # the lateral position is what limits: three flank probes
                 for k in range(3):
