@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..orbit.track import OrbitEvent, Pass, eclipse_intervals, events, iter_tracks, passes
+from ..orbit.track import OrbitEvent, Pass, _eclipse_spans, _pass_spans, iter_tracks
 
 __all__ = ["OrbitData", "orbit_data"]
 
@@ -86,14 +86,42 @@ def orbit_data(orbit_cfg, stations, duration_s: float, step_s: float) -> OrbitDa
         sun.append(track.sunlit_fraction[sl])
         beta.append(track.beta_deg[sl])
         period = track.period_s
-        for j in range(len(stations)):
-            for p in passes(track, j):
-                all_passes.append(p)
-        ecl.extend(eclipse_intervals(track))
-        evs.extend(events(track, stations))
+        chunk_passes, chunk_ecl, chunk_evs = _crossings(track, stations)
+        all_passes.extend(chunk_passes)
+        ecl.extend(chunk_ecl)
+        evs.extend(chunk_evs)
     all_passes = _merge_chunks(sorted(all_passes, key=lambda p: p.start_s))
     return OrbitData(np.concatenate(t), np.concatenate(sun), np.concatenate(beta), tuple(all_passes),
                      tuple(_merge_intervals(sorted(ecl))), tuple(sorted(evs)), period, step_s)
+
+
+def _crossings(track, stations) -> tuple[list[Pass], list[tuple[float, float]], list[OrbitEvent]]:
+    """A chunk's passes, eclipse intervals and events, each crossing refined once.
+
+    The same records as ``passes(track, j)`` for every station, ``eclipse_intervals(track)``
+    and ``events(track, stations)``. Those refine the eclipse crossings once per station and
+    every pass twice (rise, set and culmination).
+    """
+    ecl_spans = _eclipse_spans(track, 0.5)
+    eclipses = [(s.start_s, s.end_s) for s in ecl_spans]
+    evs = []
+    for s in ecl_spans:
+        if not s.start_clipped:
+            evs.append(OrbitEvent(s.start_s, "eclipse_start", ""))
+        if not s.end_clipped:
+            evs.append(OrbitEvent(s.end_s, "eclipse_end", ""))
+    out = []
+    for k, station in enumerate(stations):
+        spans = _pass_spans(track, k, None, eclipses)
+        out.extend(p for p, _ in spans)
+        if station.min_elevation_deg != track.min_elevation_deg[k]:  # events use the station's own mask
+            spans = _pass_spans(track, k, station.min_elevation_deg, eclipses)
+        for _, s in spans:
+            if not s.start_clipped:
+                evs.append(OrbitEvent(s.start_s, "pass_start", station.name))
+            if not s.end_clipped:
+                evs.append(OrbitEvent(s.end_s, "pass_end", station.name))
+    return out, eclipses, evs
 
 
 def _merge_chunks(ps: list[Pass]) -> list[Pass]:
