@@ -295,6 +295,9 @@ def init_worker(env: dict[str, str]) -> None:
 
     os.environ.update(env)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    # What the worker imported (scipy, the run's modules: ~1e6 objects) lives as long as it does:
+    # keep it out of the collections, so the gc.collect() after each task scans only that task's objects.
+    gc.freeze()
 
 
 def _crash_hook(task_id: str) -> None:
