@@ -183,26 +183,27 @@ _YEAR: dict = {}
 
 def _year_one(name):
     sc, orbit, orbits = _YEAR["scenario"], _YEAR["orbit"], _YEAR["orbits"]
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     res = run_mission(sc, name, orbits=orbits, orbit=orbit)
-    return (name, time.perf_counter() - t0, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
-            res.summary["uptime"], res.summary["recalibrations"])
+    return (name, time.perf_counter() - t0, time.process_time() - c0,
+            resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, res.summary["uptime"], res.summary["recalibrations"])
 
 
 def year(controllers, orbits):
     print(f"\n4. a continuous simulated year: leo, {orbits:g} orbits per controller, one mission each, 2 processes")
     sc = load_scenario(ROOT / "scenarios" / "leo.yaml")
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     _YEAR.update(scenario=sc, orbit=orbit_for(sc, orbits), orbits=orbits)
     t_orbit = time.perf_counter() - t0
-    print(f"   orbit propagated once: {t_orbit:.1f} s", flush=True)
+    print(f"   orbit propagated once: {t_orbit:.1f} s wall, {time.process_time() - c0:.1f} s CPU", flush=True)
     t1 = time.perf_counter()
     ctx = multiprocessing.get_context("fork")
     # Longest first, so that two processes finish together.
     order = sorted(controllers, key=lambda c: {"model": 0, "sac": 1, "ha": 2, "spsa": 3}.get(c, 9))
     with ctx.Pool(2) as pool:
-        for name, wall, rss, up, recal in pool.imap_unordered(_year_one, order):
-            print(f"   {name:7s} {wall:6.1f} s ({wall / (orbits * _YEAR['orbit'].period_s / 86400):.3f} s/day), "
+        days = orbits * _YEAR["orbit"].period_s / 86400
+        for name, wall, cpu, rss, up, recal in pool.imap_unordered(_year_one, order):
+            print(f"   {name:7s} {wall:6.1f} s wall, {cpu:6.1f} s CPU ({cpu / days:.3f} CPU s/day), "
                   f"peak RSS {rss:.0f} MB, uptime {up:.4f}, {recal} recalibrations", flush=True)
     t_pool = time.perf_counter() - t1
     print(f"   year x {len(controllers)} controllers: {t_orbit + t_pool:.1f} s wall in all "
