@@ -45,6 +45,8 @@ from .base import AlignTask, Controller, Measure, MoveTo
 #: Rounds of failed checks at a settled lateral estimate after which z is probed although the
 #: fit predicts the target there (see ModelBasedController.run).
 _DISBELIEF_ROUNDS = 2
+#: The fit uses the latest this many readings (a successful episode takes ~5; a stalled one thousands).
+_FIT_WINDOW = 400
 #: Up to this many readings the likelihood is summed in plain floats (faster than numpy calls).
 _FEW_POINTS = 16
 
@@ -389,8 +391,10 @@ class ModelBasedController(Controller):
             return n.size > 0 and bool(np.max((n - noise * s) / np.sqrt(noise * s + 1.0)) > cfg.detect_sigma)
 
         def fit(est):
-            n, s = np.asarray(counts, float), np.asarray(gates, float)
-            p = np.asarray(pts)
+            # The last _FIT_WINDOW readings: in a mission the optimum moves while an episode runs,
+            # and an episode that cannot succeed (the optimum out of reach) would refit ever more.
+            n, s = np.asarray(counts[-_FIT_WINDOW:], float), np.asarray(gates[-_FIT_WINDOW:], float)
+            p = np.asarray(pts[-_FIT_WINDOW:])
             excess = (n - noise * s) / np.maximum(s, 1e-9)
             best = p[int(np.argmax(excess))]
             starts = [est, prior_mean, np.array([best[0], best[1], est[2], 0.0])]
