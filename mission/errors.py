@@ -25,7 +25,6 @@ def short_repr(value: object, limit: int = MAX_SHOWN_CHARS) -> str:
         text = shower.repr(value)
     except Exception:  # noqa: BLE001 - a value whose repr fails still gets a message
         text = f"<{type(value).__name__}>"
-    text = " ".join(text.split())
     if len(text) > limit:
         half = (limit - 1) // 2
         text = text[:half] + "…" + text[-half:]

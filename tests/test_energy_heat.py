@@ -28,6 +28,7 @@ def fly(scenario):
     sat = Satellite(env, scenario, ORBIT, model, 1, duration_s)
     Recalibrator(sat, make_controller("oracle", scenario), np.random.default_rng(2))
     env.run(until=duration_s)
+    sat.sync(duration_s)  # the last steps (the engine takes them lazily; run_mission does this too)
     return sat
 
 

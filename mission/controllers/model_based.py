@@ -32,10 +32,11 @@ Model of the mean registered count at probe ``p`` with gate ``S`` [s]::
 
 from __future__ import annotations
 
+import functools
+import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import minimize, minimize_scalar
 
 from ..source.bench import cartesian, cylindrical
 from ..source.config import BenchConfig, SourceConfig
@@ -43,7 +44,33 @@ from ..source.model import SourceModel
 from .base import AlignTask, Controller, Measure, MoveTo
 from .config import ModelBasedConfig
 
-__all__ = ["ModelBasedConfig", "ModelBasedController", "PeakModel", "spiral_points"]
+#: Rounds of failed checks at a settled lateral estimate after which z is probed although the
+#: fit predicts the target there (see ModelBasedController.run).
+_DISBELIEF_ROUNDS = 2
+#: The fit uses the latest this many readings (a successful episode takes ~5; a stalled one thousands).
+_FIT_WINDOW = 400
+#: Up to this many readings the likelihood is summed in plain floats (faster than numpy calls).
+_FEW_POINTS = 16
+
+__all__ = ["Design", "ModelBasedConfig", "ModelBasedController", "PeakModel", "spiral_points"]
+
+
+class Design:
+    """Probe points ``(n, 3)`` [um] prepared for many likelihood evaluations: their distinct z values.
+
+    Attributes:
+        points: the points as a float array (n, 3).
+        z_unique: the distinct z values, sorted [um].
+        z_index: for each point, the index of its z in ``z_unique``.
+    """
+
+    __slots__ = ("points", "z_unique", "z_index", "point_list", "z_list", "index_list")
+
+    def __init__(self, points):
+        self.points = np.atleast_2d(np.asarray(points, dtype=float))
+        self.z_unique, self.z_index = np.unique(self.points[:, 2], return_inverse=True)
+        self.point_list, self.z_list = self.points.tolist(), self.z_unique.tolist()  # for the plain-float path
+        self.index_list = self.z_index.tolist()
 
 
 @dataclass(frozen=True)
@@ -104,22 +131,37 @@ class PeakModel:
         return self.rate_and_jacobian(points, theta)[0]
 
     def rate_and_jacobian(self, points, theta):
-        """The mean rate (n,) and its derivatives with respect to ``theta`` (n, 4)."""
-        p = np.atleast_2d(np.asarray(points, dtype=float))
+        """The mean rate (n,) and its derivatives with respect to ``theta`` (n, 4).
+
+        ``points`` may be a :class:`Design` (the same points, prepared once for many calls).
+        """
+        design = points if isinstance(points, Design) else Design(points)
+        p = design.points
         x0, y0, z0, s = theta
-        dx, dy, d = p[:, 0] - x0, p[:, 1] - y0, p[:, 2] - z0
-        amp, kap = self._amp_kappa(d)
+        dx, dy = p[:, 0] - x0, p[:, 1] - y0
+        # The axial terms depend on z only, and probes share few z values (a search or a
+        # round of lateral probes stays at one z): evaluate them once per distinct z.
+        du = design.z_unique - z0
         h = 1e-3 * self.rayleigh_um
-        amp_p, kap_p = self._amp_kappa(d + h)
-        amp_m, kap_m = self._amp_kappa(d - h)
+        k = du.size
+        amp3, kap3 = self._amp_kappa(np.concatenate([du, du + h, du - h]))  # one call: elementwise, same values
+        amp_u, amp_pu, amp_mu = amp3[:k], amp3[k:2 * k], amp3[2 * k:]
+        kap_u, kap_pu, kap_mu = kap3[:k], kap3[k:2 * k], kap3[2 * k:]
+        inv = design.z_index
+        amp, kap = amp_u[inv], kap_u[inv]
         r2 = dx * dx + dy * dy
         eta = amp * np.exp(-kap * r2)
         a = self.signal_hz * np.exp(s)
         true = a * eta + self.noise_hz
         m = true / (1 + true * self.dead_time_s)
         dm = a / (1 + true * self.dead_time_s) ** 2  # g'(R) * P e^s
-        deta_dd = eta * ((amp_p - amp_m) / (2 * h * amp) - r2 * (kap_p - kap_m) / (2 * h))
-        jac = np.column_stack([dm * eta * 2 * kap * dx, dm * eta * 2 * kap * dy, -dm * deta_dd, dm * eta])
+        deta_dd = eta * (((amp_pu - amp_mu) / (2 * h * amp_u))[inv] - r2 * (kap_pu - kap_mu)[inv] / (2 * h))
+        jac = np.empty((p.shape[0], 4))
+        dme = dm * eta
+        jac[:, 0] = dme * 2 * kap * dx
+        jac[:, 1] = dme * 2 * kap * dy
+        jac[:, 2] = -dm * deta_dd
+        jac[:, 3] = dme
         return m, jac
 
     def fisher(self, points, gates_s, theta) -> np.ndarray:
@@ -135,28 +177,84 @@ class PeakModel:
         value = float(np.sum(mu - counts * np.log(mu)))
         return value, jac.T @ (gates_s - counts / m)
 
+    def _neg_log_likelihood_few(self, theta, design: "Design", counts: list, gates_s: list):
+        """:meth:`neg_log_likelihood` in plain floats, for the few points of most fits (no numpy call per term)."""
+        k = 2 * math.pi / self.wavelength_um
+        z1 = math.pi * self.waist1_um**2 / self.wavelength_um
+        beta = k / (2 * math.pi * self.waist2_um**2 / self.wavelength_um)
+        half_k = 0.5 * k
+        amp0 = 4 * (half_k / z1) * beta / (half_k / z1 + beta) ** 2
+        h = 1e-3 * self.rayleigh_um
+
+        def amp_kappa(d):
+            den = d * d + z1 * z1
+            re, im = half_k * z1 / den, half_k * d / den
+            s2 = (re + beta) ** 2 + im * im
+            return 4 * re * beta / s2 / amp0, 2 * beta * (re * re + im * im + beta * re) / s2
+
+        x0, y0, z0, s = (float(v) for v in theta)
+        axial = []
+        for zu in design.z_list:
+            d = zu - z0
+            amp, kap = amp_kappa(d)
+            amp_p, kap_p = amp_kappa(d + h)
+            amp_m, kap_m = amp_kappa(d - h)
+            axial.append((amp, kap, (amp_p - amp_m) / (2 * h * amp), (kap_p - kap_m) / (2 * h)))
+        a = self.signal_hz * math.exp(s)
+        tau, noise = self.dead_time_s, self.noise_hz
+        value = g0 = g1 = g2 = g3 = 0.0
+        for (px, py, _), iz, n_c, s_g in zip(design.point_list, design.index_list, counts, gates_s):
+            amp, kap, damp, dkap = axial[iz]
+            dx, dy = px - x0, py - y0
+            r2 = dx * dx + dy * dy
+            eta = amp * math.exp(-kap * r2)
+            true = a * eta + noise
+            m = true / (1 + true * tau)
+            dm = a / (1 + true * tau) ** 2
+            mu = s_g * m
+            value += mu - n_c * math.log(mu)
+            w = s_g - n_c / m
+            dme = dm * eta
+            g0 += w * dme * 2 * kap * dx
+            g1 += w * dme * 2 * kap * dy
+            g2 -= w * dm * eta * (damp - r2 * dkap)
+            g3 += w * dme
+        return value, np.array([g0, g1, g2, g3])
+
     def fit(self, points, counts, gates_s, starts, prior_mean, prior_sigma, bounds=None) -> tuple[np.ndarray, float]:
         """Maximum a-posteriori ``theta`` from several ``starts``: ``(theta, -log posterior)``.
 
         The Gaussian prior (``prior_mean``, ``prior_sigma``, 4 each) regularises what the counts
         cannot tell (the axial side of the peak, before any axial probe).
         """
+        from scipy.optimize import minimize  # lazily: scipy.optimize costs ~0.5 s to import
+
         mean, sig = np.asarray(prior_mean, dtype=float), np.asarray(prior_sigma, dtype=float)
         scale = np.array([1.0, 1.0, 0.1 * self.rayleigh_um, 0.05])  # well-conditioned coordinates
         counts, gates_s = np.asarray(counts, dtype=float), np.asarray(gates_s, dtype=float)
+        points = points if isinstance(points, Design) else Design(points)
+
+        few = len(points.points) <= _FEW_POINTS
+        n_list, s_list = counts.tolist(), gates_s.tolist()
 
         def objective(u):
             th = u * scale
-            v, g = self.neg_log_likelihood(th, points, counts, gates_s)
+            if few:
+                v, g = self._neg_log_likelihood_few(th, points, n_list, s_list)
+            else:
+                v, g = self.neg_log_likelihood(th, points, counts, gates_s)
             z = (th - mean) / sig
             return v + 0.5 * float(z @ z), (g + z / sig) * scale
 
         ub = None if bounds is None else [(lo / sc, hi / sc) for (lo, hi), sc in zip(bounds, scale)]
-        best = (None, np.inf)
+        best, tried = (None, np.inf), set()
         for start in starts:
             u0 = np.asarray(start, dtype=float) / scale
             if ub is not None:
                 u0 = np.clip(u0, [b[0] for b in ub], [b[1] for b in ub])
+            if tuple(u0.tolist()) in tried:
+                continue  # the same start gives the same answer (the first fit: estimate = prior mean)
+            tried.add(tuple(u0.tolist()))
             res = minimize(objective, u0, jac=True, method="SLSQP", bounds=ub)
             if res.fun < best[1]:
                 best = (res.x * scale, float(res.fun))
@@ -164,6 +262,8 @@ class PeakModel:
 
     def design_radius_um(self) -> float:
         """The lateral offset of largest radial Fisher information ``(dm/dr)^2 / m`` at the peak [um]."""
+        from scipy.optimize import minimize_scalar
+
         rho = self.lateral_radius_um
         info = lambda r: -float(self.fisher([[r, 0.0, 0.0]], 1.0, (0.0, 0.0, 0.0, 0.0))[0, 0])  # noqa: E731
         return float(minimize_scalar(info, bounds=(1e-3 * rho, 2 * rho), method="bounded").x)
@@ -174,6 +274,8 @@ class PeakModel:
         Axial probes are long moves (the peak is ~100x wider along z), so the cost that matters
         is ``d / speed + settle``, not the gate: maximise ``F_zz(d) / (d / speed + settle)``.
         """
+        from scipy.optimize import minimize_scalar
+
         zr = self.rayleigh_um
 
         def info(d):
@@ -182,14 +284,15 @@ class PeakModel:
         return float(minimize_scalar(info, bounds=(1e-3 * zr, 3 * zr), method="bounded").x)
 
 
+@functools.lru_cache(maxsize=16)
 def spiral_points(spacing_um: float, r_max_um: float):
-    """Square-grid points around the axis, nearest first (a spiral outwards) [um]."""
+    """Square-grid points around the axis, nearest first (a spiral outwards) [um] (a tuple, cached)."""
     n = int(np.ceil(r_max_um / spacing_um))
     ii, jj = np.meshgrid(np.arange(-n, n + 1), np.arange(-n, n + 1))
     xy = np.column_stack([ii.ravel(), jj.ravel()]) * spacing_um
     r = np.hypot(xy[:, 0], xy[:, 1])
     order = np.lexsort((np.arctan2(xy[:, 1], xy[:, 0]), np.round(r / spacing_um, 6)))
-    return [tuple(p) for p in xy[order] if np.hypot(*p) <= r_max_um]
+    return tuple(tuple(p) for p in xy[order][np.hypot(xy[order][:, 0], xy[order][:, 1]) <= r_max_um].tolist())
 
 
 class ModelBasedController(Controller):
@@ -257,8 +360,10 @@ class ModelBasedController(Controller):
             return n.size > 0 and bool(np.max((n - noise * s) / np.sqrt(noise * s + 1.0)) > cfg.detect_sigma)
 
         def fit(est):
-            n, s = np.asarray(counts, float), np.asarray(gates, float)
-            p = np.asarray(pts)
+            # The last _FIT_WINDOW readings: in a mission the optimum moves while an episode runs,
+            # and an episode that cannot succeed (the optimum out of reach) would refit ever more.
+            n, s = np.asarray(counts[-_FIT_WINDOW:], float), np.asarray(gates[-_FIT_WINDOW:], float)
+            p = np.asarray(pts[-_FIT_WINDOW:])
             excess = (n - noise * s) / np.maximum(s, 1e-9)
             best = p[int(np.argmax(excess))]
             starts = [est, prior_mean, np.array([best[0], best[1], est[2], 0.0])]
@@ -290,7 +395,7 @@ class ModelBasedController(Controller):
         est = prior_mean.copy()
         z_cur = float(task.start[2])
         spiral, spiral_i = spiral_points(cfg.search_spacing_fraction * rho, st.r_max_um), 0
-        rounds = axial_tries = 0
+        rounds = axial_tries = disbelieved = 0
         searching = not significant()
         while True:
             if searching:  # coarse search: counts are indistinguishable from noise
@@ -318,7 +423,12 @@ class ModelBasedController(Controller):
                 if predicted(est, here) < task.target_rate_hz:
                     break  # the fit no longer believes this point is aligned: probe
             settled = lateral_sigma(est) < cfg.lateral_settled_um
-            axial_short = settled and predicted(est, (est[0], est[1], z_cur)) < task.target_rate_hz
+            believes = predicted(est, (est[0], est[1], z_cur)) >= task.target_rate_hz
+            # Checks at a settled lateral estimate that keep failing while the fit still predicts the
+            # target there: the fit has absorbed an axial offset into the amplitude (a defocused peak
+            # looks like a dimmer one laterally), so z is what limits, whatever the fit says.
+            disbelieved = disbelieved + 1 if settled and believes else 0
+            axial_short = settled and (not believes or disbelieved >= _DISBELIEF_ROUNDS)
             design, dirs = [], []
             if not axial_short:  # the lateral position is what limits: three flank probes
                 for k in range(3):

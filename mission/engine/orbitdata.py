@@ -6,23 +6,14 @@ the orbit does not depend on the controller.
 
 from __future__ import annotations
 
+import bisect
 from dataclasses import dataclass
 
 import numpy as np
 
-from ..orbit.track import (
-    OrbitEvent,
-    Pass,
-    eclipse_intervals,
-    events,
-    iter_tracks,
-    passes,
-)
-from ..thermal.earth_loads import (
-    EARTH_MEAN_RADIUS_M,
-    albedo_view_factor,
-    nadir_view_factor,
-)
+from ..constants import EARTH_MEAN_RADIUS_M
+from ..orbit.track import OrbitEvent, Pass, _eclipse_spans, _pass_spans, iter_tracks
+from ..thermal.earth_loads import albedo_view_factor, nadir_view_factor
 
 __all__ = ["OrbitData", "orbit_data"]
 
@@ -62,7 +53,15 @@ class OrbitData:
 
     def in_pass(self, t_s: float) -> bool:
         """Whether some station sees the satellite at ``t_s``."""
-        return any(p.start_s <= t_s < p.end_s for p in self._near(t_s))
+        starts = self.__dict__.get("_starts_list")
+        if starts is None:
+            starts = [p.start_s for p in self.passes]
+            object.__setattr__(self, "_starts_list", starts)
+        i = bisect.bisect_right(starts, t_s)  # the passes that started by t_s; the last three may still run
+        for p in self.passes[max(0, i - 3):i]:
+            if p.start_s <= t_s < p.end_s:
+                return True
+        return False
 
     def next_pass_start(self, t_s: float) -> float:
         """Start of the next pass after ``t_s`` [s] (inf if none)."""
@@ -97,15 +96,43 @@ def orbit_data(orbit_cfg, stations, duration_s: float, step_s: float) -> OrbitDa
         alb.append(albedo_view_factor(track.position_m[sl], track.sun_position_m[sl]))
         vf.append(nadir_view_factor(radius_m - EARTH_MEAN_RADIUS_M))
         period = track.period_s
-        for j in range(len(stations)):
-            for p in passes(track, j):
-                all_passes.append(p)
-        ecl.extend(eclipse_intervals(track))
-        evs.extend(events(track, stations))
+        chunk_passes, chunk_ecl, chunk_evs = _crossings(track, stations)
+        all_passes.extend(chunk_passes)
+        ecl.extend(chunk_ecl)
+        evs.extend(chunk_evs)
     all_passes = _merge_chunks(sorted(all_passes, key=lambda p: p.start_s))
     return OrbitData(np.concatenate(t), np.concatenate(sun), np.concatenate(beta), tuple(all_passes),
                      tuple(_merge_intervals(sorted(ecl))), tuple(sorted(evs)), period, step_s,
                      albedo_view_factor=np.concatenate(alb), earth_view_factor=np.concatenate(vf))
+
+
+def _crossings(track, stations) -> tuple[list[Pass], list[tuple[float, float]], list[OrbitEvent]]:
+    """A chunk's passes, eclipse intervals and events, each crossing refined once.
+
+    The same records as ``passes(track, j)`` for every station, ``eclipse_intervals(track)``
+    and ``events(track, stations)``. Those refine the eclipse crossings once per station and
+    every pass twice (rise, set and culmination).
+    """
+    ecl_spans = _eclipse_spans(track, 0.5)
+    eclipses = [(s.start_s, s.end_s) for s in ecl_spans]
+    evs = []
+    for s in ecl_spans:
+        if not s.start_clipped:
+            evs.append(OrbitEvent(s.start_s, "eclipse_start", ""))
+        if not s.end_clipped:
+            evs.append(OrbitEvent(s.end_s, "eclipse_end", ""))
+    out = []
+    for k, station in enumerate(stations):
+        spans = _pass_spans(track, k, None, eclipses)
+        out.extend(p for p, _ in spans)
+        if station.min_elevation_deg != track.min_elevation_deg[k]:  # events use the station's own mask
+            spans = _pass_spans(track, k, station.min_elevation_deg, eclipses)
+        for _, s in spans:
+            if not s.start_clipped:
+                evs.append(OrbitEvent(s.start_s, "pass_start", station.name))
+            if not s.end_clipped:
+                evs.append(OrbitEvent(s.end_s, "pass_end", station.name))
+    return out, eclipses, evs
 
 
 def _merge_chunks(ps: list[Pass]) -> list[Pass]:

@@ -57,7 +57,8 @@ def orbit_for(scenario, orbits: float | None = None) -> OrbitData:
 
 
 def run_mission(scenario, controller: str, seed: int | None = None, orbits: float | None = None,
-                orbit: OrbitData | None = None, progress=None, timeline: bool = True) -> MissionResult:
+                orbit: OrbitData | None = None, progress=None, timeline: bool = True,
+                stepping: str = "batch") -> MissionResult:
     """Run the mission with one controller.
 
     Args:
@@ -68,6 +69,8 @@ def run_mission(scenario, controller: str, seed: int | None = None, orbits: floa
         orbit: a precomputed orbit (from :func:`orbit_for`) to share between controllers.
         progress: called with the number of orbits done since the last call (a progress bar's ``update``).
         timeline: record the timeline (a sweep's long tasks do not: it grows with the run).
+        stepping: ``"batch"`` (lazy batches of steps) or ``"reference"`` (one SimPy event per
+            step, the 30-s reference; the same mission, the same numbers).
     """
     seed = scenario.seed if seed is None else seed
     n = scenario.mission.orbits if orbits is None else orbits
@@ -75,7 +78,7 @@ def run_mission(scenario, controller: str, seed: int | None = None, orbits: floa
     duration = n * orbit.period_s
     model = SourceModel.from_config(scenario.source, scenario.bench)
     env = simpy.Environment()
-    sat = Satellite(env, scenario, orbit, model, seed, duration, timeline=timeline)
+    sat = Satellite(env, scenario, orbit, model, seed, duration, timeline=timeline, stepping=stepping)
     recal = Recalibrator(sat, make_controller(controller, scenario), stream(seed, ALIGNMENT), stream(seed, MONITOR))
     done = 0.0
     while done < n:  # run orbit by orbit so a progress bar can follow
@@ -84,6 +87,7 @@ def run_mission(scenario, controller: str, seed: int | None = None, orbits: floa
         done += step
         if progress is not None:
             progress(step)
+    sat.sync(duration)
     recal.close()  # a recalibration still under way when the run ends is recorded, unfinished
     sat.flush()
     summary = summarise(scenario, controller, seed, n, duration, sat, recal.records)

@@ -67,6 +67,9 @@ def check_tle(line1: str, line2: str, where: str = "orbit") -> None:
             raise ScenarioError(f"{where}.{name}", line, f"sgp4 rejects it: {_one_line(exc)}; fix the line") from None
     try:
         twoline2rv(line1, line2, wgs72)
+    except (ArithmeticError, IndexError) as exc:  # e.g. a mean motion of 0: sgp4 divides by it
+        raise ScenarioError(f"{where}.tle_line2", line2, f"sgp4 cannot read its elements ({type(exc).__name__}); "
+                            "check the mean motion and the other fields") from None
     except ValueError as exc:
         text = str(exc)
         name = "tle_line2" if "line 2" in text or "do not match" in text else "tle_line1"

@@ -24,8 +24,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.interpolate import CubicSpline
-from scipy.optimize import brentq, minimize_scalar
 
 
 # Gayer et al. 2008, Table 1, 5 % MgO:CLN, extraordinary index.
@@ -352,6 +350,28 @@ class Crystal:
         rel = np.clip(rel, 0.0, 1.0)  # spline overshoot near the peak is < 1e-9
         return float(rel) if t.ndim == 0 else rel
 
+    def brightness_rel_scalar(self, temperature_C: float) -> float:
+        """:meth:`brightness_rel` of one temperature, without numpy (the engine's hot path).
+
+        The same cubic spline, evaluated by Horner's rule on its coefficients (agrees with
+        :meth:`brightness_rel` to rounding, ~1e-16); outside ``TABLE_RANGE_C`` it falls back to
+        :meth:`brightness_rel`.
+        """
+        table = self.__dict__.get("_horner")
+        if table is None:  # cached on the instance: an lru_cache lookup would hash the dataclass per call
+            table = _brightness_horner(self)
+            object.__setattr__(self, "_horner", table)
+        x0, h, n, coef, inv_max = table
+        t = float(temperature_C)
+        u = (t - x0) / h
+        if not 0.0 <= u <= n:
+            return float(self.brightness_rel(t))
+        i = min(int(u), n - 1)
+        c3, c2, c1, c0 = coef[i]
+        dx = t - (x0 + i * h)
+        rel = (((c3 * dx + c2) * dx + c1) * dx + c0) * inv_max
+        return 0.0 if rel < 0.0 else (1.0 if rel > 1.0 else rel)
+
     def peak_brightness_temperature_C(self) -> float:
         """Temperature of maximum brightness (bounded optimisation, cached)."""
         return _brightness_peak(self)[0]
@@ -368,6 +388,8 @@ class Crystal:
             near = t_peak
             while f(near + step) > 0:
                 near += step
+            from scipy.optimize import brentq  # (scipy imported lazily: a CLI starts faster)
+
             edges.append(brentq(f, *sorted((near, near + step)), xtol=1e-6))
         return float(edges[1] - edges[0])
 
@@ -411,6 +433,8 @@ def _stats_from_density(om: NDArray, lam_nm: NDArray, w: NDArray, p_w: NDArray) 
 
 @functools.lru_cache(maxsize=32)
 def _degeneracy_temperature_C(crystal: Crystal) -> float:
+    from scipy.optimize import brentq
+
     return float(brentq(lambda tc: float(crystal.delta_k_degenerate_per_m(tc)), -100.0, 250.0, xtol=1e-9))
 
 
@@ -428,12 +452,26 @@ def _brightness_peak(crystal: Crystal) -> tuple[float, float]:
     t_grid, b = _brightness_grid(crystal)
     k = int(np.argmax(b))
     lo, hi = t_grid[max(k - 1, 0)], t_grid[min(k + 1, len(t_grid) - 1)]
+    from scipy.optimize import minimize_scalar
+
     res = minimize_scalar(lambda tc: -float(crystal.brightness_raw(tc)), bounds=(lo, hi),
                           method="bounded", options={"xatol": 1e-6})
     return float(res.x), float(-res.fun)
 
 
 @functools.lru_cache(maxsize=32)
-def _brightness_table(crystal: Crystal) -> tuple[CubicSpline, float]:
+def _brightness_table(crystal: Crystal):
+    """``(CubicSpline through the table, B_max)``."""
+    from scipy.interpolate import CubicSpline
+
     t_grid, b = _brightness_grid(crystal)
     return CubicSpline(t_grid, b), _brightness_peak(crystal)[1]
+
+
+@functools.lru_cache(maxsize=32)
+def _brightness_horner(crystal: Crystal) -> tuple[float, float, int, list, float]:
+    """The table spline as plain floats: ``(x0, h, intervals, [(c3, c2, c1, c0)], 1 / B_max)``."""
+    spline, b_max = _brightness_table(crystal)
+    x = spline.x
+    coef = [tuple(float(v) for v in col) for col in spline.c.T]
+    return float(x[0]), float(x[1] - x[0]), len(x) - 1, coef, 1.0 / b_max

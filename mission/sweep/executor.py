@@ -103,7 +103,7 @@ class PoolBackend(Backend):
         if workers < 1:
             raise MissionError(f"--workers={workers}: a pool needs at least 1 worker (0 runs in this process)")
         self.workers = workers
-        ctx = process_context(["mission.sweep.tasks", "mission.engine.run"])
+        ctx = process_context(["mission.sweep.tasks", "mission.engine.run", "mission.engine.warm"])
         env = {CRASH_ENV: os.environ[CRASH_ENV]} if os.environ.get(CRASH_ENV) else {}
         make = functools.partial(cf.ProcessPoolExecutor, 1, mp_context=ctx, initializer=init_worker, initargs=(env,))
         self.lanes = [Lane(make) for _ in range(workers)]

@@ -77,8 +77,22 @@ def test_broken_tle_checksum_names_line1_and_quotes_sgp4():
 
 
 def test_malformed_tle_line2_is_named():
-    with pytest.raises(ScenarioError, match=r"orbit\.tle_line2=.*sgp4 rejects it"):
+    # A truncated line (issue 12: accepted silently before) is caught by its length, before sgp4 parses it.
+    with pytest.raises(ScenarioError, match=r"orbit\.tle_line2=.*: a TLE line has 69 columns, this one 25"):
         parse(OrbitConfig, {"tle_line1": MICIUS_TLE_LINE1, "tle_line2": "2 41731 097.3684 058.8057"}, "orbit")
+    bad_digit = MICIUS_TLE_LINE2[:10] + "X" + MICIUS_TLE_LINE2[11:]  # 69 columns, not a number where one must be
+    with pytest.raises(ScenarioError, match=r"orbit\.tle_line2=.*sgp4 rejects it"):
+        parse(OrbitConfig, {"tle_line1": MICIUS_TLE_LINE1, "tle_line2": bad_digit}, "orbit")
+
+
+def test_a_tle_whose_mean_motion_is_no_earth_orbit_is_refused():
+    # Mean motion 0 rev/day (issue 12: a traceback deep in the engine before): one line naming line 2.
+    line2 = MICIUS_TLE_LINE2[:52] + " 0.00000000" + MICIUS_TLE_LINE2[63:68]
+    from sgp4.io import compute_checksum
+
+    line2 += str(compute_checksum(line2))
+    with pytest.raises(ScenarioError, match=r"orbit\.tle_line2=.*sgp4 cannot read its elements \(ZeroDivisionError\); check the mean motion"):
+        parse(OrbitConfig, {"tle_line1": MICIUS_TLE_LINE1, "tle_line2": line2}, "orbit")
 
 
 def test_tle_and_elements_together_are_ambiguous():
