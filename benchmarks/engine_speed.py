@@ -106,8 +106,8 @@ def baseline(path, scenarios, controllers, orbits):
 def thermal_accuracy(scenarios):
     from scipy.integrate import solve_ivp
 
-    from mission.thermal.integrate import IntegrationStats, integrate, network_rhs
     from mission.constants import ZERO_CELSIUS_K as K0
+    from mission.thermal.integrate import IntegrationStats, integrate, network_rhs
     from mission.thermal.loads import sun_tracking_terms_W
     from mission.thermal.network import ThermalNetwork
 

@@ -7,11 +7,10 @@ experiment). The physics lives in :mod:`mission.source`, :mod:`mission.orbit` an
 :mod:`mission.engine`; the command line in :mod:`mission.cli` (``mission --help``).
 """
 
+from ._version import __version__
 from .api import BenchmarkResult, SimulationResult, benchmark, load_scenario, simulate
 from .errors import MissionError, ModelFileError, ScenarioError
 from .scenario import Scenario
-
-from ._version import __version__
 
 __all__ = ["BenchmarkResult", "MissionError", "ModelFileError", "Scenario", "ScenarioError", "SimulationResult",
            "__version__", "benchmark", "load_scenario", "simulate"]

@@ -21,7 +21,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from .scenario import Scenario, load_scenario as _load_file, scenario_from_dict
+from .scenario import Scenario, scenario_from_dict
+from .scenario import load_scenario as _load_file
 
 if TYPE_CHECKING:
     import pandas as pd

@@ -49,8 +49,8 @@ from typing import Literal
 
 import numpy as np
 
-from .schema import spec
 from .errors import ScenarioError
+from .schema import spec
 
 __all__ = ["DEFAULT_EVENTS", "DisturbanceConfig", "Mount", "VibrationEvent", "advance", "clamp_to_travel",
            "creep_sigma_um", "displacement", "eclipse_exit_knock", "poisson_gap_s", "poisson_knocks", "relax",

@@ -20,12 +20,12 @@ life; Wertz & Larson, *Space Mission Analysis and Design*, 3rd ed. 1999, sec. 11
 
 from __future__ import annotations
 
-from .constants import SECONDS_PER_HOUR
 import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
 
+from .constants import SECONDS_PER_HOUR
 from .schema import spec
 
 __all__ = ["PowerConfig", "EnergyLedger", "Battery", "solar_power_W", "load_W", "node_dissipation_W"]
@@ -174,7 +174,7 @@ class Battery:
         self.ledger = EnergyLedger()
 
     @classmethod
-    def from_config(cls, cfg: PowerConfig) -> "Battery":
+    def from_config(cls, cfg: PowerConfig) -> Battery:
         """The battery of a power section, at its initial state of charge."""
         return cls(cfg.capacity_Wh, cfg.initial_soc, cfg.min_soc, cfg.charge_efficiency,
                    cfg.discharge_efficiency)

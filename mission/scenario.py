@@ -16,18 +16,18 @@ from typing import Any
 
 import yaml
 
-from .schema import describe, parse, resolve_path, spec, split_path, to_plain
-from .errors import MissionError, ScenarioError
-from .yamlio import load_yaml_text, read_yaml_file
-from .experiment.config import BenchmarkConfig
 from .controllers.config import ControllersConfig
 from .disturbances import DisturbanceConfig
 from .engine.config import MissionConfig, MonitorConfig, ScheduleConfig
+from .errors import MissionError, ScenarioError
+from .experiment.config import BenchmarkConfig
 from .orbit.config import MICIUS_STATIONS, OrbitConfig, StationConfig
 from .power import PowerConfig
-from .thermal.config import ThermalConfig
+from .schema import describe, parse, resolve_path, spec, split_path, to_plain
 from .source.config import BenchConfig, SourceConfig
 from .sweep.config import SweepConfig
+from .thermal.config import ThermalConfig
+from .yamlio import load_yaml_text, read_yaml_file
 
 #: The longest mission one run may cover (orbits x period) [days]: ten years.
 MAX_MISSION_DAYS = 3660
@@ -183,7 +183,6 @@ def dump_scenario(scenario: Scenario) -> str:
 
 def reference_markdown() -> str:
     """The scenario reference table (README), generated from the schema itself."""
-    from .schema import describe
 
     rows = ["| field | type | default | meaning |", "|---|---|---|---|"]
     for d in describe(Scenario):

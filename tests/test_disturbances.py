@@ -6,8 +6,16 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from mission.disturbances import (DisturbanceConfig, Mount, VibrationEvent, advance, clamp_to_travel, eclipse_exit_knock,
-                                  poisson_knocks, stationary_sigma_um)
+from mission.disturbances import (
+    DisturbanceConfig,
+    Mount,
+    VibrationEvent,
+    advance,
+    clamp_to_travel,
+    eclipse_exit_knock,
+    poisson_knocks,
+    stationary_sigma_um,
+)
 from mission.engine import orbit_for, run_mission
 from mission.scenario import load_scenario, scenario_from_dict
 from mission.source.bench import Stage

@@ -13,8 +13,8 @@ import pandas as pd
 import pytest
 
 from mission.engine import orbit_for, run_mission
-from mission.schema import to_plain
 from mission.scenario import load_scenario, scenario_from_dict
+from mission.schema import to_plain
 
 SCENARIOS = sorted(p.stem for p in Path("scenarios").glob("*.yaml"))
 TEMPS = ("structure_C", "bench_C", "oven_C")

@@ -6,9 +6,9 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from mission.schema import parse
 from mission.errors import ScenarioError
 from mission.power import Battery, PowerConfig, load_W, node_dissipation_W, solar_power_W
+from mission.schema import parse
 
 one_milliwatt_hour = 1e-3
 one_step_s = 30.0

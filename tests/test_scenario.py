@@ -9,9 +9,9 @@ import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from mission.schema import describe
 from mission.errors import MissionError, ScenarioError
 from mission.scenario import Scenario, dump_scenario, load_scenario, scenario_from_dict
+from mission.schema import describe
 
 ROOT = Path(__file__).resolve().parents[1]
 LEO = yaml.safe_load((ROOT / "scenarios" / "leo.yaml").read_text())
@@ -83,7 +83,7 @@ def _numeric_fields(cls, prefix=()):
         if dataclasses.is_dataclass(tp):
             yield from _numeric_fields(tp, path)
             continue
-        args = get_args(tp) if get_origin(tp) in (Union, getattr(__import__("types"), "UnionType")) else (tp,)
+        args = get_args(tp) if get_origin(tp) in (Union, __import__("types").UnionType) else (tp,)
         if any(a in (int, float) for a in args):
             yield path, f.metadata
 

@@ -13,8 +13,7 @@ import sys
 from pathlib import Path
 
 from ..controllers.config import CONTROLLER_NAMES
-from . import (Formatter, add_force_option, add_set_option, apply_flags, check_workers, claim_out, guarded,
-               scenario_with_sets, stamp)
+from . import Formatter, add_force_option, add_set_option, apply_flags, check_workers, claim_out, guarded, scenario_with_sets, stamp
 
 __all__ = ["main"]
 
@@ -50,8 +49,8 @@ def main(argv: list[str] | None = None, prog: str | None = None) -> int:
     """Run the benchmark from the command line."""
     import pandas as pd
 
-    from ..experiment.job import benchmark_job
     from ..controllers.registry import make_controller, parse_names
+    from ..experiment.job import benchmark_job
     argv = list(sys.argv[1:] if argv is None else argv)
     args = _parser(prog).parse_args(argv)
     check_workers(args.workers)

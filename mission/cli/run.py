@@ -20,12 +20,10 @@ from __future__ import annotations
 
 import argparse
 import sys
-import time
 from pathlib import Path
 
 from ..errors import MissionError
-from . import (Formatter, add_force_option, add_set_option, apply_flags, check_workers, claim_out, guarded,
-               scenario_with_sets, stamp)
+from . import Formatter, add_force_option, add_set_option, apply_flags, check_workers, claim_out, guarded, scenario_with_sets, stamp
 
 __all__ = ["main"]
 

@@ -25,7 +25,7 @@ from __future__ import annotations
 
 from collections.abc import Generator
 from dataclasses import dataclass
-from typing import Any, Union
+from typing import Any
 
 import numpy as np
 
@@ -56,7 +56,7 @@ class Measure:
     min_counts: int | None = None
 
 
-Request = Union[MoveTo, Measure]
+Request = MoveTo | Measure
 
 
 @dataclass(frozen=True)

@@ -93,7 +93,7 @@ class PeakModel:
     noise_hz: float
 
     @classmethod
-    def for_task(cls, waists_um, wavelength_um: float, dead_time_s: float, task: AlignTask) -> "PeakModel":
+    def for_task(cls, waists_um, wavelength_um: float, dead_time_s: float, task: AlignTask) -> PeakModel:
         """Invert the dead time on the task's rates: ``n = g^-1(noise)``, ``P = g^-1(c_max) - n``."""
         inv = lambda m: m / max(1.0 - m * dead_time_s, 1e-6)  # noqa: E731
         n = inv(task.noise_rate_hz)
@@ -177,7 +177,7 @@ class PeakModel:
         value = float(np.sum(mu - counts * np.log(mu)))
         return value, jac.T @ (gates_s - counts / m)
 
-    def _neg_log_likelihood_few(self, theta, design: "Design", counts: list, gates_s: list):
+    def _neg_log_likelihood_few(self, theta, design: Design, counts: list, gates_s: list):
         """:meth:`neg_log_likelihood` in plain floats, for the few points of most fits (no numpy call per term)."""
         k = 2 * math.pi / self.wavelength_um
         z1 = math.pi * self.waist1_um**2 / self.wavelength_um

@@ -63,7 +63,7 @@ class Policy:
         return np.tanh(h)
 
     @classmethod
-    def from_state_dict(cls, state: dict, meta: dict) -> "Policy":
+    def from_state_dict(cls, state: dict, meta: dict) -> Policy:
         """Build from an SB3 actor state dict (numpy arrays or tensors)."""
         def arr(key):
             v = state[key]
@@ -201,7 +201,7 @@ class SACController(Controller):
         self.cfg = cfg
 
     @classmethod
-    def from_config(cls, cfg: SACConfig) -> "SACController":
+    def from_config(cls, cfg: SACConfig) -> SACController:
         """Load the policy file ``cfg.model_path`` (see :func:`resolve_policy_path`) and check it fits."""
         path = resolve_policy_path(cfg.model_path)
         policy = Policy.load(path)

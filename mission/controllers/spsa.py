@@ -22,8 +22,6 @@ the target). No line searches, no models: this is the baseline, tuned only modes
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
 from ..source.bench import cartesian, cylindrical

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..schema import spec
 from ..controllers.config import CONTROLLER_NAMES
 from ..errors import ScenarioError
+from ..schema import spec
 
 __all__ = ["MissionConfig", "MonitorConfig", "ScheduleConfig"]
 

@@ -9,9 +9,9 @@ from __future__ import annotations
 
 import dataclasses
 
-from ..schema import spec
-from ..errors import ScenarioError
 from ..constants import EARTH_RADIUS_M
+from ..errors import ScenarioError
+from ..schema import spec
 from .elements import MIN_PERIGEE_ALTITUDE_KM, check_tle, parse_utc
 
 __all__ = [

@@ -16,8 +16,8 @@ from datetime import datetime
 
 import numpy as np
 
-from ..errors import MissionError
 from ..constants import SECONDS_PER_DAY
+from ..errors import MissionError
 from .config import OrbitConfig
 from .elements import kepler_period_s, parse_utc, semi_major_axis_m
 

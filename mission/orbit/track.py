@@ -18,8 +18,9 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ..errors import MissionError
 from ..constants import SECONDS_PER_DAY
+from ..errors import MissionError
+from .config import OrbitConfig, StationConfig
 from .ephemeris import load_ephemeris, load_timescale, satellite_from_config, start_time
 from .geometry import (
     beta_angle_deg,
@@ -29,7 +30,6 @@ from .geometry import (
     topocentric_enu_m,
     visible_disc_fraction,
 )
-from .config import OrbitConfig, StationConfig
 
 __all__ = [
     "OrbitTrack",
@@ -386,7 +386,7 @@ def _peak_deg(t: np.ndarray, enu: np.ndarray, el_deg: np.ndarray, j: int) -> flo
     for i in (j - 1, j):  # the peak lies in one of the two steps beside sample j
         if 0 <= i < len(t) - 1:
             elev = _enu_interpolant(t, enu, i)
-            res = minimize_scalar(lambda tau: -elev(tau), bounds=(0.0, t[i + 1] - t[i]),
+            res = minimize_scalar(lambda tau, f=elev: -f(tau), bounds=(0.0, t[i + 1] - t[i]),
                                   method="bounded", options={"xatol": 1e-2})
             best = max(best, -float(res.fun))
     return best

@@ -55,8 +55,8 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from ..experiment.trials import draw_start
 from ..controllers.mdp import ObservationHistory, apply_action, bonus_reward, training_start
+from ..experiment.trials import draw_start
 from ..scenario import Scenario, load_scenario
 from ..source.model import SourceModel
 from . import ENV_ID

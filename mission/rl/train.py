@@ -21,10 +21,10 @@ from typing import Any
 import pandas as pd
 
 from .._version import __version__
-from ..experiment.trials import draw_trials, run_trials_with
 from ..controllers.config import SACConfig
 from ..controllers.sac import MDP_KEYS, Policy, SACController
 from ..errors import MissionError
+from ..experiment.trials import draw_trials, run_trials_with
 from ..metrics import alignment_stats
 from ..reporting.files import write_csv
 from ..reporting.provenance import write_provenance

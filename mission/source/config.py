@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..schema import spec
 from ..errors import ScenarioError
+from ..schema import spec
 
 __all__ = ["CrystalConfig", "PumpConfig", "DetectorConfig", "SourceConfig", "FocuserConfig", "StageConfig", "BenchConfig"]
 

@@ -18,13 +18,13 @@ Sources of the equations:
 
 from __future__ import annotations
 
-from ..constants import SPEED_OF_LIGHT_M_PER_S
 import functools
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ..constants import SPEED_OF_LIGHT_M_PER_S
 
 # Gayer et al. 2008, Table 1, 5 % MgO:CLN, extraordinary index.
 _GAYER_A = (5.756, 0.0983, 0.2020, 189.32, 12.52, 1.32e-2)

@@ -5,10 +5,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from .bench import Bench, Stage
+from .config import BenchConfig, FocuserConfig, SourceConfig
 from .coupling import Coupling, FocusedMode
 from .crystal import Crystal
 from .detector import Detector
-from .config import BenchConfig, FocuserConfig, SourceConfig
 
 __all__ = ["SourceModel"]
 
@@ -38,7 +38,7 @@ class SourceModel:
     pump_power_mW: float
 
     @classmethod
-    def from_config(cls, source: SourceConfig, bench: BenchConfig) -> "SourceModel":
+    def from_config(cls, source: SourceConfig, bench: BenchConfig) -> SourceModel:
         """Build the source from its scenario sections."""
         c = source.crystal
         crystal = Crystal(

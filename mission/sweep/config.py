@@ -21,8 +21,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from ..schema import spec, split_path
 from ..errors import ScenarioError
+from ..schema import spec, split_path
 
 __all__ = ["SweepAxis", "SweepConfig", "check_sweepable", "split_path", "FORBIDDEN"]
 

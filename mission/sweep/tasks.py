@@ -44,8 +44,8 @@ from typing import Any
 
 import numpy as np
 
-from ..schema import to_plain
 from ..errors import ScenarioError
+from ..schema import to_plain
 from .config import SweepConfig, split_path
 
 __all__ = ["Variant", "Task", "Plan", "build_variants", "plan", "derive_seed", "run_task", "init_worker", "CRASH_ENV"]
@@ -188,7 +188,7 @@ def input_files(plain: dict, controllers) -> tuple[tuple[str, str], ...]:
     return tuple(out)
 
 
-def _check_inputs(task: "Task") -> None:
+def _check_inputs(task: Task) -> None:
     from ..errors import ModelFileError
 
     for name, digest in task.inputs:

@@ -12,9 +12,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..schema import spec
-from ..errors import ScenarioError
 from ..constants import ZERO_CELSIUS_K
+from ..errors import ScenarioError
+from ..schema import spec
 
 __all__ = [
     "StructureConfig",

@@ -21,8 +21,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .earth_loads import nadir_view_factor
 from .config import ThermalConfig
+from .earth_loads import nadir_view_factor
 
 __all__ = ["EnvironmentLoads", "structure_load_W", "SUN_TRACKING_VIEW_FACTOR"]
 

@@ -34,9 +34,9 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from .heater import OvenHeater
 from ..constants import STEFAN_BOLTZMANN_W_PER_M2_K4, ZERO_CELSIUS_K
 from .config import ThermalConfig
+from .heater import OvenHeater
 from .loads import structure_load_W, sun_tracking_terms_W
 
 __all__ = ["NODES", "ThermalState", "ThermalNetwork", "fibre_offset_um", "heat_balance_W",

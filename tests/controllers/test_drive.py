@@ -37,7 +37,7 @@ class Scripted(Controller):
         self.requests = requests
 
     def run(self, task, rng):
-        for req in self.requests:
+        for req in self.requests:  # noqa: UP028 - yield from a list would not pass .send() replies through
             yield req
 
 

@@ -11,13 +11,13 @@ import math
 import numpy as np
 import pytest
 
-from mission.schema import parse
 from mission.controllers.base import AlignTask, Measure, MoveTo, Reading
-from mission.controllers.drive import run_trial
 from mission.controllers.config import HAConfig
+from mission.controllers.drive import run_trial
 from mission.controllers.heuristic import HeuristicController, w_statistic
 from mission.errors import ScenarioError
 from mission.scenario import load_scenario
+from mission.schema import parse
 from mission.source.bench import cartesian, cylindrical
 from mission.source.model import SourceModel
 

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from mission.controllers.base import Measure, MoveTo, Reading
-from mission.controllers.drive import run_trial
 from mission.controllers.config import ModelBasedConfig
+from mission.controllers.drive import run_trial
 from mission.controllers.model_based import ModelBasedController, spiral_points
 from mission.scenario import load_scenario
 from mission.source.model import SourceModel

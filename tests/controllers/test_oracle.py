@@ -6,9 +6,9 @@ import math
 import numpy as np
 import pytest
 
-from mission.experiment import run_benchmark
 from mission.controllers.drive import run_trial, task_for
 from mission.controllers.oracle import Oracle, alignment_bound, success_coupling
+from mission.experiment import run_benchmark
 from mission.scenario import load_scenario
 from mission.source.bench import cartesian
 from mission.source.model import SourceModel

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from mission.controllers.base import Measure, MoveTo, Reading
-from mission.controllers.drive import run_trial
 from mission.controllers.config import SPSAConfig
+from mission.controllers.drive import run_trial
 from mission.controllers.spsa import SPSAController, gain_sequences
 from mission.scenario import load_scenario
 from mission.source.bench import Stage, cartesian

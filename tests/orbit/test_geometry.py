@@ -9,6 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from mission.constants import EARTH_RADIUS_M, SUN_RADIUS_M
 from mission.orbit.geometry import (
     beta_angle_deg,
     critical_beta_deg,
@@ -20,7 +21,6 @@ from mission.orbit.geometry import (
     sunlit_fraction,
     visible_disc_fraction,
 )
-from mission.constants import EARTH_RADIUS_M, SUN_RADIUS_M
 
 AU_M = 1.495978707e11  # IAU 2012 Resolution B2
 SUN_M = np.array([AU_M, 0.0, 0.0])

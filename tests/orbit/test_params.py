@@ -6,7 +6,6 @@ import dataclasses
 
 import pytest
 
-from mission.schema import parse, spec
 from mission.errors import ScenarioError
 from mission.orbit.config import (
     MICIUS_START_UTC,
@@ -16,6 +15,7 @@ from mission.orbit.config import (
     OrbitConfig,
     StationConfig,
 )
+from mission.schema import parse, spec
 
 
 @dataclasses.dataclass(frozen=True)

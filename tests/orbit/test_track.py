@@ -9,8 +9,8 @@ from datetime import datetime, timezone
 import numpy as np
 import pytest
 
-from mission.orbit import ephemeris, geometry, track
 from mission.constants import EARTH_RADIUS_M
+from mission.orbit import ephemeris, geometry, track
 from mission.orbit.config import MICIUS_START_UTC, MICIUS_STATIONS, OrbitConfig, StationConfig
 from mission.orbit.elements import kepler_period_s
 
@@ -285,8 +285,8 @@ def test_no_stations_and_uneven_end():
 
 
 def test_tle_start_defaults_to_the_tle_epoch():
-    from mission.schema import parse
     from mission.orbit.config import MICIUS_TLE_LINE1, MICIUS_TLE_LINE2
+    from mission.schema import parse
 
     cfg = parse(OrbitConfig, {"tle_line1": MICIUS_TLE_LINE1, "tle_line2": MICIUS_TLE_LINE2}, "orbit")
     assert cfg.start_utc is None

@@ -5,8 +5,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from mission.source.coupling import Coupling, FocusedMode, image_waist, mode_overlap
 from mission.scenario import load_scenario
+from mission.source.coupling import Coupling, FocusedMode, image_waist, mode_overlap
 from mission.source.model import SourceModel
 
 LAM_UM = 1.55

@@ -10,8 +10,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from mission.reporting.source_report import TABLE_COLUMNS, crystal_table, plot_crystal
 from mission.constants import SPEED_OF_LIGHT_M_PER_S
+from mission.reporting.source_report import TABLE_COLUMNS, crystal_table, plot_crystal
 from mission.source.crystal import TABLE_RANGE_C, Crystal, n_e_gayer
 
 CRYSTAL = Crystal()
@@ -57,7 +57,7 @@ def test_sellmeier_physical_checks():
     # Jundt (undoped CLN) 55.0 rad/m/K; MgO doping may shift it, so agree to 15 %.
     def dk_index(n):
         return 2 * np.pi * ((n(0.775, 25.5) - n(0.775, 24.5)) / 0.775e-6 - 2 * (n(1.55, 25.5) - n(1.55, 24.5)) / 1.55e-6)
-    gayer = dk_index(lambda l, t: float(n_e_gayer(l, t)))
+    gayer = dk_index(lambda lam, t: float(n_e_gayer(lam, t)))
     assert gayer == pytest.approx(dk_index(_jundt_n_e), rel=0.15)
 
 

@@ -8,10 +8,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from mission.schema import parse
 from mission.engine.orbitdata import orbit_data
 from mission.orbit.track import compute_track
 from mission.scenario import load_scenario
+from mission.schema import parse
 from mission.thermal import EnvironmentLoads, ThermalConfig
 from mission.thermal.earth_loads import (
     EARTH_MEAN_RADIUS_M,

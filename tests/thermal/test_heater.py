@@ -72,9 +72,10 @@ def test_anti_windup_freezes_the_integral_while_saturated():
     assert heater.command(28.0, 1.0) == 0.5
 
 
-def _sampled_oven(dt_s, cfg=OvenConfig(), bench_C=14.0, span_s=3600.0):
+def _sampled_oven(dt_s, cfg=None, bench_C=14.0, span_s=3600.0):
     """The oven alone on a bench at fixed temperature, exact zero-order-hold plant, driven by
     the sampled controller; returns the last quarter of its temperatures."""
+    cfg = OvenConfig() if cfg is None else cfg
     hold_W = cfg.conductance_to_bench_W_per_K * (cfg.setpoint_C - bench_C)
     heater = OvenHeater(cfg, integral_W=hold_W)
     a = math.exp(-dt_s * cfg.conductance_to_bench_W_per_K / cfg.heat_capacity_J_per_K)

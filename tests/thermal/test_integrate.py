@@ -14,10 +14,10 @@ import pytest
 from scipy.integrate import solve_ivp
 from scipy.linalg import expm
 
+from mission.constants import ZERO_CELSIUS_K as K0
 from mission.engine import orbit_for
 from mission.scenario import load_scenario
 from mission.thermal.integrate import IntegrationStats, integrate, network_rhs
-from mission.constants import ZERO_CELSIUS_K as K0
 from mission.thermal.loads import sun_tracking_terms_W
 from mission.thermal.network import ThermalNetwork
 

@@ -6,8 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from mission.schema import parse
 from mission.constants import STEFAN_BOLTZMANN_W_PER_M2_K4
+from mission.schema import parse
 from mission.thermal import (
     ThermalConfig,
     ThermalNetwork,

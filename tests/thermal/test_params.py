@@ -2,8 +2,8 @@
 
 import pytest
 
-from mission.schema import parse
 from mission.errors import ScenarioError
+from mission.schema import parse
 from mission.thermal import ThermalConfig
 
 
