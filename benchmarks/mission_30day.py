@@ -66,7 +66,7 @@ def _fly(scenario_path: str, controller: str, days: float, seed: int | None) -> 
             "sigma_lat_um": float(sigma[0]), "sigma_ax_um": float(sigma[2]),
             "bench_day2_C": day2.bench_C, "bench_last_C": last.bench_C, "oven_day2_C": day2.oven_C, "oven_last_C": last.oven_C,
             "soc_day2": day2.soc_min, "soc_last": last.soc_min, "soc_min": s["min_state_of_charge"],
-            "recalibrations": s["recalibrations"], "roc_auc": s["roc_auc"], "uptime": s["uptime"],
+            "recalibrations": s["recalibrations"], "alignment_auc": s["alignment_auc"], "uptime": s["uptime"],
             "vibration_events": s["vibration_events"]}
 
 
@@ -116,7 +116,7 @@ def main() -> int:
     print()
     print(f"{'controller':>10} {'recal':>6} {'AUC':>6} {'uptime':>7} {'events':>7} {'wall':>7}")
     for r in rows:
-        print(f"{r['controller']:>10} {r['recalibrations']:6d} {r['roc_auc']:6.3f} {r['uptime']:7.3f} "
+        print(f"{r['controller']:>10} {r['recalibrations']:6d} {r['alignment_auc']:6.3f} {r['uptime']:7.3f} "
               f"{r['vibration_events']:7d} {r['wall_s']:6.0f}s")
     return 0
 

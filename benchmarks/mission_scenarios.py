@@ -31,7 +31,7 @@ if __name__ == "__main__":
             s = run_mission(sc, c, orbits=a.orbits, orbit=orbit).summary
             s["wall_s"] = time.perf_counter() - t0
             rows.append(s)
-    cols = ["scenario", "controller", "recalibrations", "roc_auc", "median_time_to_align_s", "uptime", "pass_uptime",
+    cols = ["scenario", "controller", "recalibrations", "alignment_auc", "median_time_to_align_s", "uptime", "pass_uptime",
             "alignment_energy_Wh", "heater_energy_Wh", "min_state_of_charge", "wall_s"]
     table = pd.DataFrame(rows)[cols]
     print("| " + " | ".join(cols) + " |")

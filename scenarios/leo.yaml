@@ -42,9 +42,9 @@ bench:
     settle_s: 0.5
 
 mission:
-  orbits: 15                 # ~ one day (94.5 min period)
+  orbits: 75                 # five days (94.5 min period): one day hides how controllers wear over days
   step_s: 30
-  controllers: [ha, sac]
+  controllers: [ha, sac, model]
 
 # Micius (NORAD 41731), TLE of 2017-05-21 as distributed with the OpenSATQKD Micius presets
 # (shared/reference/micius.md); ~500 km sun-synchronous, i = 97.37 deg.

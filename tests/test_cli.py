@@ -86,7 +86,7 @@ def test_mission_run_end_to_end(tmp_path):
     proc = _run("mission.run", "scenarios/smoke.yaml", "--orbits", "1.5", "--quiet", "--out", str(out))
     assert proc.returncode == 0, proc.stderr
     summary = pd.read_csv(out / "summary.csv")
-    for col in ["scenario", "controller", "orbits", "seed", "recalibrations", "aligned_fraction", "roc_auc", "median_time_to_align_s",
+    for col in ["scenario", "controller", "orbits", "seed", "recalibrations", "aligned_fraction", "alignment_auc", "median_time_to_align_s",
                 "uptime", "pass_uptime", "pairs_delivered_in_passes", "alignment_energy_Wh", "heater_energy_Wh",
                 "min_state_of_charge"]:
         assert col in summary.columns

@@ -230,13 +230,13 @@ def test_pooled_metrics_agree_with_their_own_records(reference):
     tasks = pd.read_csv(reference / "tasks.csv")
     for (v, c, s), g in recal.groupby(["variant", "controller", "seed_index"]):
         row = summary[(summary.variant == v) & (summary.controller == c) & (summary.seed_index == s)].iloc[0]
-        assert row.roc_auc == pytest.approx(modified_auc(g.time_to_align_s.to_numpy(float), 3600.0), abs=1e-12)
+        assert row.alignment_auc == pytest.approx(modified_auc(g.time_to_align_s.to_numpy(float), 3600.0), abs=1e-12)
         assert row.recalibrations == len(g)
     t = tasks[(tasks.variant == 1) & (tasks.controller == "ha")]
     comp = pd.read_csv(reference / "comparison.csv").set_index(["variant", "controller"]).loc[(1, "ha")]
     assert comp.uptime == pytest.approx((t.uptime * t.duration_s).sum() / t.duration_s.sum(), rel=1e-12)
-    finite = comp[["roc_auc", "roc_auc_lo", "roc_auc_hi"]].astype(float)
-    assert finite.roc_auc_lo <= finite.roc_auc <= finite.roc_auc_hi
+    finite = comp[["alignment_auc", "alignment_auc_lo", "alignment_auc_hi"]].astype(float)
+    assert finite.alignment_auc_lo <= finite.alignment_auc <= finite.alignment_auc_hi
 
 
 # --- confidence intervals ----------------------------------------------------------------------

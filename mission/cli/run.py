@@ -117,7 +117,7 @@ def _single(args, argv: list[str], scenario) -> int:
         bar.close()
         claim.release()
     summary = pd.read_csv(out / "summary.csv")
-    cols = ["controller", "recalibrations", "aligned_fraction", "roc_auc", "median_time_to_align_s", "uptime", "pass_uptime",
+    cols = ["controller", "recalibrations", "aligned_fraction", "alignment_auc", "median_time_to_align_s", "uptime", "pass_uptime",
             "alignment_energy_Wh", "heater_energy_Wh", "min_state_of_charge"]
     with pd.option_context("display.width", 160, "display.max_columns", 20):
         print(summary[[c for c in cols if c in summary.columns]].to_string(index=False, float_format=lambda v: f"{v:.4g}"))

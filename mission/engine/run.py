@@ -101,7 +101,7 @@ def summarise(scenario, controller: str, seed: int, orbits: float, duration_s: f
     pass_total = sat.uptime_s["pass_total"]
     return {
         "scenario": scenario.name, "controller": controller, "orbits": orbits, "seed": seed,
-        "recalibrations": len(records), "aligned_fraction": stats["aligned_fraction"], "roc_auc": stats["auc"],
+        "recalibrations": len(records), "aligned_fraction": stats["aligned_fraction"], "alignment_auc": stats["auc"],
         "median_time_to_align_s": stats["median_time_to_align_s"],
         "uptime": sat.uptime_s["all"] / duration_s,
         "pass_uptime": sat.uptime_s["pass"] / pass_total if pass_total > 0 else float("nan"),

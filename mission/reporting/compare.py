@@ -24,7 +24,7 @@ from .runfolder import RunFolder, read_mission_run
 __all__ = ["COMPARED", "compare_runs", "comparison_table", "scenario_differences", "format_delta"]
 
 #: The summary columns compared, in the order shown.
-COMPARED = ("recalibrations", "aligned_fraction", "roc_auc", "median_time_to_align_s", "uptime", "pass_uptime",
+COMPARED = ("recalibrations", "aligned_fraction", "alignment_auc", "median_time_to_align_s", "uptime", "pass_uptime",
             "pairs_delivered_in_passes", "alignment_energy_Wh", "heater_energy_Wh", "min_state_of_charge")
 _FRACTIONS = {"aligned_fraction", "uptime", "pass_uptime", "min_state_of_charge"}
 
@@ -63,7 +63,7 @@ def format_delta(column: str, d: float) -> str:
     sign = "+" if d > 0 else ""
     if column in _FRACTIONS:
         return f"{sign}{fmt.sig(100 * d)}{fmt.NBSP}pp"
-    if column == "roc_auc":
+    if column == "alignment_auc":
         return f"{sign}{d:.3f}".replace("-", "−")
     return sign + fmt.format_value(column, d)
 
@@ -115,7 +115,7 @@ def _plots(out: Path, a: RunFolder, b: RunFolder, ra: pd.DataFrame, rb: pd.DataF
         figs.append((save_figure(out / "roc.png", fig),
                      "The modified ROC of both runs' recalibrations on the same axes: A solid, B dashed, one colour per "
                      "controller, each with its AUC and number of recalibrations."))
-    metrics = ["uptime", "pass_uptime", "roc_auc", "alignment_energy_Wh"]
+    metrics = ["uptime", "pass_uptime", "alignment_auc", "alignment_energy_Wh"]
     fig, axes = plt.subplots(1, len(metrics), figsize=(12, 3.8))
     x = np.arange(len(names))
     for ax, m in zip(axes, metrics, strict=True):

@@ -155,7 +155,7 @@ def _integer(x) -> str:
 COLUMNS: dict[str, tuple[str, Callable]] = {
     "recalibrations": ("recalibrations", _integer),
     "aligned_fraction": ("aligned", percent),
-    "roc_auc": ("modified AUC of alignment times", auc),
+    "alignment_auc": ("modified AUC of alignment times", auc),
     "auc": ("modified AUC", auc),
     "uptime": ("uptime (pair rate ≥ 90 % of nominal)", percent),
     "pass_uptime": ("uptime during passes", percent),

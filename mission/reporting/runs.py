@@ -46,13 +46,13 @@ def headline(info: RunFolder) -> tuple[str, str]:
     if info.kind == "run":
         s = _csv(f / "summary.csv")
         span = f"{fmt.plain(s.orbits.max())} orbits" if "orbits" in s and len(s) else ""
-        return span, _per_controller(s, [("uptime", "uptime"), ("pass_uptime", "in passes"), ("roc_auc", "AUC")])
+        return span, _per_controller(s, [("uptime", "uptime"), ("pass_uptime", "in passes"), ("alignment_auc", "AUC")])
     if info.kind == "sweep":
         c = _csv(f / "comparison.csv")
         span = f"{len(c)} variant × controller rows" if len(c) else "no finished tasks"
         if len(c) and "variant" in c:
             c = c[c.variant == c.variant.iloc[0]]
-        return span, _per_controller(c, [("uptime", "uptime"), ("roc_auc", "AUC")])
+        return span, _per_controller(c, [("uptime", "uptime"), ("alignment_auc", "AUC")])
     if info.kind == "benchmark":
         a = _csv(f / "auc.csv")
         span = f"{int(a.trials.max())} trials" if "trials" in a and len(a) else ""

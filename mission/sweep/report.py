@@ -15,7 +15,7 @@ from .stats import METRICS
 
 __all__ = ["plot_metrics", "plot_metrics_vs", "plot_rocs", "write_report", "display_comparison"]
 
-LABELS = {"roc_auc": "ROC-AUC of recalibrations", "uptime": "uptime", "pass_uptime": "uptime during passes",
+LABELS = {"alignment_auc": "modified AUC of the recalibrations' alignment times", "uptime": "uptime", "pass_uptime": "uptime during passes",
           "alignment_Wh_per_orbit": "alignment energy [Wh/orbit]", "heater_Wh_per_orbit": "heater energy [Wh/orbit]",
           "recal_per_orbit": "recalibrations per orbit"}
 MAX_ROC_PANELS = 16
@@ -170,7 +170,7 @@ def write_report(out: Path, manifest: dict, comp: pd.DataFrame, seeds: pd.DataFr
              f"{n_tasks} tasks (base seed {manifest['base_seed']}).")
     notes = [
         f"Each cell: the pooled estimate over the tasks (seeds x segments) and its {level:.0%} percentile-bootstrap "
-        "interval, resampling whole tasks. roc_auc pools every recalibration (the paper's modified AUC, 60 min "
+        "interval, resampling whole tasks. alignment_auc pools every recalibration (the paper's modified AUC, 60 min "
         "horizon); uptime and pass_uptime are time-weighted; energies are per orbit.",
         ("Continuous missions: each task flies the whole mission, carrying its thermal, power, alignment and "
          "mount state from start to end." if chunk is None else

@@ -6,7 +6,7 @@ so pooling segments gives what one long run would report:
 =====================  ==========================================  ==================
 metric                 numerator (per task)                        denominator
 =====================  ==========================================  ==================
-roc_auc                AUC x recalibrations (closed form, summed)  recalibrations
+alignment_auc                AUC x recalibrations (closed form, summed)  recalibrations
 uptime                 uptime x duration                           duration [s]
 pass_uptime            pass uptime x pass time                     pass time [s]
 alignment_Wh_per_orbit alignment energy [Wh]                       orbits
@@ -31,7 +31,7 @@ __all__ = ["METRICS", "bootstrap_ratio", "sort_tasks", "sort_recalibrations", "p
 
 #: The compared metrics: name -> (numerator, denominator) of per-task columns.
 METRICS = {
-    "roc_auc": ("_auc_sum", "recalibrations"),
+    "alignment_auc": ("_auc_sum", "recalibrations"),
     "uptime": ("_up_s", "duration_s"),
     "pass_uptime": ("_pass_up_s", "pass_time_s"),
     "alignment_Wh_per_orbit": ("alignment_energy_Wh", "orbits"),
@@ -92,7 +92,7 @@ def sort_recalibrations(frame: pd.DataFrame, controllers: list[str]) -> pd.DataF
 
 
 def _with_sums(tasks: pd.DataFrame) -> pd.DataFrame:
-    auc = tasks["roc_auc"].fillna(0.0) * tasks["recalibrations"]
+    auc = tasks["alignment_auc"].fillna(0.0) * tasks["recalibrations"]
     pu = tasks["pass_uptime"].fillna(0.0) * tasks["pass_time_s"]
     return tasks.assign(_auc_sum=auc, _up_s=tasks["uptime"] * tasks["duration_s"], _pass_up_s=pu)
 
@@ -123,7 +123,7 @@ def per_seed(tasks: pd.DataFrame, recal: pd.DataFrame, values: list[str]) -> pd.
         row = {"scenario": first["scenario"], "variant": key[0], **{v: first[v] for v in values},
                "controller": key[1], "seed_index": key[2], "segments": len(g), "orbits": float(g["orbits"].sum()),
                "recalibrations": int(g["recalibrations"].sum()), **_recal_stats(r),
-               "roc_auc": _ratio(g, "roc_auc"), "uptime": _ratio(g, "uptime"), "pass_uptime": _ratio(g, "pass_uptime"),
+               "alignment_auc": _ratio(g, "alignment_auc"), "uptime": _ratio(g, "uptime"), "pass_uptime": _ratio(g, "pass_uptime"),
                "pass_time_s": float(g["pass_time_s"].sum()),
                "pairs_delivered_in_passes": float(g["pairs_delivered_in_passes"].sum())}
         for col in ("alignment_energy_Wh", "heater_energy_Wh", "energy_deficit_Wh"):

@@ -62,7 +62,7 @@ def test_utc_beside_mission_time():
 
 
 def test_table_headers_are_words_with_units_in_cells():
-    frame = pd.DataFrame({"controller": ["ha"], "roc_auc": [0.92377], "median_time_to_align_s": [274.4],
+    frame = pd.DataFrame({"controller": ["ha"], "alignment_auc": [0.92377], "median_time_to_align_s": [274.4],
                           "alignment_energy_Wh": [0.00686], "pairs_delivered_in_passes": [7.09e7],
                           "max_elevation_deg": [27.48]})
     out = fmt.format_table(frame)
