@@ -1,40 +1,71 @@
 """Every shipped scenario with every controller: the mission table of the README.
 
-    python benchmarks/mission_scenarios.py [--controllers ha,sac,model,oracle] [--orbits 15]
+    python benchmarks/mission_scenarios.py [--controllers ha,sac,model,oracle] [--days 10] [--seeds 3] [--workers 2]
 
-One simulated day (15 orbits) per scenario; every controller flies the same orbit,
-temperatures and vibrations (seed = the scenario's).
+Per scenario, a sweep (:func:`mission.sweep.run_sweep`): each (seed, controller) one continuous
+mission of ``--days`` days, every controller facing the same orbit, temperatures and vibrations
+of a seed (named streams). Prints one Markdown row per (scenario, controller): uptime, uptime
+during passes, the modified AUC of the recalibrations' alignment times, recalibrations per day
+and alignment energy per day, each with its 95 % bootstrap interval over the seeds, and the
+lowest state of charge any seed reached.
 """
 
 import argparse
+import sys
+import tempfile
 import time
 from pathlib import Path
 
 import pandas as pd
 
-from mission.engine import orbit_for, run_mission
-from mission.scenario import load_scenario
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from mission.engine import orbit_period_s  # noqa: E402
+from mission.scenario import load_scenario  # noqa: E402
+from mission.sweep import run_sweep  # noqa: E402
 
 SCENARIOS = ["leo", "dawn_dusk", "iss_like", "power_starved", "vibration_heavy"]
 
-if __name__ == "__main__":
-    ap = argparse.ArgumentParser()
+
+def _ci(row, metric: str, scale: float = 1.0, digits: int = 3) -> str:
+    est, lo, hi = (row[metric] * scale, row[f"{metric}_lo"] * scale, row[f"{metric}_hi"] * scale)
+    if pd.isna(lo):
+        return f"{est:.{digits}f}"
+    return f"{est:.{digits}f} [{lo:.{digits}f}, {hi:.{digits}f}]"
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--controllers", default="ha,sac,model,oracle")
-    ap.add_argument("--orbits", type=float, default=15)
+    ap.add_argument("--scenarios", default=",".join(SCENARIOS))
+    ap.add_argument("--days", type=float, default=10.0)
+    ap.add_argument("--seeds", type=int, default=3)
+    ap.add_argument("--workers", type=int, default=2)
     a = ap.parse_args()
-    rows = []
-    for name in SCENARIOS:
-        sc = load_scenario(Path("scenarios") / f"{name}.yaml")
-        orbit = orbit_for(sc, a.orbits)
-        for c in a.controllers.split(","):
-            t0 = time.perf_counter()
-            s = run_mission(sc, c, orbits=a.orbits, orbit=orbit).summary
-            s["wall_s"] = time.perf_counter() - t0
-            rows.append(s)
-    cols = ["scenario", "controller", "recalibrations", "alignment_auc", "median_time_to_align_s", "uptime", "pass_uptime",
-            "alignment_energy_Wh", "heater_energy_Wh", "min_state_of_charge", "wall_s"]
-    table = pd.DataFrame(rows)[cols]
-    print("| " + " | ".join(cols) + " |")
-    print("|" + "---|" * len(cols))
-    for _, r in table.iterrows():
-        print("| " + " | ".join(f"{v:.3g}" if isinstance(v, float) else str(v) for v in r) + " |")
+    controllers = a.controllers.split(",")
+    print("| scenario | controller | uptime | pass uptime | alignment AUC | recalibrations / day | alignment Wh / day | "
+          "lowest charge |")
+    print("|---|---|---|---|---|---|---|---|")
+    t0 = time.perf_counter()
+    for name in a.scenarios.split(","):
+        sc = load_scenario(ROOT / "scenarios" / f"{name}.yaml")
+        period_s = orbit_period_s(sc.orbit)
+        orbits = round(a.days * 86400.0 / period_s, 1)
+        with tempfile.TemporaryDirectory() as tmp:
+            out = Path(tmp) / "run"
+            run_sweep(sc, controllers, a.seeds, orbits, None, sc.seed, out, workers=a.workers, quiet=True)
+            comp = pd.read_csv(out / "comparison.csv")
+            tasks = pd.read_csv(out / "tasks.csv")
+        per_day = 86400.0 / period_s
+        for _, row in comp.iterrows():
+            low = tasks.loc[tasks.controller == row.controller, "min_state_of_charge"].min()
+            print(f"| {name} | {row.controller} | {_ci(row, 'uptime')} | {_ci(row, 'pass_uptime')} | "
+                  f"{_ci(row, 'alignment_auc')} | {_ci(row, 'recal_per_orbit', per_day, 1)} | "
+                  f"{_ci(row, 'alignment_Wh_per_orbit', per_day, 2)} | {low:.2f} |", flush=True)
+    print(f"\n{len(a.scenarios.split(','))} scenarios x {len(controllers)} controllers x {a.seeds} seeds x "
+          f"{a.days:g} continuous days in {time.perf_counter() - t0:.0f} s ({a.workers} workers)")
+
+
+if __name__ == "__main__":
+    main()

@@ -21,7 +21,7 @@ from typing import Any, Literal, TypeVar, Union, get_args, get_origin, get_type_
 
 from .errors import ScenarioError
 
-__all__ = ["spec", "parse", "to_plain", "describe", "FieldDoc", "split_path", "resolve_path"]
+__all__ = ["spec", "parse", "to_plain", "describe", "FieldDoc", "split_path", "resolve_path", "accepted"]
 
 T = TypeVar("T")
 
@@ -193,7 +193,7 @@ def parse(cls: type[T], data: Any, path: str = "") -> T:
             hint = f"did you mean {near!r}? " if near else ""
             raise ScenarioError(
                 f"{path}.{key}" if path else str(key), data[key],
-                f"unknown key; {hint}accepted keys: {', '.join(fields)}",
+                f"unknown key; {hint}accepted keys: {accepted(fields)}",
             )
     kwargs = {}
     for name, f in fields.items():
@@ -207,6 +207,16 @@ def parse(cls: type[T], data: Any, path: str = "") -> T:
     if check is not None:
         check(path)
     return obj
+
+
+def accepted(names: Mapping[str, Any] | list[str], limit: int = 110) -> str:
+    """The accepted names for a message, cut after ``limit`` characters (``mission reference`` lists them all)."""
+    out: list[str] = []
+    for name in names:
+        if len(", ".join([*out, name])) > limit:
+            return ", ".join(out) + f", ... ({len(names)} in all: see mission reference)"
+        out.append(name)
+    return ", ".join(out)
 
 
 def _close(key: str, options: Mapping[str, Any]) -> str | None:
@@ -312,7 +322,7 @@ def resolve_path(root: type, path: str, where: str, containers: bool = False) ->
             near = _close(name, fields)
             hint = f"did you mean {near!r}? " if near else ""
             section = ".".join(done) or "the scenario"
-            raise ScenarioError(where, path, f"unknown field {name!r} in {section}; {hint}accepted: {', '.join(fields)}")
+            raise ScenarioError(where, path, f"unknown field {name!r} in {section}; {hint}accepted: {accepted(fields)}")
         tp = get_type_hints(tp)[name]
         done.append(name if index is None else f"{name}[{index}]")
         if index is not None:

@@ -71,8 +71,9 @@ def load_yaml_text(text: str, source: str = "<yaml>") -> Any:
     """Parse YAML text strictly (see the module docstring); every problem is one :class:`MissionError` line."""
     if len(text) > MAX_YAML_BYTES:
         raise MissionError(f"{source}: {len(text)} characters; a scenario is at most {MAX_YAML_BYTES} (a few kB is usual)")
-    loader = _StrictLoader(text, source)
+    loader = None
     try:
+        loader = _StrictLoader(text, source)  # the reader rejects unprintable characters here already
         return loader.get_single_data()
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
@@ -82,7 +83,8 @@ def load_yaml_text(text: str, source: str = "<yaml>") -> Any:
     except RecursionError:
         raise MissionError(f"{source}: YAML nested too deeply; a scenario is a few levels of sections") from None
     finally:
-        loader.dispose()
+        if loader is not None:
+            loader.dispose()
 
 
 def read_yaml_file(path: str | Path, what: str = "scenario") -> Any:

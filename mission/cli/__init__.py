@@ -20,7 +20,7 @@ from ..reporting.provenance import write_provenance
 if TYPE_CHECKING:
     from ..scenario import Scenario
 
-__all__ = ["guarded", "write_provenance", "EXIT_USAGE", "EXIT_INTERRUPTED", "add_set_option", "scenario_with_sets", "Formatter", "apply_flags",
+__all__ = ["guarded", "write_provenance", "EXIT_USAGE", "EXIT_INTERRUPTED", "add_set_option", "scenario_with_sets", "Formatter", "Parser", "apply_flags",
            "check_workers", "add_force_option", "stamp", "claim_out"]
 
 EXIT_USAGE = 2
@@ -52,6 +52,23 @@ def guarded(main: Callable[..., int]) -> Callable[..., int]:
 
 class Formatter(argparse.RawDescriptionHelpFormatter, argparse.ArgumentDefaultsHelpFormatter):
     """Help as written (plain text, the example kept on its own lines), with each option's default."""
+
+
+class Parser(argparse.ArgumentParser):
+    """An argument parser whose errors are one line (``error: ...; see PROG --help``) with exit status 2."""
+
+    def __init__(self, *args, **kwargs):
+        kwargs.setdefault("formatter_class", Formatter)
+        super().__init__(*args, **kwargs)
+
+    def error(self, message: str):  # type: ignore[override]
+        from ..errors import short_repr
+
+        text = " ".join(message.split())
+        if len(text) > 200:
+            text = short_repr(text, 200)
+        print(f"error: {text}; see {self.prog} --help", file=sys.stderr)
+        raise SystemExit(EXIT_USAGE)
 
 
 def add_set_option(parser: argparse.ArgumentParser) -> None:

@@ -13,7 +13,7 @@ import sys
 from pathlib import Path
 
 from ..controllers.config import CONTROLLER_NAMES
-from . import Formatter, add_force_option, add_set_option, apply_flags, check_workers, claim_out, guarded, scenario_with_sets, stamp
+from . import Formatter, Parser, add_force_option, add_set_option, apply_flags, check_workers, claim_out, guarded, scenario_with_sets, stamp
 
 __all__ = ["main"]
 
@@ -29,7 +29,7 @@ example:
 
 
 def _parser(prog: str | None = None) -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog=prog or "python -m mission.benchmark", description=DESCRIPTION,
+    parser = Parser(prog=prog or "python -m mission.benchmark", description=DESCRIPTION,
                                      formatter_class=Formatter)
     parser.add_argument("scenario", help="scenario YAML, e.g. scenarios/leo.yaml")
     parser.add_argument("--trials", type=int, default=None, help="number of start points (default: the scenario's benchmark.trials)")

@@ -6,7 +6,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from . import Formatter, guarded
+from . import Formatter, Parser, guarded
 
 __all__ = ["main"]
 
@@ -18,7 +18,7 @@ example:
 
 
 def _parser(prog: str | None = None) -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog=prog or "mission compare", description=DESCRIPTION, formatter_class=Formatter)
+    parser = Parser(prog=prog or "mission compare", description=DESCRIPTION, formatter_class=Formatter)
     parser.add_argument("run_a", help="the first run folder")
     parser.add_argument("run_b", help="the second run folder")
     parser.add_argument("--out", default=None, help="where to write the comparison (default: reports/compare/<A>_vs_<B>)")

@@ -23,7 +23,7 @@ import sys
 from pathlib import Path
 
 from ..errors import MissionError
-from . import Formatter, add_force_option, add_set_option, apply_flags, check_workers, claim_out, guarded, scenario_with_sets, stamp
+from . import Formatter, Parser, add_force_option, add_set_option, apply_flags, check_workers, claim_out, guarded, scenario_with_sets, stamp
 
 __all__ = ["main"]
 
@@ -56,7 +56,7 @@ example:
 
 
 def _parser(prog: str | None = None) -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog=prog or "python -m mission.run", description=DESCRIPTION,
+    parser = Parser(prog=prog or "python -m mission.run", description=DESCRIPTION,
                                      formatter_class=Formatter)
     parser.add_argument("scenario", nargs="?", help="scenario YAML, e.g. scenarios/leo.yaml (optional with --resume)")
     parser.add_argument("--controllers", default=None, help="comma-separated (default: the scenario's mission.controllers)")

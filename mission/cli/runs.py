@@ -6,7 +6,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from . import Formatter, guarded
+from . import Formatter, Parser, guarded
 
 __all__ = ["main"]
 
@@ -20,7 +20,7 @@ example:
 
 
 def _parser(prog: str | None = None) -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog=prog or "mission runs", description=DESCRIPTION, formatter_class=Formatter)
+    parser = Parser(prog=prog or "mission runs", description=DESCRIPTION, formatter_class=Formatter)
     parser.add_argument("root", nargs="?", default="reports", help="folder to search")
     parser.add_argument("--html", action="store_true", help="also write ROOT/index.html")
     return parser

@@ -9,13 +9,13 @@ from __future__ import annotations
 import argparse
 import sys
 
-from . import guarded
+from . import Parser, guarded
 
 __all__ = ["main"]
 
 
 def _parser(prog: str | None = None) -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog=prog or "python -m mission.scenario", description=(__doc__ or "").splitlines()[2])
+    parser = Parser(prog=prog or "python -m mission.scenario", description=(__doc__ or "").splitlines()[2])
     group = parser.add_mutually_exclusive_group(required=True)
     group.add_argument("--reference", action="store_true", help="print the scenario reference (Markdown table)")
     group.add_argument("--update-readme", metavar="README", help="replace the reference block in README")

@@ -13,7 +13,7 @@ import sys
 from pathlib import Path
 
 from ..errors import MissionError
-from . import Formatter, add_force_option, add_set_option, claim_out, guarded, scenario_with_sets, stamp
+from . import Formatter, Parser, add_force_option, add_set_option, claim_out, guarded, scenario_with_sets, stamp
 
 __all__ = ["main"]
 
@@ -30,7 +30,7 @@ example:
 
 
 def _parser(prog: str | None = None) -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog=prog or "python -m mission.source", description=DESCRIPTION,
+    parser = Parser(prog=prog or "python -m mission.source", description=DESCRIPTION,
                                      formatter_class=Formatter)
     parser.add_argument("scenario", help="scenario YAML file, e.g. scenarios/leo.yaml")
     parser.add_argument("--out", default=None, help="output folder (default reports/<scenario>/source-<UTC stamp>)")
@@ -50,8 +50,8 @@ def main(argv: list[str] | None = None, prog: str | None = None) -> int:
         raise MissionError(f"--step-K={args.step_K:g}: must be between 0.01 and 50 K")
     scenario = scenario_with_sets(args.scenario, args.set)
     out = Path(args.out) if args.out else Path("reports") / scenario.name / f"source-{stamp()}"
-    print(f"characterising {scenario.name}: crystal 0-100 °C in {args.step_K:g} K steps ...", file=sys.stderr)
     with claim_out(out, "source", args.force, argv, prog or "python -m mission.source"):
+        print(f"characterising {scenario.name}: crystal 0-100 °C in {args.step_K:g} K steps ...", file=sys.stderr)
         lines, figures = write_source_report(out, scenario, args.step_K, argv)
     print("\n".join(lines))
     print(f"wrote {out}/: source_vs_temperature.csv, coupling_map.csv, " + ", ".join(p.name for p in figures))

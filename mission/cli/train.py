@@ -12,7 +12,7 @@ import json
 import sys
 from pathlib import Path
 
-from . import Formatter, add_force_option, apply_flags, claim_out, guarded, scenario_with_sets, stamp
+from . import Formatter, Parser, add_force_option, apply_flags, claim_out, guarded, scenario_with_sets, stamp
 
 __all__ = ["main"]
 
@@ -29,7 +29,7 @@ example:
 
 
 def _parser(prog: str | None = None) -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog=prog or "python -m mission.train", description=DESCRIPTION,
+    parser = Parser(prog=prog or "python -m mission.train", description=DESCRIPTION,
                                      formatter_class=Formatter)
     parser.add_argument("scenario", help="scenario YAML, e.g. scenarios/leo.yaml")
     parser.add_argument("--steps", type=int, default=None, help="total environment steps (default: controllers.sac.total_steps)")

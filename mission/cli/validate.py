@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from . import Formatter, add_set_option, guarded, scenario_with_sets
+from . import Formatter, Parser, add_set_option, guarded, scenario_with_sets
 
 __all__ = ["main"]
 
@@ -19,7 +19,7 @@ example:
 
 
 def _parser(prog: str | None = None) -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog=prog or "mission validate", description=DESCRIPTION, formatter_class=Formatter)
+    parser = Parser(prog=prog or "mission validate", description=DESCRIPTION, formatter_class=Formatter)
     parser.add_argument("scenario", help="scenario YAML, e.g. scenarios/leo.yaml")
     parser.add_argument("--quiet", action="store_true", help="print only a one-line verdict, not the resolved scenario")
     add_set_option(parser)

@@ -131,7 +131,7 @@ class DaskBackend(Backend):
 
     name = "Dask cluster"
 
-    def __init__(self, address: str, retries: int = 1, timeout_s: float = 10.0):
+    def __init__(self, address: str, retries: int = 1, timeout_s: float = 5.0):
         try:
             from distributed import Client
         except ImportError:  # pragma: no cover - the 'cluster' extra
