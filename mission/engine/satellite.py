@@ -206,8 +206,10 @@ class Satellite:
         if self.battery.soc < self.min_soc_seen:
             self.min_soc_seen = self.battery.soc
         self.shock_um = self.mount.offset_at(t + dt)
-        self._refresh_bench()
-        self._account(t, dt)
+        st = self.thermal.state
+        state = self._bench_state(st.bench_C, st.oven_C, self.shock_um, self.bench.position)
+        self.bench.optimum_offset_um, self.brightness, self.bench.source_rate_hz = state[0], state[1], state[2]
+        self._account(t, dt, state)
         if t >= self._next_sample_s:
             self._sample(t)
             self._next_sample_s += self.scenario.mission.timeline_step_s
@@ -230,9 +232,14 @@ class Satellite:
         th = self.scenario.thermal.bench
         kx, ky, kz = th.expansion_um_per_K
         d = bench_C - th.reference_C
-        raw = (kx * d + float(shock_um[0]), ky * d + float(shock_um[1]), kz * d + float(shock_um[2]))
-        clamped, self._held = clamp_to_travel(raw, self.bench.z0_um, self.bench.stage)
-        offset = (float(clamped[0]), float(clamped[1]), float(clamped[2]))
+        offset = (kx * d + float(shock_um[0]), ky * d + float(shock_um[1]), kz * d + float(shock_um[2]))
+        st, z0 = self.bench.stage, self.bench.z0_um
+        inside = (offset[0] * offset[0] + offset[1] * offset[1] <= st.r_max_um * st.r_max_um
+                  and st.z_min_um <= z0 + offset[2] <= st.z_max_um)
+        self._held = not inside
+        if not inside:  # on an end stop (rare): the full clamp
+            clamped, _ = clamp_to_travel(np.asarray(offset), z0, st)
+            offset = (float(clamped[0]), float(clamped[1]), float(clamped[2]))
         bright = self._brightness(oven_C)
         rate = bright * self._rate_per_brightness
         r, thet, z = position
@@ -260,9 +267,9 @@ class Satellite:
         self.energy["alignment_Wh"] += self.scenario.power.alignment_power_W * self.pending_alignment_s / 3600
         self.pending_alignment_s = 0.0
 
-    def _account(self, t: float, dt: float) -> None:
-        st = self.thermal.state
-        _, bright, rate, eff = self._bench_state(st.bench_C, st.oven_C, self.shock_um, self.bench.position)
+    def _account(self, t: float, dt: float, state: tuple) -> None:
+        """Book ``[t, t + dt)`` with the bench as ``state`` (:meth:`_bench_state` after the step) says."""
+        _, bright, rate, eff = state
         rel = bright / self.nominal_brightness * eff / self._peak
         ok = rel >= 0.9
         up = self.uptime_s
