@@ -12,6 +12,8 @@ import tempfile
 from collections.abc import Callable
 from pathlib import Path
 
+from ..errors import MissionError
+
 __all__ = ["atomic_write", "write_text", "write_csv", "save_figure"]
 
 
@@ -25,6 +27,11 @@ def atomic_write(path: Path, writer: Callable[[Path], object]) -> Path:
         os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; outputs are ordinary files
         writer(Path(tmp))
         os.replace(tmp, path)
+    except OSError as exc:  # a full disk, a file-size limit, a folder gone read-only: name the file
+        Path(tmp).unlink(missing_ok=True)
+        why = exc.strerror or " ".join(str(exc).split())[-80:] or type(exc).__name__
+        raise MissionError(f"{path}: cannot write it ({why}); free some space or choose another folder with --out "
+                           "(finished outputs are kept, nothing half-written)") from None
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
