@@ -44,6 +44,7 @@ share their random numbers. Pure numpy: the SimPy processes of :mod:`mission.eng
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Literal
 
@@ -264,7 +265,7 @@ class Mount:
         return self.creep_at(t_s) + self.knocks_at(t_s)
 
 
-def clamp_to_travel(offset_um: np.ndarray, z0_um: float, stage) -> tuple[np.ndarray, bool]:
+def clamp_to_travel(offset_um: np.ndarray | Sequence[float], z0_um: float, stage) -> tuple[np.ndarray, bool]:
     """The optimum's offset held inside the stage's travel (the mount's end stops), and whether it was held.
 
     A fibre mount's range is built inside the stage's travel (``r <= r_max_um`` laterally,

@@ -55,7 +55,7 @@ def init_worker() -> None:
 class InProcessExecutor(cf.Executor):
     """An executor that runs each task at once in this process (``workers=0`` or 1; debugging, profiling)."""
 
-    def submit(self, fn, /, *args, **kwargs):  # type: ignore[override]
+    def submit(self, fn, /, *args, **kwargs):
         f: cf.Future = cf.Future()
         try:
             f.set_result(fn(*args, **kwargs))

@@ -17,13 +17,16 @@ import math
 import re
 import types
 from collections.abc import Iterator, Mapping
-from typing import Any, Literal, TypeVar, Union, get_args, get_origin, get_type_hints
+from typing import TYPE_CHECKING, Any, Literal, TypeVar, Union, cast, get_args, get_origin, get_type_hints
 
 from .errors import ScenarioError
 
+if TYPE_CHECKING:
+    from _typeshed import DataclassInstance
+
 __all__ = ["spec", "parse", "to_plain", "describe", "FieldDoc", "split_path", "resolve_path"]
 
-T = TypeVar("T")
+T = TypeVar("T", bound="DataclassInstance")
 
 _NUMBER = re.compile(r"^[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?$")
 #: The longest list any scenario field accepts (stations, events, sweep values).
@@ -134,7 +137,8 @@ def _coerce(tp: Any, value: Any, path: str, meta: Mapping[str, Any]) -> Any:
             elem_types = list(args)
         return tuple(_coerce(et, v, f"{path}[{i}]", meta) for i, (et, v) in enumerate(zip(elem_types, value)))
     if dataclasses.is_dataclass(tp):
-        return parse(tp, value, path)
+        # a field's type hint: a dataclass here is a class, never an instance
+        return parse(cast("type[DataclassInstance]", tp), value, path)
     if tp is bool:
         if not isinstance(value, bool):
             raise ScenarioError(path, value, f"expected true or false ({doc})")
@@ -259,12 +263,13 @@ def describe(cls: type, path: str = "") -> Iterator[FieldDoc]:
 
 
 def _section_type(tp: Any) -> type | None:
+    # tp is a field's type hint: a dataclass here is a class, never an instance
     if dataclasses.is_dataclass(tp):
-        return tp
+        return cast(type, tp)
     if get_origin(tp) is tuple:
         args = get_args(tp)
         if len(args) == 2 and args[1] is Ellipsis and dataclasses.is_dataclass(args[0]):
-            return args[0]
+            return cast(type, args[0])
     return None
 
 
@@ -325,9 +330,10 @@ def resolve_path(root: type, path: str, where: str, containers: bool = False) ->
     if _is_section(tp):
         raise ScenarioError(where, path, "names a section, not a field: sweep one of its fields, e.g. "
                                          f"{path}.{dataclasses.fields(tp)[0].name}")
-    if _tuple_elem(tp) is not None and _is_section(_tuple_elem(tp)):
+    elem = _tuple_elem(tp)
+    if elem is not None and _is_section(elem):
         raise ScenarioError(where, path, "names a list of sections: pick one entry and field, e.g. "
-                                         f"{path}[0].{dataclasses.fields(_tuple_elem(tp))[0].name}")
+                                         f"{path}[0].{dataclasses.fields(elem)[0].name}")
     if get_origin(tp) is tuple:
         raise ScenarioError(where, path, "is a list field: sweep one element with an index, e.g. " f"{path}[0]")
     return tp

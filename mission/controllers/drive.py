@@ -92,7 +92,7 @@ class Episode:
         self.done = False
         self._record = record_trace
         self._gen = controller.run(task, rng)
-        self._reply = None
+        self._reply: tuple[float, float, float] | Reading | None = None  # sent back to the controller
         self._refuted_at: tuple[float, float, float] | None = None
 
     def step(self) -> float:

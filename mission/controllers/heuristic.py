@@ -58,7 +58,9 @@ debugging can see which branch of Note 2 fired.
 from __future__ import annotations
 
 import math
+from collections.abc import Generator
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -165,7 +167,7 @@ class HeuristicController(Controller):
         self._z_travel = (-math.inf, math.inf)
 
     # --- the requests, wrapped so that the HA thinks in Cartesian (x, y, z) -------------------
-    def _move(self, x: float, y: float, z: float):
+    def _move(self, x: float, y: float, z: float) -> Generator[MoveTo, Any, tuple[float, float, float]]:
         r, th = cylindrical(x, y)
         reached = yield MoveTo(r, th, z)
         if reached is None:  # a bare driver that does not reply: assume the move happened
@@ -173,7 +175,7 @@ class HeuristicController(Controller):
         rx, ry = cartesian(reached[0], reached[1])
         return float(rx), float(ry), float(reached[2])  # after the stage's travel-limit clipping
 
-    def _count(self, pos, gate_s: float, min_counts: int, min_gate_s: float = 0.0):
+    def _count(self, pos: tuple[float, float, float], gate_s: float, min_counts: int, min_gate_s: float = 0.0):
         """Count for at least ``min_gate_s``, then on until ``min_counts`` or ``gate_s`` in all.
 
         Two requests when there is a minimum gate: a fixed one, then a count-until for the rest.
@@ -221,6 +223,7 @@ class HeuristicController(Controller):
         rate is at most twice the nominal 0.5 %.)
         """
         cfg, g = self.config, self.state.good
+        assert g is not None  # set by run() before any search
         pos = yield from self._move(g.x_um, g.y_um, z)
         new = yield from self._count(pos, *self._gates("axial"))
         floors = (cfg.axial_better_min_counts, cfg.axial_worse_min_counts)
@@ -286,6 +289,7 @@ class HeuristicController(Controller):
         improved = False
         while True:
             g = st.good
+            assert g is not None  # set by run() before any search
             z_lo, z_hi = self._z_travel
             if not z_lo <= g.z_um + st.axial_dir * st.axial_step_um <= z_hi:
                 # The step would run into the stage's travel limit: turn (no measurement needed).
@@ -319,6 +323,7 @@ class HeuristicController(Controller):
         improved = False
         while True:
             g, s = st.good, st.radial_step_um
+            assert g is not None  # set by run() before any search
             probes = []
             for dx, dy in ((s, 0.0), (0.0, s), (-s, 0.0), (0.0, -s)):  # one knob at a time, as by hand
                 probes.append((yield from self._probe(g.x_um + dx, g.y_um + dy, g.z_um, "radial")))
@@ -346,6 +351,7 @@ class HeuristicController(Controller):
     def _back_to_good(self, st: HAState):
         """Return to the last good point and count there again (a fresh baseline; the source may drift)."""
         g = st.good
+        assert g is not None  # set by run() before any search
         self.events.append(("back_to_good", g.xyz))
         st.good = yield from self._probe(*g.xyz, st.phase)
 
@@ -354,4 +360,5 @@ class HeuristicController(Controller):
         self.events.append(("reinit",))
         st.reinits, st.failed_cycles, st.phase = st.reinits + 1, 0, "axial"
         self._reset_steps(st)
+        assert st.good is not None  # set by run() before any search
         st.good = yield from self._probe(st.good.x_um, st.good.y_um, task.z0_um, "axial")

@@ -221,11 +221,12 @@ class PeakModel:
             g3 += w * dme
         return value, np.array([g0, g1, g2, g3])
 
-    def fit(self, points, counts, gates_s, starts, prior_mean, prior_sigma, bounds=None) -> tuple[np.ndarray, float]:
+    def fit(self, points, counts, gates_s, starts, prior_mean, prior_sigma, bounds=None) -> tuple[np.ndarray | None, float]:
         """Maximum a-posteriori ``theta`` from several ``starts``: ``(theta, -log posterior)``.
 
         The Gaussian prior (``prior_mean``, ``prior_sigma``, 4 each) regularises what the counts
-        cannot tell (the axial side of the peak, before any axial probe).
+        cannot tell (the axial side of the peak, before any axial probe). ``(None, inf)`` when
+        no start gives a finite value (or ``starts`` is empty).
         """
         from scipy.optimize import minimize  # lazily: scipy.optimize costs ~0.5 s to import
 
@@ -247,7 +248,8 @@ class PeakModel:
             return v + 0.5 * float(z @ z), (g + z / sig) * scale
 
         ub = None if bounds is None else [(lo / sc, hi / sc) for (lo, hi), sc in zip(bounds, scale)]
-        best, tried = (None, np.inf), set()
+        best: tuple[np.ndarray | None, float] = (None, np.inf)
+        tried = set()
         for start in starts:
             u0 = np.asarray(start, dtype=float) / scale
             if ub is not None:

@@ -119,7 +119,7 @@ class Policy:
             raise ModelFileError(f"{bad} its .json is not UTF-8 text; {hint}") from None
         try:
             meta = json.loads(meta_text)
-        except ValueError as exc:
+        except json.JSONDecodeError as exc:
             raise ModelFileError(f"{bad} its .json is not valid JSON ({exc.msg}); {hint}") from None
         if not isinstance(meta, dict) or not isinstance(meta.get("mdp"), dict):
             raise ModelFileError(f"{bad} its .json must be an object with an 'mdp' section (the MDP it was trained "

@@ -123,7 +123,10 @@ class Recalibrator:
             t_open = float(self.env.now)
             orbit = self.orbit_number()
             # The window closes early if the charge falls to the floor while it runs.
-            while not episode.done and self.env.now - t_open < allowed and (sat.sync() or sat.battery.soc >= sat.min_soc):
+            while not episode.done and self.env.now - t_open < allowed:
+                sat.sync()
+                if not sat.battery.soc >= sat.min_soc:
+                    break
                 dt = episode.step()  # on the bench as it is now (synced just above)
                 if dt > 0:
                     sat.add_alignment_s(dt)  # charged to the battery at the next steps

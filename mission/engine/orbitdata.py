@@ -121,7 +121,7 @@ def _crossings(track, stations) -> tuple[list[Pass], list[tuple[float, float]], 
             evs.append(OrbitEvent(s.start_s, "eclipse_start", ""))
         if not s.end_clipped:
             evs.append(OrbitEvent(s.end_s, "eclipse_end", ""))
-    out = []
+    out: list[Pass] = []
     for k, station in enumerate(stations):
         spans = _pass_spans(track, k, None, eclipses)
         out.extend(p for p, _ in spans)

@@ -121,6 +121,7 @@ class OrbitConfig:
         for name in ("tle_line1", "tle_line2"):
             if getattr(self, name) is None:
                 raise ScenarioError(f"{where}.{name}", ..., "a TLE needs both tle_line1 and tle_line2")
+        assert self.tle_line1 is not None and self.tle_line2 is not None  # both checked just above
         check_tle(self.tle_line1, self.tle_line2, where)
 
     def _validate_elements(self, where: str) -> None:

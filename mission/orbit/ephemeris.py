@@ -114,7 +114,11 @@ def satellite_from_config(cfg: OrbitConfig):
     ts = load_timescale()
     if cfg.uses_tle:
         return EarthSatellite(cfg.tle_line1, cfg.tle_line2, "satellite", ts)
-    epoch = parse_utc(cfg.epoch_utc or cfg.start_utc, "orbit.epoch_utc")
+    # OrbitConfig.validate guarantees these for mean elements
+    assert cfg.altitude_km is not None and cfg.inclination_deg is not None
+    epoch_utc = cfg.epoch_utc or cfg.start_utc
+    assert epoch_utc is not None
+    epoch = parse_utc(epoch_utc, "orbit.epoch_utc")
     # sgp4init counts days from 1949 December 31 00:00 UT (Vallado et al., AIAA 2006-6753).
     ref = epoch.replace(year=1949, month=12, day=31, hour=0, minute=0, second=0, microsecond=0)
     epoch_days = (epoch - ref).total_seconds() / SECONDS_PER_DAY
@@ -138,5 +142,6 @@ def start_time(cfg: OrbitConfig, satellite=None):
     if cfg.start_utc is not None:
         return ts.from_datetime(parse_utc(cfg.start_utc, "orbit.start_utc"))
     if not cfg.uses_tle:
+        assert cfg.epoch_utc is not None  # OrbitConfig.validate: mean elements need epoch_utc or start_utc
         return ts.from_datetime(parse_utc(cfg.epoch_utc, "orbit.epoch_utc"))
     return (satellite or satellite_from_config(cfg)).epoch

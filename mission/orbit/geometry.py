@@ -71,7 +71,9 @@ def shadow_angles_rad(
     return a, b, c
 
 
-def visible_disc_fraction(a_rad: np.ndarray, b_rad: np.ndarray, c_rad: np.ndarray) -> np.ndarray:
+def visible_disc_fraction(
+    a_rad: np.ndarray | float, b_rad: np.ndarray | float, c_rad: np.ndarray | float
+) -> np.ndarray | float:
     """The fraction of a disc of radius ``a`` not covered by a disc of radius ``b`` at distance ``c``.
 
     The overlap area of two circles (Montenbruck & Gill 2000, eq. 3.87-3.88), treating the
@@ -126,7 +128,7 @@ def sunlit_fraction(
     earth_radius_m: float = EARTH_RADIUS_M,
     sun_radius_m: float = SUN_RADIUS_M,
     earth_flattening: float = 0.0,
-) -> np.ndarray:
+) -> np.ndarray | float:
     """The fraction of the solar disc visible from the satellite: a conical shadow with penumbra.
 
     Spherical Earth of radius ``earth_radius_m`` (no atmosphere), Sun of radius
@@ -150,7 +152,7 @@ def sunlit_fraction(
     return visible_disc_fraction(*shadow_angles_rad(sat_pos_m, sun_pos_m, earth_radius_m, sun_radius_m))
 
 
-def beta_angle_deg(r_m: np.ndarray, v_m_s: np.ndarray, sun_pos_m: np.ndarray) -> np.ndarray:
+def beta_angle_deg(r_m: np.ndarray, v_m_s: np.ndarray, sun_pos_m: np.ndarray) -> np.ndarray | float:
     """The beta angle: the Sun's elevation above the orbit plane [deg].
 
     ``beta = asin(h_hat . s_hat)`` with ``h = r x v`` the orbit normal, positive when the Sun
@@ -171,7 +173,7 @@ def critical_beta_deg(altitude_m: np.ndarray, earth_radius_m: float = EARTH_RADI
 
 def cylindrical_eclipse_fraction(
     altitude_m: np.ndarray, beta_deg: np.ndarray, earth_radius_m: float = EARTH_RADIUS_M
-) -> np.ndarray:
+) -> np.ndarray | float:
     """The fraction of a circular orbit spent in a cylindrical Earth shadow.
 
     ``f = (1/pi) acos( sqrt(h^2 + 2 R h) / ((R + h) cos beta) )`` for ``|beta| < beta*`` =

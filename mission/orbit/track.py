@@ -11,6 +11,7 @@ uniform (TT) seconds.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from collections.abc import Callable, Iterator, Sequence
 from datetime import timezone
@@ -299,6 +300,7 @@ def _spans(t: np.ndarray, inside: np.ndarray, refine: Callable[[int], float]) ->
         if inside[i + 1]:
             start, clipped = tc, False
         else:
+            assert start is not None  # runs alternate: a run ends only after it began
             out.append(_Span(start, tc, clipped, False))
             start = None
     if start is not None:
@@ -321,7 +323,7 @@ def _eclipse_spans(track: OrbitTrack, threshold: float) -> list[_Span]:
         # whole ~10 s penumbra), so interpolate the angles and evaluate the exact fraction.
         polys = [_local_poly(t, x, i)[0] for x in (a, b, c)]
         return _root_in_bracket(
-            lambda tau: visible_disc_fraction(*(_horner(p, tau) for p in polys)) - threshold, t[i], t[i + 1]
+            lambda tau: float(visible_disc_fraction(*(_horner(p, tau) for p in polys))) - threshold, t[i], t[i + 1]
         )
 
     return _spans(t, track.sunlit_fraction < threshold, refine)
@@ -346,7 +348,7 @@ def penumbra_intervals(track: OrbitTrack) -> list[tuple[float, float]]:
     """
     a, b, c = _shadow_angles(track)
     t = track.t_s
-    shadow, umbra = ([(s.start_s, s.end_s) for s in _spans(t, m < 0, lambda i, m=m: _level_crossing(t, m, i, 0.0))]
+    shadow, umbra = ([(s.start_s, s.end_s) for s in _spans(t, m < 0, functools.partial(_level_crossing, t, m, level=0.0))]
                      for m in (c - (a + b), c - (b - a)))
     out = []
     for start_s, end_s in shadow:

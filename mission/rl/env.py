@@ -51,6 +51,8 @@ already imported, by ``import mission.rl``, or on demand with the module prefix
 
 from __future__ import annotations
 
+from typing import cast
+
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
@@ -109,7 +111,8 @@ class FiberAlignEnv(gym.Env):
         self.clock_s = 0.0
         self._rate = self._count()
         obs = self.history.reset(self.bench.position, self._rate)
-        return np.clip(obs, self.observation_space.low, self.observation_space.high), self._info()
+        box = cast(spaces.Box, self.observation_space)  # gym.Env types it as a bare Space; ours is a Box
+        return np.clip(obs, box.low, box.high), self._info()
 
     def step(self, action):
         """Move by the action, count for ``t_step_s``, reward the gain."""
@@ -121,7 +124,8 @@ class FiberAlignEnv(gym.Env):
         terminated = self._rate >= self.target_rate_hz and self.clock_s <= self.time_limit_s
         truncated = (not terminated) and self.clock_s >= self.time_limit_s
         obs = self.history.push(self.bench.position, self._rate)
-        obs = np.clip(obs, self.observation_space.low, self.observation_space.high)
+        box = cast(spaces.Box, self.observation_space)  # gym.Env types it as a bare Space; ours is a Box
+        obs = np.clip(obs, box.low, box.high)
         return obs, float(reward), bool(terminated), bool(truncated), self._info()
 
     def _info(self) -> dict:

@@ -126,7 +126,7 @@ def train(scenario: Scenario, steps: int | None = None, seed: int | None = None,
         def __init__(self):
             super().__init__()
             self.t0 = time.perf_counter()
-            self.start_steps = None
+            self.start_steps: int | None = None
             rows = pd.read_csv(eval_path).to_dict("records") if eval_path.is_file() else []
             self.rows = rows
             self.best = max((r["auc"] for r in rows), default=-1.0)
@@ -139,7 +139,10 @@ def train(scenario: Scenario, steps: int | None = None, seed: int | None = None,
             return True
 
         def evaluate(self):
-            policy = Policy.from_state_dict(self.model.actor.state_dict(), meta(self.num_timesteps))
+            assert self.start_steps is not None  # set by the first _on_step, which calls this
+            assert out is not None and seed is not None  # both set above (narrowing does not reach this method)
+            # SB3's BaseAlgorithm type lacks .actor; the model is SAC
+            policy = Policy.from_state_dict(self.model.actor.state_dict(), meta(self.num_timesteps))  # type: ignore[attr-defined]
             res = evaluate_policy(scenario, policy, cfg, cfg.eval_trials, eval_seed)
             wall = time.perf_counter() - self.t0
             self.rows.append({"steps": self.num_timesteps, **res, "wall_s": round(wall, 1),

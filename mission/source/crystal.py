@@ -251,7 +251,7 @@ class Crystal:
         n += n % 2  # even number of intervals for Simpson
         return np.linspace(0.0, om_max, n + 1)
 
-    def spectrum_stats(self, temperature_C: ArrayLike, refine: float = 1.0) -> dict[str, NDArray | float]:
+    def spectrum_stats(self, temperature_C: ArrayLike, refine: float = 1.0) -> dict[str, NDArray] | dict[str, float]:
         """Mean, mode, standard deviation and FWHM (nm) of the pair spectrum in wavelength.
 
         The spectrum is |phi|^2 over signal frequency on the whole window (both photons of a
@@ -381,7 +381,7 @@ class Crystal:
         t_peak = self.peak_brightness_temperature_C()
 
         def f(tc: float) -> float:
-            return self.brightness_rel(tc) - 0.5
+            return float(self.brightness_rel(tc)) - 0.5  # a scalar temperature gives a float
 
         edges = []
         for step in (-0.5, 0.5):

@@ -184,7 +184,7 @@ class _Queue:
 
     def take(self, prefer: int | None, busy: set) -> Task:
         """The next task of group ``prefer`` if any; else of the first group no other lane works on."""
-        key = prefer if prefer in self.groups else next((k for k in self.groups if k not in busy), next(iter(self.groups)))
+        key = prefer if prefer is not None and prefer in self.groups else next((k for k in self.groups if k not in busy), next(iter(self.groups)))
         group = self.groups[key]
         task = group.popleft()
         if not group:
@@ -239,15 +239,15 @@ def run_tasks(tasks: Iterable[Task], backend: Backend, on_result: Callable[[dict
             for future in done:
                 task, lane = inflight.pop(future)
                 lane.inflight -= 1
-                exc = future.exception()
-                if exc is None:
+                error = future.exception()
+                if error is None:
                     on_result(future.result())
-                elif backend.lost(exc):
+                elif backend.lost(error):
                     lose(task)
                     if lane not in broken:
                         broken.append(lane)
                 else:
-                    raise MissionError(f"task {task.id} failed: {type(exc).__name__}: {exc}") from exc
+                    raise MissionError(f"task {task.id} failed: {type(error).__name__}: {error}") from error
             for lane in broken:
                 # The other futures of a broken lane fail too: take them back before rebuilding it.
                 for future, (task, owner) in list(inflight.items()):

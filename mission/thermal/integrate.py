@@ -74,20 +74,20 @@ def integrate(rhs: Callable[[float, np.ndarray], np.ndarray], jac: Callable[[flo
     Raises:
         ValueError: for output times before ``t0`` or not increasing.
     """
-    t_out = np.asarray(t_out, dtype=float)
+    times = np.asarray(t_out, dtype=float)
     y = np.array(y0, dtype=float)
-    out = np.empty((t_out.size, y.size))
-    if t_out.size == 0:
+    out = np.empty((times.size, y.size))
+    if times.size == 0:
         return out
-    if t_out[0] < t0 or np.any(np.diff(t_out) < 0):
+    if times[0] < t0 or np.any(np.diff(times) < 0):
         raise ValueError("integrate: t_out must be increasing and >= t0")
     st = stats if stats is not None else IntegrationStats()
     tol_abs = np.broadcast_to(np.asarray(atol, dtype=float), y.shape)
-    t_end = float(t_out[-1])
+    t_end = float(times[-1])
     stops = sorted({float(b) for b in breakpoints if t0 < b < t_end} | {t_end})
     eye = np.eye(y.size)
     t, j_out = float(t0), 0
-    while j_out < t_out.size and t_out[j_out] <= t:  # outputs at the start
+    while j_out < times.size and times[j_out] <= t:  # outputs at the start
         out[j_out] = y
         j_out += 1
     h = first_step_s
@@ -106,7 +106,7 @@ def integrate(rhs: Callable[[float, np.ndarray], np.ndarray], jac: Callable[[flo
             f1 = rhs(t + 0.5 * h, y + (0.5 * h) * k1)
             k2 = lu @ (f1 - k1) + k1
             y_new = y + h * k2
-            f2 = rhs(t + h - (min(_INSIDE_S, 0.01 * h) if t + h >= stop else 0.0), y_new)
+            f2: np.ndarray | None = rhs(t + h - (min(_INSIDE_S, 0.01 * h) if t + h >= stop else 0.0), y_new)
             k3 = lu @ (f2 - _E32 * (k2 - f1) - 2.0 * (k1 - f0))
             st.evaluations += 2
             err = (h / 6.0) * (k1 - 2.0 * k2 + k3)
@@ -117,8 +117,8 @@ def integrate(rhs: Callable[[float, np.ndarray], np.ndarray], jac: Callable[[flo
                 if t_new >= stop:  # the next interval starts with its own loads
                     f2 = None
                 # Dense output on (t, t_new]: y(t + s h) = y + h [s (1 - s) k1 + s (s - 2d) k2] / (1 - 2d).
-                while j_out < t_out.size and t_out[j_out] <= t_new + 1e-12:
-                    s = (t_out[j_out] - t) / h
+                while j_out < times.size and times[j_out] <= t_new + 1e-12:
+                    s = (times[j_out] - t) / h
                     out[j_out] = y + (h / (1.0 - 2.0 * _D)) * ((s * (1.0 - s)) * k1 + (s * (s - 2.0 * _D)) * k2)
                     j_out += 1
                 t, y = t_new, y_new
@@ -129,7 +129,7 @@ def integrate(rhs: Callable[[float, np.ndarray], np.ndarray], jac: Callable[[flo
                 st.rejected += 1
             factor = 0.8 * (1.0 / max(e, 1e-10)) ** (1.0 / 3.0)
             h = min(max_step_s, h * min(5.0, max(0.2, factor)))
-    while j_out < t_out.size:
+    while j_out < times.size:
         out[j_out] = y
         j_out += 1
     return out
