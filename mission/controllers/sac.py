@@ -119,8 +119,9 @@ class Policy:
             raise ModelFileError(f"{bad} its .json is not UTF-8 text; {hint}") from None
         try:
             meta = json.loads(meta_text)
-        except ValueError as exc:
-            raise ModelFileError(f"{bad} its .json is not valid JSON ({exc.msg}); {hint}") from None
+        except ValueError as exc:  # JSONDecodeError, or e.g. an integer too long to convert
+            why = exc.msg if isinstance(exc, json.JSONDecodeError) else type(exc).__name__
+            raise ModelFileError(f"{bad} its .json is not valid JSON ({why}); {hint}") from None
         if not isinstance(meta, dict) or not isinstance(meta.get("mdp"), dict):
             raise ModelFileError(f"{bad} its .json must be an object with an 'mdp' section (the MDP it was trained "
                                  f"on); {hint}")
