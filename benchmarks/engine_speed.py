@@ -186,7 +186,7 @@ _YEAR: dict = {}
 def _year_one(name):
     sc, orbit, orbits = _YEAR["scenario"], _YEAR["orbit"], _YEAR["orbits"]
     t0, c0 = time.perf_counter(), time.process_time()
-    res = run_mission(sc, name, orbits=orbits, orbit=orbit)
+    res = run_mission(sc, name, orbits=orbits, orbit=orbit, timeline=False)  # as a sweep task: no timeline kept
     return (name, time.perf_counter() - t0, time.process_time() - c0,
             resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, res.summary["uptime"], res.summary["recalibrations"])
 
