@@ -1,6 +1,7 @@
 """The mission engine: determinism, budgets, energy bookkeeping, windows that resume."""
 
 
+import numpy as np
 import pandas as pd
 import pytest
 
@@ -102,3 +103,28 @@ def test_windows_close_when_the_charge_reaches_the_floor():
     # One 30 s step of 400 W is 3.3 Wh = 17 % of the battery: the floor holds within about one step.
     assert len(aligning) > 0 and aligning.state_of_charge.min() >= 0.5 - 0.2
     assert any(r["windows"] > 1 for r in res.recalibrations)  # closed at the floor, resumed later
+
+
+def test_the_mission_aligns_to_its_own_target_above_the_uptime_threshold():
+    # issue 10: the mission's success rule (schedule.alignment_target, 0.95) sits above the uptime threshold
+    # (0.90), while the benchmark keeps the paper's 90 %. An oracle mission's recalibrations end on readings at
+    # or above the target, so every one of them leaves the source above the uptime threshold.
+    import simpy
+
+    from mission.controllers.registry import make_controller
+    from mission.engine.alignment import Recalibrator
+    from mission.engine.satellite import Satellite
+    from mission.scenario import load_scenario
+    from mission.source.model import SourceModel
+
+    sc = load_scenario("scenarios/smoke.yaml")
+    assert sc.schedule.alignment_target == 0.95 and sc.benchmark.success_fraction == 0.9
+    orbit = orbit_for(sc, 1)
+    sat = Satellite(simpy.Environment(), sc, orbit, SourceModel.from_config(sc.source, sc.bench), 1, orbit.period_s)
+    recal = Recalibrator(sat, make_controller("oracle", sc), np.random.default_rng(0))
+    task = recal._task()
+    assert task.success_fraction == 0.95 and task.target_rate_hz == pytest.approx(0.95 * sat.predicted_max_rate_hz())
+    lower = sc.replace(**{"schedule.alignment_target": 0.9})
+    a = run_mission(sc, "ha", orbits=15).summary
+    b = run_mission(lower, "ha", orbits=15).summary
+    assert a["uptime"] > b["uptime"]  # stopping above the threshold keeps the source above it for longer

@@ -95,7 +95,10 @@ class Recalibrator:
             yield from self.recalibrate(trigger)
 
     def _task(self) -> AlignTask:
-        return task_for(self.sat.bench, self.sat.scenario.benchmark, self.sat.predicted_max_rate_hz())
+        """What the controller may know now; the mission's own success rule (``schedule.alignment_target``)."""
+        sc = self.sat.scenario
+        rule = dataclasses.replace(sc.benchmark, success_fraction=sc.schedule.alignment_target)
+        return task_for(self.sat.bench, rule, self.sat.predicted_max_rate_hz())
 
     def recalibrate(self, trigger: str):
         """One recalibration: possibly several windows, one controller episode."""

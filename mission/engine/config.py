@@ -31,6 +31,10 @@ class ScheduleConfig:
     pass_guard_s: float = spec(120.0, doc="no window may start this close before a ground pass [s]", ge=0)
     align_during_passes: bool = spec(False, doc="allow alignment during ground passes (the source must deliver then)")
     retry_s: float = spec(120.0, doc="how long a refused request waits before asking again [s]", ge=1, le=86400)
+    alignment_target: float = spec(
+        0.95, doc="a recalibration is done when a measured rate reaches this share of the predicted maximum; above "
+                  "the uptime threshold (0.9) so that a realigned source does not sit on it (the benchmark keeps the "
+                  "paper's benchmark.success_fraction)", gt=0, le=1)
 
 
 @dataclass(frozen=True)
