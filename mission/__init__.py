@@ -8,12 +8,26 @@ experiment). The physics lives in :mod:`mission.source`, :mod:`mission.orbit` an
 """
 
 from ._version import __version__
-from .api import BenchmarkResult, SimulationResult, benchmark, load_scenario, simulate
+from typing import Any
+
 from .errors import MissionError, ModelFileError, ScenarioError
-from .scenario import Scenario
 
 __all__ = ["BenchmarkResult", "MissionError", "ModelFileError", "Scenario", "ScenarioError", "SimulationResult",
            "__version__", "benchmark", "load_scenario", "simulate"]
+
+
+#: The API, imported on first use so that ``python -m mission.scenario`` (and every command) starts
+#: without importing more than it needs.
+_API = {"BenchmarkResult": "api", "SimulationResult": "api", "benchmark": "api", "load_scenario": "api",
+        "simulate": "api", "Scenario": "scenario"}
+
+
+def __getattr__(name: str) -> Any:
+    if name in _API:
+        import importlib
+
+        return getattr(importlib.import_module(f".{_API[name]}", __name__), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def _register_env_if_gymnasium_is_loaded() -> None:
