@@ -107,11 +107,18 @@ class OvenHeater:
         Returns:
             The heater power [W].
         """
-        step_W = self.ki_W_per_K_s * dt_s * error_K
-        wanted_W = self.kp_W_per_K * error_K + self.integral_W + step_W
+        wanted_W = self.law_W(error_K, dt_s)
         if wanted_W > limit_W:
             return limit_W
         if wanted_W < 0.0:
             return 0.0
-        self.integral_W = self._clamp_integral(self.integral_W + step_W)
+        self.integral_W = self._clamp_integral(self.integral_W + self.ki_W_per_K_s * dt_s * error_K)
         return wanted_W
+
+    def law_W(self, error_K: float, dt_s: float) -> float:
+        """The PI law before saturation, ``I + (Kp + Ki dt) e`` with ``e`` the end-of-step error [W].
+
+        The one home of the control law: :meth:`settle` saturates it, and the thermal network's
+        linearly implicit step solves the oven row with it (:meth:`implicit_gain_W_per_K`).
+        """
+        return self.integral_W + self.implicit_gain_W_per_K(dt_s) * error_K

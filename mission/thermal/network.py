@@ -275,9 +275,7 @@ class ThermalNetwork:
         space4 = self._space4()
         heater = self.heater
         max_W = heater.max_power_W
-        kp, ki = heater.kp_W_per_K, heater.ki_W_per_K_s
         set_K = heater.setpoint_C + ZERO_CELSIUS_K
-        integral = heater.integral_W
         p_W, saturated = self.heater_W, self.heater_saturated
         s = self.state
         ts, tb, to = (s.structure_C + ZERO_CELSIUS_K, s.bench_C + ZERO_CELSIUS_K,
@@ -296,10 +294,10 @@ class ThermalNetwork:
             a22 = cb + g_sb + g_bo
             r2 = cb * tb + q_bench
             if fixed_W is None:
-                # Heater law at the end of the step: P = I + K (T_set - T_o').
-                k = kp + ki * dt
+                # Heater law at the end of the step: P = I + K (T_set - T_o') (OvenHeater.law_W).
+                k = heater.implicit_gain_W_per_K(dt)
                 a33 = co + g_bo + k
-                r3 = co * to + integral + k * set_K
+                r3 = co * to + heater.integral_W + k * set_K
             else:
                 p_W = min(limit, max(0.0, fixed_W))
                 a33 = co + g_bo
@@ -310,19 +308,16 @@ class ThermalNetwork:
             to_n = (r3 + g_bo * tb_n) / a33
             if fixed_W is None:
                 err = set_K - to_n
-                p_W = integral + k * err
-                saturated = p_W > limit or p_W < 0.0
+                wanted = heater.law_W(err, dt)
+                p_W = heater.settle(err, dt, limit)  # saturates; integrates only when unsaturated (anti-windup)
+                saturated = p_W != wanted
                 if saturated:
-                    # Re-solve the oven row with the heater pinned at its limit; the integral
-                    # stays frozen (anti-windup by conditional integration).
-                    p_W = limit if p_W > limit else 0.0
+                    # Re-solve the oven row with the heater pinned at its limit (the integral stayed frozen).
                     a33 = co + g_bo
                     r3 = co * to + p_W
                     u3 = g_bo / a33
                     tb_n = (r2 + u1 * r1 + u3 * r3) / (a22 - u1 * g_sb - u3 * g_bo)
                     to_n = (r3 + g_bo * tb_n) / a33
-                else:
-                    integral = min(max_W, max(0.0, integral + ki * dt * err))
             else:
                 saturated = p_W != fixed_W
             ts_n = (r1 + g_sb * tb_n) / a11
@@ -335,7 +330,6 @@ class ThermalNetwork:
                 r_in.append(q_s + q_bench + p_W)
                 r_rad.append(rad0 + lin * (ts_n - ts))
             ts, tb, to = ts_n, tb_n, to_n
-        heater.integral_W = integral
         self.heater_W, self.heater_saturated = p_W, saturated
         self.state = ThermalState(ts - ZERO_CELSIUS_K, tb - ZERO_CELSIUS_K, to - ZERO_CELSIUS_K)
         if record:
