@@ -7,9 +7,9 @@ experiment). The physics lives in :mod:`mission.source`, :mod:`mission.orbit` an
 :mod:`mission.engine`; the command line in :mod:`mission.cli` (``mission --help``).
 """
 
-from ._version import __version__
 from typing import Any
 
+from ._version import __version__
 from .errors import MissionError, ModelFileError, ScenarioError
 
 __all__ = ["BenchmarkResult", "MissionError", "ModelFileError", "Scenario", "ScenarioError", "SimulationResult",
