@@ -9,7 +9,7 @@ import pandas as pd
 import pytest
 
 pytest.importorskip("stable_baselines3")
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def _train(*args):

@@ -20,7 +20,7 @@ from mission.sweep import run_sweep
 from mission.sweep.stats import bootstrap_ratio
 from mission.sweep.tasks import CRASH_ENV, derive_seed, plan, segment_scenario, segments
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 SMOKE = ROOT / "scenarios" / "smoke.yaml"
 TABLES = ("tasks.csv", "summary.csv", "comparison.csv", "recalibrations.csv")
 # A grid where the second value knocks the fibre often enough for recalibrations within half an orbit.
