@@ -2,7 +2,8 @@
 
 * :mod:`.config` — every controller's scenario section and :data:`CONTROLLER_NAMES`;
 * :mod:`.registry` — :func:`make_controller` and the name checks every command uses;
-* :mod:`.heuristic`, :mod:`.sac`, :mod:`.model_based`, :mod:`.spsa`, :mod:`.oracle` — the controllers.
+* :mod:`.heuristic`, :mod:`.sac`, :mod:`.sac_mission`, :mod:`.model_based`, :mod:`.spsa`, :mod:`.oracle` — the
+  controllers (:mod:`.mdp` and :mod:`.mission_mdp`: the two SAC agents' states).
 
 Importing the package is cheap (the scenario imports :mod:`.config`); the rest is imported on
 first use of a name below. The training environment lives in :mod:`mission.rl`.

@@ -10,11 +10,12 @@ from typing import Literal
 from ..errors import ScenarioError
 from ..schema import spec
 
-__all__ = ["CONTROLLER_NAMES", "HAConfig", "SACConfig", "ModelBasedConfig", "SPSAConfig", "ControllersConfig"]
+__all__ = ["CONTROLLER_NAMES", "HAConfig", "SACConfig", "SACMissionConfig", "ModelBasedConfig", "SPSAConfig",
+           "ControllersConfig"]
 
 #: Every controller the registry (:mod:`mission.controllers.registry`) can build, in the order
 #: reports list them; scenario validation and every command-line check ask this tuple.
-CONTROLLER_NAMES = ("oracle", "ha", "sac", "model", "spsa")
+CONTROLLER_NAMES = ("oracle", "ha", "sac", "sac_mission", "model", "spsa")
 
 
 @dataclass(frozen=True)
@@ -114,6 +115,58 @@ class SACConfig:
 
 
 @dataclass(frozen=True)
+class SACMissionConfig:
+    """The mission-grade SAC agent: a translation-invariant MDP, a wider training set, an HA fallback.
+
+    See ``design/sac_mission.md``. The state holds no absolute position: positions are taken
+    relative to the best point seen, count rates relative to the ``c_max`` the crystal
+    temperature predicts, so that the policy cannot learn where the optimum usually is.
+    """
+
+    model_path: str = spec("models/sac_mission_leo.safetensors", doc="trained policy (weights only, + .json) of sac_mission")
+    t_step_s: float = spec(31.0, doc="counting time of one MDP step [s] (Table S1: 31)", gt=0)
+    xy_step_max_um: float = spec(40.0, doc="largest step along x and along y [um] (Cartesian, so no axis is special)", gt=0)
+    z_step_max_um: float = spec(563.0, doc="largest axial step [um] (Table S1: 563)", gt=0)
+    observations: int = spec(5, doc="readings in the state (6 numbers each, + 2 summary numbers)", ge=2, le=64)
+    xy_scale_um: float = spec(50.0, doc="lateral normalisation of positions relative to the best point [um]", gt=0)
+    z_scale_um: float = spec(1000.0, doc="axial normalisation of positions relative to the best point [um]", gt=0)
+    log_floor: float = spec(1e-4, doc="floor of the log-count feature: excess rate over noise as a share of c_max", gt=0, lt=1)
+    bonus_levels: int = spec(20, doc="bonus list length l_bonus of the paper's reward (Table S1: 20)", ge=1)
+    success_bonus: float = spec(0.6, doc="reward per crossed bonus level b0 (Table S1: 0.6)", ge=0)
+    step_penalty: float = spec(0.01, doc="penalty p per step (as controllers.sac)", ge=0)
+    record_bonus: float = spec(0.1, doc="reward per e-fold by which a reading beats the best excess rate so far (shaping "
+                               "where the paper's bonus is silent: far from the peak)", ge=0)
+    stall_steps: int = spec(20, doc="fallback: steps without progress after which the window is handed on", ge=1, le=10_000)
+    progress_fraction: float = spec(0.01, doc="progress = the best rate seen rises by this share of c_max", gt=0, lt=1)
+    on_stall: Literal["ha", "stop"] = spec("ha", doc="after stall_steps without progress: 'ha' hands the window to the "
+                                           "heuristic (from the best point seen), 'stop' gives the window back")
+    # Training (python -m mission.rl.train_mission); Table S1 where it gives a value.
+    total_steps: int = spec(150_000, doc="training steps (the issue allows <= 500 000)", ge=1, le=100_000_000)
+    batch_size: int = spec(128, doc="minibatch size (Table S1: 128)", ge=1)
+    learning_rate: float = spec(3e-4, doc="Adam learning rate (Table S1: 3e-4)", gt=0)
+    gamma: float = spec(0.0003, doc="discount factor (Table S1 as printed; see design/sac_training.md)", ge=0, le=1)
+    buffer_size: int = spec(300_000, doc="replay buffer transitions", ge=1)
+    learning_starts: int = spec(1000, doc="random steps before learning", ge=0)
+    tau: float = spec(0.005, doc="target-network Polyak coefficient (SB3 default)", gt=0, le=1)
+    hidden_units: int = spec(256, doc="units of each of the two hidden layers (Methods: 2 x 256 ReLU)", ge=1)
+    curriculum_steps: int = spec(40_000, doc="steps over which the training set widens from the benchmark's to the mission's", ge=1)
+    train_shift_lateral_max_um: float = spec(60.0, doc="mission set: start and optimum shifted together, uniformly over a "
+                                             "disc of this radius [um] (the state must not care)", ge=0)
+    train_shift_axial_max_um: float = spec(900.0, doc="mission set: half-width of that common axial shift [um]", ge=0)
+    train_kick_lateral_sigma_um: float = spec(15.0, doc="mission set: start = optimum + a kick of this lateral sigma per axis "
+                                              "[um] (the largest default event, thruster_firing)", ge=0)
+    train_kick_axial_sigma_um: float = spec(400.0, doc="mission set: axial sigma of that kick [um] (thruster_firing)", ge=0)
+    train_kick_share: float = spec(0.5, doc="mission set: share of episodes that start from a kick off the optimum (the rest: "
+                                    "the benchmark's start offsets)", ge=0, le=1)
+    train_rate_min_fraction: float = spec(0.5, doc="mission set: the source rate is drawn in [this, 1] x the peak (crystal "
+                                          "temperature off its optimum)", gt=0, le=1)
+    train_drift_lateral_um: float = spec(0.5, doc="mission set: random-walk drift of the optimum per step, per lateral axis [um]", ge=0)
+    train_drift_axial_um: float = spec(5.0, doc="mission set: random-walk drift of the optimum per step, axially [um]", ge=0)
+    eval_every_steps: int = spec(10_000, doc="evaluate the AUC on held-out start points every N steps", ge=1)
+    eval_trials: int = spec(60, doc="held-out start points of each evaluation (each set: benchmark and mission)", ge=1)
+
+
+@dataclass(frozen=True)
 class ModelBasedConfig:
     """Settings of the model-based controller (defaults: ``design/model_based.md``)."""
 
@@ -162,5 +215,6 @@ class ControllersConfig:
 
     ha: HAConfig = spec(doc="the heuristic algorithm (paper, Supplementary Note 2)", factory=HAConfig)
     sac: SACConfig = spec(doc="the SAC agent, its MDP and its training (paper, Methods and Table S1)", factory=SACConfig)
+    sac_mission: SACMissionConfig = spec(doc="the mission-grade SAC agent (relative state, HA fallback)", factory=SACMissionConfig)
     model: ModelBasedConfig = spec(doc="the model-based controller (Poisson MLE of the coupling peak)", factory=ModelBasedConfig)
     spsa: SPSAConfig = spec(doc="the SPSA optimiser (Spall 1998)", factory=SPSAConfig)

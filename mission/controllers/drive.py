@@ -58,6 +58,8 @@ class TrialResult:
         measure_s, move_s: time spent counting and moving [s].
         distance_um: stage path length (sum of the slowest-axis travel) [um].
         final_efficiency: the true coupling when the attempt ended.
+        extra: what the controller adds to its record (``episode_record()``, e.g. sac_mission's
+            ``{"fallback": True, "fallback_step": 20}``); empty for most controllers.
     """
 
     aligned: bool = False
@@ -69,6 +71,7 @@ class TrialResult:
     move_s: float = 0.0
     final_efficiency: float = 0.0
     trace: list[tuple[float, float, float, float, int]] = field(default_factory=list)
+    extra: dict = field(default_factory=dict)
 
 
 class Episode:
@@ -84,6 +87,7 @@ class Episode:
 
     def __init__(self, controller: Controller, bench: Bench, task: AlignTask, rng: np.random.Generator,
                  record_trace: bool = False):
+        self.controller = controller
         self.bench = bench
         self.task = task
         self.rng = rng
@@ -150,6 +154,11 @@ class Episode:
             self._refuted_at = reading.position
         return confirmed, dt
 
+    def controller_record(self) -> dict:
+        """The controller's own fields of this attempt's record (its ``episode_record()``, if it has one)."""
+        hook = getattr(self.controller, "episode_record", None)
+        return dict(hook()) if hook is not None else {}
+
     def trace_point(self, reading: Reading) -> None:
         r, th, z = reading.position
         self.result.trace.append((self.clock_s + reading.elapsed_s, r, th, z, reading.counts))
@@ -158,6 +167,7 @@ class Episode:
         self.done = True
         self.result.elapsed_s = min(self.clock_s, self.task.time_limit_s)
         self.result.final_efficiency = self.bench.efficiency()
+        self.result.extra = self.controller_record()
         self._gen.close()
 
 

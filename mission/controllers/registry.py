@@ -52,9 +52,15 @@ def _sac(scenario: Scenario) -> Controller:
     return SACController.from_config(scenario.controllers.sac)
 
 
+def _sac_mission(scenario: Scenario) -> Controller:
+    from .sac_mission import SACMissionController
+
+    return SACMissionController.from_config(scenario.controllers.sac_mission, scenario.controllers.ha)
+
+
 #: How each controller is built from a scenario (the modules are imported on first use).
 CONTROLLERS: dict[str, Callable[[Scenario], Controller]] = {
-    "oracle": _oracle, "ha": _ha, "sac": _sac, "model": _model, "spsa": _spsa,
+    "oracle": _oracle, "ha": _ha, "sac": _sac, "sac_mission": _sac_mission, "model": _model, "spsa": _spsa,
 }
 assert tuple(CONTROLLERS) == CONTROLLER_NAMES  # a programming invariant, not user input
 

@@ -143,4 +143,5 @@ class Recalibrator:
             "windows": rec["windows"], "energy_Wh": rec["energy_Wh"], "moves": res.moves,
             "measurements": res.measurements, "final_efficiency": self.sat.bench.efficiency(),
             **{k: rec[k] for k in ("start_efficiency", "start_oven_C", "start_soc", "start_offset_um")},
+            **episode.controller_record(),  # e.g. sac_mission's "fallback"
         })

@@ -1,0 +1,114 @@
+"""The mission-grade SAC controller: a translation-invariant policy with a heuristic fallback.
+
+It runs the policy on the state of :mod:`mission.controllers.mission_mdp` (positions relative
+to the best point seen, rates relative to the predicted ``c_max``), one move + one
+``t_step_s`` count per step, like ``sac``. A flight engineer's safety net sits around it:
+after ``stall_steps`` steps in which the best rate has not risen by ``progress_fraction`` of
+``c_max``, the policy is considered lost and
+
+* ``on_stall: ha`` hands the rest of the window to the heuristic
+  (:class:`~mission.controllers.heuristic.HeuristicController`), started from the best point
+  seen (the HA jumps to Z0 there and searches with its statistical tests); or
+* ``on_stall: stop`` ends the attempt, giving the window (and the battery) back.
+
+Either way the attempt is marked: :attr:`SACMissionController.fallback` is true and
+:meth:`SACMissionController.episode_record` returns ``{"fallback": ..., "fallback_step": ...}``,
+which the mission's recalibration records and :class:`~mission.controllers.drive.TrialResult`
+pick up. The policy file is the same weights-only format as ``sac``
+(:class:`~mission.controllers.sac.Policy`), so running it needs neither torch nor SB3.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import ModelFileError
+from ..source.bench import cylindrical
+from .base import AlignTask, Controller, Measure, MoveTo
+from .config import HAConfig, SACMissionConfig
+from .heuristic import HeuristicController
+from .mission_mdp import MISSION_MDP_KEYS, MissionObservation, apply_mission_action, observation_size
+from .sac import Policy, resolve_policy_path
+
+__all__ = ["SACMissionController", "check_mission_policy", "MISSION_TRAIN_HINT"]
+
+MISSION_TRAIN_HINT = "train one with: python -m mission.rl.train_mission scenarios/leo.yaml --export {path}"
+
+
+def check_mission_policy(policy: Policy, cfg: SACMissionConfig, path: str | Path) -> None:
+    """Raise :class:`ModelFileError` unless ``policy`` was trained on ``cfg``'s mission MDP."""
+    hint = MISSION_TRAIN_HINT.format(path=path)
+    if policy.meta.get("agent") != "sac_mission":
+        raise ModelFileError(f"policy {str(path)!r} is not a sac_mission policy (agent={policy.meta.get('agent')!r}): {hint}")
+    n = observation_size(cfg)
+    if policy.obs_size != n or policy.weights[-1][0].shape[0] != 3:
+        raise ModelFileError(f"sac_mission policy {str(path)!r} expects a {policy.obs_size}-D state; the scenario's MDP has "
+                             f"{n}-D: {hint}")
+    trained = policy.meta.get("mdp", {})
+    for key in MISSION_MDP_KEYS:
+        if key in trained and not np.isclose(float(trained[key]), float(getattr(cfg, key))):
+            raise ModelFileError(f"sac_mission policy {str(path)!r} was trained with {key}={trained[key]}, the scenario has "
+                                 f"controllers.sac_mission.{key}={getattr(cfg, key)}: {hint}")
+
+
+class SACMissionController(Controller):
+    """The mission-grade SAC agent (see the module docstring).
+
+    Args:
+        policy: the actor (``observation_size(cfg)`` inputs, 3 outputs).
+        cfg: the MDP and fallback settings.
+        ha_config: the heuristic's settings, for the fallback.
+
+    Attributes:
+        fallback: the current (or last) attempt stalled and was handed on.
+        fallback_step: the policy step at which it was (None if not).
+        steps: policy steps taken in the current (or last) attempt.
+    """
+
+    name = "sac_mission"
+
+    def __init__(self, policy: Policy, cfg: SACMissionConfig, ha_config: HAConfig | None = None):
+        self.policy = policy
+        self.cfg = cfg
+        self.ha = HeuristicController(ha_config)
+        self.fallback = False
+        self.fallback_step: int | None = None
+        self.steps = 0
+
+    @classmethod
+    def from_config(cls, cfg: SACMissionConfig, ha_config: HAConfig | None = None) -> "SACMissionController":
+        """Load ``cfg.model_path`` (a shipped name resolves inside the package) and check it fits."""
+        path = resolve_policy_path(cfg.model_path)
+        try:
+            policy = Policy.load(path)
+        except ModelFileError as exc:
+            raise ModelFileError(str(exc).replace("python -m mission.train", "python -m mission.rl.train_mission")) from None
+        check_mission_policy(policy, cfg, path)
+        return cls(policy, cfg, ha_config)
+
+    def episode_record(self) -> dict:
+        """What this attempt adds to its record: whether (and when) the fallback took over."""
+        return {"fallback": bool(self.fallback), "fallback_step": self.fallback_step}
+
+    def run(self, task: AlignTask, rng: np.random.Generator):
+        self.fallback, self.fallback_step, self.steps = False, None, 0
+        cfg = self.cfg
+        obs = MissionObservation(cfg, task.max_rate_hz, task.noise_rate_hz)
+        reading = yield Measure(cfg.t_step_s)
+        state = obs.reset(reading.position, reading.rate_hz)
+        position = reading.position
+        while not obs.stalled:
+            action = self.policy.act(state)
+            position = yield MoveTo(*apply_mission_action(cfg, position, action))
+            reading = yield Measure(cfg.t_step_s)
+            self.steps += 1
+            state = obs.push(reading.position, reading.rate_hz)
+        self.fallback, self.fallback_step = True, self.steps
+        if cfg.on_stall == "stop":
+            return
+        # Hand the window to the heuristic, from the best point seen (its lateral position).
+        r, th = cylindrical(obs.best_xyz[0], obs.best_xyz[1])
+        yield from self.ha.run(dataclasses.replace(task, start=(float(r), float(th), obs.best_xyz[2])), rng)

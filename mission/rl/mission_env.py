@@ -1,0 +1,139 @@
+"""``mission/FiberAlignMission-v0``: the mission-grade alignment MDP, on a widening training set.
+
+## Description
+The fibre-alignment problem of ``FiberAlign-v0`` with the translation-invariant state of
+:mod:`mission.controllers.mission_mdp` (positions relative to the best point seen, rates
+relative to the predicted ``c_max``, a log-count feature) and Cartesian actions. Its start
+distribution widens with :attr:`FiberAlignMissionEnv.difficulty` (0: the benchmark's, 1: the
+mission set), which the trainer raises over ``curriculum_steps`` (a curriculum from the
+benchmark's distribution outwards). At difficulty ``d``:
+
+* start and optimum are shifted together by a common vector (uniform over a disc of radius
+  ``d x train_shift_lateral_max_um``, within ``+/- d x train_shift_axial_max_um``): the state
+  cannot see it except through the stage's travel limits;
+* with probability ``d x train_kick_share`` the start is the optimum plus a *kick*, normal
+  with ``train_kick_lateral_sigma_um`` per lateral axis and ``train_kick_axial_sigma_um``
+  axially (the default events' largest, ``thruster_firing``): how a mission recalibration
+  begins, from where the last one left the fibre; otherwise the benchmark's start offsets;
+* the source rate is ``U(1 - d (1 - train_rate_min_fraction), 1)`` x its peak (the crystal
+  off its best temperature), and ``c_max`` in the state is that rate's prediction;
+* the optimum drifts by a random walk of ``d x train_drift_*_um`` per step.
+
+## Action space
+``Box(-1, 1, (3,))``: ``(dx, dy, dz)`` scaled by ``xy_step_max_um`` and ``z_step_max_um``.
+
+## Observation space
+``Box(float32, (6 N + 2,))``, N = ``observations``: see :mod:`mission.controllers.mission_mdp`.
+
+## Rewards
+The paper's ``b - p`` plus the record bonus (``record_bonus`` per e-fold beyond the best excess
+rate so far).
+
+## Episode end
+*Terminated* when a reading reaches ``benchmark.success_fraction`` of ``c_max``; *truncated* at
+``benchmark.time_limit_s`` of simulated time, or after ``stall_steps`` steps without progress
+(where the controller would hand over to its fallback).
+
+## Version history
+* v0: first version (issue 10).
+"""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from ..controllers.mission_mdp import POSITION_CLIP, MissionObservation, apply_mission_action, mission_reward
+from ..experiment.trials import draw_start
+from ..scenario import Scenario, load_scenario
+from ..source.bench import cartesian, cylindrical
+from ..source.model import SourceModel
+
+__all__ = ["FiberAlignMissionEnv", "draw_mission_start"]
+
+
+def draw_mission_start(scenario: Scenario, difficulty: float, z0_um: float, rng: np.random.Generator
+                       ) -> tuple[tuple[float, float, float], tuple[float, float, float], float]:
+    """One training start: the fibre's ``(r, theta, z)``, the optimum's ``(dx, dy, dz)``, the rate factor."""
+    cfg, d = scenario.controllers.sac_mission, float(np.clip(difficulty, 0.0, 1.0))
+    (r, th, z), (ox, oy, oz) = draw_start(scenario.benchmark.start, z0_um, rng)
+    sx, sy = cartesian(d * cfg.train_shift_lateral_max_um * float(np.sqrt(rng.random())), float(rng.uniform(-np.pi, np.pi)))
+    sz = d * cfg.train_shift_axial_max_um * float(rng.uniform(-1.0, 1.0))
+    ox, oy, oz = ox + sx, oy + sy, oz + sz
+    if rng.random() < d * cfg.train_kick_share:
+        kx, ky = rng.normal(0.0, cfg.train_kick_lateral_sigma_um, 2)
+        x, y, z = ox + kx, oy + ky, z0_um + oz + float(rng.normal(0.0, cfg.train_kick_axial_sigma_um))
+    else:
+        x, y = cartesian(r, th)
+        x, y, z = x + sx, y + sy, z + sz
+    r, th = cylindrical(float(x), float(y))
+    rate = 1.0 - d * (1.0 - cfg.train_rate_min_fraction) * float(rng.random())
+    return (float(r), float(th), float(z)), (float(ox), float(oy), float(oz)), rate
+
+
+class FiberAlignMissionEnv(gym.Env):
+    """The mission-grade fibre-alignment MDP (see the module docstring)."""
+
+    metadata = {"render_modes": []}
+
+    def __init__(self, scenario: Scenario | str | None = None, difficulty: float = 0.0):
+        if scenario is None:
+            self.scenario = Scenario()
+        else:
+            self.scenario = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
+        self.cfg = self.scenario.controllers.sac_mission
+        model = SourceModel.from_config(self.scenario.source, self.scenario.bench)
+        b = self.scenario.benchmark
+        self.bench = model.bench(model.benchmark_temperature_C(b))
+        self.peak_source_rate_hz = self.bench.source_rate_hz
+        self.z0_um = self.bench.z0_um
+        self.noise_rate_hz = float(self.bench.detector.rate(0.0))
+        self.success_fraction = b.success_fraction
+        self.time_limit_s = b.time_limit_s
+        self.difficulty = float(difficulty)
+        self.obs = MissionObservation(self.cfg, self.bench.max_rate_hz, self.noise_rate_hz)
+        n = self.obs.size
+        self.observation_space = spaces.Box(-POSITION_CLIP, POSITION_CLIP, shape=(n,), dtype=np.float32)
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(3,), dtype=np.float32)
+        self.clock_s = 0.0
+        self._rate = 0.0
+
+    def _count(self) -> float:
+        counts, dt = self.bench.measure(self.np_random, self.cfg.t_step_s)
+        self.clock_s += dt
+        return counts / dt
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        """Draw a start point, an optimum and a source rate at the current difficulty; count once."""
+        super().reset(seed=seed)
+        if options and "difficulty" in options:
+            self.difficulty = float(options["difficulty"])
+        start, offset, rate = draw_mission_start(self.scenario, self.difficulty, self.z0_um, self.np_random)
+        self.bench.source_rate_hz = self.peak_source_rate_hz * rate
+        self.bench.optimum_offset_um = offset
+        self.bench.position = self.bench.stage.clip(*start)
+        self.obs = MissionObservation(self.cfg, self.bench.max_rate_hz, self.noise_rate_hz)
+        self.clock_s = 0.0
+        self._rate = self._count()
+        return self.obs.reset(self.bench.position, self._rate), self._info()
+
+    def step(self, action):
+        """Move by the action, count for ``t_step_s``, reward the gain; the optimum drifts a little."""
+        c, d = self.cfg, self.difficulty
+        if d > 0 and (c.train_drift_lateral_um > 0 or c.train_drift_axial_um > 0):
+            kick = self.np_random.normal(0.0, 1.0, 3) * d * np.array(
+                [c.train_drift_lateral_um, c.train_drift_lateral_um, c.train_drift_axial_um])
+            self.bench.optimum_offset_um = tuple(float(v) for v in np.add(self.bench.optimum_offset_um, kick))
+        self.clock_s += self.bench.move_to(*apply_mission_action(c, self.bench.position, action))
+        previous, best_before = self._rate, self.obs.best_rate_hz
+        self._rate = self._count()
+        state = self.obs.push(self.bench.position, self._rate)
+        reward = mission_reward(c, self.obs, self._rate, previous, best_before)
+        terminated = self._rate >= self.success_fraction * self.obs.max_rate_hz and self.clock_s <= self.time_limit_s
+        truncated = (not terminated) and (self.clock_s >= self.time_limit_s or self.obs.stalled)
+        return state, float(reward), bool(terminated), bool(truncated), self._info()
+
+    def _info(self) -> dict:
+        return {"time_s": self.clock_s, "rate_hz": self._rate, "efficiency": self.bench.efficiency(),
+                "aligned": self._rate >= self.success_fraction * self.obs.max_rate_hz, "stalled": self.obs.stalled}
