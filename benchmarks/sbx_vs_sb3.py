@@ -1,0 +1,88 @@
+"""SAC training throughput on mission/FiberAlign-v0: stable-baselines3 (torch) vs SBX (JAX), in one run.
+
+    python benchmarks/sbx_vs_sb3.py [--steps 3000] [--warmup 1000] [--repeats 2]
+
+Both use the same environment, the same Table S1 settings (batch 128, lr 3e-4, gamma 0.0003,
+2 x 256 ReLU, one gradient step per environment step), CPU only and one thread each (torch:
+``set_num_threads(1)``; JAX/XLA: single-threaded Eigen, one intra-op thread, set before JAX is
+imported). The figure is environment steps per second once learning has started (the random
+warm-up is excluded; SBX's first update also pays JAX's compilation, which the warm-up
+window after ``learning_starts`` absorbs: the clock starts ``warmup // 2`` steps after
+learning starts). The two backends alternate ``--repeats`` times so that a shared machine's
+load falls on both; the ratio is what carries over between machines.
+
+Needs the ``rl`` extra and ``pip install sbx-rl`` (CPU jax from PyPI).
+"""
+
+import argparse
+import os
+import time
+
+os.environ.setdefault("XLA_FLAGS", "--xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1")
+os.environ.setdefault("JAX_PLATFORMS", "cpu")
+
+import gymnasium as gym  # noqa: E402
+import torch  # noqa: E402
+from stable_baselines3.common.callbacks import BaseCallback  # noqa: E402
+
+import mission.rl  # noqa: E402,F401  (registers the environment ids)
+from mission.controllers.config import SACConfig  # noqa: E402
+
+
+class Clock(BaseCallback):
+    """Steps per second from step ``start`` on."""
+
+    def __init__(self, start):
+        super().__init__()
+        self.start, self.t0, self.n0 = start, None, None
+
+    def _on_step(self):
+        if self.num_timesteps == self.start:
+            self.t0, self.n0 = time.perf_counter(), self.num_timesteps
+        return True
+
+    def rate(self):
+        return (self.num_timesteps - self.n0) / (time.perf_counter() - self.t0)
+
+
+def settings():
+    c = SACConfig()
+    return dict(batch_size=c.batch_size, learning_rate=c.learning_rate, gamma=c.gamma, buffer_size=c.buffer_size,
+                train_freq=c.train_freq, gradient_steps=c.gradient_steps, tau=c.tau,
+                policy_kwargs=dict(net_arch=[c.hidden_units, c.hidden_units]))
+
+
+def measure(algo, steps, warmup, **extra):
+    env = gym.make("mission/FiberAlign-v0", scenario="scenarios/leo.yaml")
+    model = algo("MlpPolicy", env, seed=0, learning_starts=warmup, verbose=0, **settings(), **extra)
+    clock = Clock(warmup + warmup // 2)
+    model.learn(steps + warmup + warmup // 2, callback=clock)
+    return clock.rate()
+
+
+if __name__ == "__main__":
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--steps", type=int, default=3000)
+    ap.add_argument("--warmup", type=int, default=1000)
+    ap.add_argument("--repeats", type=int, default=2)
+    a = ap.parse_args()
+    torch.set_num_threads(1)
+    from stable_baselines3 import SAC as SB3SAC
+
+    try:
+        import jax
+        from sbx import SAC as SBXSAC
+    except ImportError:
+        SBXSAC = None
+        print("SBX not installed (pip install sbx-rl): stable-baselines3 only")
+    sb3, sbx = [], []
+    for _ in range(a.repeats):
+        sb3.append(measure(SB3SAC, a.steps, a.warmup, device="cpu"))
+        if SBXSAC is not None:
+            sbx.append(measure(SBXSAC, a.steps, a.warmup))
+    print(f"stable-baselines3 {__import__('stable_baselines3').__version__} (torch {torch.__version__}, 1 thread): "
+          + ", ".join(f"{r:.1f}" for r in sb3) + " steps/s")
+    if sbx:
+        print(f"SBX {__import__('sbx').__version__} (jax {jax.__version__}, {jax.devices()[0].platform}, 1 thread): "
+              + ", ".join(f"{r:.1f}" for r in sbx) + " steps/s")
+        print(f"ratio SBX / SB3 (best of each): {max(sbx) / max(sb3):.2f}; (mean): {sum(sbx) / len(sbx) / (sum(sb3) / len(sb3)):.2f}")
