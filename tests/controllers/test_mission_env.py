@@ -1,0 +1,50 @@
+"""mission/FiberAlignMission-v0: a valid gymnasium env whose curriculum starts at the benchmark's distribution."""
+
+import warnings
+
+import numpy as np
+import pytest
+
+gym = pytest.importorskip("gymnasium")
+
+import mission.rl  # noqa: E402,F401
+from mission.experiment.trials import draw_start  # noqa: E402
+from mission.rl.mission_env import draw_mission_start  # noqa: E402
+from mission.scenario import load_scenario  # noqa: E402
+
+LEO = load_scenario("scenarios/leo.yaml")
+
+
+def test_check_env_passes_without_warnings():
+    from gymnasium.utils.env_checker import check_env
+
+    env = gym.make("mission/FiberAlignMission-v0", scenario=LEO).unwrapped
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check_env(env, skip_render_check=True)
+
+
+def test_difficulty_zero_is_the_benchmark_and_one_widens_it():
+    z0 = 1580.0
+    for seed in range(20):
+        a = draw_start(LEO.benchmark.start, z0, np.random.default_rng(seed))
+        start, offset, rate = draw_mission_start(LEO, 0.0, z0, np.random.default_rng(seed))
+        assert np.allclose(start, a[0]) and np.allclose(offset, a[1]) and rate == 1.0
+    wide = [draw_mission_start(LEO, 1.0, z0, np.random.default_rng(s)) for s in range(400)]
+    dz = np.array([w[1][2] for w in wide])
+    rates = np.array([w[2] for w in wide])
+    cfg = LEO.controllers.sac_mission
+    # The optimum now ranges over the benchmark's +/-300 um plus the common shift, and the source dims.
+    assert np.abs(dz).max() > LEO.benchmark.start.optimum_axial_max_um + 0.5 * cfg.train_shift_axial_max_um
+    assert rates.min() < 0.6 and rates.max() <= 1.0
+
+
+def test_episode_truncates_at_a_stall():
+    env = gym.make("mission/FiberAlignMission-v0", scenario=LEO)
+    env.reset(seed=1, options={"difficulty": 0.0})
+    env.unwrapped.bench.optimum_offset_um = (200.0, 0.0, 0.0)  # far beyond any signal: no progress possible
+    for step in range(1, 100):
+        _, _, terminated, truncated, info = env.step(np.zeros(3, dtype=np.float32))
+        if terminated or truncated:
+            break
+    assert truncated and info["stalled"] and step == LEO.controllers.sac_mission.stall_steps
