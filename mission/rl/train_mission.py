@@ -1,6 +1,6 @@
 """Training ``sac_mission`` (stable-baselines3 SAC on ``mission/FiberAlignMission-v0``), with its curriculum.
 
-``python -m mission.rl.train_mission scenarios/leo.yaml --steps 100000 --out DIR --export PATH``
+``python -m mission.rl.train_mission scenarios/leo.yaml --steps 100000 --out DIR --export PATH [--resume]``
 
 The settings are the scenario's ``controllers.sac_mission`` (Table S1 where it has a value).
 The training set widens linearly from the benchmark's distribution (difficulty 0) to the
@@ -10,6 +10,8 @@ benchmark's start points and the mission set at difficulty 1; both AUCs, the sha
 attempts that fell back, and the throughput go to ``DIR/eval.csv``. The policy with the best
 mean of the two AUCs is kept (``DIR/policy.safetensors``, weights only) and exported with
 ``--export`` (+ ``.json`` with the command and steps, + ``.train.csv``, the training curve).
+Each evaluation also writes a checkpoint (model + replay buffer), so ``--resume`` continues a
+stopped run in ``DIR`` up to ``--steps`` in all.
 """
 
 from __future__ import annotations
@@ -83,7 +85,7 @@ def _meta(scenario: Scenario, argv: Sequence[str], seed: int, steps: int) -> dic
 
 
 def train_mission(scenario: Scenario, steps: int | None = None, seed: int | None = None, out: Path | None = None,
-                  export: Path | None = None, argv: Sequence[str] = ()) -> dict[str, Any]:
+                  export: Path | None = None, argv: Sequence[str] = (), resume: bool = False) -> dict[str, Any]:
     """Train ``sac_mission``; returns ``{"steps", "best_score", "out"}`` (see the module docstring)."""
     try:
         import torch
@@ -104,19 +106,29 @@ def train_mission(scenario: Scenario, steps: int | None = None, seed: int | None
     torch.set_num_threads(1)
     env = gym.make(MISSION_ENV_ID, scenario=scenario)
     raw = env.unwrapped
-    model = SAC("MlpPolicy", env, seed=seed, device="cpu", verbose=0, batch_size=cfg.batch_size,
-                learning_rate=cfg.learning_rate, gamma=cfg.gamma, buffer_size=cfg.buffer_size,
-                learning_starts=cfg.learning_starts, tau=cfg.tau,
-                policy_kwargs=dict(net_arch=[cfg.hidden_units, cfg.hidden_units]))
+    eval_path, best_path, checkpoint = out / "eval.csv", out / "policy.safetensors", out / "checkpoint.zip"
+    if resume:
+        if not checkpoint.is_file():
+            raise MissionError(f"--resume: no checkpoint.zip in {out}; start a run with --out {out} first")
+        model = SAC.load(checkpoint, env=env, device="cpu")
+        model.load_replay_buffer(out / "replay_buffer.pkl")
+        print(f"resuming {out} at step {model.num_timesteps}", file=sys.stderr)
+    else:
+        model = SAC("MlpPolicy", env, seed=seed, device="cpu", verbose=0, batch_size=cfg.batch_size,
+                    learning_rate=cfg.learning_rate, gamma=cfg.gamma, buffer_size=cfg.buffer_size,
+                    learning_starts=cfg.learning_starts, tau=cfg.tau,
+                    policy_kwargs=dict(net_arch=[cfg.hidden_units, cfg.hidden_units]))
+        eval_path.unlink(missing_ok=True)
     sets = held_out_sets(scenario, cfg.eval_trials, seed + EVAL_SEED_OFFSET)
-    eval_path, best_path = out / "eval.csv", out / "policy.safetensors"
 
     class Curriculum(BaseCallback):
         """Widen the training set, evaluate, keep the best policy."""
 
         def __init__(self):
             super().__init__()
-            self.t0, self.rows, self.best = time.perf_counter(), [], -1.0
+            self.t0 = time.perf_counter()
+            self.rows = pd.read_csv(eval_path).to_dict("records") if eval_path.is_file() else []
+            self.best = max((0.5 * (r["benchmark_auc"] + r["mission_auc"]) for r in self.rows), default=-1.0)
 
         def _on_step(self) -> bool:
             raw.difficulty = min(1.0, self.num_timesteps / cfg.curriculum_steps)
@@ -139,13 +151,17 @@ def train_mission(scenario: Scenario, steps: int | None = None, seed: int | None
             if score > self.best:
                 self.best = score
                 policy.save(best_path)
+            self.model.save(checkpoint)
+            self.model.save_replay_buffer(out / "replay_buffer.pkl")
             print(f"step {self.num_timesteps}: benchmark AUC {res['benchmark']['auc']:.3f}, mission AUC "
                   f"{res['mission']['auc']:.3f}, fallback {res['benchmark']['fallback_fraction']:.2f}/"
                   f"{res['mission']['fallback_fraction']:.2f} (best score {self.best:.3f}, {wall:.0f} s)",
                   file=sys.stderr, flush=True)
 
     callback = Curriculum()
-    model.learn(total_timesteps=total, callback=callback, progress_bar=False)
+    if total > model.num_timesteps:
+        model.learn(total_timesteps=total - model.num_timesteps, callback=callback, progress_bar=False,
+                    reset_num_timesteps=not resume)
     if export:
         best = Policy.load(best_path)
         best.save(export)
@@ -163,11 +179,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--seed", type=int, default=None)
     p.add_argument("--out", type=Path, default=None)
     p.add_argument("--export", type=Path, default=None)
+    p.add_argument("--resume", action="store_true", help="continue the run in --out from its last checkpoint")
     a = p.parse_args(argv)
     try:
         if a.steps is not None and a.steps < 1:
             raise MissionError(f"--steps={a.steps}: must be >= 1")
-        res = train_mission(load_scenario(a.scenario), a.steps, a.seed, a.out, a.export, argv)
+        res = train_mission(load_scenario(a.scenario), a.steps, a.seed, a.out, a.export, argv, a.resume)
     except MissionError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
