@@ -95,7 +95,7 @@ def test_observation_has_no_absolute_position():
     s = obs.push((100.0, 1.0, 3500.0), 2000.0)
     assert s[-6] == pytest.approx(500.0 / cfg.z_scale_um)  # the last reading is 500 um above the best
     # The log feature: 0 at the floor, 1 at c_max over the noise.
-    assert obs.log_level(600.0) == 0.0 and obs.log_level(1.0e4 + 600.0) == pytest.approx(1.0)
+    assert obs.log_level(600.0) == pytest.approx(0.0, abs=1e-12) and obs.log_level(1.0e4 + 600.0) == pytest.approx(1.0)
 
 
 def test_fallback_hands_the_window_to_the_ha_and_says_so():
