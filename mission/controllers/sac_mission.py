@@ -79,7 +79,7 @@ class SACMissionController(Controller):
         self.steps = 0
 
     @classmethod
-    def from_config(cls, cfg: SACMissionConfig, ha_config: HAConfig | None = None) -> "SACMissionController":
+    def from_config(cls, cfg: SACMissionConfig, ha_config: HAConfig | None = None) -> SACMissionController:
         """Load ``cfg.model_path`` (a shipped name resolves inside the package) and check it fits."""
         path = resolve_policy_path(cfg.model_path)
         try:

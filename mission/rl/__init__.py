@@ -19,7 +19,10 @@ MISSION_ENV_ID = "mission/FiberAlignMission-v0"
 
 
 def register() -> None:
-    """Register ``mission/FiberAlign-v0`` and ``mission/FiberAlignMission-v0`` with gymnasium (once; a one-line error without the rl extra)."""
+    """Register ``mission/FiberAlign-v0`` and ``mission/FiberAlignMission-v0`` with gymnasium.
+
+    Once; a one-line error without the rl extra.
+    """
     try:
         import gymnasium as gym
     except ImportError:

@@ -43,10 +43,10 @@ def sac_class(backend: str = "sb3") -> tuple[Any, dict[str, Any]]:
         os.environ.setdefault("XLA_FLAGS", "--xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1")
         os.environ.setdefault("JAX_PLATFORMS", "cpu")
         try:
-            from sbx import SAC
+            from sbx import SAC as SBXSAC
         except ImportError:
             raise MissionError("--backend sbx needs the 'sbx' extra: pip install -e '.[sbx]' (CPU jax from PyPI)") from None
-        return SAC, {}
+        return SBXSAC, {}
     raise MissionError(f"--backend={backend!r}: choose from {', '.join(BACKENDS)}")
 
 

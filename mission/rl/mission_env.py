@@ -124,7 +124,8 @@ class FiberAlignMissionEnv(gym.Env):
         if d > 0 and (c.train_drift_lateral_um > 0 or c.train_drift_axial_um > 0):
             kick = self.np_random.normal(0.0, 1.0, 3) * d * np.array(
                 [c.train_drift_lateral_um, c.train_drift_lateral_um, c.train_drift_axial_um])
-            self.bench.optimum_offset_um = tuple(float(v) for v in np.add(self.bench.optimum_offset_um, kick))
+            ox, oy, oz = (float(v) for v in np.add(self.bench.optimum_offset_um, kick))
+            self.bench.optimum_offset_um = (ox, oy, oz)
         self.clock_s += self.bench.move_to(*apply_mission_action(c, self.bench.position, action))
         previous, best_before = self._rate, self.obs.best_rate_hz
         self._rate = self._count()

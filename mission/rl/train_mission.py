@@ -37,6 +37,7 @@ from ..metrics import alignment_stats
 from ..scenario import Scenario, load_scenario
 from ..schema import to_plain
 from ..source.model import SourceModel
+from .backends import actor_state_dict
 from .mission_env import draw_mission_start
 from .train import EVAL_SEED_OFFSET
 
@@ -99,27 +100,27 @@ def train_mission(scenario: Scenario, steps: int | None = None, seed: int | None
 
     register()
     cfg = scenario.controllers.sac_mission
-    seed = scenario.seed if seed is None else seed
-    total = cfg.total_steps if steps is None else steps
-    out = Path(out or Path("reports") / scenario.name / "train_mission")
-    out.mkdir(parents=True, exist_ok=True)
+    seed_: int = scenario.seed if seed is None else seed
+    total: int = cfg.total_steps if steps is None else steps
+    out_: Path = Path(out or Path("reports") / scenario.name / "train_mission")
+    out_.mkdir(parents=True, exist_ok=True)
     torch.set_num_threads(1)
     env = gym.make(MISSION_ENV_ID, scenario=scenario)
-    raw = env.unwrapped
-    eval_path, best_path, checkpoint = out / "eval.csv", out / "policy.safetensors", out / "checkpoint.zip"
+    raw: Any = env.unwrapped
+    eval_path, best_path, checkpoint = out_ / "eval.csv", out_ / "policy.safetensors", out_ / "checkpoint.zip"
     if resume:
         if not checkpoint.is_file():
-            raise MissionError(f"--resume: no checkpoint.zip in {out}; start a run with --out {out} first")
-        model = SAC.load(checkpoint, env=env, device="cpu")
-        model.load_replay_buffer(out / "replay_buffer.pkl")
-        print(f"resuming {out} at step {model.num_timesteps}", file=sys.stderr)
+            raise MissionError(f"--resume: no checkpoint.zip in {out_}; start a run with --out {out_} first")
+        model: Any = SAC.load(checkpoint, env=env, device="cpu")
+        model.load_replay_buffer(out_ / "replay_buffer.pkl")
+        print(f"resuming {out_} at step {model.num_timesteps}", file=sys.stderr)
     else:
-        model = SAC("MlpPolicy", env, seed=seed, device="cpu", verbose=0, batch_size=cfg.batch_size,
+        model = SAC("MlpPolicy", env, seed=seed_, device="cpu", verbose=0, batch_size=cfg.batch_size,
                     learning_rate=cfg.learning_rate, gamma=cfg.gamma, buffer_size=cfg.buffer_size,
                     learning_starts=cfg.learning_starts, tau=cfg.tau,
                     policy_kwargs=dict(net_arch=[cfg.hidden_units, cfg.hidden_units]))
         eval_path.unlink(missing_ok=True)
-    sets = held_out_sets(scenario, cfg.eval_trials, seed + EVAL_SEED_OFFSET)
+    sets = held_out_sets(scenario, cfg.eval_trials, seed_ + EVAL_SEED_OFFSET)
 
     class Curriculum(BaseCallback):
         """Widen the training set, evaluate, keep the best policy."""
@@ -137,10 +138,10 @@ def train_mission(scenario: Scenario, steps: int | None = None, seed: int | None
             return True
 
         def evaluate(self):
-            policy = Policy.from_state_dict(self.model.actor.state_dict(), _meta(scenario, argv, seed, self.num_timesteps))
+            policy = Policy.from_state_dict(actor_state_dict(model), _meta(scenario, argv, seed_, self.num_timesteps))
             ctrl = SACMissionController(policy, cfg, scenario.controllers.ha)
             t_eval = time.perf_counter()
-            res = {k: evaluate_mission_policy(scenario, ctrl, rows, seed + EVAL_SEED_OFFSET) for k, rows in sets.items()}
+            res = {k: evaluate_mission_policy(scenario, ctrl, rows, seed_ + EVAL_SEED_OFFSET) for k, rows in sets.items()}
             wall = time.perf_counter() - self.t0
             row = {"steps": self.num_timesteps, "difficulty": round(raw.difficulty, 3),
                    **{f"{k}_{m}": v for k, r in res.items() for m, v in r.items()},
@@ -151,8 +152,8 @@ def train_mission(scenario: Scenario, steps: int | None = None, seed: int | None
             if score > self.best:
                 self.best = score
                 policy.save(best_path)
-            self.model.save(checkpoint)
-            self.model.save_replay_buffer(out / "replay_buffer.pkl")
+            model.save(checkpoint)
+            model.save_replay_buffer(out_ / "replay_buffer.pkl")
             print(f"step {self.num_timesteps}: benchmark AUC {res['benchmark']['auc']:.3f}, mission AUC "
                   f"{res['mission']['auc']:.3f}, fallback {res['benchmark']['fallback_fraction']:.2f}/"
                   f"{res['mission']['fallback_fraction']:.2f} (best score {self.best:.3f}, {wall:.0f} s)",
@@ -167,7 +168,7 @@ def train_mission(scenario: Scenario, steps: int | None = None, seed: int | None
         best.save(export)
         pd.read_csv(eval_path).to_csv(Path(str(export).removesuffix(".safetensors") + ".train.csv"), index=False)
         print(f"exported {export} (+ .json, .train.csv)", file=sys.stderr)
-    return {"steps": int(model.num_timesteps), "best_score": round(callback.best, 4), "out": str(out)}
+    return {"steps": int(model.num_timesteps), "best_score": round(callback.best, 4), "out": str(out_)}
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -43,8 +43,10 @@ def test_episode_truncates_at_a_stall():
     env = gym.make("mission/FiberAlignMission-v0", scenario=LEO)
     env.reset(seed=1, options={"difficulty": 0.0})
     env.unwrapped.bench.optimum_offset_um = (200.0, 0.0, 0.0)  # far beyond any signal: no progress possible
-    for step in range(1, 100):
+    steps = 0
+    while steps < 100:
         _, _, terminated, truncated, info = env.step(np.zeros(3, dtype=np.float32))
+        steps += 1
         if terminated or truncated:
             break
-    assert truncated and info["stalled"] and step == LEO.controllers.sac_mission.stall_steps
+    assert truncated and info["stalled"] and steps == LEO.controllers.sac_mission.stall_steps

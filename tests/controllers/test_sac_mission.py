@@ -64,7 +64,7 @@ def _translated(shift):
     x, y = cartesian(START[0], START[1])
     r, th = cylindrical(x + shift[0], y + shift[1])
     start = (r, th, START[2] + shift[2])
-    offset = tuple(o + s for o, s in zip(OPTIMUM, shift))
+    offset = tuple(o + s for o, s in zip(OPTIMUM, shift, strict=True))
     return make_bench(SOURCE, offset=offset, start=start)
 
 
