@@ -11,7 +11,20 @@ window after ``learning_starts`` absorbs: the clock starts ``warmup // 2`` steps
 learning starts). The two backends alternate ``--repeats`` times so that a shared machine's
 load falls on both; the ratio is what carries over between machines.
 
-Needs the ``rl`` extra and ``pip install sbx-rl`` (CPU jax from PyPI).
+Needs the ``rl`` extra and ``pip install sbx-rl`` (CPU jax from PyPI; without it only SB3 is
+measured).
+
+Measured on the 2-core shared machine, 2026-12-15, three runs of this script:
+
+| run | load | SB3 steps/s | SBX steps/s | SBX / SB3 (best; mean) |
+|---|---|---|---|---|
+| ``--steps 1500 --repeats 3`` | quietest (load ~1.6-3) | 95.7, 85.2, 94.9 | 144.0, 139.2, 159.2 | 1.66; 1.60 |
+| ``--steps 2000 --repeats 2`` | the test suite running | 36.4, 67.0 | 103.5, 82.9 | 1.54; 1.80 |
+| ``--steps 2000 --repeats 2`` | a training run beside it | 13.8, 17.7 | 96.5, 84.1 | 5.45; 5.74 |
+
+SBX suffers less from a loaded machine (one compiled XLA call per update instead of many small
+torch ops), but on the quietest run it is 1.6x, below the issue's 2x bar, so it is not offered
+as a training backend; stable-baselines3 stays the only one.
 """
 
 import argparse

@@ -1,7 +1,6 @@
 """Training the SAC alignment agent (what ``python -m mission.train`` calls).
 
-stable-baselines3 SAC (or, with ``backend="sbx"``, SBX's JAX SAC: :mod:`.backends`) on
-``mission/FiberAlign-v0`` with the paper's Table S1 as defaults
+stable-baselines3 SAC on ``mission/FiberAlign-v0`` with the paper's Table S1 as defaults
 (every one overridable in the scenario's ``controllers.sac`` or with ``--set KEY=VALUE``).
 As it trains it evaluates the deterministic policy's modified AUC on a fixed held-out set
 of start points every ``eval_every_steps`` and appends it to ``DIR/eval.csv``; it writes a
@@ -32,7 +31,6 @@ from ..scenario import Scenario, dump_scenario
 from ..schema import to_plain
 from ..source.model import SourceModel
 from . import ENV_ID
-from .backends import actor_state_dict, sac_class
 
 __all__ = ["train", "evaluate_policy", "EVAL_SEED_OFFSET"]
 
@@ -50,21 +48,19 @@ def evaluate_policy(scenario: Scenario, policy: Policy, cfg: SACConfig, trials: 
     return stats
 
 
-def _meta(cfg: SACConfig, scenario: Scenario, argv: Sequence[str], seed: int, steps: int, backend: str = "sb3"
-          ) -> dict[str, Any]:
+def _meta(cfg: SACConfig, scenario: Scenario, argv: Sequence[str], seed: int, steps: int) -> dict[str, Any]:
     return {
         "format": "mission SAC actor v1: latent_pi.0, latent_pi.2 (ReLU), mu (tanh squashed)",
         "observation_size": 4 * cfg.observations, "action_size": 3,
         "mdp": {k: getattr(cfg, k) for k in MDP_KEYS},
         "sac": to_plain(cfg), "scenario": scenario.name, "seed": seed, "steps": int(steps),
-        "command": " ".join(["python", "-m", "mission.train", *argv]), "mission_version": __version__, "backend": backend,
+        "command": " ".join(["python", "-m", "mission.train", *argv]), "mission_version": __version__,
     }
 
 
 def train(scenario: Scenario, steps: int | None = None, seed: int | None = None, out: Path | None = None,
           resume: Path | None = None, export: Path | None = None,
-          sb3_defaults: bool = False, progress: bool = True, argv: Sequence[str] = (), backend: str = "sb3"
-          ) -> dict[str, Any]:
+          sb3_defaults: bool = False, progress: bool = True, argv: Sequence[str] = ()) -> dict[str, Any]:
     """Train SAC on ``mission/FiberAlign-v0``, evaluating, checkpointing and keeping the best policy.
 
     Args:
@@ -77,14 +73,13 @@ def train(scenario: Scenario, steps: int | None = None, seed: int | None = None,
         sb3_defaults: stable-baselines3's SAC defaults instead of Table S1 (for comparison).
         progress: show SB3's progress bar.
         argv: the command line, for provenance.
-        backend: ``"sb3"`` (stable-baselines3, the default) or ``"sbx"`` (JAX; the ``sbx`` extra).
 
     Returns:
         ``{"steps", "best_eval_auc", "out"}``.
     """
-    SAC, backend_kwargs = sac_class(backend)
     try:
         import torch
+        from stable_baselines3 import SAC
         from stable_baselines3.common.callbacks import BaseCallback
     except ImportError:
         raise MissionError("training needs the 'rl' extra: pip install torch==2.13.0 && pip install -e '.[rl]'") from None
@@ -108,7 +103,7 @@ def train(scenario: Scenario, steps: int | None = None, seed: int | None = None,
 
     env = gym.make(ENV_ID, scenario=scenario)
     if resume:
-        model = SAC.load(checkpoint, env=env, **backend_kwargs)
+        model = SAC.load(checkpoint, env=env, device="cpu")
         if (out / "replay_buffer.pkl").is_file():
             model.load_replay_buffer(out / "replay_buffer.pkl")
         print(f"resuming {out} at step {model.num_timesteps}", file=sys.stderr)
@@ -118,11 +113,11 @@ def train(scenario: Scenario, steps: int | None = None, seed: int | None = None,
             learning_starts=cfg.learning_starts, train_freq=cfg.train_freq, gradient_steps=cfg.gradient_steps, tau=cfg.tau,
             policy_kwargs=dict(net_arch=[cfg.hidden_units, cfg.hidden_units]),
         )
-        model = SAC("MlpPolicy", env, seed=seed, verbose=0, **backend_kwargs, **kwargs)
+        model = SAC("MlpPolicy", env, seed=seed, device="cpu", verbose=0, **kwargs)
         write_provenance(out, dump_scenario(scenario), ["mission.train", *argv], seed)
         (out / "eval.csv").unlink(missing_ok=True)
     eval_seed = seed + EVAL_SEED_OFFSET
-    meta = lambda steps: _meta(cfg, scenario, argv, seed, steps, backend)  # noqa: E731
+    meta = lambda steps: _meta(cfg, scenario, argv, seed, steps)  # noqa: E731
     eval_path = out / "eval.csv"
     best_path = out / "policy.safetensors"
 
@@ -145,7 +140,7 @@ def train(scenario: Scenario, steps: int | None = None, seed: int | None = None,
             return True
 
         def evaluate(self):
-            policy = Policy.from_state_dict(actor_state_dict(self.model), meta(self.num_timesteps))
+            policy = Policy.from_state_dict(self.model.actor.state_dict(), meta(self.num_timesteps))
             res = evaluate_policy(scenario, policy, cfg, cfg.eval_trials, eval_seed)
             wall = time.perf_counter() - self.t0
             self.rows.append({"steps": self.num_timesteps, **res, "wall_s": round(wall, 1),
@@ -164,7 +159,7 @@ def train(scenario: Scenario, steps: int | None = None, seed: int | None = None,
         model.learn(total_timesteps=remaining, callback=Evaluate(), reset_num_timesteps=not resume,
                     progress_bar=progress)
     if not best_path.is_file():
-        Policy.from_state_dict(actor_state_dict(model), meta(model.num_timesteps)).save(best_path)
+        Policy.from_state_dict(model.actor.state_dict(), meta(model.num_timesteps)).save(best_path)
     if export:
         best = Policy.load(best_path)
         best.save(export)

@@ -37,7 +37,6 @@ from ..metrics import alignment_stats
 from ..scenario import Scenario, load_scenario
 from ..schema import to_plain
 from ..source.model import SourceModel
-from .backends import actor_state_dict
 from .mission_env import draw_mission_start
 from .train import EVAL_SEED_OFFSET
 
@@ -138,7 +137,7 @@ def train_mission(scenario: Scenario, steps: int | None = None, seed: int | None
             return True
 
         def evaluate(self):
-            policy = Policy.from_state_dict(actor_state_dict(model), _meta(scenario, argv, seed_, self.num_timesteps))
+            policy = Policy.from_state_dict(model.actor.state_dict(), _meta(scenario, argv, seed_, self.num_timesteps))
             ctrl = SACMissionController(policy, cfg, scenario.controllers.ha)
             t_eval = time.perf_counter()
             res = {k: evaluate_mission_policy(scenario, ctrl, rows, seed_ + EVAL_SEED_OFFSET) for k, rows in sets.items()}
