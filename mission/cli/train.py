@@ -25,7 +25,8 @@ continues a stopped run; the best policy so far is DIR/policy.safetensors (weigh
 
 example:
   mission train scenarios/leo.yaml --steps 150000 --seed 2026 --export models/my_policy.safetensors
-  mission train scenarios/smoke.yaml --steps 300 --set learning_rate=1e-3"""
+  mission train scenarios/smoke.yaml --steps 300 --set learning_rate=1e-3
+  mission train scenarios/leo.yaml --agent sac_mission --steps 80000 --seed 2026"""
 
 
 def _parser(prog: str | None = None) -> argparse.ArgumentParser:
@@ -40,6 +41,9 @@ def _parser(prog: str | None = None) -> argparse.ArgumentParser:
     parser.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
                         help="change a scenario field, e.g. --set benchmark.trials=50; a bare KEY is controllers.sac.KEY "
                              "(e.g. --set gamma=0.9)")
+    parser.add_argument("--agent", choices=("sac", "sac_mission"), default="sac",
+                        help="sac: the paper's MDP (controllers.sac); sac_mission: the mission-grade agent "
+                             "(controllers.sac_mission, FiberAlignMission-v0, with its curriculum)")
     parser.add_argument("--sb3-defaults", action="store_true", help="use stable-baselines3's SAC defaults instead of Table S1 (for comparison)")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     add_force_option(parser)
@@ -51,15 +55,20 @@ def main(argv: list[str] | None = None, prog: str | None = None) -> int:
     """Train, evaluating and checkpointing as it goes; print a one-line JSON summary."""
     argv = list(sys.argv[1:] if argv is None else argv)
     args = _parser(prog).parse_args(argv)
-    sets = [item if "." in item.split("=", 1)[0] else f"controllers.sac.{item.strip()}" for item in args.set]
+    section = f"controllers.{args.agent}"
+    sets = [item if "." in item.split("=", 1)[0] else f"{section}.{item.strip()}" for item in args.set]
     scenario = apply_flags(scenario_with_sets(args.scenario, sets),
-                           {"--steps": ("controllers.sac.total_steps", args.steps), "--seed": ("seed", args.seed)})
+                           {"--steps": (f"{section}.total_steps", args.steps), "--seed": ("seed", args.seed)})
     from ..rl.train import train  # needs the rl extra; a one-line error without it
+    from ..rl.train_mission import train_mission
 
     out = Path(args.resume or args.out or Path("reports") / scenario.name / f"train-{stamp()}")
+    export = Path(args.export) if args.export else None
     with claim_out(out, "train", args.force, argv, prog or "python -m mission.train", resume=args.resume is not None):
-        result = train(scenario, out=out,
-                       resume=Path(args.resume) if args.resume else None, export=Path(args.export) if args.export else None,
-                       sb3_defaults=args.sb3_defaults, progress=not args.quiet, argv=argv)
-    print(json.dumps(result))
+        if args.agent == "sac_mission":
+            result = train_mission(scenario, out=out, export=export, argv=argv, resume=args.resume is not None)
+        else:
+            result = train(scenario, out=out, resume=Path(args.resume) if args.resume else None, export=export,
+                           sb3_defaults=args.sb3_defaults, progress=not args.quiet, argv=argv)
+    print(json.dumps(result, default=str))
     return 0

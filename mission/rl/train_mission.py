@@ -96,6 +96,7 @@ def train_mission(scenario: Scenario, steps: int | None = None, seed: int | None
     import gymnasium as gym
 
     from . import MISSION_ENV_ID, register
+    from .checkpoint import load_checkpoint, save_checkpoint
 
     register()
     cfg = scenario.controllers.sac_mission
@@ -106,18 +107,16 @@ def train_mission(scenario: Scenario, steps: int | None = None, seed: int | None
     torch.set_num_threads(1)
     env = gym.make(MISSION_ENV_ID, scenario=scenario)
     raw: Any = env.unwrapped
-    eval_path, best_path, checkpoint = out_ / "eval.csv", out_ / "policy.safetensors", out_ / "checkpoint.zip"
+    eval_path, best_path = out_ / "eval.csv", out_ / "policy.safetensors"
+    kwargs: dict[str, Any] = dict(batch_size=cfg.batch_size, learning_rate=cfg.learning_rate, gamma=cfg.gamma,
+                                  buffer_size=cfg.buffer_size, learning_starts=cfg.learning_starts, tau=cfg.tau)
+    hyper = {"agent": "sac_mission", **kwargs, "hidden_units": cfg.hidden_units}
+    model: Any = SAC("MlpPolicy", env, seed=seed_, device="cpu", verbose=0,
+                     policy_kwargs=dict(net_arch=[cfg.hidden_units, cfg.hidden_units]), **kwargs)
     if resume:
-        if not checkpoint.is_file():
-            raise MissionError(f"--resume: no checkpoint.zip in {out_}; start a run with --out {out_} first")
-        model: Any = SAC.load(checkpoint, env=env, device="cpu")
-        model.load_replay_buffer(out_ / "replay_buffer.pkl")
+        seed_ = load_checkpoint(model, out_, hyper)  # tensors and arrays only: a crafted folder runs no code
         print(f"resuming {out_} at step {model.num_timesteps}", file=sys.stderr)
     else:
-        model = SAC("MlpPolicy", env, seed=seed_, device="cpu", verbose=0, batch_size=cfg.batch_size,
-                    learning_rate=cfg.learning_rate, gamma=cfg.gamma, buffer_size=cfg.buffer_size,
-                    learning_starts=cfg.learning_starts, tau=cfg.tau,
-                    policy_kwargs=dict(net_arch=[cfg.hidden_units, cfg.hidden_units]))
         eval_path.unlink(missing_ok=True)
     sets = held_out_sets(scenario, cfg.eval_trials, seed_ + EVAL_SEED_OFFSET)
 
@@ -151,8 +150,7 @@ def train_mission(scenario: Scenario, steps: int | None = None, seed: int | None
             if score > self.best:
                 self.best = score
                 policy.save(best_path)
-            model.save(checkpoint)
-            model.save_replay_buffer(out_ / "replay_buffer.pkl")
+            save_checkpoint(model, out_, hyper, seed_)
             print(f"step {self.num_timesteps}: benchmark AUC {res['benchmark']['auc']:.3f}, mission AUC "
                   f"{res['mission']['auc']:.3f}, fallback {res['benchmark']['fallback_fraction']:.2f}/"
                   f"{res['mission']['fallback_fraction']:.2f} (best score {self.best:.3f}, {wall:.0f} s)",
