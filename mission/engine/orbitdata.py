@@ -83,6 +83,24 @@ class OrbitData:
         return cached
 
 
+#: Below this altitude an orbit has re-entered (or SGP4 has left its domain): the mission cannot fly it.
+MIN_ALTITUDE_KM = 100.0
+
+
+def _check_propagation(radius_m: np.ndarray, t_s: np.ndarray, orbit_cfg) -> None:
+    """Refuse a mission whose orbit SGP4 cannot propagate to its end (NaN positions, error codes) or that
+    decays below :data:`MIN_ALTITUDE_KM` before it (only ``t = 0`` is checked when the scenario is read)."""
+    from ..errors import ScenarioError
+
+    where = "orbit.tle_line2" if orbit_cfg.uses_tle else "orbit.altitude_km"
+    value = orbit_cfg.tle_line2 if orbit_cfg.uses_tle else orbit_cfg.altitude_km
+    bad = ~np.isfinite(radius_m) | (radius_m < EARTH_MEAN_RADIUS_M + 1e3 * MIN_ALTITUDE_KM)
+    if np.any(bad):
+        when = float(t_s[np.argmax(bad)]) / 86400.0
+        raise ScenarioError(where, value, f"SGP4 cannot carry the orbit through the mission: it fails or falls below "
+                            f"{MIN_ALTITUDE_KM:g} km after {when:.2f} days; shorten --orbits or use a higher orbit")
+
+
 def orbit_data(orbit_cfg, stations, duration_s: float, step_s: float) -> OrbitData:
     """Propagate the orbit over ``[0, duration_s]`` in day-long chunks and keep the essentials."""
     t, sun, beta, all_passes, ecl, evs, alb, vf = [], [], [], [], [], [], [], []
@@ -93,6 +111,7 @@ def orbit_data(orbit_cfg, stations, duration_s: float, step_s: float) -> OrbitDa
         sun.append(track.sunlit_fraction[sl])
         beta.append(track.beta_deg[sl])
         radius_m = np.linalg.norm(track.position_m[sl], axis=-1)
+        _check_propagation(radius_m, track.t_s[sl], orbit_cfg)
         alb.append(albedo_view_factor(track.position_m[sl], track.sun_position_m[sl]))
         vf.append(nadir_view_factor(radius_m - EARTH_MEAN_RADIUS_M))
         period = track.period_s

@@ -107,6 +107,9 @@ class Satellite:
         self._t_step = 0.0  # start of the next step not yet taken (batch stepping)
         self.signals = {k: env.event() for k in ("eclipse_start", "eclipse_end", "pass_start", "pass_end")}
         self._refresh_bench()
+        if timeline:  # the initial state, at t = 0; then one sample per timeline_step_s, at the end of a step
+            self._sample(0.0)
+            self._next_sample_s = scenario.mission.timeline_step_s
         if stepping == "reference":
             env.process(self.environment())
         env.process(self.orbit_events())
@@ -210,8 +213,8 @@ class Satellite:
         state = self._bench_state(st.bench_C, st.oven_C, self.shock_um, self.bench.position)
         self.bench.optimum_offset_um, self.brightness, self.bench.source_rate_hz = state[0], state[1], state[2]
         self._account(t, dt, state)
-        if t >= self._next_sample_s:
-            self._sample(t)
+        if t + dt >= self._next_sample_s:  # a sample carries the state and the time it holds at: the step's end
+            self._sample(t + dt)
             self._next_sample_s += self.scenario.mission.timeline_step_s
 
     def dissipation_W(self, alignment_W: float = 0.0) -> tuple[float, float]:

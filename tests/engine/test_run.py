@@ -128,3 +128,41 @@ def test_the_mission_aligns_to_its_own_target_above_the_uptime_threshold():
     a = run_mission(sc, "ha", orbits=15).summary
     b = run_mission(lower, "ha", orbits=15).summary
     assert a["uptime"] > b["uptime"]  # stopping above the threshold keeps the source above it for longer
+
+
+def test_a_timeline_row_carries_the_state_at_its_own_time():
+    # issue 9: a row used to carry the state at the end of a 30 s step but the time of its start. Now the
+    # first row is the initial state at t = 0 and each later one the state at the end of the step it closes.
+    import simpy
+
+    from mission.engine.satellite import Satellite
+    from mission.source.model import SourceModel
+
+    sc = load_scenario("scenarios/smoke.yaml")
+    orbit = orbit_for(sc, 1)
+    env = simpy.Environment()
+    sat = Satellite(env, sc, orbit, SourceModel.from_config(sc.source, sc.bench), 1, 3600.0)
+    first = dict(sat.timeline[0])
+    env.run(until=3600.0)
+    sat.sync(3600.0)
+    assert first["time_s"] == 0.0 and first["oven_C"] == pytest.approx(sc.thermal.initial.oven_C)
+    last = sat.timeline[-1]
+    assert last["time_s"] == 3600.0  # a multiple of timeline_step_s (60 s) and the end of the last step
+    assert last["oven_C"] == sat.thermal.state.oven_C and last["state_of_charge"] == sat.battery.soc
+    times = [row["time_s"] for row in sat.timeline]
+    assert times == [60.0 * k for k in range(61)]
+
+
+def test_an_orbit_that_decays_mid_mission_is_refused_before_it_flies():
+    # issue 12: only t = 0 was checked; a TLE that re-enters (an absurd drag term at ~250 km) flew on as NaNs.
+    from sgp4.io import compute_checksum
+
+    from mission.errors import ScenarioError
+    from mission.orbit.config import MICIUS_TLE_LINE1, MICIUS_TLE_LINE2
+
+    l1 = MICIUS_TLE_LINE1[:53] + "+99999-1" + MICIUS_TLE_LINE1[61:68]
+    l2 = MICIUS_TLE_LINE2[:52] + "16.30000000" + MICIUS_TLE_LINE2[63:68]
+    sc = scenario_from_dict({"orbit": {"tle_line1": l1 + str(compute_checksum(l1)), "tle_line2": l2 + str(compute_checksum(l2))}})
+    with pytest.raises(ScenarioError, match=r"^orbit\.tle_line2=.*SGP4 cannot carry the orbit through the mission: it fails or "
+                                            r"falls below 100 km after"):
+        orbit_for(sc, 60)
