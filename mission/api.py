@@ -100,6 +100,7 @@ def simulate(scenario: Scenario | str | Path | Mapping[str, Any] | None = None, 
 
     sc = load_scenario(scenario)
     names = check_names(controllers if controllers is not None else sc.mission.controllers, "controllers")
+    sc.check_windows(names)
     n = sc.mission.orbits if orbits is None else float(orbits)
     if not n > 0:
         raise MissionError(f"orbits={n!r}: must be > 0")

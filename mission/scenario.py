@@ -71,6 +71,17 @@ class Scenario:
         """
         return scenario_from_dict(apply_changes(to_plain(self), changes, _where))
 
+    def check_windows(self, controllers: tuple[str, ...] | list[str]) -> None:
+        """The schedule's windows must fit one step of every controller that will fly (the scenario's
+        ``mission.controllers``, or the ones a command or the API names)."""
+        steps = {"sac": self.controllers.sac.t_step_s, "sac_mission": self.controllers.sac_mission.t_step_s}
+        step = max([steps.get(name, 1.0) for name in controllers] or [1.0])
+        for name in ("max_window_s", "max_alignment_s_per_orbit"):
+            value = getattr(self.schedule, name)
+            if value < step:
+                raise ScenarioError(f"schedule.{name}", value, f"shorter than one controller step ({step:g} s): no "
+                                    f"recalibration could ever make progress; allow at least {step:g} s")
+
     def check_span(self, orbits: float, where: str = "mission.orbits") -> None:
         """A mission of ``orbits`` orbits must fit the shipped ephemeris and :data:`MAX_MISSION_DAYS`."""
         from .orbit.elements import EPHEMERIS_RANGE_UTC, orbit_period_estimate_s, orbit_start_utc
@@ -94,14 +105,8 @@ class Scenario:
         for i, axis in enumerate(self.sweep.grid):
             resolve_path(Scenario, axis.path, f"sweep.grid[{i}].path")
         self.check_span(self.mission.orbits, "mission.orbits")
-        sac = self.controllers.sac
+        self.check_windows(self.mission.controllers)
         s = self.schedule
-        step = sac.t_step_s if "sac" in self.mission.controllers else 1.0
-        for name in ("max_window_s", "max_alignment_s_per_orbit"):
-            value = getattr(s, name)
-            if value < step:
-                raise ScenarioError(f"schedule.{name}", value, f"shorter than one controller step ({step:g} s): no "
-                                    f"recalibration could ever make progress; allow at least {step:g} s")
         floor = s.min_soc if s.min_soc is not None else self.power.min_soc
         if floor >= 1.0:
             raise ScenarioError("schedule.min_soc" if s.min_soc is not None else "power.min_soc", floor,

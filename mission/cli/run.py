@@ -32,6 +32,7 @@ def _controllers(arg: str | None, scenario) -> list[str]:
     from ..controllers.registry import check_names, make_controller, parse_names
 
     names = parse_names(arg) if arg is not None else check_names(scenario.mission.controllers, "mission.controllers")
+    scenario.check_windows(names)  # the windows must fit a step of the controllers that fly, not only the YAML's
     for name in names:
         make_controller(name, scenario)  # fail fast on a missing model before any work
     return names

@@ -98,16 +98,36 @@ class Episode:
         self._gen = controller.run(task, rng)
         self._reply: tuple[float, float, float] | Reading | None = None  # sent back to the controller
         self._refuted_at: tuple[float, float, float] | None = None
+        self._pending: MoveTo | Measure | None = None  # fetched by next_gate_s, not yet executed
+
+    def next_gate_s(self) -> float:
+        """How long the controller's next request counts (0 for a move), fetched but not executed [s].
+
+        The mission's scheduler asks it so that a window ends before a count that would overrun
+        its budget; the request then opens the next window.
+        """
+        if self.done:
+            return 0.0
+        if self._pending is None:
+            try:
+                self._pending = self._gen.send(self._reply)
+            except StopIteration:
+                self._finish()
+                return 0.0
+        return float(self._pending.integration_s) if isinstance(self._pending, Measure) else 0.0
 
     def step(self) -> float:
         """Execute the controller's next request; return its duration [s] (0 when done)."""
         if self.done:
             return 0.0
-        try:
-            request = self._gen.send(self._reply)
-        except StopIteration:
-            self._finish()
-            return 0.0
+        if self._pending is not None:
+            request, self._pending = self._pending, None
+        else:
+            try:
+                request = self._gen.send(self._reply)
+            except StopIteration:
+                self._finish()
+                return 0.0
         res = self.result
         if isinstance(request, MoveTo):
             dt = self.bench.move_to(request.r_um, request.theta_rad, request.z_um)

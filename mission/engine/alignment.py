@@ -130,6 +130,10 @@ class Recalibrator:
                 sat.sync()
                 if not sat.battery.soc >= sat.min_soc:
                     break
+                # A count that would overrun the window waits for the next one (unless it is this window's
+                # first request: a window always makes progress, even when one count exceeds it).
+                if self.env.now > t_open and self.env.now - t_open + episode.next_gate_s() > allowed:
+                    break
                 dt = episode.step()  # on the bench as it is now (synced just above)
                 if dt > 0:
                     sat.add_alignment_s(dt)  # charged to the battery at the next steps

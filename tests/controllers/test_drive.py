@@ -104,3 +104,18 @@ def test_short_lucky_readings_are_confirmed_by_the_referee():
     res = run_trial(Scripted([MoveTo(0.0, 0.0, bench.z0_um), Measure(0.002)]), bench, task, np.random.default_rng(4))
     assert res.aligned
     assert res.time_to_align_s == pytest.approx(res.move_s + 0.002 + 10_000 / task.target_rate_hz)
+
+
+def test_the_next_gate_is_known_before_it_runs_and_runs_unchanged():
+    # The mission's scheduler asks how long the next count takes (so that a window ends before a count that
+    # would overrun it); asking fetches the request without executing it, and the next step executes exactly it.
+    bench, task = _setup()
+    episode = Episode(Scripted([Measure(10.0), MoveTo(40.0, 1.0, 1100.0), Measure(5.0)]), bench, task,
+                      np.random.default_rng(0))
+    assert episode.next_gate_s() == 10.0 and episode.next_gate_s() == 10.0  # asking twice fetches once
+    assert episode.result.measurements == 0 and episode.clock_s == 0.0  # nothing ran
+    assert episode.step() == pytest.approx(10.0) and episode.result.measurements == 1
+    assert episode.next_gate_s() == 0.0  # a move counts nothing
+    assert episode.step() == pytest.approx(100 / 50 + 0.5) and episode.result.moves == 1
+    assert episode.next_gate_s() == 5.0 and episode.step() == pytest.approx(5.0)
+    assert episode.next_gate_s() == 0.0 and episode.done  # the script ended while being asked

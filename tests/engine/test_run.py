@@ -166,3 +166,4 @@ def test_an_orbit_that_decays_mid_mission_is_refused_before_it_flies():
     with pytest.raises(ScenarioError, match=r"^orbit\.tle_line2=.*SGP4 cannot carry the orbit through the mission: it fails or "
                                             r"falls below 100 km after"):
         orbit_for(sc, 60)
+
