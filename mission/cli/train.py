@@ -12,6 +12,7 @@ import json
 import sys
 from pathlib import Path
 
+from ..scenario import parse_assignments
 from . import Formatter, Parser, add_force_option, apply_flags, claim_out, guarded, scenario_with_sets, stamp
 
 __all__ = ["main"]
@@ -41,6 +42,11 @@ def _parser(prog: str | None = None) -> argparse.ArgumentParser:
     parser.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
                         help="change a scenario field, e.g. --set benchmark.trials=50; a bare KEY is controllers.sac.KEY "
                              "(e.g. --set gamma=0.9)")
+    parser.add_argument("--tensorboard", default=None, metavar="DIR", help="also log the training to TensorBoard in DIR "
+                        "(the 'tensorboard' extra)")
+    parser.add_argument("--hyperparams", default=None, metavar="FILE",
+                        help="a YAML file of the agent's settings (RL Zoo style: {learning_rate: 3.0e-4, batch_size: 128}), "
+                             "applied before --set")
     parser.add_argument("--agent", choices=("sac", "sac_mission"), default="sac",
                         help="sac: the paper's MDP (controllers.sac); sac_mission: the mission-grade agent "
                              "(controllers.sac_mission, FiberAlignMission-v0, with its curriculum)")
@@ -50,6 +56,17 @@ def _parser(prog: str | None = None) -> argparse.ArgumentParser:
     return parser
 
 
+def _with_hyperparams(scenario, path: str, section: str):
+    """The scenario with the agent's fields from a YAML file (a mapping of field: value), validated like --set."""
+    from ..errors import MissionError
+    from ..yamlio import read_yaml_file
+
+    data = read_yaml_file(path, "hyperparameter")
+    if not isinstance(data, dict):
+        raise MissionError(f"--hyperparams {path}: a YAML mapping of {section} fields, e.g. learning_rate: 3.0e-4")
+    return scenario.replace(f"--hyperparams {path}", **{f"{section}.{k}": v for k, v in data.items()})
+
+
 @guarded
 def main(argv: list[str] | None = None, prog: str | None = None) -> int:
     """Train, evaluating and checkpointing as it goes; print a one-line JSON summary."""
@@ -57,8 +74,12 @@ def main(argv: list[str] | None = None, prog: str | None = None) -> int:
     args = _parser(prog).parse_args(argv)
     section = f"controllers.{args.agent}"
     sets = [item if "." in item.split("=", 1)[0] else f"{section}.{item.strip()}" for item in args.set]
-    scenario = apply_flags(scenario_with_sets(args.scenario, sets),
-                           {"--steps": (f"{section}.total_steps", args.steps), "--seed": ("seed", args.seed)})
+    scenario = scenario_with_sets(args.scenario, [])
+    if args.hyperparams:  # the file first, then --set on top of it
+        scenario = _with_hyperparams(scenario, args.hyperparams, section)
+    if sets:
+        scenario = scenario.replace("--set", **parse_assignments(sets))
+    scenario = apply_flags(scenario, {"--steps": (f"{section}.total_steps", args.steps), "--seed": ("seed", args.seed)})
     from ..rl.train import train  # needs the rl extra; a one-line error without it
     from ..rl.train_mission import train_mission
 
@@ -69,6 +90,7 @@ def main(argv: list[str] | None = None, prog: str | None = None) -> int:
             result = train_mission(scenario, out=out, export=export, argv=argv, resume=args.resume is not None)
         else:
             result = train(scenario, out=out, resume=Path(args.resume) if args.resume else None, export=export,
-                           sb3_defaults=args.sb3_defaults, progress=not args.quiet, argv=argv)
+                           sb3_defaults=args.sb3_defaults, progress=not args.quiet, argv=argv,
+                           tensorboard=Path(args.tensorboard) if args.tensorboard else None)
     print(json.dumps(result, default=str))
     return 0

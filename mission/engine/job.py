@@ -59,6 +59,8 @@ def mission_job(scenario: Scenario, controllers: Sequence[str], seed: int, orbit
         run.results.append(run_mission(scenario, name, seed, orbits, orbit, progress=progress))
         run.wall_s[name] = time.perf_counter() - t1
         write_mission_outputs(out, scenario, run.results, orbit, figures_too=False)  # keep what is finished
+    if on_start is not None:
+        on_start("writing the report")
     write_mission_outputs(out, scenario, run.results, orbit, figures_too=True)
     run.total_s = time.perf_counter() - t0
     return run

@@ -62,7 +62,8 @@ def _meta(cfg: SACConfig, scenario: Scenario, argv: Sequence[str], seed: int, st
 
 def train(scenario: Scenario, steps: int | None = None, seed: int | None = None, out: Path | None = None,
           resume: Path | None = None, export: Path | None = None,
-          sb3_defaults: bool = False, progress: bool = True, argv: Sequence[str] = ()) -> dict[str, Any]:
+          sb3_defaults: bool = False, progress: bool = True, argv: Sequence[str] = (),
+          tensorboard: Path | None = None) -> dict[str, Any]:
     """Train SAC on ``mission/FiberAlign-v0``, evaluating, checkpointing and keeping the best policy.
 
     Args:
@@ -74,6 +75,7 @@ def train(scenario: Scenario, steps: int | None = None, seed: int | None = None,
         export: also write the best policy here (weights only, + ``.json`` and ``.train.csv``).
         sb3_defaults: stable-baselines3's SAC defaults instead of Table S1 (for comparison).
         progress: show SB3's progress bar.
+        tensorboard: also log the training to this TensorBoard folder (the ``tensorboard`` extra).
         argv: the command line, for provenance.
 
     Returns:
@@ -108,7 +110,13 @@ def train(scenario: Scenario, steps: int | None = None, seed: int | None = None,
     )
     hyper = {"sb3_defaults": sb3_defaults, **{k: v for k, v in kwargs.items() if k != "policy_kwargs"},
              "hidden_units": cfg.hidden_units}
-    model = SAC("MlpPolicy", env, seed=seed, device="cpu", verbose=0, **kwargs)
+    if tensorboard is not None:
+        try:
+            import tensorboard as _tb  # noqa: F401  (SB3 writes through torch's SummaryWriter, which needs it)
+        except ImportError:
+            raise MissionError("--tensorboard needs the 'tensorboard' extra: pip install -e '.[tensorboard]'") from None
+    model = SAC("MlpPolicy", env, seed=seed, device="cpu", verbose=0,
+                tensorboard_log=str(tensorboard) if tensorboard is not None else None, **kwargs)
     if resume:
         seed = load_checkpoint(model, out, hyper)  # weights and arrays only: a crafted folder runs no code
         print(f"resuming {out} at step {model.num_timesteps}", file=sys.stderr)

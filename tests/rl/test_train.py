@@ -84,3 +84,31 @@ def test_train_with_its_progress_bar(tmp_path):
                           cwd=ROOT, capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stderr[-2000:]
     assert json.loads(proc.stdout.strip().splitlines()[-1])["steps"] == 60
+
+
+def test_hyperparameters_from_a_yaml_file_then_set(tmp_path):
+    # issue 13: the agent's settings readable from an RL Zoo style YAML file; --set applies on top of it.
+    hp = tmp_path / "hp.yaml"
+    hp.write_text("learning_rate: 1.0e-3\nbatch_size: 16\nhidden_units: 16\n")
+    out = tmp_path / "hp_run"
+    proc = _train("--steps", "60", "--out", str(out), "--hyperparams", str(hp), "--set", "batch_size=24")
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    import yaml
+
+    sac = yaml.safe_load((out / "scenario.resolved.yaml").read_text())["controllers"]["sac"]
+    assert sac["learning_rate"] == 1e-3 and sac["hidden_units"] == 32 and sac["batch_size"] == 24  # --set wins over the file
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("learning_rat: 1\n")
+    proc = _train("--steps", "10", "--out", str(tmp_path / "x"), "--hyperparams", str(bad))
+    assert proc.returncode == 2 and "did you mean 'learning_rate'?" in proc.stderr and "Traceback" not in proc.stderr
+
+
+def test_tensorboard_logging(tmp_path):
+    proc = _train("--steps", "60", "--out", str(tmp_path / "tb_run"), "--tensorboard", str(tmp_path / "tb"))
+    try:
+        import tensorboard  # noqa: F401
+    except ImportError:
+        assert proc.returncode == 2 and "needs the 'tensorboard' extra" in proc.stderr
+        return
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert list((tmp_path / "tb").rglob("events.out.tfevents.*"))  # SB3 wrote its scalars
