@@ -85,9 +85,11 @@ def main() -> int:
     parser.add_argument("--seed", type=int, default=None, help="default: the scenario's")
     args = parser.parse_args()
     names = [c for c in args.controllers.split(",") if c]
-    if "sac" in names and not (ROOT / "models" / "sac_leo.safetensors").is_file():
+    from mission.controllers.sac import SHIPPED_POLICIES
+
+    if "sac" in names and not (SHIPPED_POLICIES / "sac_leo.safetensors").is_file():
         names.remove("sac")
-        print("note: models/sac_leo.safetensors is missing: sac left out")
+        print("note: the shipped sac_leo.safetensors is missing: sac left out")
     t0 = time.perf_counter()
     with cf.ProcessPoolExecutor(args.workers) as pool:
         rows = list(pool.map(_fly, [args.scenario] * len(names), names, [args.days] * len(names), [args.seed] * len(names)))

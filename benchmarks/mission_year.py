@@ -10,7 +10,7 @@ process; the workers report theirs with each result). Every task is one controll
 continuous mission of the whole length (the sweep's default), so the two controllers run side
 by side on the two workers; a worker's memory grows with the orbit it holds (~10 MB per
 1,000 orbits), not with a timeline (sweep tasks keep none). ``--chunk-orbits C`` measures the
-old cut into independent segments instead. Without ``models/sac_leo.safetensors`` it measures ``ha,oracle``
+old cut into independent segments instead. Without the shipped ``sac_leo.safetensors`` it measures ``ha,oracle``
 instead, and says so.
 """
 
@@ -39,9 +39,11 @@ def main() -> int:
     parser.add_argument("--keep", default=None, help="keep the run folders under this directory")
     args = parser.parse_args()
     controllers = args.controllers
-    if "sac" in controllers.split(",") and not (ROOT / "models" / "sac_leo.safetensors").is_file():
+    from mission.controllers.sac import SHIPPED_POLICIES
+
+    if "sac" in controllers.split(",") and not (SHIPPED_POLICIES / "sac_leo.safetensors").is_file():
         controllers = ",".join("oracle" if c == "sac" else c for c in controllers.split(","))
-        print(f"note: models/sac_leo.safetensors is not there yet: measuring {controllers} instead of {args.controllers}")
+        print(f"note: the shipped sac_leo.safetensors is not there: measuring {controllers} instead of {args.controllers}")
     base = Path(args.keep) if args.keep else Path(tempfile.mkdtemp(prefix="mission_year_"))
     rows = []
     for n in [float(x) for x in args.lengths.split(",")]:
