@@ -7,8 +7,7 @@ experiment). The physics lives in :mod:`mission.source`, :mod:`mission.orbit` an
 :mod:`mission.engine`; the command line in :mod:`mission.cli` (``mission --help``).
 """
 
-from typing import Any
-
+from ._lazy import lazy_exports
 from ._version import __version__
 from .errors import MissionError, ModelFileError, ScenarioError
 
@@ -22,12 +21,7 @@ _API = {"BenchmarkResult": "api", "SimulationResult": "api", "benchmark": "api",
         "simulate": "api", "Scenario": "scenario"}
 
 
-def __getattr__(name: str) -> Any:
-    if name in _API:
-        import importlib
-
-        return getattr(importlib.import_module(f".{_API[name]}", __name__), name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+__getattr__, _ = lazy_exports(__name__, _API)
 
 
 def _register_env_if_gymnasium_is_loaded() -> None:

@@ -7,8 +7,7 @@ Pure models: floats and numpy arrays in, no simulation framework.
 
 from __future__ import annotations
 
-import importlib
-from typing import Any
+from .._lazy import lazy_exports
 
 #: Public names and the submodule each lives in, imported on first use so that importing
 #: the package (e.g. for its config) stays cheap.
@@ -32,10 +31,4 @@ _EXPORTS = {
     "structure_load_W": "loads",
 }
 
-__all__ = sorted(_EXPORTS)
-
-
-def __getattr__(name: str) -> Any:
-    if name in _EXPORTS:
-        return getattr(importlib.import_module(f".{_EXPORTS[name]}", __name__), name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+__getattr__, __all__ = lazy_exports(__name__, _EXPORTS)
