@@ -81,7 +81,8 @@ class SACConfig:
     """The SAC agent, its MDP and its training (defaults: the paper's Table S1 where it has one)."""
 
     model_path: str = spec("models/sac_leo.safetensors", doc="trained policy (weights only) used by the benchmark and the mission; "
-                           "a JSON file of the same name + .json describes it")
+                           "a JSON file of the same name + .json describes it; a path that does not exist but names a "
+                           "shipped policy (sac_leo.safetensors) is the copy inside the package")
     t_step_s: float = spec(31.0, doc="counting time of one MDP step [s] (Table S1: 31)", gt=0)
     r_step_max_um: float = spec(72.0, doc="largest radial step [um] (Table S1: 72)", gt=0)
     theta_step_max_rad: float = spec(math.pi, doc="largest angular step [rad] (Methods: pi)", gt=0)
