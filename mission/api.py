@@ -90,7 +90,8 @@ def simulate(scenario: Scenario | str | Path | Mapping[str, Any] | None = None, 
         controllers: registry names (default: the scenario's ``mission.controllers``).
         orbits: orbits to simulate (default: ``mission.orbits``).
         seed: the run's seed (default: the scenario's).
-        out: also write the run folder (tables, figures, ``report.html``) here.
+        out: also write the run folder (tables, figures, ``report.html``) here; a folder that holds
+            another run is refused (:mod:`mission.reporting.outdir`).
     """
     import pandas as pd
 
@@ -107,8 +108,10 @@ def simulate(scenario: Scenario | str | Path | Mapping[str, Any] | None = None, 
     seed = sc.seed if seed is None else int(seed)
     if out is not None:
         from .engine.job import mission_job
+        from .reporting.outdir import claim
 
-        run = mission_job(sc, names, seed, n, Path(out), argv=["(python API)"])
+        with claim(out, "run", command="mission.simulate (python API)"):  # one run per folder, as the commands
+            run = mission_job(sc, names, seed, n, Path(out), argv=["(python API)"])
         results, orbit = run.results, run.orbit
     else:
         orbit = orbit_for(sc, n)
@@ -156,8 +159,10 @@ def benchmark(scenario: Scenario | str | Path | Mapping[str, Any] | None = None,
     seed = sc.seed if seed is None else int(seed)
     if out is not None:
         from .experiment.job import benchmark_job
+        from .reporting.outdir import claim
 
-        run = benchmark_job(sc, names, n, seed, Path(out), workers=workers, progress=False, argv=["(python API)"])
+        with claim(out, "benchmark", command="mission.benchmark (python API)"):
+            run = benchmark_job(sc, names, n, seed, Path(out), workers=workers, progress=False, argv=["(python API)"])
         return BenchmarkResult(run.trials, run.auc)
     table = run_benchmark(sc, names, n, seed, workers=workers, progress=False)
     return BenchmarkResult(table, auc_table(table, sc.benchmark.time_limit_s))

@@ -62,3 +62,11 @@ def test_the_example_script_runs(root):
                           cwd=root)
     assert proc.returncode == 0, proc.stderr[-2000:]
     assert "samples in the first hour" in proc.stdout and "auc" in proc.stdout
+
+
+def test_an_output_folder_holds_one_run_from_the_api_too(tmp_path, smoke_path):
+    out = tmp_path / "run"
+    r = mission.simulate(smoke_path, controllers=["oracle"], orbits=0.3, out=out)
+    assert (out / "summary.csv").is_file() and len(r.summary) == 1
+    with pytest.raises(mission.MissionError, match="already holds the outputs of another run"):
+        mission.simulate(smoke_path, controllers=["oracle"], orbits=0.3, out=out)
