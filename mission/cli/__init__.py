@@ -43,8 +43,11 @@ def guarded(main: Callable[..., int]) -> Callable[..., int]:
         except OSError as exc:  # a full disk, a read-only folder, a path that is a file: one line with the path
             where = exc.filename or "a file"
             what = exc.strerror or type(exc).__name__
-            print(f"error: {where}: {what}; free some space or choose another folder with --out "
-                  "(finished outputs are kept)", file=sys.stderr)
+            if isinstance(exc, (FileNotFoundError, PermissionError, IsADirectoryError, NotADirectoryError)):
+                fix = "check the path and its permissions"
+            else:
+                fix = "free some space or choose another folder with --out (finished outputs are kept)"
+            print(f"error: {where}: {what}; {fix}", file=sys.stderr)
             return EXIT_USAGE
 
     return wrapper
