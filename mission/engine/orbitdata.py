@@ -63,6 +63,23 @@ class OrbitData:
                 return True
         return False
 
+    def pass_overlap_s(self, t0_s: float, t1_s: float) -> float:
+        """Time within ``[t0_s, t1_s)`` that some station sees the satellite [s] (overlapping passes once)."""
+        starts = self.__dict__.get("_starts_list")
+        if starts is None:
+            self.in_pass(t0_s)  # builds the sorted start list
+            starts = self.__dict__["_starts_list"]
+        i = bisect.bisect_right(starts, t1_s)
+        spans = sorted((max(p.start_s, t0_s), min(p.end_s, t1_s)) for p in self.passes[max(0, i - 4):i]
+                       if p.end_s > t0_s and p.start_s < t1_s)
+        total, edge = 0.0, t0_s
+        for a, b in spans:  # the union of the passes inside the interval
+            a = max(a, edge)
+            if b > a:
+                total += b - a
+                edge = b
+        return total
+
     def next_pass_start(self, t_s: float) -> float:
         """Start of the next pass after ``t_s`` [s] (inf if none)."""
         starts = self._starts

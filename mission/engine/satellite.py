@@ -280,11 +280,12 @@ class Satellite:
             up["all"] += dt
         if self._held:
             self.travel_held_s += dt
-        if self.orbit.in_pass(t):
-            up["pass_total"] += dt
+        seen = self.orbit.pass_overlap_s(t, t + dt)  # the exact time in passes, not whole steps
+        if seen > 0.0:
+            up["pass_total"] += seen
             if ok:
-                up["pass"] += dt
-            self.pairs_in_passes += rate * eff * dt
+                up["pass"] += seen
+            self.pairs_in_passes += rate * eff * seen
 
     def _sample(self, t: float) -> None:
         s = self.thermal.state

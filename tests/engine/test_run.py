@@ -167,3 +167,19 @@ def test_an_orbit_that_decays_mid_mission_is_refused_before_it_flies():
                                             r"falls below 100 km after"):
         orbit_for(sc, 60)
 
+
+
+def test_pass_time_is_the_exact_union_of_the_passes_not_whole_steps():
+    # issue 9: pass time was counted in 30 s steps. It is now the time some station sees the satellite, the
+    # stations' overlapping passes counted once: checked against the union of the pass intervals, to a microsecond.
+    sc = load_scenario("scenarios/leo.yaml")
+    orbit = orbit_for(sc, 15)
+    duration = 15 * orbit.period_s
+    union, edge = 0.0, 0.0
+    for start, end in sorted((p.start_s, min(p.end_s, duration)) for p in orbit.passes if p.start_s < duration):
+        start = max(start, edge)
+        if end > start:
+            union, edge = union + end - start, end
+    summary = run_mission(sc, "oracle", orbits=15, orbit=orbit).summary
+    assert summary["pass_time_s"] == pytest.approx(union, abs=1e-6)
+    assert union % 30.0 != 0.0  # not a whole number of 30 s steps
