@@ -29,33 +29,16 @@ as a training backend; stable-baselines3 stays the only one.
 
 import argparse
 import os
-import time
 
 os.environ.setdefault("XLA_FLAGS", "--xla_cpu_multi_thread_eigen=false intra_op_parallelism_threads=1")
 os.environ.setdefault("JAX_PLATFORMS", "cpu")
 
 import gymnasium as gym  # noqa: E402
 import torch  # noqa: E402
-from stable_baselines3.common.callbacks import BaseCallback  # noqa: E402
+from training_throughput import Clock  # noqa: E402  (this folder is on sys.path when run as a script)
 
 import mission.rl  # noqa: E402,F401  (registers the environment ids)
 from mission.controllers.config import SACConfig  # noqa: E402
-
-
-class Clock(BaseCallback):
-    """Steps per second from step ``start`` on."""
-
-    def __init__(self, start):
-        super().__init__()
-        self.start, self.t0, self.n0 = start, None, None
-
-    def _on_step(self):
-        if self.num_timesteps == self.start:
-            self.t0, self.n0 = time.perf_counter(), self.num_timesteps
-        return True
-
-    def rate(self):
-        return (self.num_timesteps - self.n0) / (time.perf_counter() - self.t0)
 
 
 def settings():

@@ -15,11 +15,13 @@ import torch
 from stable_baselines3 import SAC
 from stable_baselines3.common.callbacks import BaseCallback
 
-import mission.controllers  # noqa: F401
+import mission.rl  # noqa: F401  (registers mission/FiberAlign-v0; mission.controllers no longer does)
 from mission.controllers.config import SACConfig
 
 
 class Clock(BaseCallback):
+    """Steps per second from step ``start`` on (also used by benchmarks/sbx_vs_sb3.py)."""
+
     def __init__(self, start):
         super().__init__()
         self.start, self.t0, self.n0 = start, None, None

@@ -15,12 +15,11 @@ from pathlib import Path
 from typing import TYPE_CHECKING, NoReturn
 
 from ..errors import MissionError
-from ..reporting.provenance import write_provenance
 
 if TYPE_CHECKING:
     from ..scenario import Scenario
 
-__all__ = ["guarded", "write_provenance", "EXIT_USAGE", "EXIT_INTERRUPTED", "add_set_option", "scenario_with_sets", "Formatter", "Parser", "apply_flags",
+__all__ = ["guarded", "EXIT_USAGE", "EXIT_INTERRUPTED", "add_set_option", "scenario_with_sets", "Formatter", "Parser", "apply_flags",
            "check_workers", "add_force_option", "stamp", "claim_out"]
 
 EXIT_USAGE = 2
