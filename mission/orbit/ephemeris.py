@@ -69,6 +69,9 @@ def load_timescale():
 def load_ephemeris():
     """The JPL DE421 ephemeris (1900-2050) from ``skyfield-data``, loaded without network.
 
+    Every segment is read in before it is returned, so that processes forked afterwards never
+    read the file (they would share its offset).
+
     Raises:
         MissionError: if the file is missing from the skyfield-data install.
     """
@@ -84,7 +87,15 @@ def load_ephemeris():
     loader = Loader(folder, verbose=False, expire=False)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        return loader(DE421_FILE)
+        kernel = loader(DE421_FILE)
+    # jplephem reads each segment's header on first use with seek() + read() on the kernel's one
+    # file object. A process forked after this (a sweep's workers) shares that file's offset with
+    # its siblings, and two first uses at once read each other's bytes ("cannot reshape array",
+    # "buffer is too small"). Read every header now: later evaluations only use the memory map,
+    # which needs no offset.
+    for segment in kernel.spk.segments:
+        segment.compute(0.5 * (segment.start_jd + segment.end_jd))
+    return kernel
 
 
 def sun_ra_dec_deg(utc: datetime) -> tuple[float, float]:

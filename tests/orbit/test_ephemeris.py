@@ -75,3 +75,30 @@ def test_missing_ephemeris_file_is_a_clear_mission_error(monkeypatch, tmp_path):
             ephemeris.load_ephemeris()
     finally:
         ephemeris.load_ephemeris.cache_clear()
+
+
+def test_loaded_ephemeris_never_reads_its_file_again():
+    """After load_ephemeris() a position reads the memory map only, never the file object.
+
+    A sweep's workers are forked after the ephemeris is loaded and share the file's offset: a
+    seek() + read() in two of them at once read each other's bytes (a worker failed with
+    "cannot reshape array of size 144320 into shape (0,0)"). Every body any run asks for,
+    at the start, middle and end of DE421, must come without a read.
+    """
+    from mission.orbit.ephemeris import load_ephemeris, load_timescale
+
+    eph, ts = load_ephemeris(), load_timescale()
+    daf = eph.spk.daf
+
+    class NoReads:
+        def __getattr__(self, name):
+            raise AssertionError(f"the ephemeris file was used after loading ({name})")
+
+    saved, daf.file = daf.file, NoReads()
+    try:
+        for jd in (2415020.5 + 1, 2451545.0, 2469807.5 - 1):
+            t = ts.tt_jd(jd)
+            for body in ("sun", "moon", "earth"):
+                assert np.all(np.isfinite(eph[body].at(t).position.m))
+    finally:
+        daf.file = saved
