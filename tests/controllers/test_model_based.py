@@ -165,3 +165,40 @@ def test_first_a_count_then_without_signal_the_search_starts_on_axis_at_z0(scena
     req = gen.send(Reading(int(bench.detector.rate(0.0) * first.integration_s), first.integration_s, bench.position))
     assert isinstance(req, MoveTo)  # no signal: the coarse search moves
     assert req.z_um == pytest.approx(source.coupling.optimum_z_um) and req.r_um == 0.0
+
+
+def test_fit_reaches_the_map_that_slsqp_reaches(source, model):
+    """Projected Fisher scoring against a general-purpose optimiser (scipy's SLSQP) on the same posterior.
+
+    Random probe sets (3-40 points, some past the plain-float limit of 16), random truths, gates
+    and priors, bounds that sometimes hold the amplitude: the scoring's -log posterior is never
+    worse than SLSQP's by more than 1e-6 (SLSQP's own stopping tolerance), from the same start.
+    """
+    from scipy.optimize import minimize
+
+    z0 = source.coupling.optimum_z_um
+    rng = np.random.default_rng(3)
+    worse = []
+    for _ in range(60):
+        truth = np.array([rng.normal(0, 6), rng.normal(0, 6), z0 + rng.normal(0, 200), rng.normal(0, 0.1)])
+        n = int(rng.integers(3, 41))
+        pts = np.column_stack([truth[0] + rng.normal(0, 8, n), truth[1] + rng.normal(0, 8, n),
+                               truth[2] + rng.normal(0, 300, n)])
+        gates = rng.uniform(0.01, 2.0, n)
+        counts = rng.poisson(model.rate(pts, truth) * gates)
+        mean = np.array([0.0, 0.0, z0, 0.0])
+        sig = np.array([30.0, 30.0, 300.0, rng.choice([0.05, 0.3])])
+        bounds = [(-200, 200), (-200, 200), (z0 - 3000, z0 + 3000), (-3.0, rng.choice([0.0, 1.0]))]
+        start = mean + np.array([rng.normal(0, 5), rng.normal(0, 5), rng.normal(0, 100), 0.0])
+        _, ours = model.fit(pts, counts, gates, [start], mean, sig, bounds)
+
+        def posterior(th):
+            m = model.rate(pts, th)
+            z = (th - mean) / sig
+            return float(np.sum(gates * m - counts * np.log(gates * m)) + 0.5 * z @ z)
+
+        scale = np.array([1.0, 1.0, 0.1 * model.rayleigh_um, 0.05])
+        ref = minimize(lambda u: posterior(u * scale), start / scale, method="SLSQP",
+                       bounds=[(lo / s, hi / s) for (lo, hi), s in zip(bounds, scale)])
+        worse.append(ours - ref.fun)
+    assert max(worse) < 1e-6, f"scoring ended above SLSQP's optimum by up to {max(worse):.3g}"
