@@ -44,6 +44,7 @@ share their random numbers. Pure numpy: the SimPy processes of :mod:`mission.eng
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Literal
@@ -226,14 +227,15 @@ class Mount:
         self._kick = np.zeros(3)
 
     def _samples(self, k: int) -> np.ndarray:
-        # Imported here, not at the top: scipy.signal would more than double the cost of importing
-        # the scenario schema (which imports this module for DisturbanceConfig).
-        from scipy.signal import lfilter
-
         while self._newest < k:
             noise = self.rng.standard_normal((self.block, 3)) * self._noise
-            # x[n] = a x[n-1] + noise[n]: the exact OU recursion, run by a first-order filter.
-            steps = lfilter([1.0], [1.0, -self._a], noise, axis=0, zi=(self._a * self._last)[None, :])[0]
+            # x[n] = noise[n] + a x[n-1]: the exact OU recursion, the same floating-point operations
+            # in the same order as scipy.signal.lfilter([1], [1, -a], ...) (tested), without the
+            # ~0.5 s that importing scipy.signal costs every process (a sweep's every worker).
+            a = self._a
+            steps = np.column_stack([
+                list(itertools.accumulate(noise[:, j].tolist(), lambda x, e: e + a * x, initial=float(self._last[j])))[1:]
+                for j in range(3)])
             self._newest += 1
             self._blocks[self._newest] = np.vstack([self._last, steps])
             self._last = steps[-1]

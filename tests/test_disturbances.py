@@ -133,6 +133,22 @@ def test_the_mount_gives_the_same_offset_however_it_is_asked():
     assert (k.offset_at(600.0 + cfg.tau_s) - calm.offset_at(600.0 + cfg.tau_s))[2] == pytest.approx(100 / np.e, rel=1e-9)
 
 
+def test_the_creep_is_the_first_order_recursion_that_lfilter_runs():
+    """The creep samples equal scipy.signal.lfilter's x[n] = e[n] + a x[n-1] (run block by block) bit for bit."""
+    from scipy.signal import lfilter
+
+    cfg = DisturbanceConfig(relaxation_time_h=2.0, creep_lateral_sigma_um=3.0, creep_axial_sigma_um=7.0)
+    mount = Mount(cfg, stream(9, CREEP), 30.0, block=50)
+    ours = np.vstack([mount._samples(k)[1:] for k in range(4)])
+    rng, last, ref = stream(9, CREEP), np.zeros(3), []
+    a, b = np.exp(-30.0 / cfg.tau_s), np.sqrt(-np.expm1(-60.0 / cfg.tau_s))  # Gillespie 1996, eq. 1.3
+    for _ in range(4):  # one filter per block, started from the block before (zi = a x[-1])
+        noise = rng.standard_normal((50, 3)) * (b * np.array([3.0, 3.0, 7.0]))
+        ref.append(lfilter([1.0], [1.0, -a], noise, axis=0, zi=(a * last)[None, :])[0])
+        last = ref[-1][-1]
+    assert np.array_equal(ours, np.vstack(ref))
+
+
 # --- the stage's travel ------------------------------------------------------------------------
 
 
