@@ -45,11 +45,10 @@ __all__ = [
 ]
 
 
-# Cap quadrature: Gauss-Legendre in the central angle, midpoint in azimuth. The integrand has
-# a kink at the terminator, so convergence is algebraic there; 96 x 192 nodes agree with
-# 384 x 768 to < 1e-6 at every zenith angle (design/earth_loads.md).
+# Cap quadrature: Gauss-Legendre in the central angle; the azimuth is integrated in closed
+# form (albedo_view_factor_cap), so the terminator's kink costs nothing. 96 rings agree with
+# 384 to < 1e-6 at every zenith angle (design/earth_loads.md; tested).
 _N_RING = 96
-_N_AZIMUTH = 192
 # Table resolution (see albedo_view_factor for the interpolation error).
 _ZENITH_STEP_DEG = 0.25
 _ALTITUDE_STEP_M = 10_000.0
@@ -85,20 +84,28 @@ def subsatellite_zenith_rad(position_m, sun_position_m):
 
 
 def albedo_view_factor_cap(zenith_rad, altitude_m, earth_radius_m: float = EARTH_MEAN_RADIUS_M,
-                           n_ring: int = _N_RING, n_azimuth: int = _N_AZIMUTH,
-                           sunlit_only: bool = True) -> np.ndarray:
+                           n_ring: int = _N_RING, sunlit_only: bool = True) -> np.ndarray:
     """The albedo view factor ``K`` by quadrature over the visible cap (module doc).
 
     The satellite is on the z axis at ``r = R + h``; the Sun is in the x-z plane at
     ``zenith_rad`` from z. A ground point at central angle ``lam`` and azimuth ``phi`` has
-    ``cos zeta = sin lam cos phi sin z + cos lam cos z``, ``d^2 = r^2 + R^2 - 2 r R cos lam``,
-    ``cos beta_e = (r cos lam - R)/d``, ``cos beta_p = (r - R cos lam)/d``, ``dA = R^2 sin lam``.
+    ``cos zeta = a cos phi + b`` with ``a = sin lam sin z``, ``b = cos lam cos z``,
+    ``d^2 = r^2 + R^2 - 2 r R cos lam``, ``cos beta_e = (r cos lam - R)/d``,
+    ``cos beta_p = (r - R cos lam)/d``, ``dA = R^2 sin lam``. Only ``cos zeta`` depends on
+    ``phi``, and its sunlit part integrates in closed form over a ring::
+
+        int_0^2pi max(0, a cos phi + b) dphi = 2 pi b                    (b >= a: all sunlit)
+                                             = 0                         (b <= -a: all dark)
+                                             = 2 (b phi0 + a sin phi0)   (else; cos phi0 = -b / a)
+
+    so the azimuth is exact (the terminator's kink is where the cut falls) and only the ring
+    angle is a quadrature (Gauss-Legendre, ``n_ring`` nodes).
 
     Args:
         zenith_rad: solar zenith angle(s) at the sub-satellite point [rad], any shape.
         altitude_m: plate altitude [m], scalar.
         earth_radius_m: sphere radius [m].
-        n_ring, n_azimuth: quadrature nodes in central angle and azimuth.
+        n_ring: quadrature nodes in central angle.
         sunlit_only: ``False`` drops the ``max(0, cos zeta)`` factor, which gives ``F`` (a check).
 
     Returns:
@@ -110,22 +117,21 @@ def albedo_view_factor_cap(zenith_rad, altitude_m, earth_radius_m: float = EARTH
     x, w = np.polynomial.legendre.leggauss(n_ring)
     lam = 0.5 * lam0 * (x + 1.0)
     w_lam = 0.5 * lam0 * w
-    phi = (np.arange(n_azimuth) + 0.5) * (2.0 * math.pi / n_azimuth)
-    w_phi = 2.0 * math.pi / n_azimuth
     cl, sl = np.cos(lam), np.sin(lam)
     d2 = r * r + R * R - 2.0 * r * R * cl
     # Geometric kernel per ring: cos(beta_e) cos(beta_p) / d^2 * dA / pi (the d's give d^4).
-    kern = (r * cl - R) * (r - R * cl) / (d2 * d2) * R * R * sl * w_lam * w_phi / math.pi
+    kern = (r * cl - R) * (r - R * cl) / (d2 * d2) * R * R * sl * w_lam / math.pi
     z = np.asarray(zenith_rad, dtype=float)
     if not sunlit_only:
-        return np.full(z.shape, kern.sum() * n_azimuth)
-    zf = z.reshape(-1)
-    out = np.empty(zf.size)
-    cphi = np.cos(phi)
-    for k, zk in enumerate(zf):
-        cos_zeta = np.outer(sl, cphi) * math.sin(zk) + (cl * math.cos(zk))[:, None]
-        out[k] = float(kern @ np.maximum(cos_zeta, 0.0).sum(axis=1))
-    return out.reshape(z.shape)
+        return np.full(z.shape, 2.0 * math.pi * kern.sum())
+    zf = z.reshape(-1, 1)
+    a = sl[None, :] * np.abs(np.sin(zf))  # >= 0; the integral is even in a
+    b = cl[None, :] * np.cos(zf)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        phi0 = np.arccos(np.clip(-b / a, -1.0, 1.0))
+    ring = np.where(b >= a, 2.0 * math.pi * b,
+                    np.where(b <= -a, 0.0, 2.0 * (b * phi0 + a * np.sqrt(np.maximum(1.0 - (b / np.where(a > 0, a, 1.0)) ** 2, 0.0)))))
+    return (ring @ kern).reshape(z.shape)
 
 
 def albedo_view_factor(position_m, sun_position_m,

@@ -42,6 +42,27 @@ def test_albedo_near_the_ground_is_the_cosine_of_the_zenith():
     assert float(albedo_view_factor_cap(math.radians(120.0), 1e3)) == pytest.approx(0.0, abs=1e-6)
 
 
+def test_cap_integral_matches_a_brute_force_quadrature_of_its_definition():
+    """K from the definition (module doc) on a dense 2-D grid, terminator zeniths included, against the
+    closed-form azimuth: within 1e-6 (the dense grid's own error near the kink is ~1e-7)."""
+    h = 500e3
+    r = R + h
+    lam0 = math.acos(R / r)
+    x, w = np.polynomial.legendre.leggauss(300)
+    lam, w_lam = 0.5 * lam0 * (x + 1.0), 0.5 * lam0 * w
+    n_phi = 6000
+    phi = (np.arange(n_phi) + 0.5) * (2 * math.pi / n_phi)
+    d2 = r * r + R * R - 2 * r * R * np.cos(lam)
+    geometry = (r * np.cos(lam) - R) * (r - R * np.cos(lam)) / d2**2 * R * R * np.sin(lam) * w_lam / math.pi
+    for zen_deg in (0.0, 45.0, 80.0, 90.0, 100.0, 110.0, 125.0):
+        z = math.radians(zen_deg)
+        cos_zeta = np.outer(np.sin(lam), np.cos(phi)) * math.sin(z) + (np.cos(lam) * math.cos(z))[:, None]
+        brute = float(geometry @ np.maximum(cos_zeta, 0.0).sum(axis=1)) * (2 * math.pi / n_phi)
+        assert float(albedo_view_factor_cap(z, h)) == pytest.approx(brute, abs=1e-6), zen_deg
+    zen = np.radians(np.linspace(0.0, 180.0, 73))  # and the 96 rings have converged
+    assert np.max(np.abs(albedo_view_factor_cap(zen, h) - albedo_view_factor_cap(zen, h, n_ring=384))) < 1e-6
+
+
 @pytest.mark.parametrize("phase_deg", [0.0, 60.0])
 def test_far_albedo_is_the_lambert_sphere_phase_law(phase_deg):
     # A distant observer sees a Lambert sphere with irradiance (2/3) a S (R/r)^2 Phi(alpha),
