@@ -13,8 +13,10 @@ Prints, in one run (issue 14):
    (the issue allows 0.05 K and 0.002), and for the thermal network alone the 30-s Euler and
    the long-interval integrator (:mod:`mission.thermal.integrate`) against scipy's LSODA on a
    day of each scenario's loads.
-3. **Sweep speed-up** of 2 workers over 1 on N-task sweeps (``--sweep-tasks``; each task is one
-   seed x 15 orbits x the controllers ``--sweep-controllers``), tables checked identical.
+3. **Sweep speed-up** of 2 workers over 1 on N-task sweeps (``--sweep-tasks``: N/2 seeds x the
+   two ``--sweep-controllers``; each task ``--sweep-orbits`` long), tables checked identical,
+   beside this machine's own ceiling: the 2-process speed-up of a pure-Python loop, measured
+   in the same run (on a shared 2-core VM it is well under 2).
 4. With ``--year``: a continuous simulated year of leo (5,560 orbits) per controller, the
    controllers spread over 2 processes (the orbit propagated once, before the pool forks),
    wall time and each process's peak memory.
@@ -157,27 +159,59 @@ def thermal_accuracy(scenarios):
               f"wall: Euler {w_euler * 1e3:.0f} ms, integrator {w_fast * 1e3:.0f} ms, LSODA {w_lsoda * 1e3:.0f} ms")
 
 
-def sweep_speedup(task_counts, controllers, scenario_name):
+def _spin(n):
+    s = 0
+    for i in range(n):
+        s += i * i % 7
+    return s
+
+
+def machine_ceiling(repeats=3, n=4_000_000):
+    """The 2-process speed-up of a pure-Python loop: what this machine gives trivially parallel work."""
+    ctx = multiprocessing.get_context("fork")
+    ratios = []
+    with ctx.Pool(2) as pool:
+        pool.map(_spin, [1000, 1000])
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            _spin(n)
+            _spin(n)
+            one = time.perf_counter() - t0
+            t0 = time.perf_counter()
+            pool.map(_spin, [n, n])
+            ratios.append(one / (time.perf_counter() - t0))
+    return float(np.median(ratios)), ratios
+
+
+def sweep_speedup(task_counts, controllers, scenario_name, orbit_counts=(15.0,)):
     from mission.sweep import run_sweep
 
-    print(f"\n3. sweep speed-up, 2 workers over 1 ({scenario_name}, controllers {','.join(controllers)}, "
-          f"each task one seed x 15 orbits; cpu_count={os.cpu_count()}, load {os.getloadavg()[0]:.2f})")
+    ceiling, ratios = machine_ceiling()
+    print(f"\n3. sweep speed-up, 2 workers over 1 ({scenario_name}, controllers {','.join(controllers)}; cpu_count={os.cpu_count()}, "
+          f"load {os.getloadavg()[0]:.2f})\n   this machine's own ceiling: a pure-Python loop in 2 processes runs "
+          f"{ceiling:.2f}x (median of {', '.join(f'{r:.2f}' for r in ratios)})")
     sc = load_scenario(ROOT / "scenarios" / f"{scenario_name}.yaml")
-    for n in task_counts:
-        walls, phases, outs = {}, {}, {}
-        with tempfile.TemporaryDirectory() as tmp:
-            for workers in (1, 2):
-                out = Path(tmp) / f"w{workers}"
-                t0 = time.perf_counter()
-                info = run_sweep(sc, controllers, n, 15.0, 15.0, sc.seed, out, workers=workers, quiet=True)
-                walls[workers] = time.perf_counter() - t0
-                phases[workers] = info["tasks_phase_s"]
-                outs[workers] = out
-            same = all((outs[1] / t).read_bytes() == (outs[2] / t).read_bytes()
-                       for t in ("tasks.csv", "summary.csv", "comparison.csv", "recalibrations.csv"))
-        print(f"   {n:3d} tasks: 1 worker {walls[1]:.1f} s, 2 workers {walls[2]:.1f} s: {walls[1] / walls[2]:.2f}x "
-              f"(tasks phase {phases[1]:.1f} -> {phases[2]:.1f} s: {phases[1] / phases[2]:.2f}x); tables identical: {same}",
-              flush=True)
+    with tempfile.TemporaryDirectory() as tmp:  # warm this process (its first report imports matplotlib, pyarrow)
+        run_sweep(sc, controllers, 1, 1.0, 1.0, sc.seed, Path(tmp) / "warm", workers=1, quiet=True)
+    for orbits in orbit_counts:
+        for n in task_counts:
+            seeds = max(1, n // len(controllers))
+            walls, phases, outs, cpus = {}, {}, {}, {}
+            with tempfile.TemporaryDirectory() as tmp:
+                for workers in (1, 2):
+                    out = Path(tmp) / f"w{workers}"
+                    t0 = time.perf_counter()
+                    info = run_sweep(sc, controllers, seeds, orbits, orbits, sc.seed, out, workers=workers, quiet=True)
+                    walls[workers] = time.perf_counter() - t0
+                    phases[workers] = info["tasks_phase_s"]
+                    cpus[workers] = info["task_cpu_s"] / info["ran"]
+                    outs[workers] = out
+                same = all((outs[1] / t).read_bytes() == (outs[2] / t).read_bytes()
+                           for t in ("tasks.csv", "summary.csv", "comparison.csv", "recalibrations.csv"))
+            print(f"   {seeds * len(controllers):3d} tasks of {orbits:g} orbits: 1 worker {walls[1]:.1f} s, 2 workers "
+                  f"{walls[2]:.1f} s: {walls[1] / walls[2]:.2f}x (tasks phase {phases[1]:.1f} -> {phases[2]:.1f} s: "
+                  f"{phases[1] / phases[2]:.2f}x; CPU per task {cpus[1]:.2f} -> {cpus[2]:.2f} s with two at once); "
+                  f"tables identical: {same}", flush=True)
 
 
 _YEAR: dict = {}
@@ -217,7 +251,8 @@ def main() -> int:
     ap.add_argument("--scenarios", default="leo,iss_like,dawn_dusk,power_starved,vibration_heavy")
     ap.add_argument("--controllers", default="oracle,ha,sac,model")
     ap.add_argument("--orbits", type=float, default=15.0)
-    ap.add_argument("--sweep-tasks", default="16,4")
+    ap.add_argument("--sweep-tasks", default="16,4", help="tasks per sweep (seeds x sweep controllers)")
+    ap.add_argument("--sweep-orbits", default="15,150", help="orbits per task")
     ap.add_argument("--sweep-controllers", default="ha,oracle")
     ap.add_argument("--skip-sweep", action="store_true")
     ap.add_argument("--baseline", default=None, help="a checkout of an earlier version to time in the same run")
@@ -232,7 +267,8 @@ def main() -> int:
         baseline(Path(a.baseline), scenarios, a.controllers.split(","), a.orbits)
     thermal_accuracy(scenarios)
     if not a.skip_sweep:
-        sweep_speedup([int(n) for n in a.sweep_tasks.split(",")], a.sweep_controllers.split(","), "leo")
+        sweep_speedup([int(n) for n in a.sweep_tasks.split(",")], a.sweep_controllers.split(","), "leo",
+                      [float(o) for o in a.sweep_orbits.split(",")])
     if a.year:
         year(a.year_controllers.split(","), a.year_orbits)
     print(f"\n(total {time.perf_counter() - t0:.0f} s; load average {os.getloadavg()[0]:.2f})")

@@ -66,12 +66,21 @@ class InProcessExecutor(cf.Executor):
         return f
 
 
-def process_context(preload: Sequence[str] = ()) -> Any:
-    """The multiprocessing context for workers: forkserver (preloading ``preload``) or spawn."""
+def process_context(preload: Sequence[str] = (), start: bool = True) -> Any:
+    """The multiprocessing context for workers: forkserver (preloading ``preload``) or spawn.
+
+    ``start``: start the fork server now. It imports ``preload`` (~0.6 s for a sweep's) in its
+    own process while this one goes on (writing the run folder, planning), instead of when the
+    first worker is asked for, when this process could only wait.
+    """
     methods = multiprocessing.get_all_start_methods()
     if "forkserver" in methods:
         ctx = multiprocessing.get_context("forkserver")
         ctx.set_forkserver_preload(["mission._forkserver", *preload])  # the server dies with this process
+        if start:
+            from multiprocessing import forkserver
+
+            forkserver.ensure_running()
         return ctx
     return multiprocessing.get_context("spawn")
 
