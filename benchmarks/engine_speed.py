@@ -183,7 +183,7 @@ def machine_ceiling(repeats=3, n=4_000_000):
     return float(np.median(ratios)), ratios
 
 
-def sweep_speedup(task_counts, controllers, scenario_name, orbit_counts=(15.0,)):
+def sweep_speedup(task_counts, controllers, scenario_name, orbit_counts=(15.0,), repeats=3):
     from mission.sweep import run_sweep
 
     ceiling, ratios = machine_ceiling()
@@ -196,22 +196,25 @@ def sweep_speedup(task_counts, controllers, scenario_name, orbit_counts=(15.0,))
     for orbits in orbit_counts:
         for n in task_counts:
             seeds = max(1, n // len(controllers))
-            walls, phases, outs, cpus = {}, {}, {}, {}
-            with tempfile.TemporaryDirectory() as tmp:
-                for workers in (1, 2):
-                    out = Path(tmp) / f"w{workers}"
-                    t0 = time.perf_counter()
-                    info = run_sweep(sc, controllers, seeds, orbits, orbits, sc.seed, out, workers=workers, quiet=True)
-                    walls[workers] = time.perf_counter() - t0
-                    phases[workers] = info["tasks_phase_s"]
-                    cpus[workers] = info["task_cpu_s"] / info["ran"]
-                    outs[workers] = out
-                same = all((outs[1] / t).read_bytes() == (outs[2] / t).read_bytes()
-                           for t in ("tasks.csv", "summary.csv", "comparison.csv", "recalibrations.csv"))
-            print(f"   {seeds * len(controllers):3d} tasks of {orbits:g} orbits: 1 worker {walls[1]:.1f} s, 2 workers "
-                  f"{walls[2]:.1f} s: {walls[1] / walls[2]:.2f}x (tasks phase {phases[1]:.1f} -> {phases[2]:.1f} s: "
-                  f"{phases[1] / phases[2]:.2f}x; CPU per task {cpus[1]:.2f} -> {cpus[2]:.2f} s with two at once); "
-                  f"tables identical: {same}", flush=True)
+            ratios, phase_ratios, walls, cpus, same = [], [], {1: [], 2: []}, {1: [], 2: []}, True
+            for _ in range(repeats):  # alternate, so that the machine's other load falls on both
+                with tempfile.TemporaryDirectory() as tmp:
+                    w, ph, outs = {}, {}, {}
+                    for workers in (1, 2):
+                        out = Path(tmp) / f"w{workers}"
+                        t0 = time.perf_counter()
+                        info = run_sweep(sc, controllers, seeds, orbits, orbits, sc.seed, out, workers=workers, quiet=True)
+                        w[workers], ph[workers], outs[workers] = time.perf_counter() - t0, info["tasks_phase_s"], out
+                        walls[workers].append(w[workers])
+                        cpus[workers].append(info["task_cpu_s"] / info["ran"])
+                    same = same and all((outs[1] / t).read_bytes() == (outs[2] / t).read_bytes()
+                                        for t in ("tasks.csv", "summary.csv", "comparison.csv", "recalibrations.csv"))
+                ratios.append(w[1] / w[2])
+                phase_ratios.append(ph[1] / ph[2])
+            print(f"   {seeds * len(controllers):3d} tasks of {orbits:g} orbits: 1 worker {np.median(walls[1]):.1f} s, 2 workers "
+                  f"{np.median(walls[2]):.1f} s: {np.median(ratios):.2f}x (median of {', '.join(f'{r:.2f}' for r in ratios)}; "
+                  f"tasks phase {np.median(phase_ratios):.2f}x; CPU per task {np.median(cpus[1]):.2f} -> {np.median(cpus[2]):.2f} s "
+                  f"with two at once); tables identical: {same}", flush=True)
 
 
 _YEAR: dict = {}
@@ -253,6 +256,7 @@ def main() -> int:
     ap.add_argument("--orbits", type=float, default=15.0)
     ap.add_argument("--sweep-tasks", default="16,4", help="tasks per sweep (seeds x sweep controllers)")
     ap.add_argument("--sweep-orbits", default="15,150", help="orbits per task")
+    ap.add_argument("--sweep-repeats", type=int, default=3, help="1-worker/2-worker pairs per sweep (the median is printed)")
     ap.add_argument("--sweep-controllers", default="ha,oracle")
     ap.add_argument("--skip-sweep", action="store_true")
     ap.add_argument("--baseline", default=None, help="a checkout of an earlier version to time in the same run")
@@ -268,7 +272,7 @@ def main() -> int:
     thermal_accuracy(scenarios)
     if not a.skip_sweep:
         sweep_speedup([int(n) for n in a.sweep_tasks.split(",")], a.sweep_controllers.split(","), "leo",
-                      [float(o) for o in a.sweep_orbits.split(",")])
+                      [float(o) for o in a.sweep_orbits.split(",")], a.sweep_repeats)
     if a.year:
         year(a.year_controllers.split(","), a.year_orbits)
     print(f"\n(total {time.perf_counter() - t0:.0f} s; load average {os.getloadavg()[0]:.2f})")

@@ -9,6 +9,7 @@ worker exits when its parent dies (the pool's own pipe closes; see :func:`init_w
 from __future__ import annotations
 
 import concurrent.futures as cf
+import contextlib
 import multiprocessing
 import os
 import sys
@@ -66,12 +67,32 @@ class InProcessExecutor(cf.Executor):
         return f
 
 
+#: Thread-pool sizes a worker starts with (unless the user set them): one process per core
+#: already fills the machine, and a BLAS pool per worker would oversubscribe it.
+_WORKER_THREADS = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+
+
+@contextlib.contextmanager
+def _one_blas_thread():
+    """The fork server (hence every worker) is started with one BLAS/OpenMP thread; this process keeps its own."""
+    saved = {k: os.environ.get(k) for k in _WORKER_THREADS}
+    os.environ.update({k: v for k, v in _WORKER_THREADS.items() if saved[k] is None})
+    try:
+        yield
+    finally:
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+
+
 def process_context(preload: Sequence[str] = (), start: bool = True) -> Any:
     """The multiprocessing context for workers: forkserver (preloading ``preload``) or spawn.
 
     ``start``: start the fork server now. It imports ``preload`` (~0.6 s for a sweep's) in its
     own process while this one goes on (writing the run folder, planning), instead of when the
-    first worker is asked for, when this process could only wait.
+    first worker is asked for, when this process could only wait. The server and its workers
+    get one BLAS/OpenMP thread each (unless the environment sets them): the pool already runs
+    one process per core.
     """
     methods = multiprocessing.get_all_start_methods()
     if "forkserver" in methods:
@@ -80,7 +101,8 @@ def process_context(preload: Sequence[str] = (), start: bool = True) -> Any:
         if start:
             from multiprocessing import forkserver
 
-            forkserver.ensure_running()
+            with _one_blas_thread():
+                forkserver.ensure_running()
         return ctx
     return multiprocessing.get_context("spawn")
 
