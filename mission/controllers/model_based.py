@@ -22,10 +22,8 @@ Model of the mean registered count at probe ``p`` with gate ``S`` [s]::
   task, ``s`` (log amplitude scale, prior N(0, sigma_s^2)) lets the fit refine ``A``.
 * Poisson log-likelihood ``sum N log mu - mu`` (exact also for count-until gates: the
   likelihood of a Gamma stopping time has the same form), plus Gaussian priors on ``p_opt``
-  around the nominal optimum ``(0, 0, Z0)``; maximised from several starts by projected Fisher
-  scoring (:func:`projected_scoring`: Newton steps with the expected Hessian, the Fisher
-  information plus the prior's precision, inside the bounds), which needs a few likelihood
-  passes where SLSQP's set-up cost more than the likelihood (issue 14).
+  around the nominal optimum ``(0, 0, Z0)``; maximised by SLSQP (bounded quasi-Newton; no BLAS
+  calls, which in L-BFGS-B cost ~1 ms each with threaded OpenBLAS) from several starts.
 * Fisher information of one probe: ``F = grad(mu) grad(mu)^T / mu`` (Poisson); the design
   radius maximises the radial information ``(dmu/dr)^2 / mu``, at ``r ~ w`` = the coupling's
   1/e^2 radius / sqrt(2) (S. M. Kay, *Fundamentals of Statistical Signal Processing:
@@ -54,7 +52,7 @@ _FIT_WINDOW = 400
 #: Up to this many readings the likelihood is summed in plain floats (faster than numpy calls).
 _FEW_POINTS = 16
 
-__all__ = ["Design", "ModelBasedConfig", "ModelBasedController", "PeakModel", "projected_scoring", "spiral_points"]
+__all__ = ["Design", "ModelBasedConfig", "ModelBasedController", "PeakModel", "spiral_points"]
 
 
 class Design:
@@ -73,49 +71,6 @@ class Design:
         self.z_unique, self.z_index = np.unique(self.points[:, 2], return_inverse=True)
         self.point_list, self.z_list = self.points.tolist(), self.z_unique.tolist()  # for the plain-float path
         self.index_list = self.z_index.tolist()
-
-
-def projected_scoring(fun, u0: np.ndarray, lo: np.ndarray, hi: np.ndarray, max_iter: int = 100,
-                      tol: float = 1e-9) -> tuple[np.ndarray, float]:
-    """Minimise ``fun`` in the box ``[lo, hi]`` by projected Fisher scoring; returns ``(u, fun(u))``.
-
-    ``fun(u)`` returns ``(value, gradient, H)`` with ``H`` positive definite (here: the expected
-    Fisher information plus the prior's precision, the Hessian's expectation). Each iteration
-    takes the Newton step ``-H^-1 g`` on the variables not held at a bound by their gradient
-    (projected Newton: Bertsekas, SIAM J. Control Optim. 20, 221 (1982)), projects it onto the
-    box and halves it until the value drops by Armijo's rule. It stops when the Newton decrement
-    ``g^T H^-1 g / 2`` (the decrease the quadratic model predicts, in the value's own units: here
-    log-likelihood, whose size grows with the counts while its resolution does not) is below
-    ``tol``, or no step helps.
-    About 5 iterations from a fair start, each one likelihood pass: a few times cheaper
-    here than a general-purpose SLSQP call, whose set-up costs more than the likelihood.
-    """
-    u = np.clip(np.asarray(u0, dtype=float), lo, hi)
-    f, g, h = fun(u)
-    for _ in range(max_iter):
-        held = ((u <= lo) & (g > 0)) | ((u >= hi) & (g < 0))
-        free = ~held
-        if not free.any():
-            break
-        step = np.zeros_like(u)
-        try:
-            step[free] = -np.linalg.solve(h if free.all() else h[np.ix_(free, free)], g[free])
-        except np.linalg.LinAlgError:
-            step[free] = -g[free]
-        if -0.5 * float(g[free] @ step[free]) < tol:
-            break
-        t, accepted = 1.0, False
-        while t > 1e-12:
-            un = np.clip(u + t * step, lo, hi)
-            fn, gn, hn = fun(un)
-            if np.isfinite(fn) and fn <= f + 1e-4 * float(g @ (un - u)):
-                accepted = True
-                break
-            t *= 0.5
-        if not accepted:
-            break
-        u, f, g, h = un, fn, gn, hn
-    return u, float(f)
 
 
 @dataclass(frozen=True)
@@ -223,10 +178,7 @@ class PeakModel:
         return value, jac.T @ (gates_s - counts / m)
 
     def _neg_log_likelihood_few(self, theta, design: Design, counts: list, gates_s: list):
-        """:meth:`neg_log_likelihood` and the Fisher information in plain floats, for the few points of most fits.
-
-        Returns ``(value, gradient (4,), fisher (4, 4))``: no numpy call per term.
-        """
+        """:meth:`neg_log_likelihood` in plain floats, for the few points of most fits (no numpy call per term)."""
         k = 2 * math.pi / self.wavelength_um
         z1 = math.pi * self.waist1_um**2 / self.wavelength_um
         beta = k / (2 * math.pi * self.waist2_um**2 / self.wavelength_um)
@@ -251,7 +203,6 @@ class PeakModel:
         a = self.signal_hz * math.exp(s)
         tau, noise = self.dead_time_s, self.noise_hz
         value = g0 = g1 = g2 = g3 = 0.0
-        f00 = f01 = f02 = f03 = f11 = f12 = f13 = f22 = f23 = f33 = 0.0
         for (px, py, _), iz, n_c, s_g in zip(design.point_list, design.index_list, counts, gates_s):
             amp, kap, damp, dkap = axial[iz]
             dx, dy = px - x0, py - y0
@@ -264,24 +215,11 @@ class PeakModel:
             value += mu - n_c * math.log(mu)
             w = s_g - n_c / m
             dme = dm * eta
-            j0, j1, j2, j3 = dme * 2 * kap * dx, dme * 2 * kap * dy, -dme * (damp - r2 * dkap), dme
-            g0 += w * j0
-            g1 += w * j1
-            g2 += w * j2
-            g3 += w * j3
-            v = s_g / m  # Poisson: F = sum (gate / m) grad(m) grad(m)^T
-            f00 += v * j0 * j0
-            f01 += v * j0 * j1
-            f02 += v * j0 * j2
-            f03 += v * j0 * j3
-            f11 += v * j1 * j1
-            f12 += v * j1 * j2
-            f13 += v * j1 * j3
-            f22 += v * j2 * j2
-            f23 += v * j2 * j3
-            f33 += v * j3 * j3
-        fisher = np.array([[f00, f01, f02, f03], [f01, f11, f12, f13], [f02, f12, f22, f23], [f03, f13, f23, f33]])
-        return value, np.array([g0, g1, g2, g3]), fisher
+            g0 += w * dme * 2 * kap * dx
+            g1 += w * dme * 2 * kap * dy
+            g2 -= w * dm * eta * (damp - r2 * dkap)
+            g3 += w * dme
+        return value, np.array([g0, g1, g2, g3])
 
     def fit(self, points, counts, gates_s, starts, prior_mean, prior_sigma, bounds=None) -> tuple[np.ndarray | None, float]:
         """Maximum a-posteriori ``theta`` from several ``starts``: ``(theta, -log posterior)``.
@@ -290,6 +228,8 @@ class PeakModel:
         cannot tell (the axial side of the peak, before any axial probe). ``(None, inf)`` when
         no start gives a finite value (or ``starts`` is empty).
         """
+        from scipy.optimize import minimize  # lazily: scipy.optimize costs ~0.5 s to import
+
         mean, sig = np.asarray(prior_mean, dtype=float), np.asarray(prior_sigma, dtype=float)
         scale = np.array([1.0, 1.0, 0.1 * self.rayleigh_um, 0.05])  # well-conditioned coordinates
         counts, gates_s = np.asarray(counts, dtype=float), np.asarray(gates_s, dtype=float)
@@ -297,35 +237,29 @@ class PeakModel:
 
         few = len(points.points) <= _FEW_POINTS
         n_list, s_list = counts.tolist(), gates_s.tolist()
-        precision = 1.0 / sig**2
-        outer = np.outer(scale, scale)
 
         def objective(u):
             th = u * scale
             if few:
-                v, g, f = self._neg_log_likelihood_few(th, points, n_list, s_list)
+                v, g = self._neg_log_likelihood_few(th, points, n_list, s_list)
             else:
-                m, jac = self.rate_and_jacobian(points, th)
-                mu = gates_s * m
-                v, g = float(np.sum(mu - counts * np.log(mu))), jac.T @ (gates_s - counts / m)
-                f = (jac * (gates_s / m)[:, None]).T @ jac
+                v, g = self.neg_log_likelihood(th, points, counts, gates_s)
             z = (th - mean) / sig
-            return v + 0.5 * float(z @ z), (g + z / sig) * scale, (f + np.diag(precision)) * outer
+            return v + 0.5 * float(z @ z), (g + z / sig) * scale
 
-        if bounds is None:
-            lo, hi = np.full(4, -np.inf), np.full(4, np.inf)
-        else:
-            lo, hi = np.array([b[0] for b in bounds]) / scale, np.array([b[1] for b in bounds]) / scale
+        ub = None if bounds is None else [(lo / sc, hi / sc) for (lo, hi), sc in zip(bounds, scale)]
         best: tuple[np.ndarray | None, float] = (None, np.inf)
         tried = set()
         for start in starts:
-            u0 = np.clip(np.asarray(start, dtype=float) / scale, lo, hi)
+            u0 = np.asarray(start, dtype=float) / scale
+            if ub is not None:
+                u0 = np.clip(u0, [b[0] for b in ub], [b[1] for b in ub])
             if tuple(u0.tolist()) in tried:
                 continue  # the same start gives the same answer (the first fit: estimate = prior mean)
             tried.add(tuple(u0.tolist()))
-            u, value = projected_scoring(objective, u0, lo, hi)
-            if value < best[1]:
-                best = (u * scale, value)
+            res = minimize(objective, u0, jac=True, method="SLSQP", bounds=ub)
+            if res.fun < best[1]:
+                best = (res.x * scale, float(res.fun))
         return best
 
     def design_radius_um(self) -> float:
