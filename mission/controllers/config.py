@@ -125,7 +125,8 @@ class SACMissionConfig:
     """
 
     model_path: str = spec("models/sac_mission_leo.safetensors", doc="trained policy (weights only, + .json) of sac_mission")
-    t_step_s: float = spec(31.0, doc="counting time of one MDP step [s] (Table S1: 31)", gt=0)
+    t_step_s: float = spec(5.0, doc="counting time of one MDP step [s]: 5 s holds ~1e5 counts at the peak (0.3 % shot "
+                                     "noise; Table S1's 31 s is the paper's, kept by controllers.sac)", gt=0)
     xy_step_max_um: float = spec(40.0, doc="largest step along x and along y [um] (Cartesian, so no axis is special)", gt=0)
     z_step_max_um: float = spec(563.0, doc="largest axial step [um] (Table S1: 563)", gt=0)
     observations: int = spec(5, doc="readings in the state (6 numbers each, + 2 summary numbers)", ge=2, le=64)
@@ -154,9 +155,12 @@ class SACMissionConfig:
     train_shift_lateral_max_um: float = spec(60.0, doc="mission set: start and optimum shifted together, uniformly over a "
                                              "disc of this radius [um] (the state must not care)", ge=0)
     train_shift_axial_max_um: float = spec(900.0, doc="mission set: half-width of that common axial shift [um]", ge=0)
+    train_kicks: Literal["events", "fixed"] = spec(
+        "events", doc="mission set: a kick is one of the scenario's own vibration events (chosen in proportion to how often "
+                      "it happens, eclipse exits counted from the orbit's period), or 'fixed': normal with the train_kick_* sigmas")
     train_kick_lateral_sigma_um: float = spec(15.0, doc="mission set: start = optimum + a kick of this lateral sigma per axis "
-                                              "[um] (the largest default event, thruster_firing)", ge=0)
-    train_kick_axial_sigma_um: float = spec(400.0, doc="mission set: axial sigma of that kick [um] (thruster_firing)", ge=0)
+                                              "[um] (train_kicks: fixed; the largest default event, thruster_firing)", ge=0)
+    train_kick_axial_sigma_um: float = spec(400.0, doc="mission set: axial sigma of that kick [um] (train_kicks: fixed; thruster_firing)", ge=0)
     train_kick_share: float = spec(0.5, doc="mission set: share of episodes that start from a kick off the optimum (the rest: "
                                     "the benchmark's start offsets)", ge=0, le=1)
     train_rate_min_fraction: float = spec(0.5, doc="mission set: the source rate is drawn in [this, 1] x the peak (crystal "

@@ -11,10 +11,13 @@ benchmark's distribution outwards). At difficulty ``d``:
 * start and optimum are shifted together by a common vector (uniform over a disc of radius
   ``d x train_shift_lateral_max_um``, within ``+/- d x train_shift_axial_max_um``): the state
   cannot see it except through the stage's travel limits;
-* with probability ``d x train_kick_share`` the start is the optimum plus a *kick*, normal
-  with ``train_kick_lateral_sigma_um`` per lateral axis and ``train_kick_axial_sigma_um``
-  axially (the default events' largest, ``thruster_firing``): how a mission recalibration
-  begins, from where the last one left the fibre; otherwise the benchmark's start offsets;
+* with probability ``d x train_kick_share`` the start is the optimum plus a *kick*: how a
+  mission recalibration begins, from where the last one left the fibre after the mount was
+  knocked. With ``train_kicks: events`` (the default) the kick is one of the scenario's own
+  vibration events (:mod:`mission.disturbances`), chosen in proportion to how often each kind
+  happens (an eclipse-exit kind ``probability`` times per orbit), its knock drawn with that
+  kind's sigmas; with ``fixed``, normal with ``train_kick_lateral_sigma_um`` per lateral axis
+  and ``train_kick_axial_sigma_um`` axially. Otherwise the benchmark's start offsets;
 * the source rate is ``U(1 - d (1 - train_rate_min_fraction), 1)`` x its peak (the crystal
   off its best temperature), and ``c_max`` in the state is that rate's prediction;
 * the optimum drifts by a random walk of ``d x train_drift_*_um`` per step.
@@ -30,7 +33,10 @@ The paper's ``b - p`` plus the record bonus (``record_bonus`` per e-fold beyond 
 rate so far).
 
 ## Episode end
-*Terminated* when a reading reaches ``benchmark.success_fraction`` of ``c_max``; *truncated* at
+*Terminated* when a reading reaches ``benchmark.success_fraction`` of ``c_max`` (0.90; the
+mission's recalibrations go on to ``schedule.alignment_target``, 0.95, and the policy gets
+there: ending training episodes at 0.95 instead was tried and made it worse in orbit, see
+``design/sac_mission.md``); *truncated* at
 ``benchmark.time_limit_s`` of simulated time, or after ``stall_steps`` steps without progress
 (where the controller would hand over to its fallback).
 
@@ -44,26 +50,68 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from ..controllers.config import SACMissionConfig
 from ..controllers.mission_mdp import POSITION_CLIP, MissionObservation, apply_mission_action, mission_reward
+from ..disturbances import DisturbanceConfig
 from ..experiment.trials import draw_start
+from ..orbit.elements import orbit_period_estimate_s
 from ..scenario import Scenario, load_scenario
 from ..source.bench import cartesian, cylindrical
 from ..source.model import SourceModel
 
-__all__ = ["FiberAlignMissionEnv", "draw_mission_start"]
+__all__ = ["FiberAlignMissionEnv", "KickModel", "draw_mission_start"]
 
 
-def draw_mission_start(scenario: Scenario, difficulty: float, z0_um: float, rng: np.random.Generator
+class KickModel:
+    """The knocks a mission recalibration starts from: a mixture of the scenario's vibration events.
+
+    Args:
+        cfg: the MDP's training settings (``train_kicks`` and the fixed sigmas).
+        disturbances: the scenario's mount and events.
+        orbit_period_s: the orbit's period, to count eclipse exits (one per orbit) [s].
+
+    Attributes:
+        weights: the chance that a kick is of each kind (events per day, normalised).
+        sigmas_um: each kind's knock sigmas ``(x, y, z)`` [um], shape ``(kinds, 3)``.
+    """
+
+    def __init__(self, cfg: SACMissionConfig, disturbances: DisturbanceConfig, orbit_period_s: float):
+        per_day = [e.rate_per_day if e.trigger == "poisson" else e.probability * 86400.0 / orbit_period_s
+                   for e in disturbances.events]
+        if cfg.train_kicks == "fixed" or sum(per_day) <= 0.0:
+            lat, ax = cfg.train_kick_lateral_sigma_um, cfg.train_kick_axial_sigma_um
+            self.weights, self.sigmas_um = np.ones(1), np.array([[lat, lat, ax]])
+        else:
+            self.weights = np.asarray(per_day, dtype=float) / sum(per_day)
+            self.sigmas_um = np.array([[e.lateral_sigma_um, e.lateral_sigma_um, e.axial_sigma_um]
+                                       for e in disturbances.events])
+
+    @classmethod
+    def of(cls, scenario: Scenario) -> KickModel:
+        """The kick model of a scenario's ``sac_mission`` settings, disturbances and orbit."""
+        return cls(scenario.controllers.sac_mission, scenario.disturbances, orbit_period_estimate_s(scenario.orbit))
+
+    def draw(self, rng: np.random.Generator) -> np.ndarray:
+        """One knock ``(dx, dy, dz)`` [um]: a kind, then its three normals."""
+        k = int(rng.choice(len(self.weights), p=self.weights))
+        return rng.normal(0.0, 1.0, 3) * self.sigmas_um[k]
+
+
+def draw_mission_start(scenario: Scenario, difficulty: float, z0_um: float, rng: np.random.Generator,
+                       kicks: KickModel | None = None
                        ) -> tuple[tuple[float, float, float], tuple[float, float, float], float]:
-    """One training start: the fibre's ``(r, theta, z)``, the optimum's ``(dx, dy, dz)``, the rate factor."""
+    """One training start: the fibre's ``(r, theta, z)``, the optimum's ``(dx, dy, dz)``, the rate factor.
+
+    ``kicks`` defaults to :meth:`KickModel.of` the scenario (pass it to avoid recomputing it).
+    """
     cfg, d = scenario.controllers.sac_mission, float(np.clip(difficulty, 0.0, 1.0))
     (r, th, z), (ox, oy, oz) = draw_start(scenario.benchmark.start, z0_um, rng)
     sx, sy = cartesian(d * cfg.train_shift_lateral_max_um * float(np.sqrt(rng.random())), float(rng.uniform(-np.pi, np.pi)))
     sz = d * cfg.train_shift_axial_max_um * float(rng.uniform(-1.0, 1.0))
     ox, oy, oz = ox + sx, oy + sy, oz + sz
     if rng.random() < d * cfg.train_kick_share:
-        kx, ky = rng.normal(0.0, cfg.train_kick_lateral_sigma_um, 2)
-        x, y, z = ox + kx, oy + ky, z0_um + oz + float(rng.normal(0.0, cfg.train_kick_axial_sigma_um))
+        kx, ky, kz = (float(v) for v in (kicks or KickModel.of(scenario)).draw(rng))
+        x, y, z = ox + kx, oy + ky, z0_um + oz + kz
     else:
         x, y = cartesian(r, th)
         x, y, z = x + sx, y + sy, z + sz
@@ -92,6 +140,7 @@ class FiberAlignMissionEnv(gym.Env):
         self.success_fraction = b.success_fraction
         self.time_limit_s = b.time_limit_s
         self.difficulty = float(difficulty)
+        self.kicks = KickModel.of(self.scenario)
         self.obs = MissionObservation(self.cfg, self.bench.max_rate_hz, self.noise_rate_hz)
         n = self.obs.size
         self.observation_space = spaces.Box(-POSITION_CLIP, POSITION_CLIP, shape=(n,), dtype=np.float32)
@@ -109,7 +158,7 @@ class FiberAlignMissionEnv(gym.Env):
         super().reset(seed=seed)
         if options and "difficulty" in options:
             self.difficulty = float(options["difficulty"])
-        start, offset, rate = draw_mission_start(self.scenario, self.difficulty, self.z0_um, self.np_random)
+        start, offset, rate = draw_mission_start(self.scenario, self.difficulty, self.z0_um, self.np_random, self.kicks)
         self.bench.source_rate_hz = self.peak_source_rate_hz * rate
         self.bench.optimum_offset_um = offset
         self.bench.position = self.bench.stage.clip(*start)

@@ -37,7 +37,7 @@ from ..metrics import alignment_stats
 from ..scenario import Scenario, load_scenario
 from ..schema import to_plain
 from ..source.model import SourceModel
-from .mission_env import draw_mission_start
+from .mission_env import KickModel, draw_mission_start
 from .train import EVAL_SEED_OFFSET
 
 __all__ = ["train_mission", "evaluate_mission_policy", "held_out_sets", "main"]
@@ -47,10 +47,10 @@ def held_out_sets(scenario: Scenario, trials: int, seed: int) -> dict[str, list[
     """The two held-out sets: ``benchmark`` (its start points) and ``mission`` (difficulty 1), as trial rows."""
     z0 = SourceModel.from_config(scenario.source, scenario.bench).coupling.optimum_z_um
     bench_rows = [dict(r, rate_factor=1.0) for r in draw_trials(scenario.benchmark, z0, trials, seed).to_dict("records")]
-    mission_rows = []
+    mission_rows, kicks = [], KickModel.of(scenario)
     for i in range(trials):
         rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(7, i)))
-        (r, th, z), (dx, dy, dz), rate = draw_mission_start(scenario, 1.0, z0, rng)
+        (r, th, z), (dx, dy, dz), rate = draw_mission_start(scenario, 1.0, z0, rng, kicks)
         mission_rows.append({"trial": i, "start_r_um": r, "start_theta_rad": th, "start_z_um": z,
                              "optimum_dx_um": dx, "optimum_dy_um": dy, "optimum_dz_um": dz, "rate_factor": rate})
     return {"benchmark": bench_rows, "mission": mission_rows}

@@ -149,7 +149,7 @@ def test_a_paper_policy_is_refused(tmp_path):
     with pytest.raises(ModelFileError, match=r"is not a sac_mission policy"):
         check_mission_policy(_policy(observation_size(cfg), meta={}), cfg, tmp_path / "p.safetensors")
     meta = {"agent": "sac_mission", "mdp": {"t_step_s": 10.0}}
-    with pytest.raises(ModelFileError, match=r"trained with t_step_s=10.0, the scenario has controllers.sac_mission.t_step_s=31.0"):
+    with pytest.raises(ModelFileError, match=rf"trained with t_step_s=10.0, the scenario has controllers.sac_mission.t_step_s={cfg.t_step_s}"):
         check_mission_policy(_policy(observation_size(cfg), meta=meta), cfg, tmp_path / "p.safetensors")
 
 

@@ -50,3 +50,22 @@ def test_episode_truncates_at_a_stall():
         if terminated or truncated:
             break
     assert truncated and info["stalled"] and steps == LEO.controllers.sac_mission.stall_steps
+
+
+def test_kicks_follow_the_scenarios_own_events():
+    """train_kicks: events draws each kind as often as it happens (events per day), with its own sigmas."""
+    from mission.orbit.elements import orbit_period_estimate_s
+    from mission.rl.mission_env import KickModel
+
+    kicks = KickModel.of(LEO)
+    exits_per_day = 86400.0 / orbit_period_estimate_s(LEO.orbit)
+    per_day = [e.rate_per_day if e.trigger == "poisson" else e.probability * exits_per_day for e in LEO.disturbances.events]
+    assert np.allclose(kicks.weights, np.array(per_day) / sum(per_day))
+    draws = np.array([kicks.draw(np.random.default_rng(s)) for s in range(4000)])
+    # A mixture of zero-mean normals: its variance per axis is the weighted mean of the kinds' variances.
+    expected = np.sqrt(kicks.weights @ kicks.sigmas_um ** 2)
+    assert np.allclose(draws.std(axis=0), expected, rtol=0.08)
+    fixed = KickModel.of(LEO.replace(**{"controllers.sac_mission.train_kicks": "fixed"}))
+    cfg = LEO.controllers.sac_mission
+    assert np.allclose(fixed.sigmas_um, [[cfg.train_kick_lateral_sigma_um] * 2 + [cfg.train_kick_axial_sigma_um]])
+
