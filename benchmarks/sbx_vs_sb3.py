@@ -21,10 +21,13 @@ Measured on the 2-core shared machine, 2026-12-15, three runs of this script:
 | ``--steps 1500 --repeats 3`` | quietest (load ~1.6-3) | 95.7, 85.2, 94.9 | 144.0, 139.2, 159.2 | 1.66; 1.60 |
 | ``--steps 2000 --repeats 2`` | the test suite running | 36.4, 67.0 | 103.5, 82.9 | 1.54; 1.80 |
 | ``--steps 2000 --repeats 2`` | a training run beside it | 13.8, 17.7 | 96.5, 84.1 | 5.45; 5.74 |
+| ``--steps 3000 --repeats 3`` | quiet (the lead's re-measure, issue 10) | 103.0, 93.9, 85.5 | 165.1, 151.8, 142.3 | 1.60; 1.63 |
 
 SBX suffers less from a loaded machine (one compiled XLA call per update instead of many small
-torch ops), but on the quietest run it is 1.6x, below the issue's 2x bar, so it is not offered
-as a training backend; stable-baselines3 stays the only one.
+torch ops), but on the quiet runs it is 1.6x (twice, 4 500 and 9 000 steps per backend), below
+the issue's 2x bar, so it is not offered as a training backend; stable-baselines3 stays the
+only one. (A 1 200-step, one-repeat check once gave 1.99x: too short, JAX's compilation and
+the machine's noise dominate it.)
 """
 
 import argparse

@@ -156,8 +156,8 @@ class SACMissionConfig:
                                              "disc of this radius [um] (the state must not care)", ge=0)
     train_shift_axial_max_um: float = spec(900.0, doc="mission set: half-width of that common axial shift [um]", ge=0)
     train_kicks: Literal["events", "fixed"] = spec(
-        "events", doc="mission set: a kick is one of the scenario's own vibration events (chosen in proportion to how often "
-                      "it happens, eclipse exits counted from the orbit's period), or 'fixed': normal with the train_kick_* sigmas")
+        "events", doc="mission set: a kick is one of the scenario's vibration events, each kind as often as it happens; "
+                      "'fixed': normal with the train_kick_* sigmas")
     train_kick_lateral_sigma_um: float = spec(15.0, doc="mission set: start = optimum + a kick of this lateral sigma per axis "
                                               "[um] (train_kicks: fixed; the largest default event, thruster_firing)", ge=0)
     train_kick_axial_sigma_um: float = spec(400.0, doc="mission set: axial sigma of that kick [um] (train_kicks: fixed; thruster_firing)", ge=0)
