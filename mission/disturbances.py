@@ -44,6 +44,7 @@ share their random numbers. Pure numpy: the SimPy processes of :mod:`mission.eng
 
 from __future__ import annotations
 
+import functools
 import itertools
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -196,6 +197,11 @@ def stationary_sigma_um(cfg: DisturbanceConfig, eclipse_exits_per_day: float = 0
     return np.sqrt(var)
 
 
+def _ou_step(a: float, x: float, e: float) -> float:
+    """One step of the creep's recursion ``x' = e + a x``."""
+    return e + a * x
+
+
 class Mount:
     """The mount's offset over a mission: OU creep on its own clock plus knocks that relax [um].
 
@@ -232,10 +238,9 @@ class Mount:
             # x[n] = noise[n] + a x[n-1]: the exact OU recursion, the same floating-point operations
             # in the same order as scipy.signal.lfilter([1], [1, -a], ...) (tested), without the
             # ~0.5 s that importing scipy.signal costs every process (a sweep's every worker).
-            a = self._a
-            steps = np.column_stack([
-                list(itertools.accumulate(noise[:, j].tolist(), lambda x, e: e + a * x, initial=float(self._last[j])))[1:]
-                for j in range(3)])
+            step = functools.partial(_ou_step, self._a)
+            steps = np.column_stack([list(itertools.accumulate(noise[:, j].tolist(), step, initial=float(self._last[j])))[1:]
+                                     for j in range(3)])
             self._newest += 1
             self._blocks[self._newest] = np.vstack([self._last, steps])
             self._last = steps[-1]
