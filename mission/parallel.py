@@ -85,10 +85,10 @@ def _one_blas_thread():
                 os.environ.pop(k, None)
 
 
-def process_context(preload: Sequence[str] = (), start: bool = True) -> Any:
+def process_context(preload: Sequence[str] = ()) -> Any:
     """The multiprocessing context for workers: forkserver (preloading ``preload``) or spawn.
 
-    ``start``: start the fork server now. It imports ``preload`` (~0.6 s for a sweep's) in its
+    The fork server is started now: it imports ``preload`` (~0.6 s for a sweep's) in its
     own process while this one goes on (writing the run folder, planning), instead of when the
     first worker is asked for, when this process could only wait. The server and its workers
     get one BLAS/OpenMP thread each (unless the environment sets them): the pool already runs
@@ -98,11 +98,10 @@ def process_context(preload: Sequence[str] = (), start: bool = True) -> Any:
     if "forkserver" in methods:
         ctx = multiprocessing.get_context("forkserver")
         ctx.set_forkserver_preload(["mission._forkserver", *preload])  # the server dies with this process
-        if start:
-            from multiprocessing import forkserver
+        from multiprocessing import forkserver
 
-            with _one_blas_thread():
-                forkserver.ensure_running()
+        with _one_blas_thread():
+            forkserver.ensure_running()
         return ctx
     return multiprocessing.get_context("spawn")
 
