@@ -20,12 +20,14 @@ method), the shortest time any controller could need under this rule.
 
 from __future__ import annotations
 
+from collections.abc import Generator
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
 from ..source.bench import Bench
-from .base import AlignTask, Controller, Measure, MoveTo, Reading
+from .base import AlignTask, Controller, Measure, MoveTo, Reading, Request
 
 __all__ = ["Episode", "TrialResult", "run_trial", "align_process", "task_for"]
 
@@ -95,7 +97,7 @@ class Episode:
         self.clock_s = 0.0
         self.done = False
         self._record = record_trace
-        self._gen = controller.run(task, rng)
+        self._gen: Generator[Request, Any, None] | None = None  # started on the first request, with the task as it is then (see _next)
         self._reply: tuple[float, float, float] | Reading | None = None  # sent back to the controller
         self._refuted_at: tuple[float, float, float] | None = None
         self._pending: MoveTo | Measure | None = None  # fetched by next_gate_s, not yet executed
@@ -110,7 +112,7 @@ class Episode:
             return 0.0
         if self._pending is None:
             try:
-                self._pending = self._gen.send(self._reply)
+                self._pending = self._next()
             except StopIteration:
                 self._finish()
                 return 0.0
@@ -124,7 +126,7 @@ class Episode:
             request, self._pending = self._pending, None
         else:
             try:
-                request = self._gen.send(self._reply)
+                request = self._next()
             except StopIteration:
                 self._finish()
                 return 0.0
@@ -159,6 +161,17 @@ class Episode:
             self._finish()
         return dt
 
+    def _next(self) -> Request:
+        """The controller's next request (raises StopIteration when it has none).
+
+        The controller starts on the first request, not when the episode is made: in the mission
+        the first window may open long after the request, and the controller must see the task
+        (the crystal's predicted ``c_max``) of the moment it starts working.
+        """
+        if self._gen is None:
+            self._gen = self.controller.run(self.task, self.rng)
+        return self._gen.send(self._reply)
+
     def _confirm(self, reading: Reading) -> tuple[bool, float]:
         """The referee's confirmation of a short reading: ``(confirmed, time it took)``."""
         need = self.task.success_min_counts
@@ -177,7 +190,9 @@ class Episode:
     def controller_record(self) -> dict:
         """The controller's own fields of this attempt's record (its ``episode_record()``, if it has one)."""
         hook = getattr(self.controller, "episode_record", None)
-        return dict(hook()) if hook is not None else {}
+        if hook is None or self._gen is None:  # (not started: the controller's fields are another attempt's)
+            return {}
+        return dict(hook())
 
     def trace_point(self, reading: Reading) -> None:
         r, th, z = reading.position
@@ -188,7 +203,8 @@ class Episode:
         self.result.elapsed_s = min(self.clock_s, self.task.time_limit_s)
         self.result.final_efficiency = self.bench.efficiency()
         self.result.extra = self.controller_record()
-        self._gen.close()
+        if self._gen is not None:
+            self._gen.close()
 
 
 def run_trial(controller: Controller, bench: Bench, task: AlignTask, rng: np.random.Generator,

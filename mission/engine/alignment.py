@@ -134,6 +134,9 @@ class Recalibrator:
                 # first request: a window always makes progress, even when one count exceeds it).
                 if self.env.now > t_open and self.env.now - t_open + episode.next_gate_s() > allowed:
                     break
+                rate = sat.predicted_max_rate_hz()
+                if rate != episode.task.max_rate_hz:  # the crystal's temperature moves within a window too
+                    episode.task = dataclasses.replace(episode.task, max_rate_hz=rate)
                 dt = episode.step()  # on the bench as it is now (synced just above)
                 if dt > 0:
                     sat.add_alignment_s(dt)  # charged to the battery at the next steps

@@ -1,5 +1,7 @@
 """The drivers: time accounting, the common success rule, the SimPy process."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 import simpy
@@ -119,3 +121,37 @@ def test_the_next_gate_is_known_before_it_runs_and_runs_unchanged():
     assert episode.step() == pytest.approx(100 / 50 + 0.5) and episode.result.moves == 1
     assert episode.next_gate_s() == 5.0 and episode.step() == pytest.approx(5.0)
     assert episode.next_gate_s() == 0.0 and episode.done  # the script ended while being asked
+
+
+class Seen(Controller):
+    """Remembers the task it was started with."""
+
+    name = "seen"
+
+    def run(self, task, rng):
+        self.task = task
+        while True:
+            yield Measure(1.0)
+
+
+def test_the_controller_starts_with_the_task_of_its_first_request():
+    # In the mission a recalibration is asked for at one time and its first window may open much later (the
+    # battery below the floor), when the crystal's predicted c_max has moved: the scheduler updates the
+    # episode's task as the window opens, and the controller must start from that task, not the request's.
+    bench, task = _setup()
+    ctrl = Seen()
+    episode = Episode(ctrl, bench, dataclasses.replace(task, max_rate_hz=0.07 * task.max_rate_hz), np.random.default_rng(0))
+    episode.task = task  # the window opens: the crystal is warm again
+    episode.step()
+    assert ctrl.task.max_rate_hz == task.max_rate_hz
+
+
+def test_an_unstarted_episode_reports_no_controller_fields():
+    # A controller's record fields (sac_mission's "fallback") describe its last attempt; a recalibration whose
+    # window never opened must not inherit them.
+    class Flagged(Seen):
+        def episode_record(self):
+            return {"fallback": True}
+
+    bench, task = _setup()
+    assert Episode(Flagged(), bench, task, np.random.default_rng(0)).controller_record() == {}

@@ -183,3 +183,16 @@ def test_pass_time_is_the_exact_union_of_the_passes_not_whole_steps():
     summary = run_mission(sc, "oracle", orbits=15, orbit=orbit).summary
     assert summary["pass_time_s"] == pytest.approx(union, abs=1e-6)
     assert union % 30.0 != 0.0  # not a whole number of 30 s steps
+
+
+def test_a_recalibration_delayed_by_the_battery_starts_from_the_crystal_of_its_window():
+    # On power_starved a recalibration asked for while the battery is below the window floor waits, and with
+    # the heater shed the crystal is cold at the request (c_max ~ 7 % of the warm one) but warm again when the
+    # window opens. The controller used to start with the request's c_max: the model-based fit, 15x off in
+    # amplitude, settled on the wrong lateral point and spent its hour (and 15 Wh) walking z. Seed 0 had
+    # such an attempt 2.7 days in; every attempt now aligns, each well inside its hour.
+    sc = load_scenario("scenarios/power_starved.yaml")
+    res = run_mission(sc, "model", seed=0, orbits=45)
+    recs = pd.DataFrame(res.recalibrations)
+    assert (recs.start_oven_C < 20).any(), "some requests come with the heater shed (the case under test)"
+    assert recs.aligned.all() and recs.working_s.max() < 600
