@@ -1,6 +1,7 @@
 """Every shipped scenario with every controller: the mission table of the README.
 
     python benchmarks/mission_scenarios.py [--controllers ha,sac,model,oracle] [--days 10] [--seeds 3] [--workers 2]
+                                           [--set controllers.sac_mission.on_stall=model ...]
 
 Per scenario, a sweep (:func:`mission.sweep.run_sweep`): each (seed, controller) one continuous
 mission of ``--days`` days, every controller facing the same orbit, temperatures and vibrations
@@ -21,8 +22,8 @@ import pandas as pd
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from mission.cli import add_set_option, scenario_with_sets  # noqa: E402
 from mission.engine import orbit_period_s  # noqa: E402
-from mission.scenario import load_scenario  # noqa: E402
 from mission.sweep import run_sweep  # noqa: E402
 
 SCENARIOS = ["leo", "dawn_dusk", "iss_like", "power_starved", "vibration_heavy"]
@@ -42,6 +43,7 @@ def main() -> None:
     ap.add_argument("--days", type=float, default=10.0)
     ap.add_argument("--seeds", type=int, default=3)
     ap.add_argument("--workers", type=int, default=2)
+    add_set_option(ap)  # the same change for every scenario, e.g. a controller's setting
     a = ap.parse_args()
     controllers = a.controllers.split(",")
     print("| scenario | controller | uptime | pass uptime | alignment AUC | recalibrations / day | alignment Wh / day | "
@@ -49,7 +51,7 @@ def main() -> None:
     print("|---|---|---|---|---|---|---|---|")
     t0 = time.perf_counter()
     for name in a.scenarios.split(","):
-        sc = load_scenario(ROOT / "scenarios" / f"{name}.yaml")
+        sc = scenario_with_sets(str(ROOT / "scenarios" / f"{name}.yaml"), a.set)
         period_s = orbit_period_s(sc.orbit)
         orbits = round(a.days * 86400.0 / period_s, 1)
         with tempfile.TemporaryDirectory() as tmp:

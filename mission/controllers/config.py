@@ -117,7 +117,7 @@ class SACConfig:
 
 @dataclass(frozen=True)
 class SACMissionConfig:
-    """The mission-grade SAC agent: a translation-invariant MDP, a wider training set, an HA fallback.
+    """The mission-grade SAC agent: a translation-invariant MDP, a wider training set, a model-based fallback.
 
     See ``design/sac_mission.md``. The state holds no absolute position: positions are taken
     relative to the best point seen, count rates relative to the ``c_max`` the crystal
@@ -127,6 +127,8 @@ class SACMissionConfig:
     model_path: str = spec("models/sac_mission_leo.safetensors", doc="trained policy (weights only, + .json) of sac_mission")
     t_step_s: float = spec(5.0, doc="counting time of one MDP step [s]: 5 s holds ~1e5 counts at the peak (0.3 % shot "
                                      "noise; Table S1's 31 s is the paper's, kept by controllers.sac)", gt=0)
+    step_min_counts: int = spec(10_000, doc="a step's count ends once it holds this many counts, at most t_step_s (0: "
+                                "always t_step_s): near the peak a ~0.5 s gate at 1 % shot noise", ge=0)
     xy_step_max_um: float = spec(40.0, doc="largest step along x and along y [um] (Cartesian, so no axis is special)", gt=0)
     z_step_max_um: float = spec(563.0, doc="largest axial step [um] (Table S1: 563)", gt=0)
     observations: int = spec(5, doc="readings in the state (6 numbers each, + 2 summary numbers)", ge=2, le=64)
@@ -140,8 +142,13 @@ class SACMissionConfig:
                                "where the paper's bonus is silent: far from the peak)", ge=0)
     stall_steps: int = spec(20, doc="fallback: steps without progress after which the window is handed on", ge=1, le=10_000)
     progress_fraction: float = spec(0.01, doc="progress = the best rate seen rises by this share of c_max", gt=0, lt=1)
-    on_stall: Literal["ha", "stop"] = spec("ha", doc="after stall_steps without progress: 'ha' hands the window to the "
-                                           "heuristic (from the best point seen), 'stop' gives the window back")
+    peak_fraction: float = spec(0.85, doc="near the peak: the best rate seen has reached this share of c_max (the policy "
+                                "is trained up to the benchmark's 90 %, not to the mission's target)", gt=0, le=1)
+    peak_stall_steps: int = spec(3, doc="near the peak, steps without progress after which the model takes over "
+                                 "(on_stall: model only; the HA would restart from Z0)", ge=1, le=10_000)
+    on_stall: Literal["ha", "model", "stop"] = spec(
+        "model", doc="after stall_steps without progress, from the best point seen: 'ha' hands the window to the heuristic, "
+                  "'model' to the model-based controller (with the policy's readings), 'stop' gives it back")
     # Training (python -m mission.rl.train_mission); Table S1 where it gives a value.
     total_steps: int = spec(150_000, doc="training steps (the issue allows <= 500 000)", ge=1, le=100_000_000)
     batch_size: int = spec(128, doc="minibatch size (Table S1: 128)", ge=1)
@@ -220,6 +227,6 @@ class ControllersConfig:
 
     ha: HAConfig = spec(doc="the heuristic algorithm (paper, Supplementary Note 2)", factory=HAConfig)
     sac: SACConfig = spec(doc="the SAC agent, its MDP and its training (paper, Methods and Table S1)", factory=SACConfig)
-    sac_mission: SACMissionConfig = spec(doc="the mission-grade SAC agent (relative state, HA fallback)", factory=SACMissionConfig)
+    sac_mission: SACMissionConfig = spec(doc="the mission-grade SAC agent (relative state, model-based fallback)", factory=SACMissionConfig)
     model: ModelBasedConfig = spec(doc="the model-based controller (Poisson MLE of the coupling peak)", factory=ModelBasedConfig)
     spsa: SPSAConfig = spec(doc="the SPSA optimiser (Spall 1998)", factory=SPSAConfig)

@@ -336,7 +336,14 @@ class ModelBasedController(Controller):
         """The count-rate model for this task (known shape and rates, unknown position)."""
         return PeakModel.for_task(self._waists, self._lam_um, self._tau, task)
 
-    def run(self, task: AlignTask, rng: np.random.Generator):
+    def run(self, task: AlignTask, rng: np.random.Generator, history=()):
+        """The controller's requests (see the class docstring).
+
+        Args:
+            history: readings another controller took in this attempt (:class:`Reading`s, e.g.
+                sac_mission's before it hands over): they enter the likelihood like the
+                controller's own, so a takeover does not start from nothing.
+        """
         cfg, st = self.cfg, task.stage
         model = self.peak_model(task)
         rho = model.lateral_radius_um
@@ -393,6 +400,8 @@ class ModelBasedController(Controller):
         def predicted(theta, point):
             return float(model.rate([point], theta)[0])
 
+        for reading in history:
+            record(reading)
         record((yield Measure(verify_gate)))  # where we are: the fibre may already be aligned
         est = prior_mean.copy()
         z_cur = float(task.start[2])

@@ -53,9 +53,13 @@ def _sac(scenario: Scenario) -> Controller:
 
 
 def _sac_mission(scenario: Scenario) -> Controller:
+    from ..source.model import SourceModel
+    from .model_based import ModelBasedController
     from .sac_mission import SACMissionController
 
-    return SACMissionController.from_config(scenario.controllers.sac_mission, scenario.controllers.ha)
+    cfg = scenario.controllers.sac_mission
+    model = ModelBasedController(scenario.controllers.model, SourceModel.from_config(scenario.source, scenario.bench))
+    return SACMissionController.from_config(cfg, scenario.controllers.ha, model)
 
 
 #: How each controller is built from a scenario (the modules are imported on first use).

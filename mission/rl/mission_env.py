@@ -149,7 +149,7 @@ class FiberAlignMissionEnv(gym.Env):
         self._rate = 0.0
 
     def _count(self) -> float:
-        counts, dt = self.bench.measure(self.np_random, self.cfg.t_step_s)
+        counts, dt = self.bench.measure(self.np_random, self.cfg.t_step_s, self.cfg.step_min_counts or None)  # as the controller
         self.clock_s += dt
         return counts / dt
 

@@ -165,3 +165,29 @@ def test_first_a_count_then_without_signal_the_search_starts_on_axis_at_z0(scena
     req = gen.send(Reading(int(bench.detector.rate(0.0) * first.integration_s), first.integration_s, bench.position))
     assert isinstance(req, MoveTo)  # no signal: the coarse search moves
     assert req.z_um == pytest.approx(source.coupling.optimum_z_um) and req.r_um == 0.0
+
+
+def test_readings_handed_over_enter_the_fit(source):
+    # sac_mission's fallback hands the model the readings its policy took. From ~100 um off the peak (noise
+    # only) the model alone must search its spiral from the axis out to the peak 130 um off axis; with three earlier readings on the peak's flanks in its
+    # likelihood it goes straight to the peak.
+    bench = make_bench(source, offset=(100.0, -80.0, 150.0))
+    z = bench.z0_um + 150.0
+    rng = np.random.default_rng(2)
+    history = []
+    for x, y in [(108.0, -80.0), (100.0, -72.0), (92.0, -83.0)]:
+        bench.position = bench.stage.clip(float(np.hypot(x, y)), float(np.arctan2(y, x)), z)
+        counts, dt = bench.measure(rng, 1.0)
+        history.append(Reading(int(counts), dt, bench.position))
+    start = (60.0, 2.0, z)  # (-25, 55): ~190 um from the peak
+
+    def attempt(hist):
+        ctrl = ModelBasedController(source=source)
+        run = ctrl.run
+        ctrl.run = lambda task, rng: run(task, rng, history=hist)
+        bench.position = bench.stage.clip(*start)
+        return run_trial(ctrl, bench, make_task(bench, success_min_counts=10_000), np.random.default_rng(3))
+
+    alone, helped = attempt(()), attempt(history)
+    assert alone.aligned and helped.aligned
+    assert helped.measurements <= 12 < alone.measurements

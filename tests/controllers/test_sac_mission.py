@@ -99,12 +99,12 @@ def test_observation_has_no_absolute_position():
 
 
 def test_fallback_hands_the_window_to_the_ha_and_says_so():
-    cfg = SACMissionConfig(stall_steps=6)
+    cfg = SACMissionConfig(stall_steps=6, on_stall="ha")
     ctrl = SACMissionController(_policy(observation_size(cfg)), cfg)  # never moves: no progress
     bench = make_bench(SOURCE, offset=(0.0, 0.0, 0.0), start=(3.0, 0.0, SOURCE.coupling.optimum_z_um + 1200.0))
     res = run_trial(ctrl, bench, make_task(bench, success_min_counts=10_000), np.random.default_rng(1))
     assert ctrl.fallback and ctrl.fallback_step == 6
-    assert res.extra == {"fallback": True, "fallback_step": 6}
+    assert res.extra == {"fallback": True, "fallback_step": 6, "fallback_reason": "stall"}
     assert ctrl.ha.events[0][0] == "jump"  # the HA took over: its blind jump to Z0 ...
     assert res.aligned  # ... and, 3 um off axis with the optimum at Z0, it aligns
 
@@ -114,7 +114,66 @@ def test_no_fallback_while_the_policy_makes_progress():
     ctrl = SACMissionController(_policy(observation_size(cfg)), cfg)
     bench = make_bench(SOURCE, start=(0.0, 0.0, SOURCE.coupling.optimum_z_um))  # at the optimum: aligned at once
     res = run_trial(ctrl, bench, make_task(bench), np.random.default_rng(1))
-    assert res.aligned and res.extra == {"fallback": False, "fallback_step": None}
+    assert res.aligned and res.extra == {"fallback": False, "fallback_step": None, "fallback_reason": None}
+
+
+def _model_readings(ctrl, bench, task, seed=1):
+    """Run ``ctrl`` on ``bench``; return the result and the readings its model fallback was handed."""
+    handed = []
+    run = ctrl.model.run
+
+    def spy(task, rng, history=()):
+        handed.extend(history)
+        return run(task, rng, history=history)
+
+    ctrl.model.run = spy
+    return run_trial(ctrl, bench, task, np.random.default_rng(seed)), handed
+
+
+def test_near_the_peak_the_model_finishes_with_the_policys_readings():
+    # The policy is trained to the benchmark's 90 %; the mission asks for 95 %. A still policy 8 um off axis
+    # (coupling ~0.87, over peak_fraction = 0.85) stops progressing at once: after peak_stall_steps = 3 steps the
+    # model takes over, with the policy's 4 readings in its likelihood, and aligns.
+    cfg = SACMissionConfig(on_stall="model")
+    ctrl = SACMissionController(_policy(observation_size(cfg)), cfg)
+    bench = make_bench(SOURCE, start=(8.0, 0.0, SOURCE.coupling.optimum_z_um))
+    assert 0.85 < bench.efficiency() < 0.9
+    res, handed = _model_readings(ctrl, bench, make_task(bench, success_fraction=0.95, success_min_counts=10_000))
+    assert res.extra == {"fallback": True, "fallback_step": 3, "fallback_reason": "peak"}
+    assert len(handed) == 4 and all(r.counts >= cfg.step_min_counts for r in handed)
+    assert res.aligned and res.final_efficiency > 0.95
+
+
+def test_far_off_the_model_takes_over_after_the_stall_budget():
+    cfg = SACMissionConfig(on_stall="model", stall_steps=5)
+    ctrl = SACMissionController(_policy(observation_size(cfg)), cfg)
+    bench = make_bench(SOURCE, start=(45.0, 0.0, SOURCE.coupling.optimum_z_um + 600.0))  # ~no signal
+    assert bench.efficiency() < 0.05
+    res, handed = _model_readings(ctrl, bench, make_task(bench, success_min_counts=10_000))
+    assert res.extra == {"fallback": True, "fallback_step": 5, "fallback_reason": "stall"} and len(handed) == 6
+    assert res.aligned
+
+
+def test_near_the_peak_the_ha_is_not_called():
+    # The HA starts with a blind jump to Z0, which near the peak loses what the policy found: with
+    # on_stall: ha only the stall budget hands over.
+    cfg = SACMissionConfig(on_stall="ha", stall_steps=6)
+    ctrl = SACMissionController(_policy(observation_size(cfg)), cfg)
+    bench = make_bench(SOURCE, start=(8.0, 0.0, SOURCE.coupling.optimum_z_um))
+    res = run_trial(ctrl, bench, make_task(bench, success_fraction=0.95, success_min_counts=10_000), np.random.default_rng(1))
+    assert res.extra["fallback_step"] == 6 and res.extra["fallback_reason"] == "stall"
+
+
+def test_a_step_counts_until_step_min_counts():
+    # Near the peak (~2e4 /s) 10 000 counts take ~0.5 s, not t_step_s = 5 s; far off the gate is t_step_s.
+    cfg = SACMissionConfig()
+    ctrl = SACMissionController(_policy(observation_size(cfg)), cfg)
+    gen = ctrl.run(make_task(make_bench(SOURCE)), np.random.default_rng(0))
+    first = next(gen)
+    assert first == Measure(cfg.t_step_s, cfg.step_min_counts) and cfg.step_min_counts == 10_000
+    near = make_bench(SOURCE, start=(3.0, 0.0, SOURCE.coupling.optimum_z_um))
+    counts, dt = near.measure(np.random.default_rng(0), first.integration_s, first.min_counts)
+    assert counts == 10_000 and dt == pytest.approx(10_000 / near.expected_rate_hz(), rel=0.05) and dt < 1.0
 
 
 def test_stop_on_stall_gives_the_window_back():
@@ -124,7 +183,7 @@ def test_stop_on_stall_gives_the_window_back():
     res = run_trial(ctrl, bench, make_task(bench), np.random.default_rng(1))
     assert not res.aligned and res.extra["fallback"]
     # One first count, then 4 steps of (move + count): the battery pays for 5 counts, not an hour.
-    assert res.measurements == 5 and res.elapsed_s < 5 * cfg.t_step_s + 10.0
+    assert res.measurements == 5 and res.elapsed_s < 5 * cfg.t_step_s + 10.0 and res.extra["fallback_reason"] == "stall"
 
 
 def test_fallback_is_in_the_mission_records(tmp_path):
