@@ -22,8 +22,10 @@ Model of the mean registered count at probe ``p`` with gate ``S`` [s]::
   task, ``s`` (log amplitude scale, prior N(0, sigma_s^2)) lets the fit refine ``A``.
 * Poisson log-likelihood ``sum N log mu - mu`` (exact also for count-until gates: the
   likelihood of a Gamma stopping time has the same form), plus Gaussian priors on ``p_opt``
-  around the nominal optimum ``(0, 0, Z0)``; maximised by SLSQP (bounded quasi-Newton; no BLAS
-  calls, which in L-BFGS-B cost ~1 ms each with threaded OpenBLAS) from several starts.
+  around the nominal optimum ``(0, 0, Z0)``; maximised from several starts by projected Fisher
+  scoring (:func:`projected_scoring`: Newton steps with the expected Hessian, the Fisher
+  information plus the prior's precision, inside the bounds), which needs a few likelihood
+  passes where SLSQP's set-up cost more than the likelihood (issue 14).
 * Fisher information of one probe: ``F = grad(mu) grad(mu)^T / mu`` (Poisson); the design
   radius maximises the radial information ``(dmu/dr)^2 / mu``, at ``r ~ w`` = the coupling's
   1/e^2 radius / sqrt(2) (S. M. Kay, *Fundamentals of Statistical Signal Processing:
@@ -32,6 +34,7 @@ Model of the mean registered count at probe ``p`` with gate ``S`` [s]::
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 from dataclasses import dataclass
@@ -47,12 +50,17 @@ from .config import ModelBasedConfig
 #: Rounds of failed checks at a settled lateral estimate after which z is probed although the
 #: fit predicts the target there (see ModelBasedController.run).
 _DISBELIEF_ROUNDS = 2
+#: Axial rounds without success after which the fit forgets what it has seen and starts afresh
+#: where it is: the peak has moved under it (a knock during the attempt).
+_RESTART_AXIAL_ROUNDS = 5
+#: Readings kept at such a restart (the last round's).
+_RESTART_KEEP = 3
 #: The fit uses the latest this many readings (a successful episode takes ~5; a stalled one thousands).
 _FIT_WINDOW = 400
 #: Up to this many readings the likelihood is summed in plain floats (faster than numpy calls).
 _FEW_POINTS = 16
 
-__all__ = ["Design", "ModelBasedConfig", "ModelBasedController", "PeakModel", "spiral_points"]
+__all__ = ["Design", "ModelBasedConfig", "ModelBasedController", "PeakModel", "projected_scoring", "spiral_points"]
 
 
 class Design:
@@ -71,6 +79,49 @@ class Design:
         self.z_unique, self.z_index = np.unique(self.points[:, 2], return_inverse=True)
         self.point_list, self.z_list = self.points.tolist(), self.z_unique.tolist()  # for the plain-float path
         self.index_list = self.z_index.tolist()
+
+
+def projected_scoring(fun, u0: np.ndarray, lo: np.ndarray, hi: np.ndarray, max_iter: int = 100,
+                      tol: float = 1e-6) -> tuple[np.ndarray, float]:
+    """Minimise ``fun`` in the box ``[lo, hi]`` by projected Fisher scoring; returns ``(u, fun(u))``.
+
+    ``fun(u)`` returns ``(value, gradient, H)`` with ``H`` positive definite (here: the expected
+    Fisher information plus the prior's precision, the Hessian's expectation). Each iteration
+    takes the Newton step ``-H^-1 g`` on the variables not held at a bound by their gradient
+    (projected Newton: Bertsekas, SIAM J. Control Optim. 20, 221 (1982)), projects it onto the
+    box and halves it until the value drops by Armijo's rule. It stops when the Newton decrement
+    ``g^T H^-1 g / 2`` (the decrease the quadratic model predicts, in the value's own units: here
+    log-likelihood, whose size grows with the counts while its resolution does not) is below
+    ``tol``, or no step helps.
+    About 5 iterations from a fair start, each one likelihood pass: a few times cheaper
+    here than a general-purpose SLSQP call, whose set-up costs more than the likelihood.
+    """
+    u = np.clip(np.asarray(u0, dtype=float), lo, hi)
+    f, g, h = fun(u)
+    for _ in range(max_iter):
+        held = ((u <= lo) & (g > 0)) | ((u >= hi) & (g < 0))
+        free = ~held
+        if not free.any():
+            break
+        step = np.zeros_like(u)
+        try:
+            step[free] = -np.linalg.solve(h if free.all() else h[np.ix_(free, free)], g[free])
+        except np.linalg.LinAlgError:
+            step[free] = -g[free]
+        if -0.5 * float(g[free] @ step[free]) < tol:
+            break
+        t, accepted = 1.0, False
+        while t > 1e-12:
+            un = np.clip(u + t * step, lo, hi)
+            fn, gn, hn = fun(un)
+            if np.isfinite(fn) and fn <= f + 1e-4 * float(g @ (un - u)):
+                accepted = True
+                break
+            t *= 0.5
+        if not accepted:
+            break
+        u, f, g, h = un, fn, gn, hn
+    return u, float(f)
 
 
 @dataclass(frozen=True)
@@ -178,7 +229,10 @@ class PeakModel:
         return value, jac.T @ (gates_s - counts / m)
 
     def _neg_log_likelihood_few(self, theta, design: Design, counts: list, gates_s: list):
-        """:meth:`neg_log_likelihood` in plain floats, for the few points of most fits (no numpy call per term)."""
+        """:meth:`neg_log_likelihood` and the Fisher information in plain floats, for the few points of most fits.
+
+        Returns ``(value, gradient (4,), fisher (4, 4))``: no numpy call per term.
+        """
         k = 2 * math.pi / self.wavelength_um
         z1 = math.pi * self.waist1_um**2 / self.wavelength_um
         beta = k / (2 * math.pi * self.waist2_um**2 / self.wavelength_um)
@@ -203,6 +257,7 @@ class PeakModel:
         a = self.signal_hz * math.exp(s)
         tau, noise = self.dead_time_s, self.noise_hz
         value = g0 = g1 = g2 = g3 = 0.0
+        f00 = f01 = f02 = f03 = f11 = f12 = f13 = f22 = f23 = f33 = 0.0
         for (px, py, _), iz, n_c, s_g in zip(design.point_list, design.index_list, counts, gates_s):
             amp, kap, damp, dkap = axial[iz]
             dx, dy = px - x0, py - y0
@@ -215,11 +270,24 @@ class PeakModel:
             value += mu - n_c * math.log(mu)
             w = s_g - n_c / m
             dme = dm * eta
-            g0 += w * dme * 2 * kap * dx
-            g1 += w * dme * 2 * kap * dy
-            g2 -= w * dm * eta * (damp - r2 * dkap)
-            g3 += w * dme
-        return value, np.array([g0, g1, g2, g3])
+            j0, j1, j2, j3 = dme * 2 * kap * dx, dme * 2 * kap * dy, -dme * (damp - r2 * dkap), dme
+            g0 += w * j0
+            g1 += w * j1
+            g2 += w * j2
+            g3 += w * j3
+            v = s_g / m  # Poisson: F = sum (gate / m) grad(m) grad(m)^T
+            f00 += v * j0 * j0
+            f01 += v * j0 * j1
+            f02 += v * j0 * j2
+            f03 += v * j0 * j3
+            f11 += v * j1 * j1
+            f12 += v * j1 * j2
+            f13 += v * j1 * j3
+            f22 += v * j2 * j2
+            f23 += v * j2 * j3
+            f33 += v * j3 * j3
+        fisher = np.array([[f00, f01, f02, f03], [f01, f11, f12, f13], [f02, f12, f22, f23], [f03, f13, f23, f33]])
+        return value, np.array([g0, g1, g2, g3]), fisher
 
     def fit(self, points, counts, gates_s, starts, prior_mean, prior_sigma, bounds=None) -> tuple[np.ndarray | None, float]:
         """Maximum a-posteriori ``theta`` from several ``starts``: ``(theta, -log posterior)``.
@@ -228,8 +296,6 @@ class PeakModel:
         cannot tell (the axial side of the peak, before any axial probe). ``(None, inf)`` when
         no start gives a finite value (or ``starts`` is empty).
         """
-        from scipy.optimize import minimize  # lazily: scipy.optimize costs ~0.5 s to import
-
         mean, sig = np.asarray(prior_mean, dtype=float), np.asarray(prior_sigma, dtype=float)
         scale = np.array([1.0, 1.0, 0.1 * self.rayleigh_um, 0.05])  # well-conditioned coordinates
         counts, gates_s = np.asarray(counts, dtype=float), np.asarray(gates_s, dtype=float)
@@ -237,29 +303,35 @@ class PeakModel:
 
         few = len(points.points) <= _FEW_POINTS
         n_list, s_list = counts.tolist(), gates_s.tolist()
+        precision = 1.0 / sig**2
+        outer = np.outer(scale, scale)
 
         def objective(u):
             th = u * scale
             if few:
-                v, g = self._neg_log_likelihood_few(th, points, n_list, s_list)
+                v, g, f = self._neg_log_likelihood_few(th, points, n_list, s_list)
             else:
-                v, g = self.neg_log_likelihood(th, points, counts, gates_s)
+                m, jac = self.rate_and_jacobian(points, th)
+                mu = gates_s * m
+                v, g = float(np.sum(mu - counts * np.log(mu))), jac.T @ (gates_s - counts / m)
+                f = (jac * (gates_s / m)[:, None]).T @ jac
             z = (th - mean) / sig
-            return v + 0.5 * float(z @ z), (g + z / sig) * scale
+            return v + 0.5 * float(z @ z), (g + z / sig) * scale, (f + np.diag(precision)) * outer
 
-        ub = None if bounds is None else [(lo / sc, hi / sc) for (lo, hi), sc in zip(bounds, scale)]
+        if bounds is None:
+            lo, hi = np.full(4, -np.inf), np.full(4, np.inf)
+        else:
+            lo, hi = np.array([b[0] for b in bounds]) / scale, np.array([b[1] for b in bounds]) / scale
         best: tuple[np.ndarray | None, float] = (None, np.inf)
         tried = set()
         for start in starts:
-            u0 = np.asarray(start, dtype=float) / scale
-            if ub is not None:
-                u0 = np.clip(u0, [b[0] for b in ub], [b[1] for b in ub])
+            u0 = np.clip(np.asarray(start, dtype=float) / scale, lo, hi)
             if tuple(u0.tolist()) in tried:
                 continue  # the same start gives the same answer (the first fit: estimate = prior mean)
             tried.add(tuple(u0.tolist()))
-            res = minimize(objective, u0, jac=True, method="SLSQP", bounds=ub)
-            if res.fun < best[1]:
-                best = (res.x * scale, float(res.fun))
+            u, value = projected_scoring(objective, u0, lo, hi)
+            if value < best[1]:
+                best = (u * scale, value)
         return best
 
     def design_radius_um(self) -> float:
@@ -284,6 +356,21 @@ class PeakModel:
             return -float(self.fisher([[0.0, 0.0, d]], 1.0, (0.0, 0.0, 0.0, 0.0))[2, 2]) / (d / speed_um_per_s + settle_s)
 
         return float(minimize_scalar(info, bounds=(1e-3 * zr, 3 * zr), method="bounded").x)
+
+
+def _design_offsets(model: PeakModel, speed_um_per_s: float, settle_s: float) -> tuple[float, float]:
+    """``(design_radius_um, axial_design_um)`` of ``model``, with its rates to 3 digits (cached).
+
+    Both optimisations cost ~1 ms each and depend on the rates only through the signal-to-noise
+    ratio, weakly: an attempt on a crystal a few mK warmer reuses the last one's.
+    """
+    key = dataclasses.replace(model, signal_hz=float(f"{model.signal_hz:.3g}"), noise_hz=float(f"{model.noise_hz:.3g}"))
+    return _design_offsets_cached(key, float(speed_um_per_s), float(settle_s))
+
+
+@functools.lru_cache(maxsize=64)
+def _design_offsets_cached(model: PeakModel, speed_um_per_s: float, settle_s: float) -> tuple[float, float]:
+    return model.design_radius_um(), model.axial_design_um(speed_um_per_s, settle_s)
 
 
 @functools.lru_cache(maxsize=16)
@@ -347,8 +434,7 @@ class ModelBasedController(Controller):
         cfg, st = self.cfg, task.stage
         model = self.peak_model(task)
         rho = model.lateral_radius_um
-        r_star = model.design_radius_um()
-        d_star = model.axial_design_um(st.speed_um_per_s, st.settle_s)
+        r_star, d_star = _design_offsets(model, st.speed_um_per_s, st.settle_s)
         prior_mean = np.array([0.0, 0.0, task.z0_um, 0.0])
         prior_sig = np.array([cfg.prior_lateral_sigma_um, cfg.prior_lateral_sigma_um,
                               cfg.prior_axial_sigma_um, cfg.amplitude_sigma])
@@ -464,3 +550,12 @@ class ModelBasedController(Controller):
             rounds += 1
             if not significant(i_round):  # a whole round without signal: the earlier one was a fluke
                 searching = True
+            elif axial_tries >= _RESTART_AXIAL_ROUNDS:
+                # Round after round of axial probes and no success: the readings no longer describe one
+                # peak (it moved under the fit: a knock mid-attempt, or drift over a long one). Forget all
+                # but the last round and start afresh from the best of them: the lateral flanks first.
+                del pts[:-_RESTART_KEEP], counts[:-_RESTART_KEEP], gates[:-_RESTART_KEEP]
+                n, s = np.asarray(counts, float), np.asarray(gates, float)
+                bx, by, bz = pts[int(np.argmax(n / np.maximum(s, 1e-9)))]
+                est = np.array([bx, by, bz, est[3]])
+                axial_tries = disbelieved = 0

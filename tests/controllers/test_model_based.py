@@ -5,7 +5,7 @@ import pytest
 
 from mission.controllers.base import Measure, MoveTo, Reading
 from mission.controllers.config import ModelBasedConfig
-from mission.controllers.drive import run_trial
+from mission.controllers.drive import Episode, run_trial
 from mission.controllers.model_based import ModelBasedController, spiral_points
 from mission.scenario import load_scenario
 from mission.source.model import SourceModel
@@ -191,3 +191,59 @@ def test_readings_handed_over_enter_the_fit(source):
     alone, helped = attempt(()), attempt(history)
     assert alone.aligned and helped.aligned
     assert helped.measurements <= 12 < alone.measurements
+
+
+def test_fit_reaches_the_map_that_slsqp_reaches(source, model):
+    """Projected Fisher scoring against a general-purpose optimiser (scipy's SLSQP) on the same posterior.
+
+    Random probe sets (3-40 points, some past the plain-float limit of 16), random truths, gates
+    and priors, bounds that sometimes hold the amplitude: the scoring's -log posterior is never
+    worse than SLSQP's by more than 1e-6 (SLSQP's own stopping tolerance), from the same start.
+    """
+    from scipy.optimize import minimize
+
+    z0 = source.coupling.optimum_z_um
+    rng = np.random.default_rng(3)
+    worse = []
+    for _ in range(60):
+        truth = np.array([rng.normal(0, 6), rng.normal(0, 6), z0 + rng.normal(0, 200), rng.normal(0, 0.1)])
+        n = int(rng.integers(3, 41))
+        pts = np.column_stack([truth[0] + rng.normal(0, 8, n), truth[1] + rng.normal(0, 8, n),
+                               truth[2] + rng.normal(0, 300, n)])
+        gates = rng.uniform(0.01, 2.0, n)
+        counts = rng.poisson(model.rate(pts, truth) * gates)
+        mean = np.array([0.0, 0.0, z0, 0.0])
+        sig = np.array([30.0, 30.0, 300.0, rng.choice([0.05, 0.3])])
+        bounds = [(-200, 200), (-200, 200), (z0 - 3000, z0 + 3000), (-3.0, rng.choice([0.0, 1.0]))]
+        start = mean + np.array([rng.normal(0, 5), rng.normal(0, 5), rng.normal(0, 100), 0.0])
+        _, ours = model.fit(pts, counts, gates, [start], mean, sig, bounds)
+
+        def posterior(th):
+            m = model.rate(pts, th)
+            z = (th - mean) / sig
+            return float(np.sum(gates * m - counts * np.log(gates * m)) + 0.5 * z @ z)
+
+        scale = np.array([1.0, 1.0, 0.1 * model.rayleigh_um, 0.05])
+        ref = minimize(lambda u: posterior(u * scale), start / scale, method="SLSQP",
+                       bounds=[(lo / s, hi / s) for (lo, hi), s in zip(bounds, scale)])
+        worse.append(ours - ref.fun)
+    assert max(worse) < 1e-6, f"scoring ended above SLSQP's optimum by up to {max(worse):.3g}"
+
+
+def test_a_knock_during_the_attempt_does_not_hold_the_fit_for_the_hour(source):
+    # vibration_heavy, seed 0: a wheel desaturation moved the peak 13 um laterally 30 s into an attempt; the
+    # fit, settled on the readings from before, blamed z and probed the axial flanks for the rest of the hour.
+    # After _RESTART_AXIAL_ROUNDS such rounds it now forgets the old readings and starts afresh where it is.
+    from mission.controllers.model_based import _RESTART_AXIAL_ROUNDS
+
+    bench = make_bench(source, offset=(-62.5, 41.2, 450.0), start=(60.9, 2.63, source.coupling.optimum_z_um))
+    task = make_task(bench, success_fraction=0.95, success_min_counts=10_000)
+    episode = Episode(ModelBasedController(source=source), bench, task, np.random.default_rng(0))
+    while episode.result.measurements < 4 and not episode.done:  # the first check and a round of flank probes
+        episode.step()
+    assert not episode.done, "still working when the knock comes"
+    bench.optimum_offset_um = (-75.9, 43.5, 150.0)  # the knock
+    while not episode.done:
+        episode.step()
+    assert _RESTART_AXIAL_ROUNDS >= 3  # a few axial rounds first: a defocused peak is what they are for
+    assert episode.result.aligned and episode.result.time_to_align_s < 900.0
