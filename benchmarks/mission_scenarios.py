@@ -50,6 +50,7 @@ def main() -> None:
           "lowest charge |")
     print("|---|---|---|---|---|---|---|---|")
     t0 = time.perf_counter()
+    handovers: list[str] = []
     for name in a.scenarios.split(","):
         sc = scenario_with_sets(str(ROOT / "scenarios" / f"{name}.yaml"), a.set)
         period_s = orbit_period_s(sc.orbit)
@@ -59,12 +60,20 @@ def main() -> None:
             run_sweep(sc, controllers, a.seeds, orbits, None, sc.seed, out, workers=a.workers, quiet=True)
             comp = pd.read_csv(out / "comparison.csv")
             tasks = pd.read_csv(out / "tasks.csv")
+            recal = pd.read_csv(out / "recalibrations.csv")
         per_day = 86400.0 / period_s
         for _, row in comp.iterrows():
             low = tasks.loc[tasks.controller == row.controller, "min_state_of_charge"].min()
             print(f"| {name} | {row.controller} | {_ci(row, 'uptime')} | {_ci(row, 'pass_uptime')} | "
                   f"{_ci(row, 'alignment_auc')} | {_ci(row, 'recal_per_orbit', per_day, 1)} | "
                   f"{_ci(row, 'alignment_Wh_per_orbit', per_day, 2)} | {low:.2f} |", flush=True)
+        if "fallback_reason" in recal:  # sac_mission: how often, and why, the policy handed the window on
+            own = recal[recal.controller == "sac_mission"]
+            shares = own.fallback_reason.value_counts().reindex(["stall", "peak"], fill_value=0) / max(len(own), 1)
+            handovers.append(f"{name}: {len(own)} recalibrations, handed on {shares.sum():.0%} "
+                             f"(stalled {shares['stall']:.0%}, near the peak {shares['peak']:.0%})")
+    if handovers:
+        print("\nsac_mission's fallback (to controllers.sac_mission.on_stall):\n" + "\n".join(f"- {h}" for h in handovers))
     print(f"\n{len(a.scenarios.split(','))} scenarios x {len(controllers)} controllers x {a.seeds} seeds x "
           f"{a.days:g} continuous days in {time.perf_counter() - t0:.0f} s ({a.workers} workers)")
 

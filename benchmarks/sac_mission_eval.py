@@ -1,6 +1,7 @@
 """sac_mission against sac and ha on two sets of start points: the benchmark's and the mission set.
 
     python benchmarks/sac_mission_eval.py [--trials 200] [--seed 2026] [--controllers ha,sac,sac_mission]
+                                          [--set controllers.sac_mission.on_stall=ha ...]
 
 * **benchmark**: the benchmark's own start points and noise streams (``draw_trials`` and
   ``trial_rng`` with the same seed), so each AUC equals ``python -m mission.benchmark
@@ -10,14 +11,15 @@
   stream, not the trainer's).
 
 For each: the modified AUC (paper rule: 90 % of the predicted c_max, 60 min), the aligned
-share and, for sac_mission, the share of attempts that fell back to the HA.
+share and, for sac_mission, the share of attempts its policy handed on (to
+``controllers.sac_mission.on_stall``: by default the model-based controller).
 """
 
 import argparse
 
+from mission.cli import add_set_option, scenario_with_sets
 from mission.controllers.registry import make_controller
 from mission.rl.train_mission import evaluate_mission_policy, held_out_sets
-from mission.scenario import load_scenario
 
 if __name__ == "__main__":
     ap = argparse.ArgumentParser()
@@ -25,8 +27,9 @@ if __name__ == "__main__":
     ap.add_argument("--trials", type=int, default=200)
     ap.add_argument("--seed", type=int, default=None)
     ap.add_argument("--controllers", default="ha,sac,sac_mission")
+    add_set_option(ap)
     a = ap.parse_args()
-    sc = load_scenario(a.scenario)
+    sc = scenario_with_sets(a.scenario, a.set)
     seed = sc.seed if a.seed is None else a.seed
     sets = held_out_sets(sc, a.trials, seed)
     print(f"{a.scenario}, {a.trials} trials per set, seed {seed}")
