@@ -44,7 +44,7 @@ bench:
 mission:
   orbits: 75                 # five days (94.5 min period): one day hides how controllers wear over days
   step_s: 30
-  controllers: [ha, sac, model]
+  controllers: [ha, sac_mission, model]   # the paper's sac: --controllers ha,sac,sac_mission,model
 
 # Micius (NORAD 41731), TLE of 2017-05-21 as distributed with the OpenSATQKD Micius presets
 # (shared/reference/micius.md); ~500 km sun-synchronous, i = 97.37 deg.
