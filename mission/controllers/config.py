@@ -140,6 +140,8 @@ class SACMissionConfig:
     step_penalty: float = spec(0.01, doc="penalty p per step (as controllers.sac)", ge=0)
     record_bonus: float = spec(0.1, doc="reward per e-fold by which a reading beats the best excess rate so far (shaping "
                                "where the paper's bonus is silent: far from the peak)", ge=0)
+    peak_bonus: float = spec(0.0, doc="reward per e-fold by which a reading's shortfall from c_max beats the best one's "
+                             "(floored at 1 % of c_max): a signal near the peak, where the paper's bonus is silent", ge=0)
     stall_steps: int = spec(20, doc="fallback: steps without progress after which the window is handed on", ge=1, le=10_000)
     progress_fraction: float = spec(0.01, doc="progress = the best rate seen rises by this share of c_max", gt=0, lt=1)
     peak_fraction: float = spec(0.85, doc="near the peak: the best rate seen has reached this share of c_max (the policy "
@@ -174,6 +176,8 @@ class SACMissionConfig:
                                           "temperature off its optimum)", gt=0, le=1)
     train_drift_lateral_um: float = spec(0.5, doc="mission set: random-walk drift of the optimum per step, per lateral axis [um]", ge=0)
     train_drift_axial_um: float = spec(5.0, doc="mission set: random-walk drift of the optimum per step, axially [um]", ge=0)
+    train_success_fraction: float = spec(0.9, doc="training episodes end at a reading of this share of c_max (the "
+                                         "benchmark's 90 %; the mission asks for schedule.alignment_target)", gt=0, le=1)
     eval_every_steps: int = spec(10_000, doc="evaluate the AUC on held-out start points every N steps", ge=1)
     eval_trials: int = spec(60, doc="held-out start points of each evaluation (each set: benchmark and mission)", ge=1)
 

@@ -23,7 +23,10 @@ nothing absolute enters the state:
   stage axis, which is an absolute position).
 * **Reward**: the paper's ``b(t) - p`` (``b = b0 max(0, floor(dc / s_b))``) plus a record
   bonus ``k max(0, L_t - L_best)`` per e-fold by which a reading's excess rate beats the best
-  so far, a signal where the paper's bonus is silent (far from the peak, below ``c_max / 20``).
+  so far, a signal where the paper's bonus is silent (far from the peak, below ``c_max / 20``),
+  and an optional peak bonus ``peak_bonus max(0, ln(s_best / s_t))`` per e-fold by which the
+  shortfall ``s = max(c_max - c, 0.01 c_max)`` shrinks against the best reading's (silent by
+  default; near the peak the paper's bonus needs a 5 % jump in one step).
 
 Pure numpy: the gymnasium environment (training) and the controller (benchmark, mission)
 share it, so that the policy sees exactly what it was trained on.
@@ -150,9 +153,15 @@ def apply_mission_action(cfg: SACMissionConfig, position: tuple[float, float, fl
 
 def mission_reward(cfg: SACMissionConfig, obs: MissionObservation, rate_hz: float, previous_rate_hz: float,
                    best_before_hz: float) -> float:
-    """The paper's ``b - p`` plus the record bonus (see the module docstring)."""
+    """The paper's ``b - p`` plus the record bonus and the peak bonus (see the module docstring)."""
     s_b = obs.max_rate_hz / cfg.bonus_levels
     b = cfg.success_bonus * max(0, math.floor((rate_hz - previous_rate_hz) / s_b))
     f = cfg.log_floor
     gain = (obs.log_level(rate_hz) - obs.log_level(best_before_hz)) * math.log(1.0 / f)  # in e-folds
-    return b - cfg.step_penalty + cfg.record_bonus * max(0.0, gain)
+    reward = b - cfg.step_penalty + cfg.record_bonus * max(0.0, gain)
+    if cfg.peak_bonus > 0:  # e-folds by which the shortfall from c_max shrank against the best reading's
+        floor = 0.01 * obs.max_rate_hz
+        shortfall = max(obs.max_rate_hz - rate_hz, floor)
+        before = max(obs.max_rate_hz - best_before_hz, floor) if math.isfinite(best_before_hz) else obs.max_rate_hz
+        reward += cfg.peak_bonus * max(0.0, math.log(before / shortfall))
+    return reward

@@ -30,13 +30,14 @@ benchmark's distribution outwards). At difficulty ``d``:
 
 ## Rewards
 The paper's ``b - p`` plus the record bonus (``record_bonus`` per e-fold beyond the best excess
-rate so far).
+rate so far) and the peak bonus (``peak_bonus`` per e-fold by which the shortfall from ``c_max``
+shrinks against the best reading's; 0 by default).
 
 ## Episode end
-*Terminated* when a reading reaches ``benchmark.success_fraction`` of ``c_max`` (0.90; the
-mission's recalibrations go on to ``schedule.alignment_target``, 0.95, and the policy gets
-there: ending training episodes at 0.95 instead was tried and made it worse in orbit, see
-``design/sac_mission.md``); *truncated* at
+*Terminated* when a reading reaches ``train_success_fraction`` of ``c_max`` (0.90, the
+benchmark's rule; the mission's recalibrations go on to ``schedule.alignment_target``, 0.95,
+where the controller's hand-over near the peak finishes what the policy does not: ending
+training episodes at 0.95 was tried, see ``design/sac_mission.md``); *truncated* at
 ``benchmark.time_limit_s`` of simulated time, or after ``stall_steps`` steps without progress
 (where the controller would hand over to its fallback).
 
@@ -137,7 +138,7 @@ class FiberAlignMissionEnv(gym.Env):
         self.peak_source_rate_hz = self.bench.source_rate_hz
         self.z0_um = self.bench.z0_um
         self.noise_rate_hz = float(self.bench.detector.rate(0.0))
-        self.success_fraction = b.success_fraction
+        self.success_fraction = self.cfg.train_success_fraction  # (the benchmark's 90 % by default)
         self.time_limit_s = b.time_limit_s
         self.difficulty = float(difficulty)
         self.kicks = KickModel.of(self.scenario)

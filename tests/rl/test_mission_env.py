@@ -69,3 +69,38 @@ def test_kicks_follow_the_scenarios_own_events():
     cfg = LEO.controllers.sac_mission
     assert np.allclose(fixed.sigmas_um, [[cfg.train_kick_lateral_sigma_um] * 2 + [cfg.train_kick_axial_sigma_um]])
 
+
+
+def test_training_episodes_end_at_their_own_target():
+    # An episode at the optimum with a 0.95 training target still ends at once (~0.99 c_max measured),
+    # and one 6 um off axis (coupling ~0.925) ends under the 0.9 rule but not under 0.95.
+    import dataclasses
+
+    def first_step(fraction, offset_um):
+        cfg = dataclasses.replace(LEO.controllers.sac_mission, train_success_fraction=fraction)
+        sc = dataclasses.replace(LEO, controllers=dataclasses.replace(LEO.controllers, sac_mission=cfg))
+        env = gym.make("mission/FiberAlignMission-v0", scenario=sc).unwrapped
+        env.reset(seed=3, options={"difficulty": 0.0})
+        env.bench.optimum_offset_um = (0.0, 0.0, 0.0)
+        env.bench.position = (offset_um, 0.0, env.bench.z0_um)
+        return env.step(np.zeros(3, dtype=np.float32))[2]
+
+    assert first_step(0.9, 6.0) and not first_step(0.95, 6.0) and first_step(0.95, 0.0)
+
+
+def test_peak_bonus_counts_e_folds_of_the_shortfall_from_c_max():
+    import dataclasses
+    import math
+
+    from mission.controllers.mission_mdp import MissionObservation, mission_reward
+
+    cfg = dataclasses.replace(LEO.controllers.sac_mission, peak_bonus=0.5)
+    base = dataclasses.replace(cfg, peak_bonus=0.0)
+    obs = MissionObservation(cfg, max_rate_hz=2.0e4, noise_rate_hz=600.0)
+    obs.reset((0.0, 0.0, 1500.0), 1.8e4)  # best so far: 0.90 c_max
+    extra = lambda rate, best: mission_reward(cfg, obs, rate, best, best) - mission_reward(base, obs, rate, best, best)  # noqa: E731
+    # 0.90 -> 0.95: the shortfall halves, one e-fold's ln 2.
+    assert extra(1.9e4, 1.8e4) == pytest.approx(0.5 * math.log(2.0))
+    assert extra(1.7e4, 1.8e4) == 0.0  # worse than the best: nothing
+    # Above the floor (1 % of c_max) nothing more is paid: a lucky reading over c_max is worth 0.99 c_max.
+    assert extra(2.1e4, 1.8e4) == pytest.approx(0.5 * math.log(0.1 / 0.01))
