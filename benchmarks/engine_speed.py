@@ -1,6 +1,6 @@
 """Engine speed: seconds per simulated day, accuracy against the 30-s reference, sweeps, a year.
 
-    python benchmarks/engine_speed.py [--scenarios leo,iss_like,...] [--controllers oracle,ha,sac,model]
+    python benchmarks/engine_speed.py [--scenarios leo,iss_like,...] [--controllers oracle,ha,sac,sac_mission,model]
                                       [--sweep-tasks 16,4] [--year] [--skip-sweep] [--baseline DIR]
 
 Prints, in one run (issue 14):
@@ -73,7 +73,7 @@ def per_day(scenarios, controllers, orbits):
             print(f"{name:16s} {c:10s} {w_ref / days:15.3f} {w_new / days:12.3f} {w_ref / w_new:7.1f}x "
                   f"{d_t:11.2e} {d_up:9.2e}", flush=True)
     print("   worst batch s/day: " + ", ".join(f"{c} {v:.3f}" for c, v in worst.items())
-          + " (targets: oracle 0.1, ha 0.2, sac 0.2, model 0.5)")
+          + " (targets: oracle 0.1, ha 0.2, sac 0.2, model 0.5; sac_mission, the default leo's learned controller, has none)")
 
 
 _BASELINE_SNIPPET = """
@@ -252,7 +252,7 @@ def year(controllers, orbits):
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scenarios", default="leo,iss_like,dawn_dusk,power_starved,vibration_heavy")
-    ap.add_argument("--controllers", default="oracle,ha,sac,model")
+    ap.add_argument("--controllers", default="oracle,ha,sac,sac_mission,model")
     ap.add_argument("--orbits", type=float, default=15.0)
     ap.add_argument("--sweep-tasks", default="16,4", help="tasks per sweep (seeds x sweep controllers)")
     ap.add_argument("--sweep-orbits", default="15,150", help="orbits per task")
