@@ -93,8 +93,10 @@ def projected_scoring(fun, u0: np.ndarray, lo: np.ndarray, hi: np.ndarray, max_i
     ``g^T H^-1 g / 2`` (the decrease the quadratic model predicts, in the value's own units: here
     log-likelihood, whose size grows with the counts while its resolution does not) is below
     ``tol``, or no step helps.
-    About 5 iterations from a fair start, each one likelihood pass: a few times cheaper
-    here than a general-purpose SLSQP call, whose set-up costs more than the likelihood.
+    Each iteration is one likelihood pass (more when it backtracks): a median of 10 passes per
+    start on vibration_heavy, a few times cheaper than a general-purpose SLSQP call, whose
+    set-up costs more than the likelihood; on a ridge where the expected and the observed
+    Hessian differ it converges only linearly (up to a few hundred passes).
     """
     u = np.clip(np.asarray(u0, dtype=float), lo, hi)
     f, g, h = fun(u)
