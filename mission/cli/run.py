@@ -120,8 +120,11 @@ def _single(args, argv: list[str], scenario) -> int:
     summary = pd.read_csv(out / "summary.csv")
     cols = ["controller", "recalibrations", "aligned_fraction", "alignment_auc", "median_time_to_align_s", "uptime", "pass_uptime",
             "alignment_energy_Wh", "heater_energy_Wh", "min_state_of_charge"]
+    if "handed_on_fraction" in summary and summary["handed_on_fraction"].notna().any():
+        cols.insert(3, "handed_on_fraction")  # sac_mission: the share its policy handed on
     with pd.option_context("display.width", 160, "display.max_columns", 20):
-        print(summary[[c for c in cols if c in summary.columns]].to_string(index=False, float_format=lambda v: f"{v:.4g}"))
+        print(summary[[c for c in cols if c in summary.columns]].to_string(index=False, float_format=lambda v: f"{v:.4g}",
+                                                                            na_rep="-"))
     period = run.orbit.period_s
     speed = ", ".join(f"{n}: {orbits * period / 86400 / w:.1f} sim-days/s" for n, w in run.wall_s.items())
     print(f"{orbits:g} orbits x {len(names)} controllers in {run.total_s:.1f} s ({speed}); report: {out}/report.html")

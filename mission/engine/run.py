@@ -99,9 +99,11 @@ def summarise(scenario, controller: str, seed: int, orbits: float, duration_s: f
     horizon = scenario.benchmark.time_limit_s
     stats = alignment_stats([r["time_to_align_s"] for r in records], horizon)
     pass_total = sat.uptime_s["pass_total"]
+    handed = [bool(r["fallback"]) for r in records if r.get("fallback") is not None]  # sac_mission's hand-overs
     return {
         "scenario": scenario.name, "controller": controller, "orbits": orbits, "seed": seed,
-        "recalibrations": len(records), "aligned_fraction": stats["aligned_fraction"], "alignment_auc": stats["auc"],
+        "recalibrations": len(records), "aligned_fraction": stats["aligned_fraction"],
+        "handed_on_fraction": sum(handed) / len(handed) if handed else float("nan"), "alignment_auc": stats["auc"],
         "median_time_to_align_s": stats["median_time_to_align_s"],
         "uptime": sat.uptime_s["all"] / duration_s,
         "pass_uptime": sat.uptime_s["pass"] / pass_total if pass_total > 0 else float("nan"),

@@ -155,6 +155,7 @@ def _integer(x) -> str:
 COLUMNS: dict[str, tuple[str, Callable]] = {
     "recalibrations": ("recalibrations", _integer),
     "aligned_fraction": ("aligned", percent),
+    "handed_on_fraction": ("handed on by the policy (sac_mission's fallback)", percent),
     "alignment_auc": ("modified AUC of alignment times", auc),
     "auc": ("modified AUC", auc),
     "uptime": ("uptime (pair rate ≥ 90 % of nominal)", percent),

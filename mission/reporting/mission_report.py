@@ -35,7 +35,7 @@ SUMMARY_COLUMNS = ["scenario", "controller", "orbits", "seed", "recalibrations",
                    "heater_energy_Wh", "min_state_of_charge"]
 
 #: The summary as the page shows it: one row per quantity, one column per controller.
-SUMMARY_ROWS = ("recalibrations", "aligned_fraction", "alignment_auc", "median_time_to_align_s", "uptime", "pass_uptime",
+SUMMARY_ROWS = ("recalibrations", "aligned_fraction", "handed_on_fraction", "alignment_auc", "median_time_to_align_s", "uptime", "pass_uptime",
                 "pass_time_s", "pairs_delivered_in_passes", "alignment_energy_Wh", "heater_energy_Wh",
                 "energy_deficit_Wh", "min_state_of_charge", "vibration_events")
 

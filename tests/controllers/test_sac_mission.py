@@ -201,6 +201,10 @@ def test_fallback_is_in_the_mission_records(tmp_path):
     for r in res.recalibrations:
         assert r["fallback"] == (r["measurements"] > 1) and r["fallback_step"] == (3 if r["fallback"] else None)
     assert sum(r["fallback"] for r in res.recalibrations) >= 1
+    # The summary says how often (the report's "handed on" row); controllers without a hand-over have none.
+    share = sum(r["fallback"] for r in res.recalibrations) / len(res.recalibrations)
+    assert res.summary["handed_on_fraction"] == pytest.approx(share)
+    assert np.isnan(run_mission(smoke, "ha", seed=11, orbits=3, orbit=orbit_for(smoke, 3)).summary["handed_on_fraction"])
 
 
 def test_a_paper_policy_is_refused(tmp_path):
