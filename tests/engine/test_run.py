@@ -18,7 +18,9 @@ def _run(controller, scenario=SMOKE, orbits=3, seed=11):
 
 def test_same_seed_same_mission():
     a, b = _run("ha"), _run("ha")
-    assert a.summary == b.summary
+    # Every field equal (a blank, NaN, in both counts as equal: the HA's handed_on_fraction).
+    assert a.summary.keys() == b.summary.keys()
+    assert all(x == y or (x != x and y != y) for x, y in zip(a.summary.values(), b.summary.values(), strict=True))
     assert pd.DataFrame(a.recalibrations).equals(pd.DataFrame(b.recalibrations))
     assert pd.DataFrame(a.timeline).equals(pd.DataFrame(b.timeline))
     c = _run("ha", seed=12)
