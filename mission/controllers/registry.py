@@ -17,6 +17,7 @@ from .config import CONTROLLER_NAMES
 
 if TYPE_CHECKING:
     from ..scenario import Scenario
+    from .model_based import ModelBasedController
 
 __all__ = ["CONTROLLER_NAMES", "CONTROLLERS", "check_names", "make_controller", "parse_names"]
 
@@ -33,7 +34,7 @@ def _ha(scenario: Scenario) -> Controller:
     return HeuristicController(scenario.controllers.ha)
 
 
-def _model(scenario: Scenario) -> Controller:
+def _model(scenario: Scenario) -> ModelBasedController:
     from ..source.model import SourceModel
     from .model_based import ModelBasedController
 
@@ -53,13 +54,10 @@ def _sac(scenario: Scenario) -> Controller:
 
 
 def _sac_mission(scenario: Scenario) -> Controller:
-    from ..source.model import SourceModel
-    from .model_based import ModelBasedController
     from .sac_mission import SACMissionController
 
-    cfg = scenario.controllers.sac_mission
-    model = ModelBasedController(scenario.controllers.model, SourceModel.from_config(scenario.source, scenario.bench))
-    return SACMissionController.from_config(cfg, scenario.controllers.ha, model)
+    # Its fallback is the scenario's own model-based controller (on_stall: model).
+    return SACMissionController.from_config(scenario.controllers.sac_mission, scenario.controllers.ha, _model(scenario))
 
 
 #: How each controller is built from a scenario (the modules are imported on first use).
