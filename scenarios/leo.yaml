@@ -4,7 +4,8 @@
 name: leo
 description: >
   Micius-like satellite (NORAD 41731, ~500 km sun-synchronous, i = 97.4 deg) carrying the
-  paper's 10 mm PPLN source; HA and SAC re-align the input fibre after drift and vibration.
+  paper's 10 mm PPLN source; the HA, a learned controller and a model-based one re-align the
+  input fibre after drift and vibration.
 seed: 2026
 
 source:
