@@ -120,9 +120,8 @@ class Recalibrator:
                 continue
             rec["windows"] += 1
             sat.mode = "aligning"  # (takes the steps up to now: the task below reads the bench as it is)
-            # The crystal may have moved since the last window: the success rule follows it.
-            episode.task = dataclasses.replace(episode.task, max_rate_hz=sat.predicted_max_rate_hz(),
-                                               truth=sat.bench.optimum_position())
+            # Where the optimum is now (the oracle's truth); c_max is updated before each step below.
+            episode.task = dataclasses.replace(episode.task, truth=sat.bench.optimum_position())
             t_open = float(self.env.now)
             orbit = self.orbit_number()
             # The window closes early if the charge falls to the floor while it runs.
@@ -134,8 +133,10 @@ class Recalibrator:
                 # first request: a window always makes progress, even when one count exceeds it).
                 if self.env.now > t_open and self.env.now - t_open + episode.next_gate_s() > allowed:
                     break
+                # The crystal moves between windows and within one: the success rule (and a controller's
+                # first task) follows it.
                 rate = sat.predicted_max_rate_hz()
-                if rate != episode.task.max_rate_hz:  # the crystal's temperature moves within a window too
+                if rate != episode.task.max_rate_hz:
                     episode.task = dataclasses.replace(episode.task, max_rate_hz=rate)
                 dt = episode.step()  # on the bench as it is now (synced just above)
                 if dt > 0:
