@@ -18,9 +18,13 @@ from collections.abc import Iterable
 
 import numpy as np
 
-__all__ = ["modified_auc", "accuracy_curve", "time_quantile", "alignment_stats", "STAT_COLUMNS"]
+__all__ = ["modified_auc", "accuracy_curve", "time_quantile", "alignment_stats", "STAT_COLUMNS", "UPTIME_THRESHOLD"]
 
 #: The columns :func:`alignment_stats` returns, one name per quantity.
+#: The source is "up" while the pair rate it delivers into the fibre is at least this share of nominal
+#: (the nominal temperature's brightness at perfect coupling): uptime, pass uptime and the reports' 90 % line.
+UPTIME_THRESHOLD = 0.9
+
 STAT_COLUMNS = ("attempts", "auc", "aligned_fraction", "median_time_to_align_s", "p90_time_to_align_s")
 
 

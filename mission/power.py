@@ -83,6 +83,9 @@ def solar_power_W(sunlit_fraction, cfg: PowerConfig):
         sunlit_fraction: 0 in umbra, 1 in full sunlight, between in penumbra.
         cfg: the power section.
     """
+    if isinstance(sunlit_fraction, float):  # the engine's scalar fast path: no numpy per step
+        s = 0.0 if sunlit_fraction < 0.0 else (1.0 if sunlit_fraction > 1.0 else sunlit_fraction)
+        return cfg.array_power_sunlit_W * s
     f = np.asarray(sunlit_fraction, dtype=float)
     out = cfg.array_power_sunlit_W * np.clip(f, 0.0, 1.0)
     return float(out) if out.ndim == 0 else out

@@ -90,7 +90,8 @@ def run_mission(scenario, controller: str, seed: int | None = None, orbits: floa
     recal.close()  # a recalibration still under way when the run ends is recorded, unfinished
     sat.flush()
     summary = summarise(scenario, controller, seed, n, duration, sat, recal.records)
-    return MissionResult(scenario.name, controller, seed, n, duration, summary, recal.records, sat.timeline, sat.vibrations)
+    return MissionResult(scenario.name, controller, seed, n, duration, summary, recal.records, sat.recorder.timeline,
+                         sat.recorder.vibrations)
 
 
 def summarise(scenario, controller: str, seed: int, orbits: float, duration_s: float, sat: Satellite,
@@ -98,18 +99,19 @@ def summarise(scenario, controller: str, seed: int, orbits: float, duration_s: f
     """One summary row of a run."""
     horizon = scenario.benchmark.time_limit_s
     stats = alignment_stats([r["time_to_align_s"] for r in records], horizon)
-    pass_total = sat.uptime_s["pass_total"]
+    rec, power = sat.recorder, sat.power
+    pass_total = rec.uptime_s["pass_total"]
     handed = [bool(r["fallback"]) for r in records if r.get("fallback") is not None]  # sac_mission's hand-overs
     return {
         "scenario": scenario.name, "controller": controller, "orbits": orbits, "seed": seed,
         "recalibrations": len(records), "aligned_fraction": stats["aligned_fraction"],
         "handed_on_fraction": sum(handed) / len(handed) if handed else float("nan"), "alignment_auc": stats["auc"],
         "median_time_to_align_s": stats["median_time_to_align_s"],
-        "uptime": sat.uptime_s["all"] / duration_s,
-        "pass_uptime": sat.uptime_s["pass"] / pass_total if pass_total > 0 else float("nan"),
+        "uptime": rec.uptime_s["all"] / duration_s,
+        "pass_uptime": rec.uptime_s["pass"] / pass_total if pass_total > 0 else float("nan"),
         "pass_time_s": pass_total,
-        "pairs_delivered_in_passes": sat.pairs_in_passes,
-        "alignment_energy_Wh": sat.energy["alignment_Wh"], "heater_energy_Wh": sat.energy["heater_Wh"],
-        "energy_deficit_Wh": sat.energy["deficit_Wh"], "min_state_of_charge": sat.min_soc_seen,
-        "vibration_events": len(sat.vibrations), "travel_held_s": sat.travel_held_s,
+        "pairs_delivered_in_passes": rec.pairs_in_passes,
+        "alignment_energy_Wh": rec.energy["alignment_Wh"], "heater_energy_Wh": rec.energy["heater_Wh"],
+        "energy_deficit_Wh": rec.energy["deficit_Wh"], "min_state_of_charge": power.min_soc_seen,
+        "vibration_events": len(rec.vibrations), "travel_held_s": rec.travel_held_s,
     }

@@ -23,6 +23,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pandas as pd
 
+from ..metrics import UPTIME_THRESHOLD
 from . import fmt
 
 if TYPE_CHECKING:
@@ -103,7 +104,7 @@ def pass_metrics(passes: pd.DataFrame, timeline: pd.DataFrame, scenario: Scenari
         t = tl.time_s.to_numpy(float)
         rate = np.asarray(model.photon_rate_for_brightness(tl.brightness_rel.to_numpy(float)), float) \
             * tl.coupling_efficiency.to_numpy(float)
-        ok = tl.pair_rate_rel.to_numpy(float) >= 0.9
+        ok = tl.pair_rate_rel.to_numpy(float) >= UPTIME_THRESHOLD
         for i, p in passes.iterrows():
             end = min(p.set_s, duration_s)
             w = _hold_weights(t, duration_s, p.rise_s, end)

@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from ..metrics import UPTIME_THRESHOLD
 from .files import save_figure
 from .roc import controller_label
 
@@ -126,7 +127,7 @@ def plot_mission_timeline(timeline: pd.DataFrame, recal: pd.DataFrame, orbit, co
 
     ax = axes[1]
     lines(ax, "pair_rate_rel", "pair rate / nominal", lw=1.1)
-    ax.axhline(0.9, color="grey", ls=":", lw=1, label="90 % (uptime threshold)")
+    ax.axhline(UPTIME_THRESHOLD, color="grey", ls=":", lw=1, label=f"{UPTIME_THRESHOLD:.0%} (uptime threshold)")
     ax.set_ylim(0, 1.05)
     ax = axes[2]
     lines(ax, "optimum_dx_um", "lateral offset of\nthe optimum [µm]",

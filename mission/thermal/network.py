@@ -100,6 +100,9 @@ def fibre_offset_um(bench_temperature_C, reference_C: float,
         ``(dx, dy, dz)`` in um: floats for a scalar temperature, arrays for an array.
     """
     kx, ky, kz = expansion_um_per_K
+    if isinstance(bench_temperature_C, float):  # the engine's scalar fast path: no numpy per step
+        d = bench_temperature_C - reference_C
+        return kx * d, ky * d, kz * d
     delta_K = np.asarray(bench_temperature_C, dtype=float) - reference_C
     if delta_K.ndim == 0:
         d = float(delta_K)

@@ -39,7 +39,7 @@ def test_electrical_energy_delivered_is_heat_deposited(scenario):
     # What the bus received (power.py's ledger): served loads plus the battery's losses.
     delivered_J = (led.served_Wh + led.charge_loss_Wh + led.discharge_loss_Wh) * 3600.0
     heat = sat.thermal.dissipated_J  # what the thermal integrator was given, per node
-    assert sum(heat.values()) + sat.heat_owed_J == pytest.approx(delivered_J, rel=1e-6)
+    assert sum(heat.values()) + sat.power.heat_owed_J == pytest.approx(delivered_J, rel=1e-6)
     assert led.charge_loss_Wh > 0 and led.discharge_loss_Wh > 0
     if scenario is STARVED:
         assert led.deficit_Wh > 0  # the unserved load is not dissipated
@@ -47,8 +47,8 @@ def test_electrical_energy_delivered_is_heat_deposited(scenario):
         # Named nodes: the heater heats the oven, the bench gets its payload share and the
         # stage drivers' window energy, the rest is the structure's.
         assert led.deficit_Wh == 0
-        assert heat["oven"] == pytest.approx(sat.energy["heater_Wh"] * 3600.0, rel=1e-9)
+        assert heat["oven"] == pytest.approx(sat.recorder.energy["heater_Wh"] * 3600.0, rel=1e-9)
         bench_payload_J = scenario.thermal.bench.dissipation_W * sat.duration_s
-        alignment_J = sat.energy["alignment_Wh"] * 3600.0
+        alignment_J = sat.recorder.energy["alignment_Wh"] * 3600.0
         assert alignment_J > 100.0  # the oracle did align: the window heat is in the test
         assert heat["bench"] == pytest.approx(bench_payload_J + alignment_J, rel=1e-9)

@@ -144,14 +144,14 @@ def test_a_timeline_row_carries_the_state_at_its_own_time():
     orbit = orbit_for(sc, 1)
     env = simpy.Environment()
     sat = Satellite(env, sc, orbit, SourceModel.from_config(sc.source, sc.bench), 1, 3600.0)
-    first = dict(sat.timeline[0])
+    first = dict(sat.recorder.timeline[0])
     env.run(until=3600.0)
     sat.sync(3600.0)
     assert first["time_s"] == 0.0 and first["oven_C"] == pytest.approx(sc.thermal.initial.oven_C)
-    last = sat.timeline[-1]
+    last = sat.recorder.timeline[-1]
     assert last["time_s"] == 3600.0  # a multiple of timeline_step_s (60 s) and the end of the last step
     assert last["oven_C"] == sat.thermal.state.oven_C and last["state_of_charge"] == sat.battery.soc
-    times = [row["time_s"] for row in sat.timeline]
+    times = [row["time_s"] for row in sat.recorder.timeline]
     assert times == [60.0 * k for k in range(61)]
 
 
