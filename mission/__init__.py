@@ -7,6 +7,8 @@ experiment). The physics lives in :mod:`mission.source`, :mod:`mission.orbit` an
 :mod:`mission.engine`; the command line in :mod:`mission.cli` (``mission --help``).
 """
 
+from typing import TYPE_CHECKING
+
 from ._lazy import lazy_exports
 from ._version import __version__
 from .errors import MissionError, ModelFileError, ScenarioError
@@ -15,13 +17,23 @@ __all__ = ["BenchmarkResult", "MissionError", "ModelFileError", "Scenario", "Sce
            "__version__", "benchmark", "load_scenario", "simulate"]
 
 
+if TYPE_CHECKING:  # the names as mypy and editors see them (typed); at run time each loads on first use
+    from .api import BenchmarkResult as BenchmarkResult
+    from .api import SimulationResult as SimulationResult
+    from .api import benchmark as benchmark
+    from .api import load_scenario as load_scenario
+    from .api import simulate as simulate
+    from .scenario import (
+        Scenario as Scenario,
+    )
+
 #: The API, imported on first use so that ``python -m mission.scenario`` (and every command) starts
 #: without importing more than it needs.
 _API = {"BenchmarkResult": "api", "SimulationResult": "api", "benchmark": "api", "load_scenario": "api",
         "simulate": "api", "Scenario": "scenario"}
 
 
-__getattr__, _ = lazy_exports(__name__, _API)
+__getattr__, __dir__, _ = lazy_exports(__name__, _API, globals())
 
 
 def _register_env_if_gymnasium_is_loaded() -> None:
@@ -29,7 +41,9 @@ def _register_env_if_gymnasium_is_loaded() -> None:
     import sys
 
     if "gymnasium" in sys.modules:
-        from .rl import register
+        from .rl import (
+        register as register,
+    )
 
         register()
 

@@ -84,7 +84,8 @@ class Scenario:
 
     def check_span(self, orbits: float, where: str = "mission.orbits") -> None:
         """A mission of ``orbits`` orbits must fit the shipped ephemeris and :data:`MAX_MISSION_DAYS`."""
-        from .orbit.elements import EPHEMERIS_RANGE_UTC, orbit_period_estimate_s, orbit_start_utc
+        from .orbit.config import orbit_period_estimate_s, orbit_start_utc
+        from .orbit.elements import EPHEMERIS_RANGE_UTC
 
         start = orbit_start_utc(self.orbit)
         days = orbits * orbit_period_estimate_s(self.orbit) / 86400.0

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -55,3 +56,78 @@ def test_import_linter_contracts_hold(root):
         proc = subprocess.run(["lint-imports", "--no-cache"], capture_output=True, text=True, timeout=300, cwd=root)
     assert proc.returncode == 0, proc.stdout[-3000:]
     assert "BROKEN" not in proc.stdout
+
+
+#: Imports that exist only when a module runs as a script (``python -m mission.scenario``: the file runs
+#: as ``__main__``, a module apart from ``mission.scenario``), so they close no cycle at run time.
+ENTRY_POINT_EDGES = {("mission.scenario", "mission.cli.scenario"), ("mission.source.__main__", "mission.cli.source")}
+
+
+def _import_cycles() -> list[list[str]]:
+    """The strongly connected components (> 1 module) of mission's import graph (Tarjan).
+
+    grimp's graph holds every import statement, those inside functions and under ``TYPE_CHECKING``
+    included, so an import moved into a function to dodge a cycle still counts as one.
+    """
+    grimp = pytest.importorskip("grimp")
+    graph = grimp.build_graph("mission", include_external_packages=False)
+    adj = {m: {n for n in graph.find_modules_directly_imported_by(m) if (m, n) not in ENTRY_POINT_EDGES}
+           for m in graph.modules}
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    on: set[str] = set()
+    out: list[list[str]] = []
+
+    def visit(v: str) -> None:
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        on.add(v)
+        for w in adj[v]:
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            comp = []
+            while True:
+                w = stack.pop()
+                on.discard(w)
+                comp.append(w)
+                if w == v:
+                    break
+            if len(comp) > 1:
+                out.append(sorted(comp))
+
+    for m in sorted(adj):
+        if m not in index:
+            visit(m)
+    return out
+
+
+def test_no_import_cycles():
+    assert _import_cycles() == []
+
+
+LAZY_PACKAGES = ["mission", "mission.controllers", "mission.engine", "mission.experiment", "mission.orbit", "mission.thermal"]
+
+
+@pytest.mark.parametrize("name", LAZY_PACKAGES)
+def test_the_typed_face_lists_every_lazy_export(name):
+    # The names mypy and editors see (the TYPE_CHECKING imports) are the names the package loads on use,
+    # and dir() lists them (tab completion).
+    import ast
+    import importlib
+
+    pkg = importlib.import_module(name)
+    tree = ast.parse(Path(pkg.__file__).read_text())
+    typed = {alias.asname or alias.name for node in ast.walk(tree) if isinstance(node, ast.If)
+             and getattr(node.test, "id", "") == "TYPE_CHECKING" for imp in node.body if isinstance(imp, ast.ImportFrom)
+             for alias in imp.names}
+    lazy = next(ast.literal_eval(n.value) for n in tree.body if isinstance(n, ast.Assign)
+                and getattr(n.targets[0], "id", "") in ("_EXPORTS", "_API"))
+    assert typed == set(lazy)
+    assert set(lazy) <= set(dir(pkg))
+    for attr in lazy:
+        assert getattr(pkg, attr) is not None

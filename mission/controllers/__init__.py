@@ -11,7 +11,23 @@ first use of a name below. The training environment lives in :mod:`mission.rl`.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from .._lazy import lazy_exports
+
+if TYPE_CHECKING:  # the names as mypy and editors see them (typed); at run time each loads on first use
+    from .base import AlignTask as AlignTask
+    from .base import Controller as Controller
+    from .base import Measure as Measure
+    from .base import MoveTo as MoveTo
+    from .base import Reading as Reading
+    from .config import (
+        CONTROLLER_NAMES as CONTROLLER_NAMES,
+    )
+    from .registry import CONTROLLERS as CONTROLLERS
+    from .registry import check_names as check_names
+    from .registry import make_controller as make_controller
+    from .registry import parse_names as parse_names
 
 _EXPORTS = {
     "AlignTask": "base",
@@ -26,4 +42,4 @@ _EXPORTS = {
     "parse_names": "registry",
 }
 
-__getattr__, __all__ = lazy_exports(__name__, _EXPORTS)
+__getattr__, __dir__, __all__ = lazy_exports(__name__, _EXPORTS, globals())

@@ -12,7 +12,16 @@ first use of a name below.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from .._lazy import lazy_exports
+
+if TYPE_CHECKING:  # the names as mypy and editors see them (typed); at run time each loads on first use
+    from .run import MissionResult as MissionResult
+    from .run import orbit_for as orbit_for
+    from .run import orbit_period_s as orbit_period_s
+    from .run import run_mission as run_mission
+    from .run import summarise as summarise
 
 _EXPORTS = {
     "MissionResult": "run",
@@ -22,4 +31,4 @@ _EXPORTS = {
     "summarise": "run",
 }
 
-__getattr__, __all__ = lazy_exports(__name__, _EXPORTS)
+__getattr__, __dir__, __all__ = lazy_exports(__name__, _EXPORTS, globals())

@@ -43,7 +43,7 @@ def mission_job(scenario: Scenario, controllers: Sequence[str], seed: int, orbit
         progress: called with the orbits done since the last call.
         on_start: called with each controller's name as it starts.
     """
-    from ..reporting.mission_report import write_mission_outputs
+    from ..reporting.mission_page import write_mission_outputs
     from ..reporting.provenance import write_provenance
     from ..scenario import dump_scenario
 

@@ -8,59 +8,63 @@ the knocks are the same whatever the controller does. A Poisson kind waits expon
 (:func:`~mission.disturbances.poisson_gap_s`, the same draws as
 :func:`~mission.disturbances.poisson_knocks`); an eclipse-exit kind (the structure's thermal snap)
 waits for the satellite's ``eclipse_end`` signal and fires with its probability
-(:func:`~mission.disturbances.eclipse_exit_knock`). A knock goes to ``Satellite.knock``.
+(:func:`~mission.disturbances.eclipse_exit_knock`). A knock goes to the ``knock`` callable (the satellite's).
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from typing import TYPE_CHECKING
+from collections.abc import Callable, Sequence
 
 import numpy as np
+import simpy
 
 from ..disturbances import VibrationEvent, displacement, eclipse_exit_knock, poisson_gap_s
 from ..streams import event_stream, stream
+from .orbitdata import OrbitData
 
-if TYPE_CHECKING:
-    from .satellite import Satellite
+#: What a vibration does: ``knock(kind_name, dxyz_um)`` (the satellite's ``knock``).
+Knock = Callable[[str, np.ndarray], None]
 
 __all__ = ["orbit_events", "start_vibrations"]
 
 
-def orbit_events(sat: Satellite):
-    """Fire ``sat.signals[kind]`` at each eclipse and pass crossing (then re-arm it)."""
-    env = sat.env
-    for ev in sat.orbit.events:
-        if ev.t_s > sat.duration_s:
+def orbit_events(env: simpy.Environment, orbit: OrbitData, duration_s: float, signals: dict[str, simpy.Event]):
+    """Fire ``signals[kind]`` at each eclipse and pass crossing up to ``duration_s`` (then re-arm it)."""
+    for ev in orbit.events:
+        if ev.t_s > duration_s:
             break
         if ev.t_s > env.now:
             yield env.timeout(ev.t_s - env.now)
-        old = sat.signals[ev.kind]
-        sat.signals[ev.kind] = env.event()
+        old = signals[ev.kind]
+        signals[ev.kind] = env.event()
         old.succeed(ev)
 
 
-def start_vibrations(sat: Satellite, events: Sequence[VibrationEvent], seed: int) -> None:
-    """Start one process per vibration kind on the satellite's SimPy environment."""
+def start_vibrations(env: simpy.Environment, events: Sequence[VibrationEvent], seed: int, knock: Knock,
+                     signals: dict[str, simpy.Event]) -> None:
+    """Start one process per vibration kind; each calls ``knock`` (``signals``: the orbit's events)."""
     for event in events:
         rng = stream(seed, event_stream(event.name))
         if event.trigger == "poisson" and event.rate_per_day > 0:
-            sat.env.process(poisson_vibration(sat, event, rng))
+            env.process(poisson_vibration(env, event, rng, knock))
         elif event.trigger == "eclipse_exit":
-            sat.env.process(eclipse_exit_vibration(sat, event, rng))
+            env.process(eclipse_exit_vibration(event, rng, knock, signals))
 
 
-def poisson_vibration(sat: Satellite, event: VibrationEvent, rng: np.random.Generator):
+def poisson_vibration(env: simpy.Environment, event: VibrationEvent, rng: np.random.Generator, knock: Knock):
     """A Poisson process of one vibration kind."""
     while True:
-        yield sat.env.timeout(poisson_gap_s(event, rng))
-        sat.knock(event.name, displacement(event, rng))
+        yield env.timeout(poisson_gap_s(event, rng))
+        knock(event.name, displacement(event, rng))
 
 
-def eclipse_exit_vibration(sat: Satellite, event: VibrationEvent, rng: np.random.Generator):
-    """The thermal snap as the structure comes out of eclipse (drawn at every exit, fired with its probability)."""
+def eclipse_exit_vibration(event: VibrationEvent, rng: np.random.Generator, knock: Knock, signals: dict[str, simpy.Event]):
+    """The thermal snap as the structure comes out of eclipse (drawn at every exit, fired with its probability).
+
+    ``signals`` is re-armed by :func:`orbit_events` at each crossing, so it is read afresh each time.
+    """
     while True:
-        yield sat.signals["eclipse_end"]
+        yield signals["eclipse_end"]
         d = eclipse_exit_knock(event, rng)
         if d is not None:
-            sat.knock(event.name, d)
+            knock(event.name, d)

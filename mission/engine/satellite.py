@@ -103,8 +103,8 @@ class Satellite:
             self._sample(0.0)
         if stepping == "reference":
             env.process(self.environment())
-        env.process(orbit_events(self))
-        start_vibrations(self, scenario.disturbances.events, seed)
+        env.process(orbit_events(env, orbit, duration_s, self.signals))
+        start_vibrations(env, scenario.disturbances.events, seed, self.knock, self.signals)
 
     # --- what the engine's other parts read -------------------------------------------
 

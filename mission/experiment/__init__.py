@@ -13,7 +13,25 @@ first use of a name below.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from .._lazy import lazy_exports
+
+if TYPE_CHECKING:  # the names as mypy and editors see them (typed); at run time each loads on first use
+    from .config import BenchmarkConfig as BenchmarkConfig
+    from .config import StartDistribution as StartDistribution
+    from .job import (
+        benchmark_job as benchmark_job,
+    )
+    from .tables import (
+        auc_table as auc_table,
+    )
+    from .trials import TRIAL_COLUMNS as TRIAL_COLUMNS
+    from .trials import draw_start as draw_start
+    from .trials import draw_trials as draw_trials
+    from .trials import run_benchmark as run_benchmark
+    from .trials import run_trials_with as run_trials_with
+    from .trials import trial_rng as trial_rng
 
 _EXPORTS = {
     "BenchmarkConfig": "config",
@@ -28,4 +46,4 @@ _EXPORTS = {
     "benchmark_job": "job",
 }
 
-__getattr__, __all__ = lazy_exports(__name__, _EXPORTS)
+__getattr__, __dir__, __all__ = lazy_exports(__name__, _EXPORTS, globals())

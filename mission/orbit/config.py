@@ -8,13 +8,21 @@ the WGS84 ellipsoid with a minimum elevation for a usable link.
 from __future__ import annotations
 
 import dataclasses
+from datetime import datetime, timedelta, timezone
 
-from ..constants import EARTH_RADIUS_M
+from ..constants import EARTH_RADIUS_M, SECONDS_PER_DAY
 from ..errors import ScenarioError
 from ..schema import spec
-from .elements import MIN_PERIGEE_ALTITUDE_KM, check_tle, parse_utc
+from .elements import (
+    MIN_PERIGEE_ALTITUDE_KM,
+    check_tle,
+    kepler_period_s,
+    parse_utc,
+    semi_major_axis_m,
+    tle_mean_motion_rev_per_day,
+)
 
-__all__ = [
+__all__ = ["orbit_start_utc", "orbit_period_estimate_s",
     "MICIUS_TLE_LINE1",
     "MICIUS_TLE_LINE2",
     "MICIUS_START_UTC",
@@ -153,3 +161,20 @@ class OrbitConfig:
             parse_utc(self.epoch_utc, f"{where}.epoch_utc")
 
 
+def orbit_start_utc(cfg: OrbitConfig) -> datetime:
+    """``t = 0`` of a run: ``start_utc``, else the element epoch (mean elements) or the TLE epoch."""
+    if cfg.start_utc is not None:
+        return parse_utc(cfg.start_utc, "orbit.start_utc")
+    if not cfg.uses_tle:
+        return parse_utc(cfg.epoch_utc or "", "orbit.epoch_utc")
+    from sgp4.api import Satrec
+
+    sat = Satrec.twoline2rv(cfg.tle_line1, cfg.tle_line2)
+    return datetime(2000, 1, 1, 12, tzinfo=timezone.utc) + timedelta(days=sat.jdsatepoch + sat.jdsatepochF - 2451545.0)
+
+
+def orbit_period_estimate_s(cfg: OrbitConfig) -> float:
+    """The orbital period [s]: from the TLE's mean motion, or Kepler's law for mean elements."""
+    if cfg.uses_tle:
+        return SECONDS_PER_DAY / tle_mean_motion_rev_per_day(cfg.tle_line1 or "", cfg.tle_line2 or "")
+    return kepler_period_s(semi_major_axis_m(cfg.altitude_km or 0.0))

@@ -3,17 +3,13 @@
 from __future__ import annotations
 
 import math
-from datetime import datetime, timedelta, timezone
-from typing import TYPE_CHECKING
+from datetime import datetime, timezone
 
-from ..constants import EARTH_MU_M3_S2, EARTH_RADIUS_M, SECONDS_PER_DAY
+from ..constants import EARTH_MU_M3_S2, EARTH_RADIUS_M
 from ..errors import ScenarioError
 
-if TYPE_CHECKING:
-    from .config import OrbitConfig
-
 __all__ = ["MIN_PERIGEE_ALTITUDE_KM", "MIN_MEAN_MOTION_REV_PER_DAY", "MAX_MEAN_MOTION_REV_PER_DAY", "EPHEMERIS_RANGE_UTC",
-           "parse_utc", "check_tle", "tle_mean_motion_rev_per_day", "orbit_start_utc", "orbit_period_estimate_s", "semi_major_axis_m", "kepler_period_s"]
+           "parse_utc", "check_tle", "tle_mean_motion_rev_per_day", "semi_major_axis_m", "kepler_period_s"]
 
 #: Mean motions of Earth orbits this simulator flies: GEO (1.0027 rev/day) to 150 km (~16.5 rev/day).
 MIN_MEAN_MOTION_REV_PER_DAY = 0.9
@@ -109,22 +105,3 @@ def kepler_period_s(semi_major_m: float) -> float:
     """Kepler's third law, T = 2 pi sqrt(a^3 / mu) [s] (e.g. Vallado, *Fundamentals of
     Astrodynamics and Applications*, 4th ed., eq. 1-27)."""
     return 2.0 * math.pi * math.sqrt(semi_major_m**3 / EARTH_MU_M3_S2)
-
-
-def orbit_start_utc(cfg: OrbitConfig) -> datetime:
-    """``t = 0`` of a run: ``start_utc``, else the element epoch (mean elements) or the TLE epoch."""
-    if cfg.start_utc is not None:
-        return parse_utc(cfg.start_utc, "orbit.start_utc")
-    if not cfg.uses_tle:
-        return parse_utc(cfg.epoch_utc or "", "orbit.epoch_utc")
-    from sgp4.api import Satrec
-
-    sat = Satrec.twoline2rv(cfg.tle_line1, cfg.tle_line2)
-    return datetime(2000, 1, 1, 12, tzinfo=timezone.utc) + timedelta(days=sat.jdsatepoch + sat.jdsatepochF - 2451545.0)
-
-
-def orbit_period_estimate_s(cfg: OrbitConfig) -> float:
-    """The orbital period [s]: from the TLE's mean motion, or Kepler's law for mean elements."""
-    if cfg.uses_tle:
-        return SECONDS_PER_DAY / tle_mean_motion_rev_per_day(cfg.tle_line1 or "", cfg.tle_line2 or "")
-    return kepler_period_s(semi_major_axis_m(cfg.altitude_km or 0.0))

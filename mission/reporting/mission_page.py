@@ -1,7 +1,8 @@
 """The mission run's page: what was flown, the summary, the pass table, recalibrations and figures.
 
-Called once at the end of a run by :func:`mission.reporting.mission_report.write_mission_outputs`;
-also writes ``passes.csv`` (the pass table in numbers, UTC as ISO 8601).
+:func:`write_mission_outputs` writes a run's tables after each controller (so an interrupted run
+keeps what it finished) and, at the end, the page: :func:`write_mission_page`, which also writes
+``passes.csv`` (the pass table in numbers, UTC as ISO 8601).
 """
 
 from __future__ import annotations
@@ -16,7 +17,14 @@ from . import fmt
 from .files import write_csv
 from .groundtrack import plot_ground_track
 from .html import Page
-from .mission_report import SUMMARY_NOTES, plot_mission_roc, recalibrations_display, summary_display
+from .mission_report import (
+    SUMMARY_COLUMNS,
+    SUMMARY_NOTES,
+    plot_mission_roc,
+    recalibrations_display,
+    summary_display,
+    write_timeline,
+)
 from .passes import display_passes, merge_intervals, pairs_in_any_pass, pass_table, start_datetime
 from .timeline import busiest_orbit, plot_mission_timeline
 
@@ -25,7 +33,7 @@ if TYPE_CHECKING:
     from ..engine.run import MissionResult
     from ..scenario import Scenario
 
-__all__ = ["write_mission_page", "PASS_CAPTION"]
+__all__ = ["write_mission_page", "write_mission_outputs", "mission_frames", "PASS_CAPTION"]
 
 PASS_CAPTION = (
     "Every ground pass of the run, in time order. Rise and set are where the elevation crosses the station's "
@@ -126,3 +134,32 @@ def write_mission_page(out: Path, scenario: Scenario, results: list[MissionResul
                        "on https://sandcastle.cesium.com).")
     page.write(out / "report.html")
     return [p for p, _ in figs]
+
+
+def mission_frames(results: list[MissionResult]) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame]:
+    summary = pd.DataFrame([r.summary for r in results])
+    summary = summary[SUMMARY_COLUMNS + [c for c in summary.columns if c not in SUMMARY_COLUMNS]]
+    recal = pd.DataFrame([row for r in results for row in r.recalibrations])
+    if recal.empty:
+        recal = pd.DataFrame(columns=["controller", "orbit", "start_s", "end_s", "trigger", "aligned", "time_to_align_s",
+                                      "energy_Wh"])
+    timeline = pd.DataFrame([{"controller": r.controller, **row} for r in results for row in r.timeline])
+    return summary, recal, timeline
+
+
+def write_mission_outputs(out: Path, scenario: Scenario, results: list[MissionResult], orbit: OrbitData,
+                          figures_too: bool) -> list[Path]:
+    """Write a mission run's tables (and, at the end, its figures, ``passes.csv`` and ``report.html``) into ``out``.
+
+    Called after each controller finishes with ``figures_too=False`` (so an interrupted run keeps
+    what it finished) and once at the end with ``figures_too=True``.
+    """
+    summary, recal, timeline = mission_frames(results)
+    write_csv(out / "summary.csv", summary)
+    write_csv(out / "recalibrations.csv", recal)
+    write_timeline(out / "timeline.parquet", timeline)
+    vib = pd.DataFrame([{"controller": r.controller, **v} for r in results for v in r.vibrations])
+    write_csv(out / "vibrations.csv", vib)
+    if not figures_too:
+        return []
+    return write_mission_page(out, scenario, results, orbit, summary, recal, timeline)

@@ -1,8 +1,8 @@
-"""Mission reports: records to tables, the pass table, timeline, ground-track and ROC figures, ``report.html``.
+"""Mission reports' parts: the summary and recalibration displays, the ROC figure, the HTML writer.
 
-``python -m mission.run`` calls :func:`write_mission_outputs` after each controller (tables
-only, so an interrupted run keeps what it finished) and once at the end (figures and page).
-The page (:mod:`.html`) shows numbers with units (:mod:`.fmt`), UTC beside mission time,
+:func:`mission.reporting.mission_page.write_mission_outputs` (called by ``mission run`` after each
+controller, tables only, so an interrupted run keeps what it finished, and once at the end with the
+figures and the page) builds on them. The page (:mod:`.html`) shows numbers with units (:mod:`.fmt`), UTC beside mission time,
 one figure per subject with every controller on the same axes, and captions that say what
 each figure shows.
 """
@@ -18,17 +18,15 @@ import numpy as np
 import pandas as pd
 
 from . import fmt
-from .files import atomic_write, write_csv
+from .files import atomic_write
 from .html import Page
 from .roc import plot_roc_curves
 
 if TYPE_CHECKING:
-    from ..engine.orbitdata import OrbitData
-    from ..engine.run import MissionResult
-    from ..scenario import Scenario
+    pass
 
 __all__ = ["SUMMARY_COLUMNS", "SUMMARY_ROWS", "plot_mission_roc", "summary_display", "recalibrations_display",
-           "write_html", "write_timeline", "write_mission_outputs"]
+           "write_html", "write_timeline"]
 
 SUMMARY_COLUMNS = ["scenario", "controller", "orbits", "seed", "recalibrations", "aligned_fraction", "alignment_auc",
                    "median_time_to_align_s", "uptime", "pass_uptime", "pairs_delivered_in_passes", "alignment_energy_Wh",
@@ -137,34 +135,3 @@ def recalibrations_display(recal: pd.DataFrame, start: datetime | None, limit: i
         shown["coupling η before → after"] = [f"{fmt.sig(a)} → {fmt.sig(b)}"
                                               for a, b in zip(r.start_efficiency, r.final_efficiency, strict=True)]
     return shown
-
-
-def _frames(results: list[MissionResult]) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame]:
-    summary = pd.DataFrame([r.summary for r in results])
-    summary = summary[SUMMARY_COLUMNS + [c for c in summary.columns if c not in SUMMARY_COLUMNS]]
-    recal = pd.DataFrame([row for r in results for row in r.recalibrations])
-    if recal.empty:
-        recal = pd.DataFrame(columns=["controller", "orbit", "start_s", "end_s", "trigger", "aligned", "time_to_align_s",
-                                      "energy_Wh"])
-    timeline = pd.DataFrame([{"controller": r.controller, **row} for r in results for row in r.timeline])
-    return summary, recal, timeline
-
-
-def write_mission_outputs(out: Path, scenario: Scenario, results: list[MissionResult], orbit: OrbitData,
-                          figures_too: bool) -> list[Path]:
-    """Write a mission run's tables (and, at the end, its figures, ``passes.csv`` and ``report.html``) into ``out``.
-
-    Called after each controller finishes with ``figures_too=False`` (so an interrupted run keeps
-    what it finished) and once at the end with ``figures_too=True``.
-    """
-    summary, recal, timeline = _frames(results)
-    write_csv(out / "summary.csv", summary)
-    write_csv(out / "recalibrations.csv", recal)
-    write_timeline(out / "timeline.parquet", timeline)
-    vib = pd.DataFrame([{"controller": r.controller, **v} for r in results for v in r.vibrations])
-    write_csv(out / "vibrations.csv", vib)
-    if not figures_too:
-        return []
-    from .mission_page import write_mission_page
-
-    return write_mission_page(out, scenario, results, orbit, summary, recal, timeline)

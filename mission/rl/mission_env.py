@@ -55,7 +55,7 @@ from ..controllers.config import SACMissionConfig
 from ..controllers.mission_mdp import POSITION_CLIP, MissionObservation, apply_mission_action, mission_reward
 from ..disturbances import DisturbanceConfig
 from ..experiment.trials import draw_start
-from ..orbit.elements import orbit_period_estimate_s
+from ..orbit.config import orbit_period_estimate_s
 from ..scenario import Scenario, load_scenario
 from ..source.bench import cartesian, cylindrical
 from ..source.model import SourceModel

@@ -54,7 +54,7 @@ def test_episode_truncates_at_a_stall():
 
 def test_kicks_follow_the_scenarios_own_events():
     """train_kicks: events draws each kind as often as it happens (events per day), with its own sigmas."""
-    from mission.orbit.elements import orbit_period_estimate_s
+    from mission.orbit.config import orbit_period_estimate_s
     from mission.rl.mission_env import KickModel
 
     kicks = KickModel.of(LEO)
