@@ -12,6 +12,7 @@ by the controller, so every controller faces the same mission.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import simpy
 
@@ -22,6 +23,10 @@ from ..streams import ALIGNMENT, MONITOR, stream
 from .alignment import Recalibrator
 from .orbitdata import OrbitData, orbit_data
 from .satellite import Satellite
+
+if TYPE_CHECKING:
+    from ..orbit.config import OrbitConfig
+    from ..scenario import Scenario
 
 __all__ = ["MissionResult", "run_mission", "orbit_for", "orbit_period_s", "summarise"]
 
@@ -41,21 +46,21 @@ class MissionResult:
     vibrations: list[dict] = field(default_factory=list)
 
 
-def orbit_period_s(orbit_cfg) -> float:
+def orbit_period_s(orbit_cfg: OrbitConfig) -> float:
     """The orbital period of an orbit section [s] (from SGP4's mean motion)."""
     from ..orbit.track import compute_track
 
     return compute_track(orbit_cfg, (), 600.0, 60.0).period_s
 
 
-def orbit_for(scenario, orbits: float | None = None) -> OrbitData:
+def orbit_for(scenario: Scenario, orbits: float | None = None) -> OrbitData:
     """The orbit of a run (computed once, shared by the controllers)."""
     n = scenario.mission.orbits if orbits is None else orbits
     duration = n * orbit_period_s(scenario.orbit)
     return orbit_data(scenario.orbit, scenario.stations, duration, scenario.mission.step_s)
 
 
-def run_mission(scenario, controller: str, seed: int | None = None, orbits: float | None = None,
+def run_mission(scenario: Scenario, controller: str, seed: int | None = None, orbits: float | None = None,
                 orbit: OrbitData | None = None, progress=None, timeline: bool = True,
                 stepping: str = "batch") -> MissionResult:
     """Run the mission with one controller.
@@ -94,7 +99,7 @@ def run_mission(scenario, controller: str, seed: int | None = None, orbits: floa
                          sat.recorder.vibrations)
 
 
-def summarise(scenario, controller: str, seed: int, orbits: float, duration_s: float, sat: Satellite,
+def summarise(scenario: Scenario, controller: str, seed: int, orbits: float, duration_s: float, sat: Satellite,
               records: list[dict]) -> dict:
     """One summary row of a run."""
     horizon = scenario.benchmark.time_limit_s

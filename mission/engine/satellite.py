@@ -32,6 +32,8 @@ as it does when each step is an (urgent) SimPy event; that per-step engine is ke
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 import simpy
 
@@ -45,6 +47,9 @@ from .payload import Payload
 from .power_system import PowerSystem
 from .processes import orbit_events, start_vibrations
 from .recorder import Recorder
+
+if TYPE_CHECKING:
+    from ..scenario import Scenario
 
 __all__ = ["Satellite", "MODES", "STEPPINGS"]
 
@@ -67,7 +72,7 @@ class Satellite:
             SimPy event per step).
     """
 
-    def __init__(self, env: simpy.Environment, scenario, orbit: OrbitData, model: SourceModel,
+    def __init__(self, env: simpy.Environment, scenario: Scenario, orbit: OrbitData, model: SourceModel,
                  seed: int, duration_s: float, timeline: bool = True, stepping: str = "batch"):
         if stepping not in STEPPINGS:
             raise ValueError(f"Satellite: stepping must be one of {STEPPINGS}, got {stepping!r}")
