@@ -163,7 +163,8 @@ def test_generated_broken_scenarios_all_raise_scenario_error(case):
     assert "\n" not in line and ":" in line  # one line: "<path>=<value>: <what is accepted>"
 
 
-def test_readme_documents_every_scenario_field():
-    readme = (ROOT / "README.md").read_text()
-    missing = [d.path for d in describe(Scenario) if f"`{d.path}`" not in readme]
-    assert not missing, f"README scenario reference lacks: {missing} (regenerate: python -m mission.scenario --reference)"
+def test_the_scenario_reference_documents_every_field():
+    reference = (ROOT / "docs" / "scenario-reference.md").read_text()
+    missing = [d.path for d in describe(Scenario) if f"`{d.path}`" not in reference]
+    assert not missing, (f"docs/scenario-reference.md lacks: {missing} "
+                         "(regenerate: python -m mission.scenario --update-readme docs/scenario-reference.md)")
