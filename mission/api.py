@@ -29,7 +29,10 @@ if TYPE_CHECKING:
 
 __all__ = ["load_scenario", "simulate", "benchmark", "SimulationResult", "BenchmarkResult", "PASS_COLUMNS"]
 
-#: The columns of :attr:`SimulationResult.passes`.
+#: The first columns of :attr:`SimulationResult.passes`; then the link and key columns of
+#: :mod:`mission.reporting.key` (``arm_loss_culmination_dB``, ``arm_loss_mean_dB``, ``keyed_s``, ``partner``,
+#: ``partner_loss_mean_dB``, and per controller ``coincidences_<c>``, ``qber_<c>``, ``sifted_bits_<c>``,
+#: ``secure_bits_asymptotic_<c>``, ``secure_bits_<c>``, ``window_ns_<c>``).
 PASS_COLUMNS = ["station", "rise_utc", "set_utc", "start_s", "end_s", "duration_s", "max_elevation_deg", "in_eclipse"]
 
 
@@ -49,9 +52,10 @@ class SimulationResult:
     """A mission run's tables.
 
     Attributes:
-        summary: one row per controller (uptime, AUC of the recalibrations, energy, ...).
+        summary: one row per controller (uptime, AUC of the recalibrations, energy, secure key per day, ...).
         recalibrations: one row per recalibration window.
-        passes: one row per ground pass (station, rise/set UTC, maximum elevation, duration).
+        passes: one row per ground pass (station, rise/set UTC, maximum elevation, duration), its link loss and,
+            per controller, its coincidences, QBER, sifted and secure bits (:mod:`mission.reporting.key`).
         timeline: the sampled state, one row per (controller, sample), indexed by UTC time.
         vibrations: the vibration events (the same for every controller).
         start_utc: the mission's ``t = 0``.
@@ -129,6 +133,14 @@ def simulate(scenario: Scenario | str | Path | Mapping[str, Any] | None = None, 
         "start_s": p.start_s, "end_s": p.end_s, "duration_s": p.duration_s,
         "max_elevation_deg": p.max_elevation_deg, "in_eclipse": p.in_eclipse,
     } for p in orbit.passes], columns=PASS_COLUMNS)
+    from .reporting.mission_report import with_key
+    from .reporting.passes import pass_frame, pass_keys
+
+    raw = timeline.reset_index(drop=True)
+    summary = with_key(summary, sc, orbit, raw, results)
+    if len(passes):  # the link and key of each pass, per controller (mission.reporting.key)
+        keys = pass_keys(sc, orbit, pass_frame(sc, orbit), raw, names)
+        passes = pd.concat([passes, keys.set_axis(passes.index)], axis=1)
     vibrations = pd.DataFrame(results[0].vibrations) if results else pd.DataFrame()
     return SimulationResult(summary, recal, passes, timeline, vibrations, start)
 

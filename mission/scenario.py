@@ -21,6 +21,7 @@ from .disturbances import DisturbanceConfig
 from .engine.config import MissionConfig, MonitorConfig, ScheduleConfig
 from .errors import MissionError, ScenarioError
 from .experiment.config import BenchmarkConfig
+from .link.config import LinkConfig
 from .orbit.config import MICIUS_STATIONS, OrbitConfig, StationConfig
 from .power import PowerConfig
 from .schema import describe, parse, resolve_path, spec, split_path, to_plain
@@ -56,6 +57,8 @@ class Scenario:
     monitor: MonitorConfig = spec(doc="the count-rate monitor that asks for recalibrations", factory=MonitorConfig)
     schedule: ScheduleConfig = spec(doc="the budgets recalibration windows must fit in", factory=ScheduleConfig)
     controllers: ControllersConfig = spec(doc="the alignment controllers' settings", factory=ControllersConfig)
+    link: LinkConfig = spec(doc="the quantum downlink and the secure key made over it (mission.link, mission.qkd)",
+                            factory=LinkConfig)
     benchmark: BenchmarkConfig = spec(doc="the alignment benchmark (python -m mission.benchmark)", factory=BenchmarkConfig)
     sweep: SweepConfig = spec(doc="variants, seeds and chunks of a sweep (python -m mission.run with --seeds/--workers)",
                               factory=SweepConfig)
@@ -112,6 +115,15 @@ class Scenario:
         if floor >= 1.0:
             raise ScenarioError("schedule.min_soc" if s.min_soc is not None else "power.min_soc", floor,
                                 "a window needs the charge at or above this floor, which a battery never exceeds; use < 1")
+        names = [st.name for st in self.stations]
+        for i, over in enumerate(self.link.stations):
+            if over.name not in names:
+                raise ScenarioError(f"link.stations[{i}].name", over.name, f"must name a station ({', '.join(names)})")
+        for i, name in enumerate(self.link.dual_stations):
+            if name not in names:
+                raise ScenarioError(f"link.dual_stations[{i}]", name, f"must name a station ({', '.join(names)})")
+        if self.link.mode == "dual" and not self.link.dual_stations and len(names) < 2:
+            raise ScenarioError("link.mode", "dual", "a dual downlink needs two stations: add one or use single")
         bench_W = self.thermal.bench.dissipation_W
         if bench_W > self.power.payload_load_W:
             raise ScenarioError("thermal.bench.dissipation_W", bench_W,

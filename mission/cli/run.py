@@ -119,7 +119,7 @@ def _single(args, argv: list[str], scenario) -> int:
         claim.release()
     summary = pd.read_csv(out / "summary.csv")
     cols = ["controller", "recalibrations", "aligned_fraction", "alignment_auc", "median_time_to_align_s", "uptime", "pass_uptime",
-            "alignment_energy_Wh", "heater_energy_Wh", "min_state_of_charge"]
+            "secure_bits_per_day", "alignment_energy_Wh", "heater_energy_Wh", "min_state_of_charge"]
     if "handed_on_fraction" in summary and summary["handed_on_fraction"].notna().any():
         cols.insert(3, "handed_on_fraction")  # sac_mission: the share its policy handed on
     with pd.option_context("display.width", 160, "display.max_columns", 20):

@@ -164,6 +164,8 @@ COLUMNS: dict[str, tuple[str, Callable]] = {
     "state_of_charge": ("state of charge", percent),
     "pairs_delivered_in_passes": ("pairs delivered in passes", lambda v: count(v, "pairs")),
     "pairs_delivered": ("pairs delivered", lambda v: count(v, "pairs")),
+    "secure_bits_per_day": ("secure key per day (finite, one block per pass)", lambda v: count(v, "bits")),
+    "secure_bits_asymptotic_per_day": ("secure key per day (asymptotic)", lambda v: count(v, "bits")),
     "vibration_events": ("vibration events", _integer),
     "trials": ("trials", _integer),
     "attempts": ("attempts", _integer),

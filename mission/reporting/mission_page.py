@@ -138,7 +138,8 @@ def write_mission_page(out: Path, scenario: Scenario, results: list[MissionResul
 
 def mission_frames(results: list[MissionResult]) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame]:
     summary = pd.DataFrame([r.summary for r in results])
-    summary = summary[SUMMARY_COLUMNS + [c for c in summary.columns if c not in SUMMARY_COLUMNS]]
+    first = [c for c in SUMMARY_COLUMNS if c in summary]
+    summary = summary[first + [c for c in summary.columns if c not in first]]
     recal = pd.DataFrame([row for r in results for row in r.recalibrations])
     if recal.empty:
         recal = pd.DataFrame(columns=["controller", "orbit", "start_s", "end_s", "trigger", "aligned", "time_to_align_s",

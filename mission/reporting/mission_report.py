@@ -29,12 +29,14 @@ __all__ = ["SUMMARY_COLUMNS", "SUMMARY_ROWS", "plot_mission_roc", "summary_displ
            "write_html", "write_timeline"]
 
 SUMMARY_COLUMNS = ["scenario", "controller", "orbits", "seed", "recalibrations", "aligned_fraction", "alignment_auc",
-                   "median_time_to_align_s", "uptime", "pass_uptime", "pairs_delivered_in_passes", "alignment_energy_Wh",
+                   "median_time_to_align_s", "uptime", "pass_uptime", "pairs_delivered_in_passes", "secure_bits_per_day",
+                   "secure_bits_asymptotic_per_day", "alignment_energy_Wh",
                    "heater_energy_Wh", "min_state_of_charge"]
 
 #: The summary as the page shows it: one row per quantity, one column per controller.
 SUMMARY_ROWS = ("recalibrations", "aligned_fraction", "handed_on_fraction", "alignment_auc", "median_time_to_align_s", "uptime", "pass_uptime",
-                "pass_time_s", "pairs_delivered_in_passes", "alignment_energy_Wh", "heater_energy_Wh",
+                "pass_time_s", "pairs_delivered_in_passes", "secure_bits_per_day", "secure_bits_asymptotic_per_day",
+                "alignment_energy_Wh", "heater_energy_Wh",
                 "energy_deficit_Wh", "min_state_of_charge", "vibration_events")
 
 SUMMARY_NOTES = (

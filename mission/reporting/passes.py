@@ -30,8 +30,8 @@ if TYPE_CHECKING:
     from ..engine.orbitdata import OrbitData
     from ..scenario import Scenario
 
-__all__ = ["start_datetime", "culmination_times_s", "pass_frame", "pass_metrics", "pass_table", "pairs_in_any_pass", "merge_intervals",
-           "display_passes"]
+__all__ = ["start_datetime", "culmination_times_s", "pass_frame", "pass_metrics", "pass_table", "pass_keys",
+           "pairs_in_any_pass", "merge_intervals", "display_passes"]
 
 
 def start_datetime(scenario: Scenario) -> datetime:
@@ -148,7 +148,17 @@ def pass_table(scenario: Scenario, orbit: OrbitData, timeline: pd.DataFrame, con
         m = metrics[metrics.controller == name].set_index("pass")
         passes[f"pairs_{name}"] = m.pairs.reindex(passes.index)
         passes[f"uptime_{name}"] = m.uptime.reindex(passes.index)
-    return passes
+    return pd.concat([passes, pass_keys(scenario, orbit, passes, timeline, controllers)], axis=1)
+
+
+def pass_keys(scenario: Scenario, orbit: OrbitData, passes: pd.DataFrame, timeline: pd.DataFrame,
+              controllers: Sequence[str]) -> pd.DataFrame:
+    """The link and key columns of the pass table (:func:`mission.reporting.key.key_table`), from the timeline's pair rate."""
+    from .key import key_table, pair_rate_series
+
+    rates = {name: pair_rate_series(timeline[timeline.controller == name], scenario) for name in controllers
+             if len(timeline) and (timeline.controller == name).any()}
+    return key_table(scenario, orbit, passes, rates)
 
 
 def display_passes(table: pd.DataFrame, start: datetime | None, controllers: Sequence[str]) -> pd.DataFrame:
@@ -163,8 +173,13 @@ def display_passes(table: pd.DataFrame, start: datetime | None, controllers: Seq
         "duration": [fmt.duration(v) for v in table.duration_s],
         "satellite in": ["eclipse" if v else "sunlight" for v in table.in_eclipse],
     })
+    if "arm_loss_culmination_dB" in table:
+        out["link loss at culmination"] = [fmt.quantity(v, "dB", 3) for v in table.arm_loss_culmination_dB]
     for name in controllers:
         if f"pairs_{name}" in table:
             out[f"pairs delivered, {name}"] = [fmt.count(v) for v in table[f"pairs_{name}"]]
             out[f"uptime, {name}"] = [fmt.percent(v) for v in table[f"uptime_{name}"]]
+        if f"secure_bits_{name}" in table:
+            out[f"QBER, {name}"] = [fmt.percent(v) for v in table[f"qber_{name}"]]
+            out[f"secure key, {name}"] = [fmt.count(v, "bits") for v in table[f"secure_bits_{name}"]]
     return out

@@ -1,0 +1,289 @@
+"""Secure key per pass: the pass table's geometry, the link, the controller's pair rate and BBM92.
+
+Post-processing of a run (the key does not feed back into the mission): for each pass, the
+station's slant range and elevation and the Sun's elevation there are sampled every
+``link.qkd.sample_s`` (at the midpoints of equal sub-intervals of the pass); the link
+(:mod:`mission.link.downlink`) gives each arm's efficiency and noise at those samples; the
+controller's delivered pair rate (photons into the fibre, the engine's ``photon_rate x eta``)
+comes from the run's records, each sample held until the next; :mod:`mission.qkd.bbm92`
+turns the rates into coincidences, the QBER and the key of the pass as one block.
+
+**Which pass makes key.**
+
+- *Single downlink*: one photon is detected on board and the other sent to one station. When
+  several stations see the satellite, it serves the one where it stands highest; a pass's block
+  is the time its station is served (``keyed_s``), so no second is counted twice.
+- *Dual downlink*: the block is the time both stations of ``link.dual_stations`` see the
+  satellite. It is booked on the first station's pass; the second station's overlapping pass
+  shows its arm's loss and no key.
+
+The per-pass pair rate is as approximate as the pass table's pairs (one timeline sample at
+each end of a pass, see :mod:`.passes`); the geometry is exact to the orbit's accuracy.
+"""
+
+from __future__ import annotations
+
+import weakref
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+import pandas as pd
+
+from ..constants import SECONDS_PER_DAY
+from ..link.downlink import Arm, downlink_arm, link_wavelength_nm, loss_dB, onboard_arm
+from ..qkd.bbm92 import asymptotic_key_bits, counts, finite_key_bits, qber
+
+if TYPE_CHECKING:
+    from ..engine.orbitdata import OrbitData
+    from ..scenario import Scenario
+
+__all__ = ["PassGeometry", "pass_geometry", "sun_elevation_deg", "pair_rate_series", "block_key", "key_table",
+           "key_per_day", "summary_key", "KEY_COLUMNS", "CONTROLLER_KEY_COLUMNS", "WINDOW_FACTORS"]
+
+#: Per-pass columns that do not depend on the controller.
+KEY_COLUMNS = ["arm_loss_culmination_dB", "arm_loss_mean_dB", "keyed_s", "partner", "partner_loss_mean_dB"]
+#: Per-pass columns of each controller (suffixed ``_<controller>``).
+CONTROLLER_KEY_COLUMNS = ["coincidences", "qber", "sifted_bits", "secure_bits_asymptotic", "secure_bits",
+                          "window_ns"]
+#: The coincidence windows tried per pass when ``link.qkd.optimise_window`` (times the set window).
+WINDOW_FACTORS = np.geomspace(0.1, 10.0, 21)
+
+
+@dataclass(frozen=True)
+class PassGeometry:
+    """The samples of every pass (controller-independent): times, weights and each station's view.
+
+    Attributes:
+        t_s: sample times of all passes, concatenated [s].
+        dt_s: the time each sample stands for [s].
+        bounds: ``(first, stop)`` sample indices of each pass.
+        elevation_deg, range_m, sun_elevation_deg: each station's view at each sample, (n_stations, M).
+        culmination_elevation_deg, culmination_range_m, culmination_sun_deg: the pass's own station at culmination.
+    """
+
+    t_s: np.ndarray
+    dt_s: np.ndarray
+    bounds: list[tuple[int, int]]
+    elevation_deg: np.ndarray
+    range_m: np.ndarray
+    sun_elevation_deg: np.ndarray
+    culmination_elevation_deg: np.ndarray
+    culmination_range_m: np.ndarray
+    culmination_sun_deg: np.ndarray
+
+
+_CACHE: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def sun_elevation_deg(scenario: Scenario, t_s: np.ndarray, step_s: float = 60.0) -> np.ndarray:
+    """The Sun's elevation at each station at ``t_s`` [deg], shape (n_stations, len(t_s)).
+
+    Geometric (no refraction), from skyfield with the IAU 2000B nutation, at every ``step_s``
+    and interpolated between (the Sun climbs at most 0.25 deg a minute: the interpolation is
+    good to millidegrees, and only the twilight band of :func:`mission.link.background.sky_radiance`
+    is sensitive to it).
+    """
+    from skyfield.api import wgs84
+    from skyfield.nutationlib import iau2000b_radians
+
+    from ..orbit.ephemeris import load_ephemeris, load_timescale, start_time
+
+    t_s = np.asarray(t_s, float)
+    out = np.zeros((len(scenario.stations), len(t_s)))
+    if len(t_s) == 0:
+        return out
+    knots = np.unique(np.concatenate([np.floor(t_s / step_s), np.ceil(t_s / step_s)])) * step_s
+    t0 = start_time(scenario.orbit)
+    t = load_timescale().tt_jd(t0.whole, t0.tt_fraction + knots / SECONDS_PER_DAY)
+    t._nutation_angles_radians = iau2000b_radians(t)
+    eph = load_ephemeris()
+    sun = eph["sun"] - eph["earth"]
+    for k, st in enumerate(scenario.stations):
+        site = wgs84.latlon(st.latitude_deg, st.longitude_deg, elevation_m=st.altitude_m)
+        alt = (sun - site).at(t).altaz()[0].degrees
+        out[k] = np.interp(t_s, knots, alt)
+    return out
+
+
+def pass_geometry(scenario: Scenario, orbit: OrbitData, passes: pd.DataFrame) -> PassGeometry:
+    """Sample every pass of ``passes`` (a :func:`~.passes.pass_frame`) for the link; cached per orbit and pass list."""
+    from ..orbit.track import track_at_times
+
+    key = (tuple(passes.rise_s), tuple(passes.set_s), scenario.link.qkd.sample_s)
+    cached = _CACHE.get(orbit)
+    if cached is not None and cached[0] == key:
+        return cached[1]
+    step = scenario.link.qkd.sample_s
+    grids, weights, bounds, k = [], [], [], 0
+    for a, b in zip(passes.rise_s, passes.set_s, strict=True):
+        n = max(1, int(np.ceil((b - a) / step - 1e-9)))
+        dt = (b - a) / n
+        grids.append(a + dt * (np.arange(n) + 0.5))
+        weights.append(np.full(n, dt))
+        bounds.append((k, k + n))
+        k += n
+    culm = passes.culmination_s.to_numpy(float)
+    t = np.concatenate(grids + [culm]) if grids else np.array([])
+    n_st = len(scenario.stations)
+    if len(t):
+        track = track_at_times(scenario.orbit, scenario.stations, t)
+        el, rng = track.elevation_deg, track.range_m
+        sun = sun_elevation_deg(scenario, t)
+    else:
+        el = rng = sun = np.zeros((n_st, 0))
+    m = k
+    names = [s.name for s in scenario.stations]
+    idx = [names.index(name) for name in passes.station]
+    cols = np.arange(m, m + len(culm))
+    geo = PassGeometry(t[:m], np.concatenate(weights) if weights else np.array([]), bounds, el[:, :m], rng[:, :m],
+                       sun[:, :m], el[idx, cols], rng[idx, cols], sun[idx, cols])
+    _CACHE[orbit] = (key, geo)
+    return geo
+
+
+def pair_rate_series(timeline: pd.DataFrame, scenario: Scenario) -> tuple[np.ndarray, np.ndarray]:
+    """A controller's delivered pair rate from its timeline: ``(time_s, photon_rate x eta)`` [s, 1/s], time-sorted."""
+    from ..source.model import SourceModel
+
+    tl = timeline.sort_values("time_s")
+    model = SourceModel.from_config(scenario.source, scenario.bench)
+    rate = np.asarray(model.photon_rate_for_brightness(tl.brightness_rel.to_numpy(float)), float) \
+        * tl.coupling_efficiency.to_numpy(float)
+    return tl.time_s.to_numpy(float), rate
+
+
+def _held(t_samples: np.ndarray, values: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """Each sample held until the next (the first also before it)."""
+    if len(t_samples) == 0:
+        return np.zeros_like(t)
+    i = np.clip(np.searchsorted(t_samples, t, side="right") - 1, 0, len(t_samples) - 1)
+    return values[i]
+
+
+def block_key(scenario: Scenario, rate_hz: np.ndarray, dt_s: np.ndarray, arm_a: Arm, arm_b: Arm) -> dict:
+    """One block's coincidences, QBER, sifted and secure bits (the best window if ``optimise_window``).
+
+    Args:
+        scenario: the scenario (its ``link.qkd``).
+        rate_hz: pairs per second into the fibre at each sample of the block.
+        dt_s: the time each sample stands for [s].
+        arm_a, arm_b: the two detection arms at those samples.
+    """
+    q = scenario.link.qkd
+    factors = WINDOW_FACTORS if q.optimise_window else np.array([1.0])
+    windows = q.coincidence_window_ns * 1e-9 * factors
+    jitter = float(np.hypot(arm_a.jitter_s, arm_b.jitter_s))
+    c = counts(rate_hz[None, :], arm_a.efficiency[None, :], arm_b.efficiency[None, :], arm_a.noise_hz[None, :],
+               arm_b.noise_hz[None, :], windows[:, None], jitter, q.intrinsic_qber, arm_a.dead_time_s, arm_b.dead_time_s,
+               arm_a.detectors, arm_b.detectors)
+    coinc = (c.total * dt_s[None, :]).sum(axis=1)
+    err = (c.errors * dt_s[None, :]).sum(axis=1)
+    e = qber(coinc, err)
+    finite = np.asarray(finite_key_bits(0.5 * coinc, e, q.ec_efficiency, q.eps_sec, q.eps_cor))
+    asym = asymptotic_key_bits(coinc, e, q.ec_efficiency)
+    best = int(np.lexsort((asym, finite))[-1])  # the most finite key; among ties (none), the most asymptotic
+    return {"coincidences": float(coinc[best]), "qber": float(e[best]), "sifted_bits": 0.5 * float(coinc[best]),
+            "secure_bits_asymptotic": float(asym[best]), "secure_bits": float(finite[best]),
+            "window_ns": float(windows[best] * 1e9)}
+
+
+def _arms(scenario: Scenario, geo: PassGeometry) -> list[Arm]:
+    """Every station's arm at every sample."""
+    lam = link_wavelength_nm(scenario.link, scenario.source.pump.wavelength_nm)
+    return [downlink_arm(scenario.link, st.name, st.altitude_m, lam, geo.range_m[k], geo.elevation_deg[k],
+                         geo.sun_elevation_deg[k], st.min_elevation_deg) for k, st in enumerate(scenario.stations)]
+
+
+def _sub(arm: Arm, mask: np.ndarray) -> Arm:
+    return Arm(arm.efficiency[mask], arm.noise_hz[mask], arm.detectors, arm.dead_time_s, arm.jitter_s)
+
+
+def _dual_pair(scenario: Scenario) -> tuple[int, int] | None:
+    names = [s.name for s in scenario.stations]
+    pair = scenario.link.dual_stations or tuple(names[:2])
+    if len(pair) != 2 or any(p not in names for p in pair):
+        return None
+    return names.index(pair[0]), names.index(pair[1])
+
+
+def key_table(scenario: Scenario, orbit: OrbitData, passes: pd.DataFrame,
+              rates: dict[str, tuple[np.ndarray, np.ndarray]]) -> pd.DataFrame:
+    """Per pass (the rows of ``passes``): the arm's loss, the block's length and, per controller, its key.
+
+    Args:
+        scenario: the scenario (``link``, ``stations``).
+        orbit: the run's orbit (the cache key of the geometry).
+        passes: :func:`~.passes.pass_frame` (station, rise_s, culmination_s, set_s).
+        rates: controller -> ``(time_s, pair_rate_hz)`` of its run (:func:`pair_rate_series`).
+    """
+    geo = pass_geometry(scenario, orbit, passes)
+    names = [s.name for s in scenario.stations]
+    arms = _arms(scenario, geo)
+    lam = link_wavelength_nm(scenario.link, scenario.source.pump.wavelength_nm)
+    in_view = np.array([a.efficiency > 0 for a in arms]) if arms else np.zeros((0, len(geo.t_s)), bool)
+    elev = np.where(in_view, geo.elevation_deg, -np.inf)
+    dual = _dual_pair(scenario) if scenario.link.mode == "dual" else None
+    held = {name: _held(t, r, geo.t_s) for name, (t, r) in rates.items()}
+    rows = []
+    for i, (station, (lo, hi)) in enumerate(zip(passes.station, geo.bounds, strict=True)):
+        k = names.index(station)
+        sl = slice(lo, hi)
+        own = arms[k]
+        dt = geo.dt_s[sl]
+        culm = downlink_arm(scenario.link, station, scenario.stations[k].altitude_m, lam,
+                            geo.culmination_range_m[i:i + 1], geo.culmination_elevation_deg[i:i + 1],
+                            geo.culmination_sun_deg[i:i + 1], 0.0)
+        eta = own.efficiency[sl]
+        row: dict = {"arm_loss_culmination_dB": float(loss_dB(culm.efficiency)[0]),
+                     "arm_loss_mean_dB": float(loss_dB(np.dot(eta, dt) / dt.sum())) if dt.sum() > 0 else float("nan"),
+                     "partner": "", "partner_loss_mean_dB": float("nan")}
+        if dual is None:
+            mask = in_view[k, sl] & (np.argmax(elev[:, sl], axis=0) == k)
+            a_arm, b_arm = onboard_arm(scenario.link.onboard, int(mask.sum())), _sub(own, np.r_[sl][mask])
+        elif k == dual[0]:
+            partner = dual[1]
+            mask = in_view[k, sl] & in_view[partner, sl]
+            a_arm, b_arm = _sub(own, np.r_[sl][mask]), _sub(arms[partner], np.r_[sl][mask])
+            pd_t = dt[mask]
+            row["partner"] = names[partner]
+            row["partner_loss_mean_dB"] = (float(loss_dB(np.dot(b_arm.efficiency, pd_t) / pd_t.sum()))
+                                           if mask.any() else float("nan"))
+        else:
+            mask = np.zeros(hi - lo, bool)
+            a_arm = b_arm = None
+        row["keyed_s"] = float(dt[mask].sum())
+        for name, r in held.items():
+            if a_arm is None or b_arm is None:
+                vals = {c: float("nan") for c in CONTROLLER_KEY_COLUMNS}
+            elif not mask.any():
+                vals = {c: 0.0 for c in CONTROLLER_KEY_COLUMNS}
+                vals["qber"] = vals["window_ns"] = float("nan")
+            else:
+                vals = block_key(scenario, r[sl][mask], dt[mask], a_arm, b_arm)
+            row.update({f"{c}_{name}": v for c, v in vals.items()})
+        rows.append(row)
+    cols = KEY_COLUMNS + [f"{c}_{n}" for n in rates for c in CONTROLLER_KEY_COLUMNS]
+    return pd.DataFrame(rows, columns=cols, index=passes.index)
+
+
+def key_per_day(table: pd.DataFrame, controller: str, duration_s: float, column: str = "secure_bits") -> float:
+    """A controller's secure bits per day over the run (blocks summed; a day = 86 400 s)."""
+    col = f"{column}_{controller}"
+    if col not in table or not duration_s > 0:
+        return float("nan")
+    return float(np.nansum(table[col].to_numpy(float))) * SECONDS_PER_DAY / duration_s
+
+
+def summary_key(scenario: Scenario, orbit: OrbitData, timeline: pd.DataFrame, controllers: Sequence[str],
+                duration_s: float) -> pd.DataFrame:
+    """Per controller: ``secure_bits_per_day`` (finite) and ``secure_bits_asymptotic_per_day`` over the run."""
+    from .passes import pass_frame, pass_keys
+
+    passes = pass_frame(scenario, orbit, duration_s)
+    table = pass_keys(scenario, orbit, passes, timeline, controllers)
+    return pd.DataFrame({"controller": list(controllers),
+                         "secure_bits_per_day": [key_per_day(table, c, duration_s) for c in controllers],
+                         "secure_bits_asymptotic_per_day": [key_per_day(table, c, duration_s, "secure_bits_asymptotic")
+                                                            for c in controllers]})
