@@ -239,6 +239,8 @@ def key_table(scenario: Scenario, orbit: OrbitData, passes: pd.DataFrame,
         row: dict = {"arm_loss_culmination_dB": float(loss_dB(culm.efficiency)[0]),
                      "arm_loss_mean_dB": float(loss_dB(np.dot(eta, dt) / dt.sum())) if dt.sum() > 0 else float("nan"),
                      "partner": "", "partner_loss_mean_dB": float("nan")}
+        a_arm: Arm | None
+        b_arm: Arm | None
         if dual is None:
             mask = in_view[k, sl] & (np.argmax(elev[:, sl], axis=0) == k)
             a_arm, b_arm = onboard_arm(scenario.link.onboard, int(mask.sum())), _sub(own, np.r_[sl][mask])

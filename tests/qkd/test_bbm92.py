@@ -1,0 +1,66 @@
+"""BBM92 for a CW source: counts and asymptotic key against bbm92-cw, the QBER limits, the finite key."""
+
+import numpy as np
+import pytest
+
+from mission.qkd.bbm92 import QBER_LIMIT_F1, asymptotic_key_bits, binary_entropy, counts, dead_time_factor, finite_key_bits, qber, window_fraction
+
+# bbm92-cw 0.0.2 (PyPI; Neumann et al., PRA 104, 022406 (2021)), SKR(name, d=2, t_delta=jitter,
+# eff_A=eta_A/2, eff_B=eta_B/2, DC_A=N_A/2, DC_B=N_B/2, e_b=2 e, e_p=2 e, f=1.1, t_dead=0, custom=True),
+# evaluated at x = [window, R] (its d = 2 detectors per side carry half the efficiency and noise each,
+# and its e_b counts errors on half the detector pairs: e_b = 2 e_int). Output pasted:
+#   (R, eta_A, eta_B, N_A, N_B, window, jitter, e) -> custom_performance, error_rate, raw_rate
+BBM92_CW = [
+    ((2e5, 0.2, 5e-3, 500, 1600, 1e-9, 224e-12, 0.01), 82.71899801689284, 0.010257849280254349, 100.05263530133452),
+    ((5.9e6, 1e-3, 3e-4, 300, 2000, 2e-9, 500e-12, 0.02), 0.5153156988416369, 0.03235124202740863, 0.9083718038317746),
+    ((1e6, 1e-4, 1e-4, 1e4, 1e4, 1e-9, 300e-12, 0.005), -0.060941520553745, 0.4558110121832101, 0.056004565810693636),
+]
+
+
+@pytest.mark.parametrize("case", BBM92_CW)
+def test_counts_and_asymptotic_key_match_bbm92_cw(case):
+    (R, ea, eb, na, nb, w, j, e), key, err, raw = case
+    c = counts(R, ea, eb, na, nb, w, j, e)
+    q = float(qber(c.total, c.errors))
+    assert q == pytest.approx(err, rel=1e-9)
+    assert 0.5 * float(c.total) == pytest.approx(raw, rel=1e-9)  # their raw rate: sifted coincidences per second
+    assert float(asymptotic_key_bits(c.total, q, 1.1)) == pytest.approx(max(key, 0.0), rel=1e-9, abs=1e-12)
+
+
+def test_qber_is_one_half_with_only_background():
+    c = counts(0.0, 0.1, 0.1, 1e4, 1e4, 1e-9, 1e-10, 0.01)
+    assert float(c.true) == 0.0 and float(c.accidental) > 0
+    assert float(qber(c.total, c.errors)) == 0.5
+    # and tends to it as the background swamps the pairs
+    qs = [float(qber(cc.total, cc.errors)) for cc in (counts(1e5, 1e-3, 1e-3, n, n, 1e-9, 1e-10, 0.01)
+                                                       for n in (1e2, 1e4, 1e6, 1e8))]
+    assert all(a < b for a, b in zip(qs, qs[1:], strict=False)) and qs[-1] == pytest.approx(0.5, abs=1e-3)
+
+
+def test_key_vanishes_above_the_11_percent_limit():
+    # 1 - 2 h(E) = 0 at E = 11.0 % (Shor & Preskill's BB84 limit, as for BBM92 with f = 1)
+    assert float(binary_entropy(QBER_LIMIT_F1)) == pytest.approx(0.5, abs=1e-6)
+    assert float(asymptotic_key_bits(1e6, 0.109, 1.0)) > 0
+    assert float(asymptotic_key_bits(1e6, 0.111, 1.0)) == 0.0
+    assert finite_key_bits(1e12, 0.111, 1.0) == 0.0
+    assert float(asymptotic_key_bits(1e6, 0.0, 1.0)) == pytest.approx(0.5e6)  # half sifted, no cost at E = 0
+
+
+def test_finite_key_approaches_the_asymptotic_as_the_block_grows():
+    e, f = 0.02, 1.1
+    ratios = [finite_key_bits(n, e, f) / (n * (1 - (1 + f) * float(binary_entropy(e)))) for n in (1e4, 1e6, 1e8, 1e10, 1e12)]
+    assert all(a < b for a, b in zip(ratios, ratios[1:], strict=False))
+    assert ratios[0] < 0.5 and ratios[-1] > 0.99
+    assert all(r <= 1.0 for r in ratios)
+    assert finite_key_bits(1e3, e, f) == 0.0  # too short a block for the security parameters
+    both = finite_key_bits(np.array([1e6, 1e8]), np.array([e, e]), f)
+    assert both == pytest.approx([finite_key_bits(1e6, e, f), finite_key_bits(1e8, e, f)])
+
+
+def test_window_and_dead_time_limits():
+    # a window of one FWHM holds erf(sqrt(ln 2)) = 76.1 % of a Gaussian peak; of 3 FWHM, 99.96 %
+    assert float(window_fraction(1e-10, 1e-10)) == pytest.approx(0.76096, abs=1e-5)
+    assert float(window_fraction(3e-10, 1e-10)) == pytest.approx(0.99959, abs=1e-5)
+    assert float(window_fraction(1e-12, 0.0)) == 1.0
+    # non-paralysable: at a rate of 1/tau per detector, half the clicks survive
+    assert float(dead_time_factor(4e6, 1e-6, 4)) == pytest.approx(0.5)
