@@ -40,7 +40,7 @@ if TYPE_CHECKING:
     from ..scenario import Scenario
 
 __all__ = ["PassGeometry", "pass_geometry", "sun_elevation_deg", "pair_rate_series", "block_key", "key_table",
-           "key_per_day", "summary_key", "KEY_COLUMNS", "CONTROLLER_KEY_COLUMNS", "WINDOW_FACTORS"]
+           "key_per_day", "summary_key", "link_loss_samples", "plot_key", "KEY_COLUMNS", "CONTROLLER_KEY_COLUMNS", "WINDOW_FACTORS"]
 
 #: Per-pass columns that do not depend on the controller.
 KEY_COLUMNS = ["arm_loss_culmination_dB", "arm_loss_mean_dB", "keyed_s", "partner", "partner_loss_mean_dB"]
@@ -289,3 +289,63 @@ def summary_key(scenario: Scenario, orbit: OrbitData, timeline: pd.DataFrame, co
                          "secure_bits_per_day": [key_per_day(table, c, duration_s) for c in controllers],
                          "secure_bits_asymptotic_per_day": [key_per_day(table, c, duration_s, "secure_bits_asymptotic")
                                                             for c in controllers]})
+
+
+def link_loss_samples(scenario: Scenario, orbit: OrbitData, passes: pd.DataFrame) -> pd.DataFrame:
+    """Every pass sample of every station's own arm: station, elevation, range and link loss (for the figure)."""
+    geo = pass_geometry(scenario, orbit, passes)
+    arms = _arms(scenario, geo)
+    names = [s.name for s in scenario.stations]
+    parts = []
+    for station, (lo, hi) in zip(passes.station, geo.bounds, strict=True):
+        k = names.index(station)
+        eta = arms[k].efficiency[lo:hi]
+        ok = eta > 0
+        parts.append(pd.DataFrame({"station": station, "elevation_deg": geo.elevation_deg[k, lo:hi][ok],
+                                   "range_km": geo.range_m[k, lo:hi][ok] / 1e3, "loss_dB": loss_dB(eta[ok]),
+                                   "sun_elevation_deg": geo.sun_elevation_deg[k, lo:hi][ok]}))
+    cols = ["station", "elevation_deg", "range_km", "loss_dB", "sun_elevation_deg"]
+    return pd.concat(parts, ignore_index=True) if parts else pd.DataFrame(columns=cols)
+
+
+def plot_key(scenario: Scenario, orbit: OrbitData, table: pd.DataFrame, controllers: Sequence[str], out) -> object:
+    """Two panels: each station's link loss vs elevation (every pass sample), and the secure key of each pass."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .files import save_figure
+    from .roc import controller_label
+    from .timeline import station_color
+
+    names = [s.name for s in scenario.stations]
+    samples = link_loss_samples(scenario, orbit, table)
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(12, 4.6))
+    for k, name in enumerate(names):
+        s = samples[samples.station == name]
+        if len(s):
+            ax.plot(s.elevation_deg, s.loss_dB, ".", ms=3, color=station_color(k), label=name)
+    ax.set_xlabel("elevation [°]")
+    ax.set_ylabel("downlink loss, one arm [dB]")
+    ax.invert_yaxis()
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, frameon=False)
+    ax.set_title("link loss vs elevation (detectors included)")
+    for j, name in enumerate(controllers):
+        col = f"secure_bits_{name}"
+        if col not in table:
+            continue
+        bits = table[col].to_numpy(float)
+        keep = np.isfinite(bits)
+        color = "k" if name == "oracle" else f"C{j % 10}"
+        bx.plot(table.rise_s.to_numpy(float)[keep] / 3600, np.maximum(bits[keep], 0.5), "o", ms=4, mfc="none",
+                color=color, label=controller_label(name) if name != "oracle" else "oracle")
+    bx.set_yscale("log")
+    bx.set_xlabel("pass rise, mission time [h]")
+    bx.set_ylabel("secure key of the pass (finite, one block) [bits]")
+    bx.grid(alpha=0.3, which="both")
+    bx.legend(fontsize=8, frameon=False)
+    bx.set_title(f"key per pass ({scenario.link.mode} downlink); no key drawn at 0.5")
+    fig.tight_layout()
+    return save_figure(out, fig)

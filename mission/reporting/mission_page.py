@@ -90,6 +90,17 @@ def write_mission_page(out: Path, scenario: Scenario, results: list[MissionResul
                      "number of recalibrations. The oracle (dashed, if it flew) knows where the optimum is and pays "
                      "only for the move and one verification count: a reference for the others, not a controller "
                      "that could fly."))
+    if len(passes) and any(f"secure_bits_{c}" in passes for c in controllers):
+        from .key import plot_key
+
+        figs.append((plot_key(scenario, orbit, passes, controllers, out / "key.png"),
+                     f"Left: each station's downlink loss (one arm: transmit optics, diffraction and pointing, "
+                     f"atmosphere, receiver optics and detector) at every {scenario.link.qkd.sample_s:g} s sample of "
+                     f"its passes, against elevation. Right: the finite-size secure key of each pass as one block "
+                     f"(BBM92, Tomamichel et al. 2012; {scenario.link.mode} downlink), per controller; passes with no "
+                     "key (daylight, too short, or booked on the partner station) sit at 0.5 on the log axis. The "
+                     "key is computed after the run from the pass geometry and each controller's pair rate "
+                     "(docs/key.md)."))
     in_view = sum(b - a for a, b in merge_intervals(list(zip(passes.rise_s, passes.set_s, strict=True))))
     page = Page(f"Mission report — {name}", scenario.description.strip())
     end = duration
