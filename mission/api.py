@@ -133,13 +133,11 @@ def simulate(scenario: Scenario | str | Path | Mapping[str, Any] | None = None, 
         "start_s": p.start_s, "end_s": p.end_s, "duration_s": p.duration_s,
         "max_elevation_deg": p.max_elevation_deg, "in_eclipse": p.in_eclipse,
     } for p in orbit.passes], columns=PASS_COLUMNS)
-    from .reporting.mission_report import with_key
-    from .reporting.passes import pass_frame, pass_keys
+    from .reporting.key import key_table, rates_of
+    from .reporting.passes import pass_frame
 
-    raw = timeline.reset_index(drop=True)
-    summary = with_key(summary, sc, orbit, raw, results)
     if len(passes):  # the link and key of each pass, per controller (mission.reporting.key)
-        keys = pass_keys(sc, orbit, pass_frame(sc, orbit), raw, names)
+        keys = key_table(sc, orbit, pass_frame(sc, orbit), rates_of(results))
         passes = pd.concat([passes, keys.set_axis(passes.index)], axis=1)
     vibrations = pd.DataFrame(results[0].vibrations) if results else pd.DataFrame()
     return SimulationResult(summary, recal, passes, timeline, vibrations, start)

@@ -6,6 +6,9 @@ pair rate was up (:data:`~mission.metrics.UPTIME_THRESHOLD` of nominal or more) 
 during passes (the exact time in passes, not whole steps), the pairs coupled into the fibre
 while a station sees the satellite, and the time the optimum rested on an end of the stage's
 travel. It samples the timeline every ``mission.timeline_step_s`` and keeps the vibration events.
+For the secure key (:mod:`mission.reporting.key`) it keeps the pair rate of every step that
+overlaps a pass (``pass_rates``: step start [s], pairs into the fibre per second), with or
+without a timeline.
 """
 
 from __future__ import annotations
@@ -33,6 +36,7 @@ class Recorder:
         self.energy = {"alignment_Wh": 0.0, "heater_Wh": 0.0, "deficit_Wh": 0.0}
         self.uptime_s = {"all": 0.0, "pass": 0.0, "pass_total": 0.0}
         self.pairs_in_passes = 0.0
+        self.pass_rates: tuple[list[float], list[float]] = ([], [])
         self.travel_held_s = 0.0
         self.vibrations: list[dict] = []
         self.timeline: list[dict] = []
@@ -66,6 +70,8 @@ class Recorder:
             if ok:
                 up["pass"] += seen
             self.pairs_in_passes += detected_rate_hz * seen
+            self.pass_rates[0].append(t)
+            self.pass_rates[1].append(detected_rate_hz)
 
     def due(self, t: float) -> bool:
         """Whether a timeline sample is due at ``t`` (the end of a step)."""

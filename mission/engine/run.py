@@ -44,6 +44,8 @@ class MissionResult:
     recalibrations: list[dict] = field(default_factory=list)
     timeline: list[dict] = field(default_factory=list)
     vibrations: list[dict] = field(default_factory=list)
+    #: the pair rate of each step overlapping a pass: (step starts [s], pairs into the fibre [1/s]).
+    pass_rates: tuple[list[float], list[float]] = ((), ())  # type: ignore[assignment]
 
 
 def orbit_period_s(orbit_cfg: OrbitConfig) -> float:
@@ -96,12 +98,14 @@ def run_mission(scenario: Scenario, controller: str, seed: int | None = None, or
     sat.flush()
     summary = summarise(scenario, controller, seed, n, duration, sat, recal.records)
     return MissionResult(scenario.name, controller, seed, n, duration, summary, recal.records, sat.recorder.timeline,
-                         sat.recorder.vibrations)
+                         sat.recorder.vibrations, sat.recorder.pass_rates)
 
 
 def summarise(scenario: Scenario, controller: str, seed: int, orbits: float, duration_s: float, sat: Satellite,
               records: list[dict]) -> dict:
-    """One summary row of a run."""
+    """One summary row of a run (with the secure key made in its passes, :func:`mission.reporting.key.mission_key`)."""
+    from ..reporting.key import mission_key  # defers pandas, as the reports do
+
     horizon = scenario.benchmark.time_limit_s
     stats = alignment_stats([r["time_to_align_s"] for r in records], horizon)
     rec, power = sat.recorder, sat.power
@@ -119,4 +123,5 @@ def summarise(scenario: Scenario, controller: str, seed: int, orbits: float, dur
         "alignment_energy_Wh": rec.energy["alignment_Wh"], "heater_energy_Wh": rec.energy["heater_Wh"],
         "energy_deficit_Wh": rec.energy["deficit_Wh"], "min_state_of_charge": power.min_soc_seen,
         "vibration_events": len(rec.vibrations), "travel_held_s": rec.travel_held_s,
+        **mission_key(scenario, sat.orbit, controller, rec.pass_rates, duration_s),
     }

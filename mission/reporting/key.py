@@ -5,8 +5,11 @@ station's slant range and elevation and the Sun's elevation there are sampled ev
 ``link.qkd.sample_s`` (at the midpoints of equal sub-intervals of the pass); the link
 (:mod:`mission.link.downlink`) gives each arm's efficiency and noise at those samples; the
 controller's delivered pair rate (photons into the fibre, the engine's ``photon_rate x eta``)
-comes from the run's records, each sample held until the next; :mod:`mission.qkd.bbm92`
-turns the rates into coincidences, the QBER and the key of the pass as one block.
+is the engine's own, step by step (:attr:`mission.engine.run.MissionResult.pass_rates`: every
+``mission.step_s`` step that overlaps a pass, each held over its step); :mod:`mission.qkd.bbm92`
+turns the rates into coincidences, the QBER and the key of the pass as one block. The engine's
+summary calls :func:`mission_key` at the end of each run, so sweeps (which keep no timeline)
+report the key too.
 
 **Which pass makes key.**
 
@@ -17,8 +20,9 @@ turns the rates into coincidences, the QBER and the key of the pass as one block
   satellite. It is booked on the first station's pass; the second station's overlapping pass
   shows its arm's loss and no key.
 
-The per-pass pair rate is as approximate as the pass table's pairs (one timeline sample at
-each end of a pass, see :mod:`.passes`); the geometry is exact to the orbit's accuracy.
+The pair rate is exact to the engine's step (30 s); the geometry to the orbit's accuracy; the
+link samples (10 s) are midpoints, so a block's length is exact and its loss is the
+midpoint rule's.
 """
 
 from __future__ import annotations
@@ -39,8 +43,9 @@ if TYPE_CHECKING:
     from ..engine.orbitdata import OrbitData
     from ..scenario import Scenario
 
-__all__ = ["PassGeometry", "pass_geometry", "sun_elevation_deg", "pair_rate_series", "block_key", "key_table",
-           "key_per_day", "summary_key", "link_loss_samples", "plot_key", "KEY_COLUMNS", "CONTROLLER_KEY_COLUMNS", "WINDOW_FACTORS"]
+__all__ = ["PassGeometry", "pass_geometry", "sun_elevation_deg", "block_key", "key_table", "key_per_day", "mission_key",
+           "mission_passes", "rates_of", "link_loss_samples", "plot_key", "KEY_COLUMNS", "CONTROLLER_KEY_COLUMNS",
+           "WINDOW_FACTORS"]
 
 #: Per-pass columns that do not depend on the controller.
 KEY_COLUMNS = ["arm_loss_culmination_dB", "arm_loss_mean_dB", "keyed_s", "partner", "partner_loss_mean_dB"]
@@ -111,10 +116,10 @@ def pass_geometry(scenario: Scenario, orbit: OrbitData, passes: pd.DataFrame) ->
     """Sample every pass of ``passes`` (a :func:`~.passes.pass_frame`) for the link; cached per orbit and pass list."""
     from ..orbit.track import track_at_times
 
-    key = (tuple(passes.rise_s), tuple(passes.set_s), scenario.link.qkd.sample_s)
-    cached = _CACHE.get(orbit)
-    if cached is not None and cached[0] == key:
-        return cached[1]
+    key = ("geometry", tuple(passes.rise_s), tuple(passes.set_s), scenario.link.qkd.sample_s)
+    store = _CACHE.setdefault(orbit, {})
+    if key in store:
+        return store[key]
     step = scenario.link.qkd.sample_s
     grids, weights, bounds, k = [], [], [], 0
     for a, b in zip(passes.rise_s, passes.set_s, strict=True):
@@ -139,19 +144,10 @@ def pass_geometry(scenario: Scenario, orbit: OrbitData, passes: pd.DataFrame) ->
     cols = np.arange(m, m + len(culm))
     geo = PassGeometry(t[:m], np.concatenate(weights) if weights else np.array([]), bounds, el[:, :m], rng[:, :m],
                        sun[:, :m], el[idx, cols], rng[idx, cols], sun[idx, cols])
-    _CACHE[orbit] = (key, geo)
+    if len(store) > 8:  # a long-lived orbit asked for many pass lists: keep the newest only
+        store.clear()
+    store[key] = geo
     return geo
-
-
-def pair_rate_series(timeline: pd.DataFrame, scenario: Scenario) -> tuple[np.ndarray, np.ndarray]:
-    """A controller's delivered pair rate from its timeline: ``(time_s, photon_rate x eta)`` [s, 1/s], time-sorted."""
-    from ..source.model import SourceModel
-
-    tl = timeline.sort_values("time_s")
-    model = SourceModel.from_config(scenario.source, scenario.bench)
-    rate = np.asarray(model.photon_rate_for_brightness(tl.brightness_rel.to_numpy(float)), float) \
-        * tl.coupling_efficiency.to_numpy(float)
-    return tl.time_s.to_numpy(float), rate
 
 
 def _held(t_samples: np.ndarray, values: np.ndarray, t: np.ndarray) -> np.ndarray:
@@ -216,7 +212,8 @@ def key_table(scenario: Scenario, orbit: OrbitData, passes: pd.DataFrame,
         scenario: the scenario (``link``, ``stations``).
         orbit: the run's orbit (the cache key of the geometry).
         passes: :func:`~.passes.pass_frame` (station, rise_s, culmination_s, set_s).
-        rates: controller -> ``(time_s, pair_rate_hz)`` of its run (:func:`pair_rate_series`).
+        rates: controller -> ``(step starts [s], pair_rate_hz)`` of its run (:func:`rates_of`), each held
+            until the next.
     """
     geo = pass_geometry(scenario, orbit, passes)
     names = [s.name for s in scenario.stations]
@@ -278,17 +275,42 @@ def key_per_day(table: pd.DataFrame, controller: str, duration_s: float, column:
     return float(np.nansum(table[col].to_numpy(float))) * SECONDS_PER_DAY / duration_s
 
 
-def summary_key(scenario: Scenario, orbit: OrbitData, timeline: pd.DataFrame, controllers: Sequence[str],
-                duration_s: float) -> pd.DataFrame:
-    """Per controller: ``secure_bits_per_day`` (finite) and ``secure_bits_asymptotic_per_day`` over the run."""
-    from .passes import pass_frame, pass_keys
+def mission_passes(scenario: Scenario, orbit: OrbitData, duration_s: float) -> pd.DataFrame:
+    """The pass frame of a run (:func:`~.passes.pass_frame`), computed once per orbit and span."""
+    from .passes import pass_frame
 
-    passes = pass_frame(scenario, orbit, duration_s)
-    table = pass_keys(scenario, orbit, passes, timeline, controllers)
-    return pd.DataFrame({"controller": list(controllers),
-                         "secure_bits_per_day": [key_per_day(table, c, duration_s) for c in controllers],
-                         "secure_bits_asymptotic_per_day": [key_per_day(table, c, duration_s, "secure_bits_asymptotic")
-                                                            for c in controllers]})
+    store = _CACHE.setdefault(orbit, {})
+    key = ("passes", duration_s)
+    if key not in store:
+        store[key] = pass_frame(scenario, orbit, duration_s)
+    return store[key]
+
+
+def mission_key(scenario: Scenario, orbit: OrbitData, controller: str, pass_rates, duration_s: float) -> dict:
+    """A run's secure key: ``secure_bits`` (finite, summed over the blocks), and per day finite and asymptotic.
+
+    Args:
+        scenario: the scenario.
+        orbit: the run's orbit.
+        controller: the controller's name (the column suffix).
+        pass_rates: the engine's ``(step starts [s], pair rates [1/s])`` of the steps in passes.
+        duration_s: the run's length [s].
+    """
+    passes = mission_passes(scenario, orbit, duration_s)
+    table = key_table(scenario, orbit, passes, {controller: _as_arrays(pass_rates)})
+    return {"secure_bits": float(np.nansum(table[f"secure_bits_{controller}"].to_numpy(float))),
+            "secure_bits_per_day": key_per_day(table, controller, duration_s),
+            "secure_bits_asymptotic_per_day": key_per_day(table, controller, duration_s, "secure_bits_asymptotic")}
+
+
+def _as_arrays(pass_rates) -> tuple[np.ndarray, np.ndarray]:
+    t, r = pass_rates
+    return np.asarray(t, float), np.asarray(r, float)
+
+
+def rates_of(results) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """Controller -> the engine's pass pair rates, from mission results."""
+    return {r.controller: _as_arrays(r.pass_rates) for r in results}
 
 
 def link_loss_samples(scenario: Scenario, orbit: OrbitData, passes: pd.DataFrame) -> pd.DataFrame:

@@ -17,6 +17,7 @@ from . import fmt
 from .files import write_csv
 from .groundtrack import plot_ground_track
 from .html import Page
+from .key import plot_key, rates_of
 from .mission_report import (
     SUMMARY_COLUMNS,
     SUMMARY_NOTES,
@@ -58,7 +59,7 @@ def write_mission_page(out: Path, scenario: Scenario, results: list[MissionResul
     duration = max((r.duration_s for r in results), default=0.0)
     orbits = max((r.orbits for r in results), default=0.0)
     start = start_datetime(scenario)
-    passes = pass_table(scenario, orbit, timeline, controllers, duration)
+    passes = pass_table(scenario, orbit, timeline, controllers, duration, rates_of(results))
     write_csv(out / "passes.csv", passes.assign(rise_utc=[_iso(start, t) for t in passes.rise_s],
                                                 culmination_utc=[_iso(start, t) for t in passes.culmination_s],
                                                 set_utc=[_iso(start, t) for t in passes.set_s]))
@@ -91,8 +92,6 @@ def write_mission_page(out: Path, scenario: Scenario, results: list[MissionResul
                      "only for the move and one verification count: a reference for the others, not a controller "
                      "that could fly."))
     if len(passes) and any(f"secure_bits_{c}" in passes for c in controllers):
-        from .key import plot_key
-
         figs.append((plot_key(scenario, orbit, passes, controllers, out / "key.png"),
                      f"Left: each station's downlink loss (one arm: transmit optics, diffraction and pointing, "
                      f"atmosphere, receiver optics and detector) at every {scenario.link.qkd.sample_s:g} s sample of "

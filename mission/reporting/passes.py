@@ -30,7 +30,7 @@ if TYPE_CHECKING:
     from ..engine.orbitdata import OrbitData
     from ..scenario import Scenario
 
-__all__ = ["start_datetime", "culmination_times_s", "pass_frame", "pass_metrics", "pass_table", "pass_keys",
+__all__ = ["start_datetime", "culmination_times_s", "pass_frame", "pass_metrics", "pass_table",
            "pairs_in_any_pass", "merge_intervals", "display_passes"]
 
 
@@ -140,25 +140,21 @@ def pairs_in_any_pass(passes: pd.DataFrame, timeline: pd.DataFrame, scenario: Sc
 
 
 def pass_table(scenario: Scenario, orbit: OrbitData, timeline: pd.DataFrame, controllers: Sequence[str],
-               duration_s: float) -> pd.DataFrame:
-    """The pass list with, per controller, ``pairs_<name>`` and ``uptime_<name>`` columns (numbers, not text)."""
+               duration_s: float, rates: dict | None = None) -> pd.DataFrame:
+    """The pass list with, per controller, ``pairs_<name>`` and ``uptime_<name>`` columns (numbers, not text)
+    and, given the engine's pass pair ``rates`` (:func:`mission.reporting.key.rates_of`), the link and key
+    columns of :func:`mission.reporting.key.key_table`."""
     passes = pass_frame(scenario, orbit, duration_s)
     metrics = pass_metrics(passes, timeline, scenario, controllers, duration_s)
     for name in controllers:
         m = metrics[metrics.controller == name].set_index("pass")
         passes[f"pairs_{name}"] = m.pairs.reindex(passes.index)
         passes[f"uptime_{name}"] = m.uptime.reindex(passes.index)
-    return pd.concat([passes, pass_keys(scenario, orbit, passes, timeline, controllers)], axis=1)
+    if rates is None:
+        return passes
+    from .key import key_table
 
-
-def pass_keys(scenario: Scenario, orbit: OrbitData, passes: pd.DataFrame, timeline: pd.DataFrame,
-              controllers: Sequence[str]) -> pd.DataFrame:
-    """The link and key columns of the pass table (:func:`mission.reporting.key.key_table`), from the timeline's pair rate."""
-    from .key import key_table, pair_rate_series
-
-    rates = {name: pair_rate_series(timeline[timeline.controller == name], scenario) for name in controllers
-             if len(timeline) and (timeline.controller == name).any()}
-    return key_table(scenario, orbit, passes, rates)
+    return pd.concat([passes, key_table(scenario, orbit, passes, rates)], axis=1)
 
 
 def display_passes(table: pd.DataFrame, start: datetime | None, controllers: Sequence[str]) -> pd.DataFrame:
