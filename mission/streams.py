@@ -19,13 +19,14 @@ import zlib
 
 import numpy as np
 
-__all__ = ["ALIGNMENT", "CREEP", "MONITOR", "ROOT_KEY", "event_stream", "stream"]
+__all__ = ["ALIGNMENT", "CREEP", "MONITOR", "PREPASS", "ROOT_KEY", "event_stream", "stream"]
 
 #: First spawn-key word of every named stream (keeps them apart from other uses of the seed).
 ROOT_KEY = 0x6D69_7373  # "miss"
 CREEP = "creep"
 MONITOR = "monitor"
 ALIGNMENT = "alignment"
+PREPASS = "prepass"  #: the pre-pass counts (schedule.prepass_check)
 
 
 def event_stream(event_name: str) -> str:

@@ -8,6 +8,12 @@ just before a ground pass) and closes it early if the charge falls to the floor;
 (:class:`mission.controllers.drive.Episode`, one request at a time) while the orbit,
 temperature and drift go on. A window that runs out pauses the episode; the next window
 resumes it from where it stopped.
+
+With ``schedule.prepass_check``, a third process counts once ``prepass_lead_s`` before each
+ground pass (each stretch of passes, overlapping ones merged) and, if the rate is below
+``prepass_fraction`` of the prediction, asks for a recalibration at once: its windows obey
+the same budgets (they end ``pass_guard_s`` before the pass), so the source is at its peak
+when the key is made. The count draws from its own stream (``prepass``).
 """
 
 from __future__ import annotations
@@ -31,9 +37,11 @@ class Recalibrator:
         controller: the alignment controller.
         rng: the random stream of the alignment counts (the controller's episodes).
         monitor_rng: the random stream of the monitor's counts (default: ``rng``).
+        prepass_rng: the random stream of the pre-pass counts (default: ``monitor_rng``).
     """
 
-    def __init__(self, sat: Satellite, controller, rng: np.random.Generator, monitor_rng: np.random.Generator | None = None):
+    def __init__(self, sat: Satellite, controller, rng: np.random.Generator, monitor_rng: np.random.Generator | None = None,
+                 prepass_rng: np.random.Generator | None = None):
         self.sat = sat
         self.env = sat.env
         self.controller = controller
@@ -45,8 +53,11 @@ class Recalibrator:
         self.used_by_orbit: dict[int, float] = {}
         self.requested = self.env.event()
         self._open: dict | None = None
+        self.prepass_rng = self.monitor_rng if prepass_rng is None else prepass_rng
         self.env.process(self.monitor())
         self.env.process(self.scheduler())
+        if self.sched.prepass_check:
+            self.env.process(self.prepass())
 
     def orbit_number(self, t_s: float | None = None) -> int:
         return int((self.env.now if t_s is None else t_s) // self.sat.orbit.period_s)
@@ -69,6 +80,28 @@ class Recalibrator:
                 low = 0
                 self.sat.mode = "waiting"
                 self.requested.succeed("monitor")
+                self.requested = self.env.event()
+
+    def prepass(self):
+        """Count once ``prepass_lead_s`` before each stretch of passes; ask for a recalibration if low."""
+        s, orbit = self.sched, self.sat.orbit
+        starts, edge = [], -1.0
+        for p in orbit.passes:  # time-sorted; a pass starting inside the stretch before it is no new stretch
+            if p.start_s > edge:
+                starts.append(p.start_s)
+            edge = max(edge, p.end_s)
+        for start in starts:
+            t = start - s.prepass_lead_s
+            if t < self.env.now:
+                continue
+            yield self.env.timeout(t - self.env.now)
+            if self.sat.mode != "nominal":  # already aligning or waiting for a window
+                continue
+            self.sat.sync()
+            counts, dt = self.sat.bench.measure(self.prepass_rng, self.mon.gate_s)
+            if counts / dt < s.prepass_fraction * self.sat.predicted_max_rate_hz():
+                self.sat.mode = "waiting"
+                self.requested.succeed("pre-pass")
                 self.requested = self.env.event()
 
     # --- the scheduler ------------------------------------------------------------------

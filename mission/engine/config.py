@@ -31,6 +31,12 @@ class ScheduleConfig:
     pass_guard_s: float = spec(120.0, doc="no window may start this close before a ground pass [s]", ge=0)
     align_during_passes: bool = spec(False, doc="allow alignment during ground passes (the source must deliver then)")
     retry_s: float = spec(120.0, doc="how long a refused request waits before asking again [s]", ge=1, le=86400)
+    prepass_check: bool = spec(False, doc="count once before each ground pass and, if low, recalibrate before it "
+                                          "(within these budgets), so the source is at its peak when the key is made")
+    prepass_lead_s: float = spec(900.0, doc="how long before a pass the pre-pass count is made [s]; a window must end "
+                                            "pass_guard_s before the pass", gt=0, le=86400)
+    prepass_fraction: float = spec(0.95, doc="the pre-pass count asks for a recalibration below this share of the "
+                                             "predicted rate (one count, no confirmations)", gt=0, le=1)
     alignment_target: float = spec(
         0.95, doc="a recalibration is done when a measured rate reaches this share of the predicted maximum; above "
                   "the uptime threshold (0.9) so that a realigned source does not sit on it (the benchmark keeps the "

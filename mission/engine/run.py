@@ -19,7 +19,7 @@ import simpy
 from ..controllers.registry import make_controller
 from ..metrics import alignment_stats
 from ..source.model import SourceModel
-from ..streams import ALIGNMENT, MONITOR, stream
+from ..streams import ALIGNMENT, MONITOR, PREPASS, stream
 from .alignment import Recalibrator
 from .orbitdata import OrbitData, orbit_data
 from .satellite import Satellite
@@ -85,7 +85,8 @@ def run_mission(scenario: Scenario, controller: str, seed: int | None = None, or
     model = SourceModel.from_config(scenario.source, scenario.bench)
     env = simpy.Environment()
     sat = Satellite(env, scenario, orbit, model, seed, duration, timeline=timeline, stepping=stepping)
-    recal = Recalibrator(sat, make_controller(controller, scenario), stream(seed, ALIGNMENT), stream(seed, MONITOR))
+    recal = Recalibrator(sat, make_controller(controller, scenario), stream(seed, ALIGNMENT), stream(seed, MONITOR),
+                         stream(seed, PREPASS))
     done = 0.0
     while done < n:  # run orbit by orbit so a progress bar can follow
         step = min(1.0, n - done)
