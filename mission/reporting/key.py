@@ -364,10 +364,16 @@ def plot_key(scenario: Scenario, orbit: OrbitData, table: pd.DataFrame, controll
         bx.plot(table.rise_s.to_numpy(float)[keep] / 3600, np.maximum(bits[keep], 0.5), "o", ms=4, mfc="none",
                 color=color, label=controller_label(name) if name != "oracle" else "oracle")
     bx.set_yscale("log")
+    # plain tick labels, no minor ticks: mathtext labels and minor ticks were most of the figure's time
+    from matplotlib.ticker import FuncFormatter, LogLocator, NullLocator
+
+    bx.yaxis.set_major_locator(LogLocator(base=10.0, numticks=12))
+    bx.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+    bx.yaxis.set_minor_locator(NullLocator())
     bx.set_xlabel("pass rise, mission time [h]")
     bx.set_ylabel("secure key of the pass (finite, one block) [bits]")
-    bx.grid(alpha=0.3, which="both")
+    bx.grid(alpha=0.3)
     bx.legend(fontsize=8, frameon=False)
     bx.set_title(f"key per pass ({scenario.link.mode} downlink); no key drawn at 0.5")
-    fig.tight_layout()
+    fig.subplots_adjust(left=0.07, right=0.98, bottom=0.12, top=0.92, wspace=0.22)  # (tight_layout: 2x the time)
     return save_figure(out, fig)
