@@ -7,8 +7,9 @@ Per scenario, a sweep (:func:`mission.sweep.run_sweep`): each (seed, controller)
 mission of ``--days`` days, every controller facing the same orbit, temperatures and vibrations
 of a seed (named streams). Prints one Markdown row per (scenario, controller): uptime, uptime
 during passes, the modified AUC of the recalibrations' alignment times, recalibrations per day
-and alignment energy per day, each with its 95 % bootstrap interval over the seeds, and the
-lowest state of charge any seed reached.
+and alignment energy per day, each with its 95 % bootstrap interval over the seeds, the
+lowest state of charge any seed reached, and the secure key bits per day (finite, one block per
+pass; mission.reporting.key) as the mean over the seeds with the lowest and highest seed.
 """
 
 import argparse
@@ -26,7 +27,7 @@ from mission.cli import add_set_option, scenario_with_sets  # noqa: E402
 from mission.engine import orbit_period_s  # noqa: E402
 from mission.sweep import run_sweep  # noqa: E402
 
-SCENARIOS = ["leo", "dawn_dusk", "iss_like", "power_starved", "vibration_heavy"]
+SCENARIOS = ["leo", "dawn_dusk", "iss_like", "power_starved", "vibration_heavy", "micius_dual"]
 
 
 def _ci(row, metric: str, scale: float = 1.0, digits: int = 3) -> str:
@@ -34,6 +35,15 @@ def _ci(row, metric: str, scale: float = 1.0, digits: int = 3) -> str:
     if pd.isna(lo):
         return f"{est:.{digits}f}"
     return f"{est:.{digits}f} [{lo:.{digits}f}, {hi:.{digits}f}]"
+
+
+def _key(tasks: pd.DataFrame, per_day: float) -> str:
+    """Secure key bits per day (finite, one block per pass): the mean over the seeds [lowest, highest seed]."""
+    if "secure_bits" not in tasks or tasks.empty:
+        return "-"
+    by_seed = tasks.groupby("seed_index").apply(lambda g: g.secure_bits.sum() / g.orbits.sum() * per_day,
+                                                include_groups=False)
+    return f"{by_seed.mean():.3g} [{by_seed.min():.3g}, {by_seed.max():.3g}]"
 
 
 def main() -> None:
@@ -47,8 +57,8 @@ def main() -> None:
     a = ap.parse_args()
     controllers = a.controllers.split(",")
     print("| scenario | controller | uptime | pass uptime | alignment AUC | recalibrations / day | alignment Wh / day | "
-          "lowest charge |")
-    print("|---|---|---|---|---|---|---|---|")
+          "lowest charge | secure key bits / day |")
+    print("|---|---|---|---|---|---|---|---|---|")
     t0 = time.perf_counter()
     handovers: list[str] = []
     for name in a.scenarios.split(","):
@@ -66,7 +76,8 @@ def main() -> None:
             low = tasks.loc[tasks.controller == row.controller, "min_state_of_charge"].min()
             print(f"| {name} | {row.controller} | {_ci(row, 'uptime')} | {_ci(row, 'pass_uptime')} | "
                   f"{_ci(row, 'alignment_auc')} | {_ci(row, 'recal_per_orbit', per_day, 1)} | "
-                  f"{_ci(row, 'alignment_Wh_per_orbit', per_day, 2)} | {low:.2f} |", flush=True)
+                  f"{_ci(row, 'alignment_Wh_per_orbit', per_day, 2)} | {low:.2f} | "
+                  f"{_key(tasks[tasks.controller == row.controller], per_day)} |", flush=True)
         if "fallback_reason" in recal:  # sac_mission: how often, and why, the policy handed the window on
             own = recal[recal.controller == "sac_mission"]
             shares = own.fallback_reason.value_counts().reindex(["stall", "peak"], fill_value=0) / max(len(own), 1)
