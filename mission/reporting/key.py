@@ -179,7 +179,9 @@ def block_key(scenario: Scenario, rate_hz: np.ndarray, dt_s: np.ndarray, arm_a: 
     e = qber(coinc, err)
     finite = np.asarray(finite_key_bits(0.5 * coinc, e, q.ec_efficiency, q.eps_sec, q.eps_cor))
     asym = asymptotic_key_bits(coinc, e, q.ec_efficiency)
-    best = int(np.lexsort((asym, finite))[-1])  # the most finite key; among ties (none), the most asymptotic
+    best = int(np.lexsort((asym, finite))[-1])  # the most finite key; among ties, the most asymptotic
+    if finite[best] <= 0.0 and asym[best] <= 0.0:  # no key at any window: report the set one
+        best = int(np.argmin(np.abs(np.log(factors))))
     return {"coincidences": float(coinc[best]), "qber": float(e[best]), "sifted_bits": 0.5 * float(coinc[best]),
             "secure_bits_asymptotic": float(asym[best]), "secure_bits": float(finite[best]),
             "window_ns": float(windows[best] * 1e9)}
