@@ -42,6 +42,9 @@ SUMMARY_ROWS = ("recalibrations", "aligned_fraction", "handed_on_fraction", "ali
 SUMMARY_NOTES = (
     "uptime: share of mission time with the delivered pair rate ≥ 90 % of nominal (oven at its set point, perfect "
     "alignment); uptime during passes: the same over ground passes only.",
+    "secure key per day: BBM92 over the link of each pass (link: section; docs/key.md), the finite-size key of each "
+    "pass as one block (Tomamichel et al. 2012) summed and scaled to 86 400 s; the asymptotic one (Ma, Fung & Lo "
+    "2007) beside it. Computed from the engine's pair rate at every step in a pass.",
     "modified AUC of alignment times: the paper's AUC = (1/T) ∫ A(t) dt over T = 60 min, where A(t) is the share of "
     "recalibrations aligned within t of controller working time (not a classifier's ROC AUC).",
 )
