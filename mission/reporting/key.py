@@ -30,6 +30,7 @@ from __future__ import annotations
 import weakref
 from collections.abc import Sequence
 from dataclasses import dataclass
+from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -332,7 +333,7 @@ def link_loss_samples(scenario: Scenario, orbit: OrbitData, passes: pd.DataFrame
     return pd.concat(parts, ignore_index=True) if parts else pd.DataFrame(columns=cols)
 
 
-def plot_key(scenario: Scenario, orbit: OrbitData, table: pd.DataFrame, controllers: Sequence[str], out) -> object:
+def plot_key(scenario: Scenario, orbit: OrbitData, table: pd.DataFrame, controllers: Sequence[str], out: Path) -> Path:
     """Two panels: each station's link loss vs elevation (every pass sample), and the secure key of each pass."""
     import matplotlib
 
