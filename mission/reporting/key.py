@@ -39,13 +39,14 @@ import pandas as pd
 from ..constants import SECONDS_PER_DAY
 from ..link.downlink import Arm, downlink_arm, link_wavelength_nm, loss_dB, onboard_arm
 from ..qkd.bbm92 import asymptotic_key_bits, counts, finite_key_bits, qber
+from .passes import pass_frame, pass_table
 
 if TYPE_CHECKING:
     from ..engine.orbitdata import OrbitData
     from ..scenario import Scenario
 
 __all__ = ["PassGeometry", "pass_geometry", "sun_elevation_deg", "block_key", "key_table", "key_per_day", "mission_key",
-           "mission_passes", "rates_of", "link_loss_samples", "plot_key", "KEY_COLUMNS", "CONTROLLER_KEY_COLUMNS",
+           "mission_passes", "pass_table_with_key", "rates_of", "link_loss_samples", "plot_key", "KEY_COLUMNS", "CONTROLLER_KEY_COLUMNS",
            "WINDOW_FACTORS"]
 
 #: Per-pass columns that do not depend on the controller.
@@ -280,8 +281,6 @@ def key_per_day(table: pd.DataFrame, controller: str, duration_s: float, column:
 
 def mission_passes(scenario: Scenario, orbit: OrbitData, duration_s: float) -> pd.DataFrame:
     """The pass frame of a run (:func:`~.passes.pass_frame`), computed once per orbit and span."""
-    from .passes import pass_frame
-
     store = _CACHE.setdefault(orbit, {})
     key = ("passes", duration_s)
     if key not in store:
@@ -309,6 +308,13 @@ def mission_key(scenario: Scenario, orbit: OrbitData, controller: str, pass_rate
 def _as_arrays(pass_rates) -> tuple[np.ndarray, np.ndarray]:
     t, r = pass_rates
     return np.asarray(t, float), np.asarray(r, float)
+
+
+def pass_table_with_key(scenario: Scenario, orbit: OrbitData, timeline: pd.DataFrame, results,
+                        duration_s: float) -> pd.DataFrame:
+    """The pass table (:func:`~.passes.pass_table`) with the link and key columns of :func:`key_table`."""
+    passes = pass_table(scenario, orbit, timeline, [r.controller for r in results], duration_s)
+    return pd.concat([passes, key_table(scenario, orbit, passes, rates_of(results))], axis=1)
 
 
 def rates_of(results) -> dict[str, tuple[np.ndarray, np.ndarray]]:

@@ -17,7 +17,7 @@ from . import fmt
 from .files import write_csv
 from .groundtrack import plot_ground_track
 from .html import Page
-from .key import plot_key, rates_of
+from .key import pass_table_with_key, plot_key
 from .mission_report import (
     SUMMARY_COLUMNS,
     SUMMARY_NOTES,
@@ -26,7 +26,7 @@ from .mission_report import (
     summary_display,
     write_timeline,
 )
-from .passes import display_passes, merge_intervals, pairs_in_any_pass, pass_table, start_datetime
+from .passes import display_passes, merge_intervals, pairs_in_any_pass, start_datetime
 from .timeline import busiest_orbit, plot_mission_timeline
 
 if TYPE_CHECKING:
@@ -59,7 +59,7 @@ def write_mission_page(out: Path, scenario: Scenario, results: list[MissionResul
     duration = max((r.duration_s for r in results), default=0.0)
     orbits = max((r.orbits for r in results), default=0.0)
     start = start_datetime(scenario)
-    passes = pass_table(scenario, orbit, timeline, controllers, duration, rates_of(results))
+    passes = pass_table_with_key(scenario, orbit, timeline, results, duration)
     write_csv(out / "passes.csv", passes.assign(rise_utc=[_iso(start, t) for t in passes.rise_s],
                                                 culmination_utc=[_iso(start, t) for t in passes.culmination_s],
                                                 set_utc=[_iso(start, t) for t in passes.set_s]))

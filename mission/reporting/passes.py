@@ -140,21 +140,16 @@ def pairs_in_any_pass(passes: pd.DataFrame, timeline: pd.DataFrame, scenario: Sc
 
 
 def pass_table(scenario: Scenario, orbit: OrbitData, timeline: pd.DataFrame, controllers: Sequence[str],
-               duration_s: float, rates: dict | None = None) -> pd.DataFrame:
-    """The pass list with, per controller, ``pairs_<name>`` and ``uptime_<name>`` columns (numbers, not text)
-    and, given the engine's pass pair ``rates`` (:func:`mission.reporting.key.rates_of`), the link and key
-    columns of :func:`mission.reporting.key.key_table`."""
+               duration_s: float) -> pd.DataFrame:
+    """The pass list with, per controller, ``pairs_<name>`` and ``uptime_<name>`` columns (numbers, not text);
+    :func:`mission.reporting.key.pass_table_with_key` adds the link and key columns."""
     passes = pass_frame(scenario, orbit, duration_s)
     metrics = pass_metrics(passes, timeline, scenario, controllers, duration_s)
     for name in controllers:
         m = metrics[metrics.controller == name].set_index("pass")
         passes[f"pairs_{name}"] = m.pairs.reindex(passes.index)
         passes[f"uptime_{name}"] = m.uptime.reindex(passes.index)
-    if rates is None:
-        return passes
-    from .key import key_table
-
-    return pd.concat([passes, key_table(scenario, orbit, passes, rates)], axis=1)
+    return passes
 
 
 def display_passes(table: pd.DataFrame, start: datetime | None, controllers: Sequence[str]) -> pd.DataFrame:
