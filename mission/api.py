@@ -136,9 +136,8 @@ def simulate(scenario: Scenario | str | Path | Mapping[str, Any] | None = None, 
     from .reporting.key import key_table, rates_of
     from .reporting.passes import pass_frame
 
-    if len(passes):  # the link and key of each pass, per controller (mission.reporting.key)
-        keys = key_table(sc, orbit, pass_frame(sc, orbit), rates_of(results))
-        passes = pd.concat([passes, keys.set_axis(passes.index)], axis=1)
+    keys = key_table(sc, orbit, pass_frame(sc, orbit), rates_of(results))  # the link and key of each pass
+    passes = pd.concat([passes, keys.set_axis(passes.index)], axis=1)
     vibrations = pd.DataFrame(results[0].vibrations) if results else pd.DataFrame()
     return SimulationResult(summary, recal, passes, timeline, vibrations, start)
 
