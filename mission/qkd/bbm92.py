@@ -65,7 +65,9 @@ def window_fraction(window_s, jitter_fwhm_s: float):
     w = np.asarray(window_s, float)
     if jitter_fwhm_s <= 0.0:
         return np.ones_like(w)
-    return _erf(sqrt(log(2.0)) * w / jitter_fwhm_s)
+    with np.errstate(over="ignore"):
+        x = np.minimum(sqrt(log(2.0)) * w / jitter_fwhm_s, 10.0)  # erf(10) is 1 to double precision
+    return _erf(x)
 
 
 def dead_time_factor(rate_hz, dead_time_s: float, detectors: int = 1):

@@ -2,6 +2,8 @@
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from mission.link.atmosphere import air_mass, rayleigh_optical_depth, slant_transmittance, zenith_transmittance
 from mission.link.background import background_rate_hz, default_sky_radiance, sky_radiance
@@ -101,3 +103,20 @@ def test_station_overrides_and_the_elevation_mask():
     expected = 4.0 * (0.5 / t_def) ** x
     assert big.efficiency[0] / small.efficiency[0] == pytest.approx(expected, rel=0.03)
     assert big.noise_hz[0] > small.noise_hz[0]  # more sky through the larger aperture
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.floats(1e3, 1e8), st.floats(1e-3, 1.0), st.floats(400e-9, 2e-6), st.floats(1e-3, 10.0),
+       st.floats(0.0, 1e-4), st.floats(0.0, 1e-4))
+def test_collected_fraction_is_a_share(L, w0, lam, d_r, jitter, bias):
+    eta = float(collected_fraction(L, w0, lam, d_r, jitter, bias))
+    assert 0.0 <= eta <= 1.0
+    assert eta <= float(collected_fraction(L, w0, lam, d_r)) + 1e-15  # pointing errors never help
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.floats(0.0, 90.0), st.floats(0.01, 1.0))
+def test_slant_transmittance_is_a_share_and_falls_toward_the_horizon(el, t_z):
+    t = float(slant_transmittance(el, t_z))
+    assert 0.0 <= t <= 1.0
+    assert t <= float(slant_transmittance(min(el + 5.0, 90.0), t_z)) + 1e-12

@@ -2,6 +2,8 @@
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from mission.qkd.bbm92 import QBER_LIMIT_F1, asymptotic_key_bits, binary_entropy, counts, dead_time_factor, finite_key_bits, qber, window_fraction
 
@@ -64,3 +66,28 @@ def test_window_and_dead_time_limits():
     assert float(window_fraction(1e-12, 0.0)) == 1.0
     # non-paralysable: at a rate of 1/tau per detector, half the clicks survive
     assert float(dead_time_factor(4e6, 1e-6, 4)) == pytest.approx(0.5)
+
+_rate = st.floats(0.0, 1e8)
+_eta = st.floats(1e-9, 1.0)
+_noise = st.floats(0.0, 1e8)
+
+
+@settings(max_examples=200, deadline=None)
+@given(_rate, _eta, _eta, _noise, _noise, st.floats(1e-11, 1e-7), st.floats(0.0, 1e-9), st.floats(0.0, 0.49),
+       st.floats(0.0, 1e-5))
+def test_counts_and_key_stay_physical(R, ea, eb, na, nb, w, j, e, dead):
+    c = counts(R, ea, eb, na, nb, w, j, e, dead, dead, 4, 4)
+    assert float(c.true) >= 0 and float(c.accidental) >= 0
+    q = float(qber(c.total, c.errors))
+    assert 0.0 <= q <= 0.5 + 1e-12
+    assert float(c.true) <= R * ea * eb * (1 + 1e-12)  # no more true coincidences than pairs reaching both
+    asym = float(asymptotic_key_bits(c.total, q, 1.0))
+    assert 0.0 <= asym <= 0.5 * float(c.total) * (1 + 1e-12)
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.floats(1.0, 1e14), st.floats(0.0, 0.2), st.floats(1.0, 1.5))
+def test_finite_key_is_never_above_the_asymptotic(n, e, f):
+    # the finite key of N sifted bits is at most N [1 - (1 + f) h(E)], the asymptotic key of 2N coincidences
+    finite = finite_key_bits(n, e, f)
+    assert 0.0 <= finite <= float(asymptotic_key_bits(2 * n, e, f)) + 1e-6
