@@ -22,13 +22,39 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 
 from .constants import SECONDS_PER_HOUR
+from .errors import ScenarioError
 from .schema import spec
 
-__all__ = ["PowerConfig", "EnergyLedger", "Battery", "solar_power_W", "load_W", "node_dissipation_W"]
+__all__ = ["ArrayConfig", "PowerConfig", "EnergyLedger", "Battery", "solar_power_W", "load_W", "node_dissipation_W"]
+
+
+@dataclass(frozen=True)
+class ArrayConfig:
+    """How the solar array points: the cosine of incidence comes from the Sun vector in the body frame.
+
+    ``two_axis`` tracks the Sun (cos = 1); ``one_axis`` turns about the body's y axis, the
+    orbit normal when nadir-pointing (cos = cos beta); ``fixed`` is body-mounted with
+    ``normal_body`` (e.g. (0, 1, 0): the orbit normal on the Sun's side for beta < 0, the
+    dawn-dusk choice). See ``mission/orbit/attitude.py`` for the body frame.
+    """
+
+    pointing: Literal["fixed", "one_axis", "two_axis"] = spec(
+        "one_axis", doc="fixed (body-mounted), one_axis (drive about the body's y axis: the orbit normal "
+        "when nadir-pointing) or two_axis (tracks the Sun)")
+    normal_body: tuple[float, float, float] = spec(
+        (0.0, 0.0, -1.0), doc="the array's outward normal in the body frame, for pointing: fixed "
+        "(default -z, the zenith face)")
+
+    def validate(self, path: str) -> None:
+        """Reject a zero normal."""
+        if not any(abs(c) > 0 for c in self.normal_body):
+            raise ScenarioError(f"{path}.normal_body" if path else "normal_body", list(self.normal_body),
+                                "give a non-zero vector in the body frame, e.g. [0, 1, 0] (+y)")
 
 
 
@@ -47,10 +73,13 @@ class PowerConfig:
         0.28, doc="cell efficiency at AM0 (triple-junction GaAs, ~28-30 % BOL; "
         "Azur Space 3G30C datasheet)", ge=0, le=1)
     array_derating: float = spec(
-        0.8, doc="packing x mean cosine of incidence x wiring, temperature and ageing losses",
+        0.8, doc="packing x wiring, temperature and ageing losses (the cosine of incidence is computed "
+        "from power.array and the attitude)",
         ge=0, le=1)
+    array: ArrayConfig = spec(doc="the array's pointing", factory=ArrayConfig)
     solar_constant_W_per_m2: float = spec(
-        1361.0, doc="total solar irradiance at 1 AU (Kopp & Lean 2011) [W/m^2]", gt=0)
+        1361.0, doc="total solar irradiance at 1 AU (Kopp & Lean 2011) [W/m^2]; scaled by (1 AU / r)^2 "
+        "from the ephemeris", gt=0)
     capacity_Wh: float = spec(200.0, doc="battery energy capacity [Wh]", gt=0)
     initial_soc: float = spec(0.9, doc="state of charge at the start (fraction)", ge=0, le=1)
     min_soc: float = spec(
@@ -71,23 +100,29 @@ class PowerConfig:
 
     @property
     def array_power_sunlit_W(self) -> float:
-        """Array output in full sunlight [W]."""
+        """Array output in full sunlight at normal incidence and 1 AU [W]."""
         return (self.solar_constant_W_per_m2 * self.array_area_m2 * self.array_efficiency
                 * self.array_derating)
 
 
-def solar_power_W(sunlit_fraction, cfg: PowerConfig):
-    """Array output for a sunlit fraction (scalar or array) [W].
+def solar_power_W(sunlit_fraction, cfg: PowerConfig, cosine=1.0, distance_factor=1.0):
+    """Array output (scalar or array) [W]: ``P_1AU * f_sun * cos(incidence) * (1 AU / r)^2``.
 
     Args:
         sunlit_fraction: 0 in umbra, 1 in full sunlight, between in penumbra.
         cfg: the power section.
+        cosine: cosine of the Sun's incidence on the array
+            (:func:`mission.orbit.attitude.array_cosine`), 1 for a Sun-tracking array.
+        distance_factor: ``(1 AU / r)^2`` (:func:`mission.orbit.attitude.sun_distance_factor`).
     """
-    if isinstance(sunlit_fraction, float):  # the engine's scalar fast path: no numpy per step
+    if isinstance(sunlit_fraction, float) and isinstance(cosine, float) and isinstance(distance_factor, float):
+        # the engine's scalar fast path: no numpy per step
         s = 0.0 if sunlit_fraction < 0.0 else (1.0 if sunlit_fraction > 1.0 else sunlit_fraction)
-        return cfg.array_power_sunlit_W * s
-    f = np.asarray(sunlit_fraction, dtype=float)
-    out = cfg.array_power_sunlit_W * np.clip(f, 0.0, 1.0)
+        c = 0.0 if cosine < 0.0 else (1.0 if cosine > 1.0 else cosine)
+        return cfg.array_power_sunlit_W * s * c * distance_factor
+    f = np.clip(np.asarray(sunlit_fraction, dtype=float), 0.0, 1.0)
+    out = cfg.array_power_sunlit_W * f * np.clip(np.asarray(cosine, dtype=float), 0.0, 1.0) * np.asarray(
+        distance_factor, dtype=float)
     return float(out) if out.ndim == 0 else out
 
 

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 from datetime import datetime, timedelta, timezone
+from typing import Literal
 
 from ..constants import EARTH_RADIUS_M, SECONDS_PER_DAY
 from ..errors import ScenarioError
@@ -87,6 +88,10 @@ class OrbitConfig:
     mean_anomaly_deg: float | None = spec(None, doc="mean anomaly at epoch [deg] (default 0)", ge=-360.0, le=360.0)
     epoch_utc: str | None = spec(None, doc="epoch of the mean elements, ISO 8601 UTC (default: start_utc)")
     start_utc: str | None = spec(None, doc="when the simulation starts, ISO 8601 UTC (default: the element epoch)")
+    attitude: Literal["nadir", "sun"] = spec(
+        "nadir", doc="body frame: nadir (+z to the Earth's centre, +y along -orbit normal, +x ~ velocity) or sun "
+        "(-z face at the Sun, +x as near nadir as that allows); the array's cosine and the faces' Sun and Earth "
+        "areas follow it (mission/orbit/attitude.py)")
 
     def __post_init__(self) -> None:
         # The Micius default applies only when the author gave no orbit at all, so that

@@ -10,11 +10,14 @@ Every temperature in a scenario is in degrees Celsius (``_C``); the network work
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
+from typing import Literal
 
 from ..constants import ZERO_CELSIUS_K
 from ..errors import ScenarioError
 from ..schema import spec
+from .materials import specific_heat_J_per_kg_K
 
 __all__ = [
     "StructureConfig",
@@ -29,41 +32,100 @@ __all__ = [
 _ABSOLUTE_ZERO_C = -ZERO_CELSIUS_K
 
 
+#: The materials a node may be made of (:mod:`mission.thermal.materials` gives c_p and its source).
+Material = Literal["aluminium_6061", "aluminium_7075", "copper", "titanium_ti6al4v", "stainless_304",
+                   "lithium_niobate"]
+
+#: View factor of a plate to the Earth at 500 km, normal along nadir and at 90 deg to it
+#: (:func:`mission.orbit.attitude.plate_view_factor_to_sphere`, R = 6371 km): the fixed-attitude
+#: equivalents that :attr:`StructureConfig.earth_facing_area_m2` uses.
+_F_NADIR_500KM = 0.8597562
+_F_SIDE_500KM = 0.2672875
+
+
+def _heat_capacity(mass_kg: float, material: str) -> float:
+    return mass_kg * specific_heat_J_per_kg_K(material)
+
+
 @dataclass(frozen=True)
 class StructureConfig:
     """The spacecraft body and its radiator: the only node that sees space.
 
-    It absorbs sunlight on ``sun_facing_area_m2``, Earth albedo and Earth IR on
-    ``earth_facing_area_m2``, carries the platform's internal dissipation, and radiates from
-    ``area_m2`` to deep space.
+    A box of ``size_m`` (body axes x, y, z; see ``mission/orbit/attitude.py``) whose faces
+    are each ``radiator_fraction`` bare radiator (white paint and cells, ``absorptivity``,
+    ``emissivity``) and the rest MLI. The bare area radiates to space, absorbs the Sun on
+    the faces lit at each sample (projected towards the Sun by the attitude), and Earth IR
+    and albedo through each face's view factor to the Earth. The default is a ~100-kg-class
+    bus of 0.8 m: 70 kg of structure panels and the boxes on them, as aluminium 6061.
     """
 
-    area_m2: float = spec(
-        1.25, doc="exterior area that radiates to space (the rest is under MLI) [m^2]", gt=0)
-    sun_facing_area_m2: float = spec(
-        0.35, doc="orbit-mean area projected towards the sun, for solar absorption [m^2]", ge=0)
-    earth_facing_area_m2: float = spec(
-        0.5, doc="area facing nadir, for albedo and Earth IR [m^2]", ge=0)
+    size_m: tuple[float, float, float] = spec(
+        (0.8, 0.8, 0.8), doc="edges of the bus along body x (~velocity), y (-orbit normal), z (nadir) [m]", gt=0)
+    radiator_fraction: tuple[float, float, float, float, float, float] = spec(
+        (0.33, 0.33, 0.33, 0.33, 0.33, 0.33),
+        doc="share of each face that is bare radiator, faces +x, -x, +y, -y, +z (nadir), -z (zenith); "
+        "the rest is under MLI (0.33 of a 0.8-m cube: 1.27 m^2)", ge=0, le=1)
     absorptivity: float = spec(
         0.5, doc="solar absorptivity of the exterior (area mix of cells, white paint, MLI)",
         ge=0, le=1)
     emissivity: float = spec(
         0.8, doc="hemispherical IR emissivity of the exterior (also its IR absorptivity)",
         gt=0, le=1)
-    heat_capacity_J_per_K: float = spec(
-        18000.0, doc="heat capacity of the shell: ~20 kg of aluminium at 900 J/(kg K) [J/K]",
-        gt=0)
+    mass_kg: float = spec(
+        70.0, doc="mass of the structure node: panels, brackets and the boxes mounted on them [kg] "
+        "(70 % of a 100-kg bus)", gt=0)
+    material: Material = spec(
+        "aluminium_6061", doc="what the node's heat capacity is reckoned as (c_p from mission/thermal/materials.py)")
     dissipation_W: float = spec(
         60.0, doc="platform dissipation for a network run on its own [W]; a mission dissipates "
         "the power section's loads instead (power.base_load_W and the payload's share)", ge=0)
+
+    @property
+    def face_areas_m2(self) -> tuple[float, ...]:
+        """Bare radiator area of each face, +x, -x, +y, -y, +z, -z [m^2]."""
+        x, y, z = self.size_m
+        full = (y * z, y * z, x * z, x * z, x * y, x * y)
+        return tuple(a * f for a, f in zip(full, self.radiator_fraction))
+
+    @property
+    def area_m2(self) -> float:
+        """Exterior area that radiates to space (the bare faces) [m^2]."""
+        return float(sum(self.face_areas_m2))
+
+    @property
+    def heat_capacity_J_per_K(self) -> float:
+        """``mass_kg`` x the material's specific heat [J/K]."""
+        return _heat_capacity(self.mass_kg, self.material)
+
+    @property
+    def sun_facing_area_m2(self) -> float:
+        """Orbit-mean projected area towards the Sun for a network run without geometry [m^2].
+
+        Nadir-pointing with the Sun in the orbit plane (beta = 0) it turns through the x-z
+        plane: the mean of ``sum A_i max(0, n_i . s)`` over the turn is ``(A_+x + A_-x + A_+z
+        + A_-z) / pi``. A mission takes the projection at each sample instead.
+        """
+        a = self.face_areas_m2
+        return (a[0] + a[1] + a[4] + a[5]) / math.pi
+
+    @property
+    def earth_facing_area_m2(self) -> float:
+        """Nadir-plate equivalent of the faces' Earth view at 500 km, nadir-pointing [m^2].
+
+        ``sum A_i F_i / F_nadir`` (the four side faces at 90 deg to nadir, the zenith face
+        none). A mission takes each face's view factor at each sample instead.
+        """
+        a = self.face_areas_m2
+        return a[4] + (a[0] + a[1] + a[2] + a[3]) * _F_SIDE_500KM / _F_NADIR_500KM
 
 
 @dataclass(frozen=True)
 class BenchNodeConfig:
     """The optical bench that carries the oven and the actuated input fibre."""
 
-    heat_capacity_J_per_K: float = spec(
-        4000.0, doc="heat capacity: ~4.5 kg aluminium breadboard and mounts [J/K]", gt=0)
+    mass_kg: float = spec(4.5, doc="mass of the breadboard and its mounts [kg]", gt=0)
+    material: Material = spec(
+        "aluminium_6061", doc="the breadboard's material (c_p from mission/thermal/materials.py)")
     conductance_to_structure_W_per_K: float = spec(
         0.5, doc="conductance of the isolating (titanium flexure) mounts to the structure, "
         "0 for none [W/K]",
@@ -79,13 +141,19 @@ class BenchNodeConfig:
         20.0, doc="bench temperature at which the fibre offset is zero (aligned) [degC]",
         gt=_ABSOLUTE_ZERO_C)
 
+    @property
+    def heat_capacity_J_per_K(self) -> float:
+        """``mass_kg`` x the material's specific heat [J/K]."""
+        return _heat_capacity(self.mass_kg, self.material)
+
 
 @dataclass(frozen=True)
 class OvenConfig:
     """The crystal oven: a small copper block with a heater and a PI temperature controller."""
 
-    heat_capacity_J_per_K: float = spec(
-        30.0, doc="heat capacity: ~75 g of copper plus the 10 mm PPLN crystal [J/K]", gt=0)
+    mass_kg: float = spec(
+        0.075, doc="mass of the oven block [kg] (the 10-mm PPLN crystal, ~0.1 g, adds < 0.1 J/K)", gt=0)
+    material: Material = spec("copper", doc="the oven block's material (c_p from mission/thermal/materials.py)")
     conductance_to_bench_W_per_K: float = spec(
         0.05, doc="conductance of the oven's insulating standoffs to the bench [W/K]", ge=0)
     setpoint_C: float = spec(
@@ -96,6 +164,11 @@ class OvenConfig:
         2.0, doc="PI controller proportional gain [W/K]", ge=0)
     integral_gain_W_per_K_s: float = spec(
         0.03, doc="PI controller integral gain [W/(K s)]", ge=0)
+
+    @property
+    def heat_capacity_J_per_K(self) -> float:
+        """``mass_kg`` x the material's specific heat [J/K]."""
+        return _heat_capacity(self.mass_kg, self.material)
 
     def validate(self, path: str) -> None:
         """Reject a controller that can never switch the heater on."""

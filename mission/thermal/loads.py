@@ -47,31 +47,51 @@ class EnvironmentLoads:
 
     @classmethod
     def from_geometry(cls, t_s, sunlit_fraction, albedo_view_factor, earth_view_factor,
-                      cfg: ThermalConfig) -> EnvironmentLoads:
+                      cfg: ThermalConfig, sun_area_m2=None, earth_area_view_m2=None,
+                      distance_factor=1.0) -> EnvironmentLoads:
         """The loads for an orbit's geometry.
+
+        ``Q_sun = alpha S d A_sun(t) f_sun``, ``Q_albedo = alpha S d a K (sum_i A_i F_i) / F`` and
+        ``Q_IR = eps E_IR sum_i A_i F_i``, with ``d = (1 AU / r)^2``, ``A_sun(t)`` the bare faces
+        projected towards the Sun and ``F_i`` each face's view factor to the Earth (both from
+        the attitude, :mod:`mission.orbit.attitude`). Each face's albedo is the nadir plate's
+        ``K`` scaled by its ``F_i / F`` (exact for the nadir face; for a side face it
+        ignores on which side of it the sunlit cap lies).
 
         Args:
             t_s: sample times [s].
             sunlit_fraction: visible fraction of the solar disc at each sample, in [0, 1].
-            albedo_view_factor: ``K`` at each sample
+            albedo_view_factor: ``K`` of a nadir plate at each sample
                 (:func:`~mission.thermal.earth_loads.albedo_view_factor`).
-            earth_view_factor: ``F`` at each sample
+            earth_view_factor: ``F`` of a nadir plate at each sample
                 (:func:`~mission.thermal.earth_loads.nadir_view_factor`).
             cfg: the thermal section. A fixed ``environment.earth_view_factor`` replaces ``F``
                 and scales ``K`` by the same ratio (the attitude's share of the Earth seen).
+            sun_area_m2: bare area projected towards the Sun at each sample [m^2]
+                (:func:`~mission.orbit.attitude.projected_areas_m2`); default: the structure's
+                orbit-mean ``sun_facing_area_m2``.
+            earth_area_view_m2: ``sum_i A_i F_i`` at each sample [m^2]; default:
+                ``earth_facing_area_m2 x F``.
+            distance_factor: ``(1 AU / r)^2`` at each sample (scalar or array).
         """
         st, env = cfg.structure, cfg.environment
         t = np.asarray(t_s, dtype=float)
         f_sun = np.broadcast_to(np.asarray(sunlit_fraction, dtype=float), t.shape)
         k = np.broadcast_to(np.asarray(albedo_view_factor, dtype=float), t.shape)
         f = np.broadcast_to(np.asarray(earth_view_factor, dtype=float), t.shape)
-        if env.earth_view_factor is not None:
+        d = np.broadcast_to(np.asarray(distance_factor, dtype=float), t.shape)
+        a_view = (st.earth_facing_area_m2 * f if earth_area_view_m2 is None
+                  else np.broadcast_to(np.asarray(earth_area_view_m2, dtype=float), t.shape))
+        if env.earth_view_factor is not None:  # a fixed F for a nadir plate: the faces scale with it
+            a_view = a_view * (env.earth_view_factor / f)
             k = k * (env.earth_view_factor / f)
             f = np.full(t.shape, env.earth_view_factor)
-        sun_W = st.absorptivity * env.solar_constant_W_per_m2
-        return cls(t, sun_W * st.sun_facing_area_m2 * f_sun,
-                   sun_W * env.albedo_fraction * st.earth_facing_area_m2 * k,
-                   st.emissivity * env.earth_ir_W_per_m2 * st.earth_facing_area_m2 * f)
+        a_sun = (np.full(t.shape, st.sun_facing_area_m2) if sun_area_m2 is None
+                 else np.broadcast_to(np.asarray(sun_area_m2, dtype=float), t.shape))
+        sun_W = st.absorptivity * env.solar_constant_W_per_m2 * d
+        return cls(t, sun_W * a_sun * f_sun,
+                   sun_W * env.albedo_fraction * a_view * k / f,
+                   st.emissivity * env.earth_ir_W_per_m2 * a_view)
 
     def absorbed_W(self, t_s):
         """Total absorbed load at time(s) ``t_s`` [W] (linear between samples, held outside)."""

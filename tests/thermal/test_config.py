@@ -20,10 +20,35 @@ def test_emissivity_above_one_is_rejected():
         parse(ThermalConfig, {"structure": {"emissivity": 1.5}}, "thermal")
 
 
-def test_negative_heat_capacity_is_rejected():
-    match = r"^thermal\.oven\.heat_capacity_J_per_K=-30\.0: must be > 0"
+def test_negative_mass_is_rejected():
+    match = r"^thermal\.oven\.mass_kg=-0\.075: must be > 0"
     with pytest.raises(ScenarioError, match=match):
-        parse(ThermalConfig, {"oven": {"heat_capacity_J_per_K": -30}}, "thermal")
+        parse(ThermalConfig, {"oven": {"mass_kg": -0.075}}, "thermal")
+
+
+def test_unknown_material_names_the_choices():
+    with pytest.raises(ScenarioError, match=r"^thermal\.structure\.material='unobtainium'.*aluminium_6061"):
+        parse(ThermalConfig, {"structure": {"material": "unobtainium"}}, "thermal")
+
+
+def test_heat_capacities_follow_mass_and_material():
+    """C = m c_p with c_p from the cited tables: 70 kg Al 6061 x 896, 4.5 kg Al x 896, 75 g Cu x 385."""
+    cfg = parse(ThermalConfig, None, "thermal")
+    assert cfg.structure.heat_capacity_J_per_K == pytest.approx(70 * 896.0, abs=1.0)
+    assert cfg.bench.heat_capacity_J_per_K == pytest.approx(4.5 * 896.0, abs=1.0)
+    assert cfg.oven.heat_capacity_J_per_K == pytest.approx(0.075 * 385.0, abs=0.01)
+    ti = parse(ThermalConfig, {"bench": {"material": "titanium_ti6al4v"}}, "thermal")
+    assert ti.bench.heat_capacity_J_per_K == pytest.approx(4.5 * 526.3, abs=1.0)
+
+
+def test_areas_follow_the_box():
+    """A 0.8-m cube, a third of each face bare: 6 x 0.64 x 0.33 = 1.267 m^2 radiating."""
+    cfg = parse(ThermalConfig, None, "thermal")
+    assert cfg.structure.area_m2 == pytest.approx(6 * 0.64 * 0.33, abs=1e-9)
+    slab = parse(ThermalConfig, {"structure": {"size_m": [1.0, 0.5, 0.2],
+                                               "radiator_fraction": [1, 0, 0, 0, 0, 1]}}, "thermal")
+    assert slab.structure.face_areas_m2 == pytest.approx((0.1, 0.0, 0.0, 0.0, 0.0, 0.5))
+    assert slab.structure.area_m2 == pytest.approx(0.6)
 
 
 def test_below_absolute_zero_is_rejected():

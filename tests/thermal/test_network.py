@@ -61,11 +61,13 @@ def test_energy_balance_closes_over_orbits():
 
 
 @pytest.mark.parametrize("sunlit, golden_C", [
-    # T = (Q / (eps sigma A))^(1/4) with the default loads and F = 0.86: Q = 467.4875 W in sunlight
-    # (0.5*1361*0.35 sun + 0.5*1361*0.30*0.86*0.5 albedo + 0.8*237*0.86*0.5 IR + 60 W),
-    # 141.528 W in eclipse; eps sigma A = 0.8 * 5.670374419e-8 * 1.25.
-    (1.0, 28.17805377874521),
-    (0.0, -49.63449334232337),
+    # T = (Q / (eps sigma A))^(1/4) with the default loads and F = 0.86, on the default box
+    # (0.8-m cube, a third of each face bare, 0.2112 m^2 a face): A_sun = 4 x 0.2112 / pi
+    # = 0.26891 m^2, A_earth = 0.2112 + 4 x 0.2112 x F_side/F_nadir (0.26729/0.85976 at 500 km)
+    # = 0.47384 m^2. Q = 403.445 W in sunlight (0.5*1361*A_sun + 0.5*1361*0.30*0.86*A_earth
+    # + 0.8*237*0.86*A_earth + 60 W), 137.262 W in eclipse; eps sigma A = 0.8 * 5.670374419e-8 * 1.2672.
+    (1.0, 16.29060468099766),
+    (0.0, -52.0946982907864),
 ])
 def test_single_node_radiative_equilibrium(sunlit, golden_C):
     cfg = config(bench={"conductance_to_structure_W_per_K": 0.0}, environment={"earth_view_factor": 0.86})
@@ -90,7 +92,8 @@ def _two_node(dt_s, span_s=3000.0):
     c_b, c_o = cfg.bench.heat_capacity_J_per_K, cfg.oven.heat_capacity_J_per_K
     g = cfg.oven.conductance_to_bench_W_per_K
     # Two capacitors through one conductance: the difference decays with the reduced
-    # capacity, tau = C_b C_o / (G (C_b + C_o)) = 595.5 s; the mean is conserved.
+    # capacity, tau = C_b C_o / (G (C_b + C_o)) = 573.4 s (C_b = 4.5 kg x 896, C_o = 0.075 kg
+    # x 385 J/(kg K)); the mean is conserved.
     tau_s = c_b * c_o / (g * (c_b + c_o))
     mean_C = (c_b * 20.0 + c_o * 40.0) / (c_b + c_o)
     diff_K = 20.0 * np.exp(-t / tau_s)
@@ -101,7 +104,7 @@ def _two_node(dt_s, span_s=3000.0):
 
 def test_two_node_step_response_matches_exponential():
     out, oven_C, bench_C, tau_s = _two_node(dt_s=1.0)
-    assert tau_s == pytest.approx(595.5335, abs=1e-3)
+    assert tau_s == pytest.approx(573.3937, abs=1e-3)
     # Backward Euler's error peaks near dT0 * dt / (2 e tau) = 6 mK here.
     assert np.max(np.abs(out["oven_C"] - oven_C)) < ten_millikelvin
     assert np.max(np.abs(out["bench_C"] - bench_C)) < ten_millikelvin
@@ -110,14 +113,14 @@ def test_two_node_step_response_matches_exponential():
 
 def test_two_node_step_response_at_the_mission_step():
     out, oven_C, _, _ = _two_node(dt_s=30.0)
-    # First-order error at dt = 30 s: ~ 20 K * 30 / (2 e 595 s) = 0.19 K at worst.
+    # First-order error at dt = 30 s: ~ 20 K * 30 / (2 e 573 s) = 0.19 K at worst.
     assert np.max(np.abs(out["oven_C"] - oven_C)) < 0.25 * one_kelvin
 
 
 def test_tiny_oven_with_stiff_controller_is_stable():
     # A 1-J/K oven with a 100-W/K controller at 10-min steps: an explicit step would blow up
     # (dt (G + Kp) / C ~ 6e4); the implicit one must hold the set point.
-    cfg = config(oven={"heat_capacity_J_per_K": 1.0, "proportional_gain_W_per_K": 100.0,
+    cfg = config(oven={"mass_kg": 1.0 / 385.0, "proportional_gain_W_per_K": 100.0,
                        "integral_gain_W_per_K_s": 10.0})
     net = ThermalNetwork(cfg)
     t = np.arange(0.0, 10 * 94.5 * 60, 600.0)

@@ -4,8 +4,11 @@ oven holding (or losing) its set point."""
 import numpy as np
 import pytest
 
+from mission.constants import STEFAN_BOLTZMANN_W_PER_M2_K4
+from mission.constants import ZERO_CELSIUS_K as ZERO_C_K
 from mission.schema import parse
 from mission.thermal import ThermalConfig, ThermalNetwork, fibre_offset_um
+from mission.thermal.loads import sun_tracking_terms_W
 
 tenth_of_a_kelvin = 0.1
 one_kelvin = 1.0
@@ -38,16 +41,27 @@ def default_run():
 
 
 def test_structure_swing_within_published_leo_range(default_run):
-    _, _, out, last = default_run
+    cfg, _, out, last = default_run
     s = out["structure_C"][last]
     # Published envelope for LEO small-satellite outer panels: -44.8 to +56.9 degC over the
     # hot and cold cases of STEP Cube Lab (Kim et al., Int. J. Aerospace Eng. 2016, 4213189,
-    # Table 10). A ~100-kg body with ~18 kJ/K swings less than a 1.3-kg CubeSat, but must
-    # stay inside that envelope and still show a real orbital cycle.
+    # Table 10). A ~100-kg body swings far less than a 1.3-kg CubeSat, inside that envelope.
     assert -45.0 <= s.min() and s.max() <= 57.0
-    assert 10.0 * one_kelvin <= s.max() - s.min() <= 60.0 * one_kelvin
-    # Inside the orbit's two equilibria (full-sun 28.2 degC, eclipse -49.6 degC).
-    assert -49.6 < s.min() and s.max() < 28.2
+    # Inside the orbit's two equilibria (full-sun 16.3 degC, eclipse -52.1 degC).
+    assert -52.1 < s.min() and s.max() < 16.3
+    # The swing of a linearised RC node under a square load of amplitude dQ (sun + albedo),
+    # on for t1 and off for t2, in its periodic state:
+    # dT = (dQ / G) (1 - e^(-t1/tau)) (1 - e^(-t2/tau)) / (1 - e^(-P/tau)), tau = C / G,
+    # G = 4 eps sigma A T^3 at the orbit's mean temperature (and the 0.5 W/K to the bench).
+    st = cfg.structure
+    per_sun_W, _ = sun_tracking_terms_W(cfg)
+    t_mean_K = s.mean() + ZERO_C_K
+    g = 4 * st.emissivity * STEFAN_BOLTZMANN_W_PER_M2_K4 * st.area_m2 * t_mean_K**3
+    tau = st.heat_capacity_J_per_K / g
+    t1, t2 = PERIOD_S - ECLIPSE_S, ECLIPSE_S
+    analytic_K = per_sun_W / g * (1 - np.exp(-t1 / tau)) * (1 - np.exp(-t2 / tau)) / (1 - np.exp(-PERIOD_S / tau))
+    assert 4.0 * one_kelvin < analytic_K < 8.0 * one_kelvin  # the 62.7-kJ/K bus: a few kelvin per orbit
+    assert s.max() - s.min() == pytest.approx(analytic_K, rel=0.1)
 
 
 def test_orbit_reaches_a_periodic_state(default_run):
