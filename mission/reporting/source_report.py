@@ -78,10 +78,28 @@ def _mark_t_deg(ax: plt.Axes, t_deg: float, label: bool = True) -> None:
     ax.axvline(t_deg, color="grey", ls="--", lw=1, label=f"$T_{{deg}}$ = {t_deg:.2f} °C" if label else None)
 
 
+def _geometry(crystal: Crystal) -> str:
+    if not crystal.focused:
+        return "plane-wave collinear"
+    xp, xs, xi = crystal.focusing_parameters()
+    return (f"focused, waists {crystal.pump_waist_um:g} / {crystal.signal_waist_um:g} / {crystal.idler_waist_um:g} µm "
+            f"(ξ = {xp:.2f} / {xs:.2f} / {xi:.2f})")
+
+
 def _describe(crystal: Crystal) -> str:
     filt = "no filter" if crystal.filter_fwhm_nm is None else f"{crystal.filter_fwhm_nm:g} nm band-pass ({crystal.filter_counts})"
     return (f"MgO:PPLN, L = {crystal.length_m * 1e3:g} mm, Λ = {crystal.period_um:g} µm, "
-            f"pump {crystal.pump_nm:g} nm, plane-wave collinear, {filt}")
+            f"pump {crystal.pump_nm:g} nm, {_geometry(crystal)}, {filt}")
+
+
+def _fibre_rates(model: SourceModel) -> tuple[float, float | None]:
+    """Pairs per second into the fibres at peak brightness, and the geometry's share of the optimally
+    focused rate (Boyd-Kleinman xi = 2.84; None in the plane-wave limit)."""
+    cr = model.crystal
+    rate = float(model.photon_rate_for_brightness(1.0))
+    if not cr.focused:
+        return rate, None
+    return rate, cr.fibre_rate_scale() / cr.optimally_focused().fibre_rate_scale()
 
 
 def plot_crystal(crystal: Crystal, table: pd.DataFrame, out_dir: str | Path) -> list[Path]:
@@ -167,7 +185,8 @@ def _plot_spectrum_brightness(crystal: Crystal, table: pd.DataFrame, t: np.ndarr
     ax.set_ylim(0, 1.05)
     ax.set_ylabel("brightness / max")
     ax.set_xlabel("crystal temperature (°C)")
-    ax.set_title(r"Brightness $\propto \int \mathrm{sinc}^2(\Delta k L/2)\, d\omega$")
+    ax.set_title(r"Brightness into the fibres $\propto \int |G(\Delta k L/2)|^2\, d\omega$" if crystal.focused
+                 else r"Brightness $\propto \int \mathrm{sinc}^2(\Delta k L/2)\, d\omega$")
     _legend(ax)
     fig.suptitle(_describe(crystal), fontsize=9)
     fig.tight_layout()
@@ -182,7 +201,8 @@ def _plot_biphoton(crystal: Crystal, t_peak: float, out: Path) -> Path:
         ax.plot(lam, crystal.biphoton_amplitude(lam, tc), style, label=f"{tc:.2f} °C")
     ax.axhline(0, color="k", lw=0.5)
     ax.set_xlabel("signal wavelength (nm)")
-    ax.set_ylabel(r"Re $\phi$ = sinc($\Delta k L/2$)  (Im $\phi$ = 0)")
+    ax.set_ylabel(r"$|G(\Delta k L/2)|$ into the fibres" if crystal.focused
+                  else r"Re $\phi$ = sinc($\Delta k L/2$)  (Im $\phi$ = 0)")
     ax.set_title("Biphoton amplitude (monochromatic pump, 1-D)\nat 25 °C and at the peak-brightness temperature", fontsize=10)
     _legend(ax)
     fig.suptitle(_describe(crystal), fontsize=9)
@@ -236,10 +256,15 @@ def summary_lines(model: SourceModel) -> list[str]:
     t_deg = cr.degeneracy_temperature_C()
     t_peak = cr.peak_brightness_temperature_C()
     bench = model.bench(t_peak)
+    rate, share = _fibre_rates(model)
+    share_text = "plane-wave limit: no collection geometry" if share is None else (
+        f"{share:.2f} of the optimally focused rate, ξ = 2.84")
     return [
         f"degeneracy temperature        {t_deg:8.2f} °C   (collinear degenerate SPDC; none below)",
+        f"collection geometry           {_geometry(cr)}",
         f"peak brightness at            {t_peak:8.2f} °C   ({t_peak - t_deg:+.2f} K from degeneracy)",
-        f"temperature acceptance (FWHM) {cr.temperature_acceptance_K():8.2f} K",
+        f"temperature acceptance (FWHM) {cr.temperature_acceptance_K():8.2f} K   (fibre-coupled, this geometry)",
+        f"pair rate into the fibres     {rate:8.3g} /s   at peak ({share_text})",
         f"free-space waists             {c.waists_um[0]:8.2f} / {c.waists_um[1]:.2f} µm (input / output)",
         f"coupling optimum Z0           {c.optimum_z_um:8.1f} µm  (peak η = {c.peak_efficiency:.4f})",
         f"lateral tolerance             {c.lateral_tolerance_um():8.1f} µm  (1/e²), {c.lateral_tolerance_um(0.9):.1f} µm (90 %)",
@@ -256,11 +281,17 @@ def headline_table(model: SourceModel) -> pd.DataFrame:
     t_deg = cr.degeneracy_temperature_C()
     t_peak = cr.peak_brightness_temperature_C()
     bench = model.bench(t_peak)
+    rate, share = _fibre_rates(model)
     q = fmt.quantity
     rows = [
         ("degeneracy temperature", q(t_deg, "°C", 4), "collinear degenerate SPDC; no collinear pairs below it"),
+        ("collection geometry", _geometry(cr), "pump / signal / idler waists at the crystal's centre"),
         ("peak brightness at", q(t_peak, "°C", 4), f"{t_peak - t_deg:+.2f} K from degeneracy"),
-        ("temperature acceptance (FWHM)", q(cr.temperature_acceptance_K(), "K"), "brightness ≥ half its peak"),
+        ("temperature acceptance (FWHM)", q(cr.temperature_acceptance_K(), "K"),
+         "fibre-coupled brightness ≥ half its peak, for this geometry"),
+        ("pair rate into the fibres", q(rate, "/s"), "at peak: source.pair_rate_per_mW_hz × pump power; " + (
+            "plane-wave limit" if share is None else f"this geometry collects {share:.2f} of the optimally focused "
+            "rate (ξ = 2.84, Boyd & Kleinman 1968)")),
         ("free-space waists", f"{q(c.waists_um[0], 'µm')} / {q(c.waists_um[1], 'µm')}", "input / output fibre"),
         ("coupling optimum Z0", q(c.optimum_z_um, "µm", 4), f"peak coupling efficiency η = {c.peak_efficiency:.4f}"),
         ("lateral tolerance", q(c.lateral_tolerance_um(), "µm"), f"1/e²; {q(c.lateral_tolerance_um(0.9), 'µm')} at 90 %"),

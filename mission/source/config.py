@@ -20,6 +20,26 @@ class CrystalConfig:
     expansion_alpha_per_K: float = spec(1.54e-5, doc="linear thermal expansion of the poling period [1/K]", ge=0, lt=1e-3)
     expansion_beta_per_K2: float = spec(5.3e-9, doc="quadratic thermal expansion of the poling period [1/K^2]", ge=0, lt=1e-5)
     filter_fwhm_nm: float | None = spec(None, doc="optional rectangular band-pass filter width centred on 2x the pump [nm]; null = none", gt=0)
+    pump_waist_um: float | None = spec(
+        35.4, doc="pump 1/e^2 intensity radius at the crystal's centre [um]; null (with the two collection "
+        "waists) = the plane-wave limit. Default: equal focusing xi = L/(k w^2) = 0.46 with 50-um collection",
+        gt=1, le=10_000)
+    signal_waist_um: float | None = spec(
+        50.0, doc="signal collection mode (the fibre's mode imaged into the crystal), 1/e^2 radius at the "
+        "crystal's centre [um]", gt=1, le=10_000)
+    idler_waist_um: float | None = spec(
+        50.0, doc="idler collection mode, 1/e^2 radius at the crystal's centre [um]", gt=1, le=10_000)
+
+    def validate(self, path: str) -> None:
+        """The collection geometry is all three waists or none."""
+        waists = {"pump_waist_um": self.pump_waist_um, "signal_waist_um": self.signal_waist_um,
+                  "idler_waist_um": self.idler_waist_um}
+        given = [k for k, v in waists.items() if v is not None]
+        if given and len(given) < 3:
+            missing = next(k for k, v in waists.items() if v is None)
+            raise ScenarioError(f"{path}.{missing}" if path else missing, None,
+                                "give all three waists (pump, signal, idler) or set all three to null "
+                                "for the plane-wave limit")
 
 
 @dataclass(frozen=True)

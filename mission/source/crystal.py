@@ -14,11 +14,34 @@ Sources of the equations:
     Thermal expansion of the poling period: the alpha, beta given in DESIGN.md ("The source").
     Collinear mismatch and sinc phase-matching function: standard low-gain SPDC with a
     monochromatic pump, e.g. R. W. Boyd, Nonlinear Optics, 3rd ed., Sec. 2.2 and 2.9.
+    Focused pump and Gaussian collection modes: R. S. Bennink, Phys. Rev. A 81, 053805 (2010),
+    the overlap of the pump with the two collected modes over the crystal (its Eqs. 8-12 for
+    collinear emission without walk-off); G. D. Boyd & D. A. Kleinman, J. Appl. Phys. 39,
+    3597 (1968), for the focusing function's form (``1 / (1 + i xi u)``) when the three
+    focusing parameters are equal.
+
+Focused collection. With the pump and the collected signal and idler modes Gaussian
+(1/e^2 intensity radii ``w_p, w_s, w_i`` at the crystal's centre, Rayleigh ranges
+``z_j = k_j w_j^2 / 2`` in the crystal, focusing parameters ``xi_j = L / (2 z_j) = L / (k_j
+w_j^2)``), the transverse overlap of ``E_p E_s* E_i*`` at depth ``z = u L/2`` is ``pi / P(u)``
+with
+
+    P(u) = (1 - i xi_s u)(1 - i xi_i u) / w_p^2 + (1 + i xi_p u)(1 - i xi_i u) / w_s^2
+           + (1 + i xi_p u)(1 - i xi_s u) / w_i^2,
+
+and the amplitude into the fibres is ``G(x) = (1/2) int_{-1}^{1} exp(i x u) S / P(u) du`` with
+``x = Delta k L / 2`` and ``S = sum 1/w_j^2``. Loose focusing (all ``xi -> 0``): ``P -> S``,
+``G -> sinc(x)``, the plane-wave amplitude. Equal ``xi`` (w_p^2 = w_s^2 / 2 at degeneracy):
+``S / P = 1 / (1 - i xi u)``, Boyd & Kleinman's form. The spectral density becomes ``|G|^2``
+in place of ``sinc^2``, so the spectrum, the brightness and the temperature acceptance all
+follow the geometry. The Rayleigh ranges are taken at the degenerate and pump wavelengths
+(their spread over the spectrum, k_s varying by a few per cent, is neglected).
 """
 
 from __future__ import annotations
 
 import functools
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -84,6 +107,9 @@ class Crystal:
         window_signal_min_nm: short-wavelength edge of the spectral window; the window is
             symmetric in frequency about degeneracy, so its long edge is the conjugate idler
             wavelength (1200 nm -> 2188.2 nm). It holds the collinear lobes up to ~170 degC.
+        pump_waist_um, signal_waist_um, idler_waist_um: 1/e^2 intensity radii of the pump and
+            of the two collected (fibre) modes at the crystal's centre [um]; None for all three
+            is the plane-wave limit (see the module docstring).
     """
 
     length_m: float = 0.010
@@ -95,8 +121,16 @@ class Crystal:
     filter_fwhm_nm: float | None = None
     filter_counts: str = "singles"
     window_signal_min_nm: float = 1200.0
+    pump_waist_um: float | None = None
+    signal_waist_um: float | None = None
+    idler_waist_um: float | None = None
 
     def __post_init__(self) -> None:
+        waists = (self.pump_waist_um, self.signal_waist_um, self.idler_waist_um)
+        if any(w is None for w in waists) and not all(w is None for w in waists):
+            raise ValueError("pump_waist_um, signal_waist_um and idler_waist_um: give all three or none")
+        if any(w is not None and not w > 0 for w in waists):
+            raise ValueError(f"waists must be positive, got {waists}")
         if self.filter_counts not in ("singles", "pairs"):
             raise ValueError(f"filter_counts must be 'singles' or 'pairs', got {self.filter_counts!r}")
         if self.filter_fwhm_nm is not None and not self.filter_fwhm_nm > 0:
@@ -138,6 +172,89 @@ class Crystal:
     def grating_per_m(self, temperature_C: ArrayLike) -> NDArray:
         """First-order QPM grating vector K = 2 pi / Lambda(T), in rad/m."""
         return 2 * np.pi / (self.poling_period_um(temperature_C) * 1e-6)
+
+    # ----------------------------------------------------------------- focusing
+    @property
+    def focused(self) -> bool:
+        """Whether the collection geometry is given (else the plane-wave limit)."""
+        return self.pump_waist_um is not None
+
+    def focusing_parameters(self) -> tuple[float, float, float]:
+        """``(xi_p, xi_s, xi_i) = L / (k_j w_j^2)`` at the degenerate and pump wavelengths (0 unfocused)."""
+        if not self.focused:
+            return (0.0, 0.0, 0.0)
+        t = self.period_ref_C
+        k_p = float(self.wavenumber_per_m(self.pump_nm, t))
+        k_s = float(self.wavenumber_per_m(self.degenerate_nm, t))
+        w = [float(v) * 1e-6 for v in (self.pump_waist_um, self.signal_waist_um, self.idler_waist_um)]  # type: ignore[arg-type]
+        return (self.length_m / (k_p * w[0] ** 2), self.length_m / (k_s * w[1] ** 2), self.length_m / (k_s * w[2] ** 2))
+
+    def _overlap_weight(self, u: NDArray) -> NDArray:
+        """``S / P(u)`` of the module docstring at depths ``u`` in [-1, 1] (complex)."""
+        xp, xs, xi = self.focusing_parameters()
+        wp, ws, wi = (float(v) for v in (self.pump_waist_um, self.signal_waist_um, self.idler_waist_um))  # type: ignore[arg-type]
+        ap, as_, ai = 1 / wp**2, 1 / ws**2, 1 / wi**2
+        p = ((1 - 1j * xs * u) * (1 - 1j * xi * u) * ap + (1 + 1j * xp * u) * (1 - 1j * xi * u) * as_
+             + (1 + 1j * xp * u) * (1 - 1j * xs * u) * ai)
+        return (ap + as_ + ai) / p
+
+    def focused_amplitude(self, x: ArrayLike) -> NDArray:
+        """``G(x) = (1/2) int_{-1}^{1} exp(i x u) S / P(u) du`` by Gauss-Legendre quadrature (complex).
+
+        ``x = Delta k L / 2``. The node count resolves the oscillation: ``max|x| + 64`` nodes
+        integrate ``exp(i x u)`` times the smooth weight to rounding. Plane wave: ``sinc(x)``.
+        """
+        xa = np.asarray(x, dtype=float)
+        if not self.focused:
+            return _sinc(xa).astype(complex)
+        n = int(np.max(np.abs(xa), initial=0.0)) + 64
+        u, w = _gauss_legendre(n)
+        weight = self._overlap_weight(u) * w * 0.5
+        flat = xa.reshape(-1)
+        out = np.empty(flat.shape, dtype=complex)
+        chunk = max(1, 4_000_000 // n)
+        for s0 in range(0, flat.size, chunk):
+            out[s0:s0 + chunk] = np.exp(1j * np.outer(flat[s0:s0 + chunk], u)) @ weight
+        return out.reshape(xa.shape)
+
+    def fibre_rate_scale(self) -> float:
+        """Pairs into the two fibres at peak brightness, up to a constant that is the same for every geometry.
+
+        The amplitude into the modes is ``(2/pi)^(3/2) pi L G(x) / (w_p w_s w_i S)`` (the
+        modes normalised to unit power), so the rate is ``B_max / (w_p w_s w_i S)^2`` times
+        constants of the crystal and the pump (d_eff, L, P; Bennink 2010, Eq. 12). In um^-2 x rad/s.
+        """
+        if not self.focused:
+            return 0.0  # infinitely wide modes collect nothing into single-mode fibres
+        w = [float(v) for v in (self.pump_waist_um, self.signal_waist_um, self.idler_waist_um)]  # type: ignore[arg-type]
+        s = sum(1.0 / v**2 for v in w)
+        return _brightness_peak(self)[1] / (w[0] * w[1] * w[2] * s) ** 2
+
+    def optimally_focused(self, xi: float = 2.84) -> Crystal:
+        """The same crystal with equal focusing ``xi`` for pump, signal and idler.
+
+        2.84 is Boyd & Kleinman's optimum (1968), which Bennink (2010) finds for the pair
+        spectral density into single modes as well (``tests/source/test_crystal.py`` checks it).
+        """
+        import dataclasses
+
+        t = self.period_ref_C
+        k_p = float(self.wavenumber_per_m(self.pump_nm, t))
+        k_s = float(self.wavenumber_per_m(self.degenerate_nm, t))
+        w_s = math.sqrt(self.length_m / (k_s * xi)) * 1e6
+        w_p = math.sqrt(self.length_m / (k_p * xi)) * 1e6
+        return dataclasses.replace(self, pump_waist_um=w_p, signal_waist_um=w_s, idler_waist_um=w_s)
+
+    def _phase_matching_density(self, x: NDArray) -> NDArray:
+        """``|G(x)|^2``: sinc^2 in the plane-wave limit, else a spline through a table of ``|G|^2``."""
+        if not self.focused:
+            return _sinc(x) ** 2
+        spline, x_max = _focus_table(self)
+        inside = np.abs(x) <= x_max
+        if np.all(inside):
+            return spline(x)
+        out = np.abs(self.focused_amplitude(np.where(inside, 0.0, x))) ** 2
+        return np.where(inside, spline(np.clip(x, -x_max, x_max)), out)
 
     # ----------------------------------------------------------------- phase matching
     def delta_k_per_m(self, signal_nm: ArrayLike, temperature_C: ArrayLike) -> NDArray:
@@ -222,18 +339,25 @@ class Crystal:
     def biphoton_amplitude(self, signal_nm: ArrayLike, temperature_C: ArrayLike) -> NDArray:
         """Biphoton amplitude phi(omega_s) = sinc(Delta k L / 2), real, max 1 at Delta k = 0.
 
+        With a collection geometry, ``|G(Delta k L / 2)|`` (the magnitude: the focused
+        amplitude is complex, its phase a Gouy shift that no count rate sees).
+
         With a monochromatic pump the two-photon state is 1-D in omega_s. Integrating the
         nonlinear polarisation over z in [-L/2, L/2] (origin at the crystal centre) gives
         exactly L sinc(Delta k L/2); the phase exp(i Delta k L/2) of the [0, L] convention is
         only a choice of reference plane (a free-propagation spectral phase), which changes
         neither the spectral density, the brightness nor any statistic here, so it is dropped.
         """
-        return _sinc(self.delta_k_per_m(signal_nm, temperature_C) * self.length_m / 2)
+        x = self.delta_k_per_m(signal_nm, temperature_C) * self.length_m / 2
+        if self.focused:
+            return np.abs(self.focused_amplitude(x))
+        return _sinc(x)
 
     def spectral_density(self, detuning_rad_s: ArrayLike, temperature_C: ArrayLike) -> NDArray:
-        """Pair spectral density per unit signal angular frequency, |phi|^2 = sinc^2(Delta k L/2)."""
+        """Pair spectral density per unit signal angular frequency, |phi|^2 = sinc^2(Delta k L/2)
+        (``|G|^2`` into the fibres with a collection geometry)."""
         x = self.delta_k_detuning_per_m(detuning_rad_s, temperature_C) * self.length_m / 2
-        return _sinc(x) ** 2
+        return self._phase_matching_density(x)
 
     def detuning_grid_rad_s(self, omega_max_rad_s: float | None = None, refine: float = 1.0) -> NDArray:
         """Uniform detuning grid on [0, omega_max] that resolves the sinc lobes.
@@ -395,6 +519,28 @@ class Crystal:
 
 
 # --------------------------------------------------------------------- helpers and caches
+@functools.lru_cache(maxsize=16)
+def _gauss_legendre(n: int) -> tuple[NDArray, NDArray]:
+    return np.polynomial.legendre.leggauss(n)
+
+
+#: Half-width of the |G|^2 table in x = Delta k L / 2 (the default crystal's window spans
+#: -69..+31 over the brightness table's -20..120 degC); step of the table.
+_FOCUS_TABLE_X = 160.0
+_FOCUS_TABLE_STEP = 0.01
+
+
+@functools.lru_cache(maxsize=32)
+def _focus_table(crystal: Crystal):
+    """``(CubicSpline of |G(x)|^2 on [-X, X], X)``: |G|^2 is smooth on the scale of 1 in x, so a
+    0.01 step interpolates it to ~1e-9 (tested against the direct quadrature)."""
+    from scipy.interpolate import CubicSpline
+
+    n = int(round(2 * _FOCUS_TABLE_X / _FOCUS_TABLE_STEP))
+    x = np.linspace(-_FOCUS_TABLE_X, _FOCUS_TABLE_X, n + 1)
+    return CubicSpline(x, np.abs(crystal.focused_amplitude(x)) ** 2), _FOCUS_TABLE_X
+
+
 def _simpson_uniform(y: NDArray, h: float) -> NDArray:
     """Composite Simpson rule along the last axis (even number of intervals)."""
     return h / 3 * (y[..., 0] + y[..., -1] + 4 * y[..., 1:-1:2].sum(axis=-1) + 2 * y[..., 2:-1:2].sum(axis=-1))

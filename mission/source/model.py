@@ -49,6 +49,9 @@ class SourceModel:
             beta_per_K2=c.expansion_beta_per_K2,
             pump_nm=source.pump.wavelength_nm,
             filter_fwhm_nm=c.filter_fwhm_nm,
+            pump_waist_um=c.pump_waist_um,
+            signal_waist_um=c.signal_waist_um,
+            idler_waist_um=c.idler_waist_um,
         )
         coupling = Coupling(_focuser(bench.input_fibre), _focuser(bench.output_fibre), wavelength_nm=2 * source.pump.wavelength_nm)
         d = source.detector

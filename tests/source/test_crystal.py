@@ -294,3 +294,84 @@ def test_plot_crystal_writes_pngs(tmp_path):
     for p in paths:
         data = p.read_bytes()
         assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 10_000
+
+
+# ------------------------------------------------------------------------ focused collection
+LOOSE = Crystal(pump_waist_um=2000.0 / 2**0.5, signal_waist_um=2000.0, idler_waist_um=2000.0)
+
+
+def _gaussian_mode(r_um, z_um, w0_um, k_per_um, conjugate):
+    """A Gaussian mode's transverse profile at depth z, 1/(1 + i z/zR) exp(-r^2 / (w0^2 (1 + i z/zR)))
+    (the slowly varying envelope of exp(i(kz - wt)); Siegman, Lasers, 1986, ch. 17)."""
+    q = 1 + 1j * z_um / (k_per_um * w0_um**2 / 2)
+    q = np.conj(q) if conjugate else q
+    return np.exp(-r_um**2 / (w0_um**2 * q)) / q
+
+
+def test_overlap_weight_is_the_transverse_overlap_of_the_three_modes():
+    """S/P(u) against a direct radial quadrature of E_p E_s* E_i* at depth z = u L/2."""
+    from scipy.integrate import quad
+
+    cr = Crystal(pump_waist_um=14.0, signal_waist_um=22.0, idler_waist_um=18.0)
+    t = cr.period_ref_C
+    k_p = float(cr.wavenumber_per_m(cr.pump_nm, t)) * 1e-6
+    k_s = float(cr.wavenumber_per_m(cr.degenerate_nm, t)) * 1e-6
+    s = 1 / 14.0**2 + 1 / 22.0**2 + 1 / 18.0**2
+    for u in (-1.0, -0.3, 0.0, 0.55, 1.0):
+        z = u * cr.length_m * 1e6 / 2
+
+        def integrand(r, part):
+            v = (_gaussian_mode(r, z, 14.0, k_p, False) * _gaussian_mode(r, z, 22.0, k_s, True)
+                 * _gaussian_mode(r, z, 18.0, k_s, True) * 2 * np.pi * r)
+            return v.real if part == 0 else v.imag
+
+        direct = complex(quad(integrand, 0, 200, args=(0,), limit=200)[0], quad(integrand, 0, 200, args=(1,), limit=200)[0])
+        # The model's weight is S/P = S/pi x (the overlap).
+        assert cr._overlap_weight(np.array([u]))[0] == pytest.approx(direct * s / np.pi, rel=1e-7)
+
+
+def test_boyd_kleinman_optimum():
+    """Equal focusing: h(xi) = xi max_x |G(x)|^2 is Boyd & Kleinman's focusing function (J. Appl.
+    Phys. 39, 3597 (1968), Fig. 2, no walk-off): largest at xi = 2.84 where h = 1.068, at
+    sigma = Delta k z_R = 0.57 (our mismatch has the opposite sign of their SHG one). The rate
+    into the fibres per unit frequency is proportional to h (Bennink 2010, Sec. IV)."""
+    from scipy.optimize import minimize_scalar
+
+    def h(xi):
+        cr = CRYSTAL.optimally_focused(xi)
+        res = minimize_scalar(lambda x: -abs(cr.focused_amplitude(np.array([x]))[0]) ** 2, bounds=(-4, 0),
+                              method="bounded", options={"xatol": 1e-6})
+        return xi * -res.fun, res.x / xi
+
+    h_opt, sigma = h(2.84)
+    assert h_opt == pytest.approx(1.068, abs=0.003)
+    assert sigma == pytest.approx(-0.57, abs=0.02)
+    assert h(2.4)[0] < h_opt and h(3.3)[0] < h_opt
+    assert h(0.1)[0] == pytest.approx(0.1, rel=0.01)  # loose: h -> xi (all of the sinc^2 peak)
+
+
+def test_loose_focusing_reduces_to_the_plane_wave_curve():
+    """xi ~ 2e-4: the fibre-coupled brightness is the plane-wave sinc^2 curve (peak, FWHM, shape)."""
+    assert max(LOOSE.focusing_parameters()) < 3e-4
+    t = np.linspace(0.0, 80.0, 161)
+    np.testing.assert_allclose(LOOSE.brightness_rel(t), CRYSTAL.brightness_rel(t), atol=1e-3)
+    assert LOOSE.peak_brightness_temperature_C() == pytest.approx(CRYSTAL.peak_brightness_temperature_C(), abs=0.01)
+    assert LOOSE.temperature_acceptance_K() == pytest.approx(CRYSTAL.temperature_acceptance_K(), abs=0.01)
+    # |G|^2 - sinc^2 is first order in xi x (the Gouy phase across the crystal): < 2e-4 of the peak here.
+    x = np.linspace(-30, 30, 601)
+    np.testing.assert_allclose(np.abs(LOOSE.focused_amplitude(x)) ** 2, np.sinc(x / np.pi) ** 2, atol=2e-4)
+
+
+def test_focused_table_matches_direct_quadrature():
+    cr = Crystal(pump_waist_um=14.3, signal_waist_um=20.2, idler_waist_um=20.2)
+    x = np.random.default_rng(3).uniform(-150, 150, 200)
+    np.testing.assert_allclose(cr._phase_matching_density(x), np.abs(cr.focused_amplitude(x)) ** 2, atol=1e-9)
+    far = np.array([-400.0, 250.0])  # outside the table: the direct quadrature itself
+    np.testing.assert_allclose(cr._phase_matching_density(far), np.abs(cr.focused_amplitude(far)) ** 2, rtol=1e-12)
+
+
+def test_waists_all_or_none():
+    with pytest.raises(ValueError, match="all three or none"):
+        Crystal(pump_waist_um=30.0)
+    with pytest.raises(ValueError, match="positive"):
+        Crystal(pump_waist_um=30.0, signal_waist_um=0.0, idler_waist_um=30.0)
