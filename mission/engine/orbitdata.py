@@ -12,6 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..constants import EARTH_MEAN_RADIUS_M
+from ..orbit.attitude import body_axes, nadir_in_body, sun_distance_factor, sun_in_body
 from ..orbit.track import OrbitEvent, Pass, _eclipse_spans, _pass_spans, iter_tracks
 from ..thermal.earth_loads import albedo_view_factor, nadir_view_factor
 
@@ -34,6 +35,11 @@ class OrbitData:
         albedo_view_factor: albedo view factor of a nadir plate (the visible sunlit cap) at
             each sample (:func:`mission.thermal.earth_loads.albedo_view_factor`).
         earth_view_factor: view factor of a nadir plate to Earth at each sample.
+        sun_body: unit vector to the Sun in the body frame of ``orbit.attitude`` at each sample,
+            (N, 3) (:mod:`mission.orbit.attitude`): the array's cosine and the faces' sunlit areas.
+        nadir_body: unit vector to the Earth's centre in the body frame, (N, 3): the faces' view
+            factors to the Earth.
+        sun_distance_factor: ``(1 AU / r)^2`` at each sample, r the Sun's distance from the satellite.
     """
 
     t_s: np.ndarray
@@ -46,6 +52,9 @@ class OrbitData:
     step_s: float
     albedo_view_factor: np.ndarray | None = None
     earth_view_factor: np.ndarray | None = None
+    sun_body: np.ndarray | None = None
+    nadir_body: np.ndarray | None = None
+    sun_distance_factor: np.ndarray | None = None
 
     def index(self, t_s: float) -> int:
         """The sample at or just before ``t_s``."""
@@ -121,6 +130,8 @@ def _check_propagation(radius_m: np.ndarray, t_s: np.ndarray, orbit_cfg) -> None
 def orbit_data(orbit_cfg, stations, duration_s: float, step_s: float) -> OrbitData:
     """Propagate the orbit over ``[0, duration_s]`` in day-long chunks and keep the essentials."""
     t, sun, beta, all_passes, ecl, evs, alb, vf = [], [], [], [], [], [], [], []
+    sun_body, nadir_body, dist = [], [], []
+    attitude = getattr(orbit_cfg, "attitude", "nadir")
     period = float("nan")
     for k, track in enumerate(iter_tracks(orbit_cfg, stations, duration_s, step_s)):
         sl = slice(0 if k == 0 else 1, None)  # neighbouring chunks share their boundary sample
@@ -131,6 +142,11 @@ def orbit_data(orbit_cfg, stations, duration_s: float, step_s: float) -> OrbitDa
         _check_propagation(radius_m, track.t_s[sl], orbit_cfg)
         alb.append(albedo_view_factor(track.position_m[sl], track.sun_position_m[sl]))
         vf.append(nadir_view_factor(radius_m - EARTH_MEAN_RADIUS_M))
+        r, v, s_m = track.position_m[sl], track.velocity_m_s[sl], track.sun_position_m[sl]
+        axes = body_axes(r, v, s_m, attitude)
+        sun_body.append(sun_in_body(axes, r, s_m))
+        nadir_body.append(nadir_in_body(axes, r))
+        dist.append(sun_distance_factor(r, s_m))
         period = track.period_s
         chunk_passes, chunk_ecl, chunk_evs = _crossings(track, stations)
         all_passes.extend(chunk_passes)
@@ -139,7 +155,9 @@ def orbit_data(orbit_cfg, stations, duration_s: float, step_s: float) -> OrbitDa
     all_passes = _merge_chunks(sorted(all_passes, key=lambda p: p.start_s))
     return OrbitData(np.concatenate(t), np.concatenate(sun), np.concatenate(beta), tuple(all_passes),
                      tuple(_merge_intervals(sorted(ecl))), tuple(sorted(evs)), period, step_s,
-                     albedo_view_factor=np.concatenate(alb), earth_view_factor=np.concatenate(vf))
+                     albedo_view_factor=np.concatenate(alb), earth_view_factor=np.concatenate(vf),
+                     sun_body=np.concatenate(sun_body), nadir_body=np.concatenate(nadir_body),
+                     sun_distance_factor=np.concatenate(dist))
 
 
 def _crossings(track, stations) -> tuple[list[Pass], list[tuple[float, float]], list[OrbitEvent]]:

@@ -74,11 +74,16 @@ class PowerSystem:
         """What the power system grants the oven heater: nothing while it is shed, else what it asks."""
         return 0.0 if self.heater_shed else None
 
-    def step(self, dt: float, sunlit_fraction: float, heater_W: float, alignment_W: float) -> float:
-        """Feed the battery for ``dt`` with the array's output and every load; the unserved energy [Wh]."""
+    def step(self, dt: float, sunlit_fraction: float, heater_W: float, alignment_W: float,
+             array_cosine: float = 1.0, distance_factor: float = 1.0) -> float:
+        """Feed the battery for ``dt`` with the array's output and every load; the unserved energy [Wh].
+
+        ``array_cosine`` (the Sun's incidence on the array for ``power.array``) and
+        ``distance_factor`` (``(1 AU / r)^2``) come from the orbit's samples.
+        """
         led = self.battery.ledger
         losses0 = led.charge_loss_Wh + led.discharge_loss_Wh
-        _, deficit = self.battery.step(dt, solar_power_W(sunlit_fraction, self.cfg),
+        _, deficit = self.battery.step(dt, solar_power_W(sunlit_fraction, self.cfg, array_cosine, distance_factor),
                                        load_W(self.cfg, heater_W, True, False) + alignment_W)
         self.heat_owed_J = (led.charge_loss_Wh + led.discharge_loss_Wh - losses0 - deficit) * 3600.0
         if self.battery.soc < self.min_soc_seen:

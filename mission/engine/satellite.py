@@ -37,7 +37,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 import simpy
 
+from ..constants import EARTH_MEAN_RADIUS_M
 from ..disturbances import Mount
+from ..orbit.attitude import array_cosine, face_areas_towards_m2
 from ..source.model import SourceModel
 from ..streams import CREEP, stream
 from ..thermal.loads import EnvironmentLoads
@@ -55,6 +57,21 @@ __all__ = ["Satellite", "MODES", "STEPPINGS"]
 
 MODES = ("nominal", "aligning", "waiting")
 STEPPINGS = ("batch", "reference")
+
+
+def _or_one(values):
+    return 1.0 if values is None else values
+
+
+def structure_areas_m2(structure, orbit: OrbitData) -> tuple[np.ndarray | None, np.ndarray | None]:
+    """The structure's bare area towards the Sun and ``sum_i A_i F_i`` towards the Earth per orbit sample
+    (:func:`~mission.orbit.attitude.face_areas_towards_m2`); ``(None, None)`` for an orbit without the body
+    vectors (the orbit-mean areas then apply)."""
+    if orbit.sun_body is None or orbit.nadir_body is None or orbit.earth_view_factor is None:
+        return None, None
+    radius_m = EARTH_MEAN_RADIUS_M / np.sqrt(orbit.earth_view_factor)  # F = (R/r)^2 of a nadir plate
+    return face_areas_towards_m2(structure.face_areas_m2, orbit.sun_body, orbit.nadir_body, radius_m,
+                                 EARTH_MEAN_RADIUS_M)
 
 
 class Satellite:
@@ -86,11 +103,20 @@ class Satellite:
         self.stepping = stepping
         th, sched = scenario.thermal, scenario.schedule
         self.thermal = ThermalNetwork(th)
-        # Sun, albedo (visible sunlit cap) and Earth IR on the structure, at any time t.
+        # Sun, albedo (visible sunlit cap) and Earth IR on the structure, at any time t; each face's
+        # area towards the Sun and the Earth follows the attitude, the Sun's terms its distance.
+        sun_area, earth_area = structure_areas_m2(th.structure, orbit)
         self.loads = EnvironmentLoads.from_geometry(orbit.t_s, orbit.sunlit_fraction, orbit.albedo_view_factor,
-                                                    orbit.earth_view_factor, th)
+                                                    orbit.earth_view_factor, th, sun_area_m2=sun_area,
+                                                    earth_area_view_m2=earth_area,
+                                                    distance_factor=_or_one(orbit.sun_distance_factor))
         floor = sched.min_soc if sched.min_soc is not None else scenario.power.min_soc
         self.power = PowerSystem(scenario.power, th.bench.dissipation_W, floor)
+        # The array's cosine of incidence and the Sun's distance factor per orbit sample (plain floats).
+        cos = (np.ones(len(orbit.t_s)) if orbit.sun_body is None else
+               array_cosine(orbit.sun_body, scenario.power.array.pointing, scenario.power.array.normal_body))
+        self._array_cosine = cos.tolist()
+        self._distance_factor = np.broadcast_to(_or_one(orbit.sun_distance_factor), cos.shape).tolist()
         nominal_C = scenario.mission.nominal_temperature_C
         self.payload = Payload(model, th.bench, th.oven.setpoint_C if nominal_C is None else nominal_C,
                                self.thermal.state.oven_C)
@@ -166,14 +192,15 @@ class Satellite:
         The same code serves both steppings (batches call it in a loop, the reference process
         once per SimPy event), so they differ only in when a step is taken.
         """
-        self.sunlit = sunlit = float(self.orbit.sunlit_fraction[self.orbit.index(t)])
+        i = self.orbit.index(t)
+        self.sunlit = sunlit = float(self.orbit.sunlit_fraction[i])
         power = self.power
         align_W = power.begin_step(dt)
         structure_W, bench_W = power.heat_W(align_W, dt)
         self.thermal.step(dt, absorbed_W=float(self.loads.absorbed_W(t)), structure_W=structure_W,
                           bench_W=bench_W, available_W=power.heater_available_W)
         self.heater_W = self.thermal.heater_W
-        deficit = power.step(dt, sunlit, self.heater_W, align_W)
+        deficit = power.step(dt, sunlit, self.heater_W, align_W, self._array_cosine[i], self._distance_factor[i])
         self.recorder.book_energy(dt, self.heater_W, deficit, align_W)
         self.shock_um = self.mount.offset_at(t + dt)
         st = self.thermal.state
@@ -200,7 +227,9 @@ class Satellite:
         self.recorder.energy["alignment_Wh"] += self.power.flush_alignment_Wh()
 
     def _sample(self, t: float) -> None:
-        self.recorder.sample(t, self.sunlit, self.orbit.in_pass(t), self.thermal.state, self.heater_W, self.power.soc,
+        # Every column at t itself: the orbit sample at t (a step's own sunlit fraction is its start's).
+        sunlit = float(self.orbit.sunlit_fraction[self.orbit.index(t)])
+        self.recorder.sample(t, sunlit, self.orbit.in_pass(t), self.thermal.state, self.heater_W, self.power.soc,
                              self.payload, self.shock_um, self._mode)
 
     # --- processes ----------------------------------------------------------------------

@@ -44,6 +44,7 @@ __all__ = [
     "projected_areas_m2",
     "plate_view_factor_to_sphere",
     "face_earth_view_factors",
+    "face_areas_towards_m2",
 ]
 
 #: The astronomical unit [m] (IAU 2012 Resolution B2, exact).
@@ -149,7 +150,7 @@ def projected_areas_m2(direction_body: np.ndarray, face_areas_m2) -> np.ndarray:
     return np.clip(d @ FACE_NORMALS.T, 0.0, None) @ np.asarray(face_areas_m2, dtype=float)
 
 
-def plate_view_factor_to_sphere(radius_ratio, tilt_rad) -> np.ndarray:
+def plate_view_factor_to_sphere(radius_ratio, tilt_rad) -> np.ndarray | float:
     """View factor from a plate element to a sphere, its normal ``tilt_rad`` from the sphere's centre.
 
     ``H = r / R`` (distance from the centre over the radius). Whole sphere in view
@@ -191,4 +192,19 @@ def face_earth_view_factors(nadir_body: np.ndarray, radius_m, earth_radius_m: fl
     n = np.atleast_2d(np.asarray(nadir_body, dtype=float))
     cos_tilt = np.clip(n @ FACE_NORMALS.T, -1.0, 1.0)
     ratio = np.asarray(radius_m, dtype=float)[:, None] / earth_radius_m
-    return plate_view_factor_to_sphere(np.broadcast_to(ratio, cos_tilt.shape), np.arccos(cos_tilt))
+    return np.asarray(plate_view_factor_to_sphere(np.broadcast_to(ratio, cos_tilt.shape), np.arccos(cos_tilt)))
+
+
+def face_areas_towards_m2(face_areas_m2, sun_body, nadir_body, radius_m,
+                          earth_radius_m: float) -> tuple[np.ndarray, np.ndarray]:
+    """The faces' area towards the Sun, and ``sum_i A_i F_i`` towards the Earth, at each sample [m^2].
+
+    Args:
+        face_areas_m2: the six faces' (bare) areas, :data:`FACE_NORMALS` order.
+        sun_body, nadir_body: the Sun's and the Earth's centre's unit vectors in the body frame, (N, 3).
+        radius_m: the satellite's distance from the Earth's centre, (N,) [m].
+        earth_radius_m: the Earth's radius of the view factors [m].
+    """
+    faces = np.asarray(face_areas_m2, dtype=float)
+    return (projected_areas_m2(sun_body, faces),
+            face_earth_view_factors(nadir_body, radius_m, earth_radius_m) @ faces)

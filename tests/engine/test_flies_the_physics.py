@@ -24,7 +24,7 @@ BASE = _run()
 def test_the_array_output_is_power_solar_power_W(monkeypatch):
     import mission.engine.power_system as ps
 
-    monkeypatch.setattr(ps, "solar_power_W", lambda sunlit, cfg: 0.0)  # a dead array
+    monkeypatch.setattr(ps, "solar_power_W", lambda sunlit, cfg, *geometry: 0.0)  # a dead array
     dark = _run()
     # 65 W of platform and payload for ~4.7 h from a 200 Wh battery at 90 %: it must run far lower.
     assert dark["min_state_of_charge"] < BASE["min_state_of_charge"] - 0.5
@@ -51,8 +51,8 @@ def test_the_loads_heat_is_power_node_dissipation_W(monkeypatch):
     hot = run_mission(SC, "oracle", orbits=3, orbit=ORBIT).timeline
     monkeypatch.undo()
     cold = run_mission(SC, "oracle", orbits=3, orbit=ORBIT).timeline
-    # 100 W more into the structure for 4.7 h warms it by many kelvin (18 kJ/K: ~5 K per 15 min before
-    # the extra radiation balances it)
+    # 100 W more into the structure for 4.7 h warms it by many kelvin (62.7 kJ/K: ~1.4 K per 15 min,
+    # tau ~ 4 h before the extra radiation balances it: ~15 K)
     assert hot[-1]["structure_C"] > cold[-1]["structure_C"] + 5.0
 
 

@@ -127,8 +127,10 @@ def test_the_mission_aligns_to_its_own_target_above_the_uptime_threshold():
     task = recal._task()
     assert task.success_fraction == 0.95 and task.target_rate_hz == pytest.approx(0.95 * sat.predicted_max_rate_hz())
     lower = sc.replace(**{"schedule.alignment_target": 0.9})
-    a = run_mission(sc, "ha", orbits=15).summary
-    b = run_mission(lower, "ha", orbits=15).summary
+    # 30 orbits: with the 62.7-kJ/K structure (issue 20) the first 15 hold only 4 recalibrations, which
+    # happened to give the same uptime for both targets
+    a = run_mission(sc, "ha", orbits=30).summary
+    b = run_mission(lower, "ha", orbits=30).summary
     assert a["uptime"] > b["uptime"]  # stopping above the threshold keeps the source above it for longer
 
 
@@ -192,9 +194,10 @@ def test_a_recalibration_delayed_by_the_battery_starts_from_the_crystal_of_its_w
     # the heater shed the crystal is cold at the request (c_max ~ 7 % of the warm one) but warm again when the
     # window opens. The controller used to start with the request's c_max: the model-based fit, 15x off in
     # amplitude, settled on the wrong lateral point and spent its hour (and 15 Wh) walking z. Seed 0 had
-    # such an attempt 2.7 days in; every attempt now aligns, each well inside its hour.
+    # such an attempt 2.7 days in (seed 1 since issue 20's physics: seed 0's requests now all find the oven
+    # warm); every attempt now aligns, each well inside its hour.
     sc = load_scenario("scenarios/power_starved.yaml")
-    res = run_mission(sc, "model", seed=0, orbits=45)
+    res = run_mission(sc, "model", seed=1, orbits=45)
     recs = pd.DataFrame(res.recalibrations)
     assert (recs.start_oven_C < 20).any(), "some requests come with the heater shed (the case under test)"
     assert recs.aligned.all() and recs.working_s.max() < 600
