@@ -152,3 +152,40 @@ def test_every_load_but_the_heater_is_heat_in_the_structure_or_on_the_bench(payl
     # Place: the drivers and the payload's bench share on the bench, the platform in the structure.
     assert bench_W == pytest.approx((3.0 if payload_on else 0.0) + alignment_W)
     assert structure_W >= cfg.base_load_W
+
+
+def test_array_output_scales_with_cosine_and_the_suns_distance():
+    cfg = config()
+    assert solar_power_W(1.0, cfg, 0.5, 1.0342) == pytest.approx(cfg.array_power_sunlit_W * 0.5 * 1.0342, rel=1e-15)
+    out = solar_power_W(np.array([1.0, 0.5, 0.0]), cfg, np.array([1.0, 0.8, 1.0]), 0.967)
+    np.testing.assert_allclose(out, cfg.array_power_sunlit_W * 0.967 * np.array([1.0, 0.4, 0.0]), rtol=1e-15)
+    assert solar_power_W(1.0, cfg, -0.2) == 0.0  # the Sun behind the array
+
+
+def test_array_over_a_year_of_leo_follows_the_ephemeris():
+    """The annual cycle of a year of leo's array output: (1 AU / r)^2 from DE421 along the track,
+    against the Earth's Keplerian orbit, e = 0.0167086 (Simon et al., A&A 282, 663 (1994)):
+    +3.43 % at perihelion (early January), -3.26 % at aphelion (early July)."""
+    from datetime import datetime, timedelta
+
+    from mission.orbit.attitude import array_cosine, body_axes, sun_distance_factor, sun_in_body
+    from mission.orbit.track import compute_track
+    from mission.scenario import load_scenario
+
+    sc = load_scenario("scenarios/leo.yaml")
+    tr = compute_track(sc.orbit, (), 365.25 * 86400.0, 3 * 3600.0)
+    axes = body_axes(tr.position_m, tr.velocity_m_s, tr.sun_position_m, sc.orbit.attitude)
+    cos = array_cosine(sun_in_body(axes, tr.position_m, tr.sun_position_m), sc.power.array.pointing,
+                       sc.power.array.normal_body)
+    d = sun_distance_factor(tr.position_m, tr.sun_position_m)
+    lit = tr.sunlit_fraction > 0.999
+    out = solar_power_W(tr.sunlit_fraction[lit], sc.power, cos[lit], d[lit])
+    factor = out / (sc.power.array_power_sunlit_W * cos[lit])  # what the output carries beyond its cosine
+    e = 0.0167086
+    assert factor.max() == pytest.approx(1 / (1 - e) ** 2, abs=5e-4)
+    assert factor.min() == pytest.approx(1 / (1 + e) ** 2, abs=5e-4)
+    start = datetime.fromisoformat(tr.start_utc.replace("Z", "+00:00"))
+    t_lit = tr.t_s[lit]
+    peri = start + timedelta(seconds=float(t_lit[np.argmax(factor)]))
+    aph = start + timedelta(seconds=float(t_lit[np.argmin(factor)]))
+    assert (peri.month, aph.month) == (1, 7) and peri.day <= 6 and aph.day <= 7
