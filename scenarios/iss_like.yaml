@@ -14,6 +14,13 @@ orbit:
   eccentricity: 0.0
   raan_deg: 30.0
   start_utc: "2017-05-22T00:00:00Z"
-thermal:
+  attitude: nadir
+thermal:                      # the bus: leo's 0.8-m, 70-kg aluminium box (the defaults)
   oven:
-    setpoint_C: 28.4
+    setpoint_C: 26.9          # peak of the fibre-coupled brightness (python -m mission.source)
+# Array: a two-axis gimbal, as the ISS carries (alpha and beta joints): beta runs from -8 to
+# -24 deg over these 15 orbits and through +-75 deg over its 60-day cycle, where a one-axis drive
+# would keep only cos(beta) (0.26 at 75 deg).
+power:
+  array:
+    pointing: two_axis

@@ -53,18 +53,37 @@ orbit:
   tle_line1: "1 41731U 16051A   17141.87236700 +.00000610 +00000-0 +27955-4 0  9995"
   tle_line2: "2 41731 097.3684 058.8057 0014110 010.8463 074.5413 15.24146399042517"
   start_utc: "2017-05-22T00:00:00Z"
+  attitude: nadir            # the source's fibre links look down at the stations; the bus frame is LVLH
 
 stations:                    # Micius ground stations (micius.md); links from ~10 deg elevation
   - {name: Nanshan,  latitude_deg: 43.4755, longitude_deg: 87.1767,  altitude_m: 2080, min_elevation_deg: 10}
   - {name: Delingha, latitude_deg: 37.378,  longitude_deg: 97.727,   altitude_m: 3153, min_elevation_deg: 10}
   - {name: Xinglong, latitude_deg: 40.396,  longitude_deg: 117.577,  altitude_m: 893,  min_elevation_deg: 10}
 
+# The bus: a 0.8-m, ~100-kg-class box, a third of each face bare radiator (1.27 m^2), the rest
+# MLI; 70 kg of panels and the boxes on them as aluminium 6061 (62.7 kJ/K), a 4.5-kg aluminium
+# bench (4.0 kJ/K) and a 75-g copper oven (28.9 J/K). Heat capacities from mass x c_p
+# (mission/thermal/materials.py gives each c_p's source).
 thermal:
+  structure:
+    size_m: [0.8, 0.8, 0.8]
+    mass_kg: 70
+    material: aluminium_6061
+  bench:
+    mass_kg: 4.5
+    material: aluminium_6061
   oven:
-    setpoint_C: 28.4         # peak brightness of this crystal (python -m mission.source: 28.42 C)
+    mass_kg: 0.075
+    material: copper
+    setpoint_C: 26.9         # peak of the fibre-coupled brightness for this geometry (python -m mission.source: 26.91 C)
     max_power_W: 3.0
 
+# Array: a one-axis drive about the orbit normal (the usual choice on a nadir-pointing LEO bus):
+# at Micius's beta of -2.6 to -2.8 deg it loses cos(beta) = 0.999; a body-fixed panel would lose
+# the orbit-mean cosine (~0.64 on the zenith face), a two-axis gimbal would gain 0.1 %.
 power:
+  array:
+    pointing: one_axis
   capacity_Wh: 200
   min_soc: 0.3
   alignment_power_W: 10

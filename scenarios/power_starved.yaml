@@ -9,10 +9,12 @@ seed: 2026
 mission:
   orbits: 15
   controllers: [ha, sac]
-thermal:
+thermal:                       # the bus: leo's 0.8-m, 70-kg aluminium box (the defaults)
   oven:
-    setpoint_C: 28.4
+    setpoint_C: 26.9             # peak of the fibre-coupled brightness (python -m mission.source)
 power:
+  array:                         # leo's orbit and array: a one-axis drive about the orbit normal (cos beta = 0.999)
+    pointing: one_axis
   array_area_m2: 0.36          # ~110 W in full sun: generation only just covers the ~66 W load
   capacity_Wh: 60
   initial_soc: 0.8

@@ -9,9 +9,12 @@ seed: 2026
 mission:
   orbits: 15
   controllers: [ha, sac]
-thermal:
+thermal:                  # the bus: leo's 0.8-m, 70-kg aluminium box (the defaults)
   oven:
-    setpoint_C: 28.4
+    setpoint_C: 26.9        # peak of the fibre-coupled brightness (python -m mission.source)
+power:                    # leo's orbit and array: a one-axis drive about the orbit normal (cos beta = 0.999)
+  array:
+    pointing: one_axis
 # Every number here is assumed (no published on-orbit record of fibre-mount shifts; see
 # mission/disturbances.py): the default events at 6x / 13x / 3.3x their rates with larger
 # knocks, and twice the default creep, on a stiffer mount that relaxes in 6 h rather than the

@@ -14,6 +14,8 @@ heat of the next step: electrical energy delivered = heat given to the network +
 
 from __future__ import annotations
 
+import numpy as np
+
 from ..power import Battery, PowerConfig, load_W, node_dissipation_W, solar_power_W
 
 __all__ = ["PowerSystem"]
@@ -74,16 +76,23 @@ class PowerSystem:
         """What the power system grants the oven heater: nothing while it is shed, else what it asks."""
         return 0.0 if self.heater_shed else None
 
-    def step(self, dt: float, sunlit_fraction: float, heater_W: float, alignment_W: float,
-             array_cosine: float = 1.0, distance_factor: float = 1.0) -> float:
-        """Feed the battery for ``dt`` with the array's output and every load; the unserved energy [Wh].
+    def array_output_W(self, sunlit_fraction, array_cosine=1.0, distance_factor=1.0) -> list[float]:
+        """The array's output at each orbit sample [W], as plain floats for the step loop.
 
-        ``array_cosine`` (the Sun's incidence on the array for ``power.array``) and
-        ``distance_factor`` (``(1 AU / r)^2``) come from the orbit's samples.
+        :func:`~mission.power.solar_power_W` over the samples at once: the sunlit fraction, the
+        Sun's incidence on the array (``power.array`` and the attitude) and ``(1 AU / r)^2``.
         """
+        out = np.broadcast_to(np.asarray(solar_power_W(np.asarray(sunlit_fraction, dtype=float), self.cfg,
+                                                        array_cosine, distance_factor), dtype=float),
+                              np.shape(sunlit_fraction))
+        return out.tolist()
+
+    def step(self, dt: float, generation_W: float, heater_W: float, alignment_W: float) -> float:
+        """Feed the battery for ``dt`` with the array's output (:meth:`array_output_W`) and every load;
+        the unserved energy [Wh]."""
         led = self.battery.ledger
         losses0 = led.charge_loss_Wh + led.discharge_loss_Wh
-        _, deficit = self.battery.step(dt, solar_power_W(sunlit_fraction, self.cfg, array_cosine, distance_factor),
+        _, deficit = self.battery.step(dt, generation_W,
                                        load_W(self.cfg, heater_W, True, False) + alignment_W)
         self.heat_owed_J = (led.charge_loss_Wh + led.discharge_loss_Wh - losses0 - deficit) * 3600.0
         if self.battery.soc < self.min_soc_seen:

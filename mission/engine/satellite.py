@@ -112,11 +112,10 @@ class Satellite:
                                                     distance_factor=_or_one(orbit.sun_distance_factor))
         floor = sched.min_soc if sched.min_soc is not None else scenario.power.min_soc
         self.power = PowerSystem(scenario.power, th.bench.dissipation_W, floor)
-        # The array's cosine of incidence and the Sun's distance factor per orbit sample (plain floats).
-        cos = (np.ones(len(orbit.t_s)) if orbit.sun_body is None else
+        # The array's output at each orbit sample: its cosine of incidence and the Sun's distance included.
+        cos = (1.0 if orbit.sun_body is None else
                array_cosine(orbit.sun_body, scenario.power.array.pointing, scenario.power.array.normal_body))
-        self._array_cosine = cos.tolist()
-        self._distance_factor = np.broadcast_to(_or_one(orbit.sun_distance_factor), cos.shape).tolist()
+        self._generation_W = self.power.array_output_W(orbit.sunlit_fraction, cos, _or_one(orbit.sun_distance_factor))
         nominal_C = scenario.mission.nominal_temperature_C
         self.payload = Payload(model, th.bench, th.oven.setpoint_C if nominal_C is None else nominal_C,
                                self.thermal.state.oven_C)
@@ -193,14 +192,14 @@ class Satellite:
         once per SimPy event), so they differ only in when a step is taken.
         """
         i = self.orbit.index(t)
-        self.sunlit = sunlit = float(self.orbit.sunlit_fraction[i])
+        self.sunlit = float(self.orbit.sunlit_fraction[i])
         power = self.power
         align_W = power.begin_step(dt)
         structure_W, bench_W = power.heat_W(align_W, dt)
         self.thermal.step(dt, absorbed_W=float(self.loads.absorbed_W(t)), structure_W=structure_W,
                           bench_W=bench_W, available_W=power.heater_available_W)
         self.heater_W = self.thermal.heater_W
-        deficit = power.step(dt, sunlit, self.heater_W, align_W, self._array_cosine[i], self._distance_factor[i])
+        deficit = power.step(dt, self._generation_W[i], self.heater_W, align_W)
         self.recorder.book_energy(dt, self.heater_W, deficit, align_W)
         self.shock_um = self.mount.offset_at(t + dt)
         st = self.thermal.state

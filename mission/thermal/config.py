@@ -10,6 +10,7 @@ Every temperature in a scenario is in degrees Celsius (``_C``); the network work
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import Literal
@@ -80,24 +81,24 @@ class StructureConfig:
         60.0, doc="platform dissipation for a network run on its own [W]; a mission dissipates "
         "the power section's loads instead (power.base_load_W and the payload's share)", ge=0)
 
-    @property
+    @functools.cached_property
     def face_areas_m2(self) -> tuple[float, ...]:
         """Bare radiator area of each face, +x, -x, +y, -y, +z, -z [m^2]."""
         x, y, z = self.size_m
         full = (y * z, y * z, x * z, x * z, x * y, x * y)
         return tuple(a * f for a, f in zip(full, self.radiator_fraction))
 
-    @property
+    @functools.cached_property
     def area_m2(self) -> float:
         """Exterior area that radiates to space (the bare faces) [m^2]."""
         return float(sum(self.face_areas_m2))
 
-    @property
+    @functools.cached_property
     def heat_capacity_J_per_K(self) -> float:
         """``mass_kg`` x the material's specific heat [J/K]."""
         return _heat_capacity(self.mass_kg, self.material)
 
-    @property
+    @functools.cached_property
     def sun_facing_area_m2(self) -> float:
         """Orbit-mean projected area towards the Sun for a network run without geometry [m^2].
 
@@ -108,7 +109,7 @@ class StructureConfig:
         a = self.face_areas_m2
         return (a[0] + a[1] + a[4] + a[5]) / math.pi
 
-    @property
+    @functools.cached_property
     def earth_facing_area_m2(self) -> float:
         """Nadir-plate equivalent of the faces' Earth view at 500 km, nadir-pointing [m^2].
 
@@ -141,7 +142,7 @@ class BenchNodeConfig:
         20.0, doc="bench temperature at which the fibre offset is zero (aligned) [degC]",
         gt=_ABSOLUTE_ZERO_C)
 
-    @property
+    @functools.cached_property
     def heat_capacity_J_per_K(self) -> float:
         """``mass_kg`` x the material's specific heat [J/K]."""
         return _heat_capacity(self.mass_kg, self.material)
@@ -165,7 +166,7 @@ class OvenConfig:
     integral_gain_W_per_K_s: float = spec(
         0.03, doc="PI controller integral gain [W/(K s)]", ge=0)
 
-    @property
+    @functools.cached_property
     def heat_capacity_J_per_K(self) -> float:
         """``mass_kg`` x the material's specific heat [J/K]."""
         return _heat_capacity(self.mass_kg, self.material)
