@@ -16,21 +16,20 @@ orbit:
   raan_deg: 0.0                 # with the Sun at RA ~ 90 deg: ascending node at 06:00 local time
   start_utc: "2017-06-21T00:00:00Z"
   attitude: nadir               # the fibre links look down; the Sun stays on the +y (-orbit normal) side
-# The leo crystal (19.388 um, peak 28.42 C). Riding the terminator, the satellite sees mostly
-# night-side Earth: the albedo of the visible sunlit cap is ~8 W, and the bench settles at
-# 21.5-22.4 C, 6 K below the set point, which a heater-only oven holds on 0.34 W
-# (design/earth_loads.md). A crystal re-poled to 19.33 um (peak 44.8 C) is not needed; it
-# would cost 0.74 W more heater.
+# The leo crystal (19.388 um; peak 26.91 C with the default collection geometry). Riding the
+# terminator, the satellite sees mostly night-side Earth (albedo of the visible sunlit cap ~7 W).
 # The bus: leo's 0.8-m, 70-kg aluminium box (mission/thermal/config.py defaults). Nadir-pointing at
-# beta ~ -74 deg the Sun lights the +y face (0.21 m^2 bare, cos 0.96) and, near the terminator,
-# the +-x faces by turns: ~0.22 m^2 of bare area faces the Sun, against the 0.27 m^2 orbit mean
-# of the old fixed area.
+# beta ~ -74 deg the Sun lights the +y face (cos 0.96) and the +-x faces by turns: 0.276 m^2 of bare
+# area faces the Sun on average (the old fixed area was 0.35 m^2), at (1 AU/r)^2 = 0.968 in June:
+# 182 W of sunlight on the structure, not 238 W. The structure settles at 1.4-1.8 C and the bench
+# at 9.3 C, 17.6 K below the set point, which a heater-only oven holds on 0.84 W (20 Wh/day)
+# (design/attitude_pointing.md). A crystal re-poled to a hotter peak is not needed.
 thermal:
   oven:
     setpoint_C: 26.9            # peak of the fibre-coupled brightness (python -m mission.source: 26.91 C)
-  initial:                      # the periodic state (last day of a 75-orbit run)
-    structure_C: 15.0
-    bench_C: 21.6
+  initial:                      # the periodic state (last day of a 60-orbit oracle run)
+    structure_C: 1.6
+    bench_C: 9.3
     oven_C: 26.9
 # Array: body-fixed, facing the orbit normal on the Sun's side, as dawn-dusk buses carry it: at
 # beta ~ -74 deg it sees cos = |sin beta| = 0.96 all orbit; a one-axis drive about the orbit

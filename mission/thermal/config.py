@@ -204,10 +204,10 @@ class EnvironmentConfig:
 @dataclass(frozen=True)
 class InitialTemperaturesConfig:
     """Node temperatures at the start of the run (by default the orbit-mean state of the
-    default ~500 km orbit: the last day of a 60-orbit leo run, design/earth_loads.md)."""
+    default ~500 km orbit: the last day of a 60-orbit leo run, design/attitude_pointing.md)."""
 
-    structure_C: float = spec(2.0, doc="structure [degC]", gt=_ABSOLUTE_ZERO_C)
-    bench_C: float = spec(9.8, doc="optical bench [degC]", gt=_ABSOLUTE_ZERO_C)
+    structure_C: float = spec(-7.9, doc="structure [degC]", gt=_ABSOLUTE_ZERO_C)
+    bench_C: float = spec(0.8, doc="optical bench [degC]", gt=_ABSOLUTE_ZERO_C)
     oven_C: float = spec(28.0, doc="crystal oven [degC]", gt=_ABSOLUTE_ZERO_C)
 
 
