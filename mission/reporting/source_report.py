@@ -264,7 +264,7 @@ def summary_lines(model: SourceModel) -> list[str]:
         f"collection geometry           {_geometry(cr)}",
         f"peak brightness at            {t_peak:8.2f} °C   ({t_peak - t_deg:+.2f} K from degeneracy)",
         f"temperature acceptance (FWHM) {cr.temperature_acceptance_K():8.2f} K   (fibre-coupled, this geometry)",
-        f"pair rate into the fibres     {rate:8.3g} /s   at peak ({share_text})",
+        f"pair rate into the fibres     {rate:8.0f} /s   at peak ({share_text})",
         f"free-space waists             {c.waists_um[0]:8.2f} / {c.waists_um[1]:.2f} µm (input / output)",
         f"coupling optimum Z0           {c.optimum_z_um:8.1f} µm  (peak η = {c.peak_efficiency:.4f})",
         f"lateral tolerance             {c.lateral_tolerance_um():8.1f} µm  (1/e²), {c.lateral_tolerance_um(0.9):.1f} µm (90 %)",
