@@ -44,8 +44,7 @@ class ArrayConfig:
     """
 
     pointing: Literal["fixed", "one_axis", "two_axis"] = spec(
-        "one_axis", doc="fixed (body-mounted), one_axis (drive about the body's y axis: the orbit normal "
-        "when nadir-pointing) or two_axis (tracks the Sun)")
+        "one_axis", doc="fixed (body-mounted), one_axis (drive about body y, the orbit normal) or two_axis")
     normal_body: tuple[float, float, float] = spec(
         (0.0, 0.0, -1.0), doc="the array's outward normal in the body frame, for pointing: fixed "
         "(default -z, the zenith face)")

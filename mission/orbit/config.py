@@ -89,9 +89,8 @@ class OrbitConfig:
     epoch_utc: str | None = spec(None, doc="epoch of the mean elements, ISO 8601 UTC (default: start_utc)")
     start_utc: str | None = spec(None, doc="when the simulation starts, ISO 8601 UTC (default: the element epoch)")
     attitude: Literal["nadir", "sun"] = spec(
-        "nadir", doc="body frame: nadir (+z to the Earth's centre, +y along -orbit normal, +x ~ velocity) or sun "
-        "(-z face at the Sun, +x as near nadir as that allows); the array's cosine and the faces' Sun and Earth "
-        "areas follow it (mission/orbit/attitude.py)")
+        "nadir", doc="body frame: nadir (+z down, +y along -orbit normal) or sun (-z face at the Sun); "
+        "see mission/orbit/attitude.py")
 
     def __post_init__(self) -> None:
         # The Micius default applies only when the author gave no orbit at all, so that

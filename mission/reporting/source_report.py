@@ -261,9 +261,9 @@ def summary_lines(model: SourceModel) -> list[str]:
         f"{share:.2f} of the optimally focused rate, ξ = 2.84")
     return [
         f"degeneracy temperature        {t_deg:8.2f} °C   (collinear degenerate SPDC; none below)",
-        f"collection geometry           {_geometry(cr)}",
         f"peak brightness at            {t_peak:8.2f} °C   ({t_peak - t_deg:+.2f} K from degeneracy)",
         f"temperature acceptance (FWHM) {cr.temperature_acceptance_K():8.2f} K   (fibre-coupled, this geometry)",
+        f"collection geometry           {_geometry(cr)}",
         f"pair rate into the fibres     {rate:8.0f} /s   at peak ({share_text})",
         f"free-space waists             {c.waists_um[0]:8.2f} / {c.waists_um[1]:.2f} µm (input / output)",
         f"coupling optimum Z0           {c.optimum_z_um:8.1f} µm  (peak η = {c.peak_efficiency:.4f})",
@@ -285,10 +285,10 @@ def headline_table(model: SourceModel) -> pd.DataFrame:
     q = fmt.quantity
     rows = [
         ("degeneracy temperature", q(t_deg, "°C", 4), "collinear degenerate SPDC; no collinear pairs below it"),
-        ("collection geometry", _geometry(cr), "pump / signal / idler waists at the crystal's centre"),
         ("peak brightness at", q(t_peak, "°C", 4), f"{t_peak - t_deg:+.2f} K from degeneracy"),
         ("temperature acceptance (FWHM)", q(cr.temperature_acceptance_K(), "K"),
          "fibre-coupled brightness ≥ half its peak, for this geometry"),
+        ("collection geometry", _geometry(cr), "pump / signal / idler waists at the crystal's centre"),
         ("pair rate into the fibres", q(rate, "/s"), "at peak: source.pair_rate_per_mW_hz × pump power; " + (
             "plane-wave limit" if share is None else f"this geometry collects {share:.2f} of the optimally focused "
             "rate (ξ = 2.84, Boyd & Kleinman 1968)")),

@@ -76,7 +76,7 @@ class StructureConfig:
         70.0, doc="mass of the structure node: panels, brackets and the boxes mounted on them [kg] "
         "(70 % of a 100-kg bus)", gt=0)
     material: Material = spec(
-        "aluminium_6061", doc="what the node's heat capacity is reckoned as (c_p from mission/thermal/materials.py)")
+        "aluminium_6061", doc="the node's material (c_p: mission/thermal/materials.py)")
     dissipation_W: float = spec(
         60.0, doc="platform dissipation for a network run on its own [W]; a mission dissipates "
         "the power section's loads instead (power.base_load_W and the payload's share)", ge=0)
@@ -126,7 +126,7 @@ class BenchNodeConfig:
 
     mass_kg: float = spec(4.5, doc="mass of the breadboard and its mounts [kg]", gt=0)
     material: Material = spec(
-        "aluminium_6061", doc="the breadboard's material (c_p from mission/thermal/materials.py)")
+        "aluminium_6061", doc="the breadboard's material (c_p: mission/thermal/materials.py)")
     conductance_to_structure_W_per_K: float = spec(
         0.5, doc="conductance of the isolating (titanium flexure) mounts to the structure, "
         "0 for none [W/K]",
@@ -154,7 +154,7 @@ class OvenConfig:
 
     mass_kg: float = spec(
         0.075, doc="mass of the oven block [kg] (the 10-mm PPLN crystal, ~0.1 g, adds < 0.1 J/K)", gt=0)
-    material: Material = spec("copper", doc="the oven block's material (c_p from mission/thermal/materials.py)")
+    material: Material = spec("copper", doc="the oven block's material (c_p: mission/thermal/materials.py)")
     conductance_to_bench_W_per_K: float = spec(
         0.05, doc="conductance of the oven's insulating standoffs to the bench [W/K]", ge=0)
     setpoint_C: float = spec(
