@@ -20,6 +20,16 @@ orbit:
   tle_line1: "1 41731U 16051A   17141.87236700 +.00000610 +00000-0 +27955-4 0  9995"
   tle_line2: "2 41731 097.3684 058.8057 0014110 010.8463 074.5413 15.24146399042517"
   start_utc: "2017-05-22T00:00:00Z"
+  attitude: nadir            # the downlink transmitters look at the stations; the bus frame is LVLH
+
+# The bus and array are leo's: a 0.8-m, 70-kg aluminium box (the thermal defaults) and a one-axis
+# array drive about the orbit normal (cos beta = 0.999 at Micius's beta of -2.6 deg).
+thermal:
+  oven:
+    setpoint_C: 26.9         # peak of the fibre-coupled brightness (python -m mission.source)
+power:
+  array:
+    pointing: one_axis
 
 stations:                    # micius.md; Micius's quantum links ran from ~10-15 deg elevation
   - {name: Delingha, latitude_deg: 37.378,  longitude_deg: 97.727, altitude_m: 3153, min_elevation_deg: 10}

@@ -186,7 +186,8 @@ class EnvironmentConfig:
     """The orbital heat loads: direct sun, Earth albedo, Earth IR, and the deep-space sink."""
 
     solar_constant_W_per_m2: float = spec(
-        1361.0, doc="total solar irradiance at 1 AU (Kopp & Lean 2011) [W/m^2]", gt=0)
+        1361.0, doc="total solar irradiance at 1 AU (Kopp & Lean 2011) [W/m^2]; a mission scales it (and the "
+        "albedo) by (1 AU / r)^2 from the ephemeris", gt=0)
     albedo_fraction: float = spec(
         0.30, doc="Earth's albedo, orbit mean (Gilmore 2002, ch. 2; shorter averages vary more)",
         ge=0, le=1)
