@@ -42,3 +42,37 @@ def test_timeline_sunlit_fraction_is_at_the_rows_own_time():
     # The test can tell a row stamped with its step's start (30 s earlier): those rows exist here.
     before = _cylindrical_sunlit(sc, t - 30.0)
     assert np.sum(clear & (before != now)) >= 5
+
+
+def test_the_engine_flies_the_attitude_and_the_suns_distance():
+    """Sun-pointing with a body-fixed array on the -z face: the array gets P_1AU nu (1 AU/r)^2, as a
+    two-axis one does nadir-pointing, and the structure's Sun is that one face's bare area,
+    alpha S (1 AU/r)^2 A_-z nu. Nadir-pointing with the same fixed array it gets cos(zenith angle) < 1."""
+    import simpy
+
+    from mission.engine.satellite import Satellite
+    from mission.source.model import SourceModel
+
+    base = load_scenario("scenarios/smoke.yaml")
+
+    def satellite(**changes):
+        sc = base.replace(**changes)
+        orbit = orbit_for(sc, 1)
+        return sc, orbit, Satellite(simpy.Environment(), sc, orbit, SourceModel.from_config(sc.source, sc.bench), 1,
+                                    orbit.period_s)
+
+    sc, orbit, sun = satellite(**{"orbit.attitude": "sun", "power.array.pointing": "fixed",
+                                  "power.array.normal_body": [0, 0, -1]})
+    _, _, tracking = satellite(**{"power.array.pointing": "two_axis"})
+    _, _, fixed_nadir = satellite(**{"power.array.pointing": "fixed", "power.array.normal_body": [0, 0, -1]})
+    nu, d = orbit.sunlit_fraction, orbit.sun_distance_factor
+    p0 = sc.power.array_power_sunlit_W
+    np.testing.assert_allclose(sun._generation_W, p0 * nu * d, rtol=1e-12, atol=1e-9)
+    np.testing.assert_allclose(tracking._generation_W, sun._generation_W, rtol=1e-12, atol=1e-9)
+    lit = nu > 0.999
+    assert np.max(np.array(fixed_nadir._generation_W)[lit] / (p0 * d[lit])) < 0.999
+    st, env = sc.thermal.structure, sc.thermal.environment
+    a_zenith = st.face_areas_m2[5]
+    np.testing.assert_allclose(sun.loads.solar_W, st.absorptivity * env.solar_constant_W_per_m2 * d * a_zenith * nu,
+                               rtol=1e-12, atol=1e-9)
+    assert 0.95 < d.mean() < 0.99  # late May: the Sun is 1.2 % farther than 1 AU
