@@ -7,7 +7,8 @@ Example::
     scenario = mission.load_scenario("scenarios/leo.yaml").replace(**{"thermal.oven.setpoint_C": 30})
     result = mission.simulate(scenario, controllers=["ha", "model"], orbits=3)
     result.summary                      # one row per controller
-    result.timeline.loc["2017-05-22 01:00":"2017-05-22 02:00"]  # UTC DatetimeIndex
+    ha = result.timeline_of("ha")      # one controller's samples, indexed by UTC time
+    ha.loc["2017-05-22 01:00":"2017-05-22 02:00"]
     bench = mission.benchmark(scenario, controllers=["oracle", "ha"], trials=50)
     bench.auc                           # the modified AUC per controller
 
@@ -56,7 +57,8 @@ class SimulationResult:
         recalibrations: one row per recalibration window.
         passes: one row per ground pass (station, rise/set UTC, maximum elevation, duration), its link loss and,
             per controller, its coincidences, QBER, sifted and secure bits (:mod:`mission.reporting.key`).
-        timeline: the sampled state, one row per (controller, sample), indexed by UTC time.
+        timeline: the sampled state, one row per (controller, sample), indexed by UTC time (each
+            time appears once per controller: slice one controller's with :meth:`timeline_of`).
         vibrations: the vibration events (the same for every controller).
         start_utc: the mission's ``t = 0``.
     """
@@ -67,6 +69,25 @@ class SimulationResult:
     timeline: pd.DataFrame
     vibrations: pd.DataFrame
     start_utc: pd.Timestamp
+
+    @property
+    def controllers(self) -> list[str]:
+        """The controllers flown, in order."""
+        return [str(c) for c in self.summary.controller] if "controller" in self.summary else []
+
+    def timeline_of(self, controller: str) -> pd.DataFrame:
+        """``controller``'s timeline: one row per sample, a unique, increasing UTC index (slice it by time).
+
+        Raises:
+            MissionError: ``controller`` did not fly in this run (the message lists those that did).
+        """
+        from .errors import MissionError
+
+        if controller not in self.controllers:
+            raise MissionError(f"timeline_of({controller!r}): not flown in this run; choose from "
+                               f"{', '.join(self.controllers) or 'none'}")
+        mine = self.timeline[self.timeline.controller == controller]
+        return mine.drop(columns="controller").sort_index(kind="stable")
 
 
 @dataclass(frozen=True)

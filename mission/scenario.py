@@ -32,22 +32,55 @@ from .yamlio import load_yaml_text, read_yaml_file
 
 #: The longest mission one run may cover (orbits x period) [days]: ten years.
 MAX_MISSION_DAYS = 3660
-#: A scenario's name becomes a folder under reports/: nothing that could climb out of it.
-_SAFE_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9._-]{0,63}$")
+#: A scenario's name is a label (any script: "леo", "墨子号", "🛰 test"); its folder under reports/ is
+#: :func:`folder_name`'s slug of it. The label itself may not hold what could climb out of a folder.
+_MAX_NAME = 64
 
-__all__ = ["MAX_MISSION_DAYS", "Scenario", "load_scenario", "scenario_from_dict", "dump_scenario", "apply_changes", "parse_assignments"]
+
+def _bad_name(name: str) -> str | None:
+    """Why ``name`` cannot be a scenario's label, or None."""
+    import unicodedata
+
+    if not name.strip():
+        return "give a short name (it labels the reports)"
+    if len(name) > _MAX_NAME:
+        return f"at most {_MAX_NAME} characters"
+    if any(unicodedata.category(c).startswith("C") for c in name):
+        return "no control or invisible characters (tabs, newlines, ...)"
+    if "/" in name or "\\" in name or name.strip().startswith("."):
+        return "no '/' or '\\' and no leading '.': it names a folder under reports/"
+    return None
+
+
+def folder_name(name: str) -> str:
+    """The report folder for a scenario labelled ``name``: its letters and digits in any script, '-' for the rest.
+
+    ``"leo"`` stays ``leo``; ``"Мицзы 2"`` gives ``Мицзы-2``; ``"墨子号"`` stays; a name of symbols
+    only (``"🛰🛰"``) gives ``scenario-`` and 8 hex digits of its SHA-256, so that it is still one folder.
+    """
+    import hashlib
+    import unicodedata
+
+    text = unicodedata.normalize("NFKC", name)
+    slug = re.sub(r"[^\w.-]+", "-", text).strip("-.") or ""
+    slug = re.sub(r"-{2,}", "-", slug)[:_MAX_NAME]
+    return slug or "scenario-" + hashlib.sha256(name.encode("utf-8")).hexdigest()[:8]
+
+
+__all__ = ["MAX_MISSION_DAYS", "folder_name", "Scenario", "load_scenario", "scenario_from_dict", "dump_scenario", "apply_changes", "parse_assignments"]
 
 
 @dataclass(frozen=True)
 class Scenario:
     """A whole scenario: what is simulated and with which defaults."""
 
-    name: str = spec("scenario", doc="short name, used for report folders")
+    name: str = spec("scenario", doc="short name, the reports' label in any script; the report folder is a slug of it "
+                                     "(letters and digits kept, '-' for the rest)")
     description: str = spec("", doc="what the scenario is for, in a sentence or two")
     seed: int = spec(1, doc="seed of every random stream of a run (numpy SeedSequence)", ge=0)
     source: SourceConfig = spec(doc="the entangled-photon source", factory=SourceConfig)
     bench: BenchConfig = spec(doc="the fibre-coupling bench", factory=BenchConfig)
-    mission: MissionConfig = spec(doc="what a mission run covers (python -m mission.run)", factory=MissionConfig)
+    mission: MissionConfig = spec(doc="what a mission run covers (mission run)", factory=MissionConfig)
     orbit: OrbitConfig = spec(doc="the orbit: a TLE or mean elements (default: Micius)", factory=OrbitConfig)
     stations: tuple[StationConfig, ...] = spec(doc="ground stations (default: Micius's Nanshan, Delingha, Xinglong)",
                                                factory=lambda: MICIUS_STATIONS)
@@ -59,8 +92,8 @@ class Scenario:
     controllers: ControllersConfig = spec(doc="the alignment controllers' settings", factory=ControllersConfig)
     link: LinkConfig = spec(doc="the quantum downlink and the secure key made over it (mission.link, mission.qkd)",
                             factory=LinkConfig)
-    benchmark: BenchmarkConfig = spec(doc="the alignment benchmark (python -m mission.benchmark)", factory=BenchmarkConfig)
-    sweep: SweepConfig = spec(doc="variants, seeds and chunks of a sweep (python -m mission.run with --seeds/--workers)",
+    benchmark: BenchmarkConfig = spec(doc="the alignment benchmark (mission benchmark)", factory=BenchmarkConfig)
+    sweep: SweepConfig = spec(doc="variants, seeds and chunks of a sweep (mission run with --seeds/--workers)",
                               factory=SweepConfig)
 
     def replace(self, _where: str = "scenario.replace", **changes: Any) -> Scenario:
@@ -101,11 +134,16 @@ class Scenario:
             raise ScenarioError("orbit.start_utc", start.isoformat(), f"the mission ({start:%Y-%m-%d} to {end:%Y-%m-%d}) "
                                 f"must lie within the shipped Sun ephemeris (DE421: {first:%Y-%m-%d} to {last:%Y-%m-%d})")
 
+    @property
+    def folder(self) -> str:
+        """The report folder's name for this scenario (:func:`folder_name` of its label)."""
+        return folder_name(self.name)
+
     def validate(self, path: str) -> None:
         """Cross-section checks: sweep paths that name no field, budgets that can never be met."""
-        if not _SAFE_NAME.match(self.name):
-            raise ScenarioError("name", self.name, "a short name for the report folder: letters, digits, '.', '_' or "
-                                "'-', starting with a letter or digit, at most 64 characters")
+        why = _bad_name(self.name)
+        if why is not None:
+            raise ScenarioError("name", self.name, why)
         for i, axis in enumerate(self.sweep.grid):
             resolve_path(Scenario, axis.path, f"sweep.grid[{i}].path")
         self.check_span(self.mission.orbits, "mission.orbits")

@@ -53,7 +53,20 @@ def guarded(main: Callable[..., int]) -> Callable[..., int]:
 
 
 class Formatter(argparse.RawDescriptionHelpFormatter, argparse.ArgumentDefaultsHelpFormatter):
-    """Help as written (plain text, the example kept on its own lines), with each option's default."""
+    """Help as written (plain text, the example kept on its own lines), with each option's default.
+
+    The default is added only where it says something: not for a flag (``store_true``), not for
+    ``None`` (the option falls back to the scenario's value, which its help names), not for an
+    empty list, and not where the help already says ``default``.
+    """
+
+    def _get_help_string(self, action: argparse.Action) -> str | None:
+        text = action.help or ""
+        if "%(default)" in text or "default" in text.lower():
+            return text
+        if action.default in (None, False, True, [], argparse.SUPPRESS) or action.nargs == 0:
+            return text
+        return super()._get_help_string(action)
 
 
 class Parser(argparse.ArgumentParser):
@@ -62,6 +75,36 @@ class Parser(argparse.ArgumentParser):
     def __init__(self, *args, **kwargs):
         kwargs.setdefault("formatter_class", Formatter)
         super().__init__(*args, **kwargs)
+
+    def parse_known_args(self, args=None, namespace=None):  # type: ignore[override]
+        """As argparse's, but an unknown ``--option`` close to a known one says which (``--trails``: ``--trials``)."""
+        parsed, extras = super().parse_known_args(args, namespace)
+        if extras and self._caller_wants_all:
+            self.error(self._unknown(extras))
+        return parsed, extras
+
+    def parse_args(self, args=None, namespace=None):  # type: ignore[override]
+        self._caller_wants_all = True
+        try:
+            parsed, _ = self.parse_known_args(args, namespace)
+        finally:
+            self._caller_wants_all = False
+        return parsed
+
+    _caller_wants_all = False
+
+    def _unknown(self, extras: list[str]) -> str:
+        import difflib
+
+        known = [o for o in self._option_string_actions if o.startswith("--")]
+        for arg in extras:
+            flag = arg.split("=", 1)[0]
+            if flag.startswith("--"):
+                near = difflib.get_close_matches(flag, known, n=1, cutoff=0.75)
+                if near:
+                    return f"unrecognized option {flag} (did you mean {near[0]}?)"
+                return f"unrecognized option {flag}"
+        return f"unrecognized arguments: {' '.join(extras)}"
 
     def error(self, message: str) -> NoReturn:
         from ..errors import short_repr

@@ -60,10 +60,12 @@ def main(argv: list[str] | None = None, prog: str | None = None) -> int:
     names = parse_names(args.controllers)
     for name in names:
         make_controller(name, scenario)  # fail fast (a missing model file) before any work
-    out = Path(args.out) if args.out else Path("reports") / scenario.name / f"benchmark-{stamp()}"
+    out = Path(args.out) if args.out else Path("reports") / scenario.folder / f"benchmark-{stamp()}"
     with claim_out(out, "benchmark", args.force, argv, prog or "python -m mission.benchmark"):
         run = benchmark_job(scenario, names, trials, seed, out, workers=args.workers, progress=not args.quiet, argv=argv)
-    with pd.option_context("display.width", 120, "display.max_columns", 20):
-        print(run.auc.to_string(index=False, float_format=lambda v: f"{v:.4f}"))
+    from ..reporting.fmt import text_table
+
+    with pd.option_context("display.width", 200, "display.max_columns", 20):
+        print(text_table(run.auc))
     print(f"{trials} trials x {len(names)} controllers in {run.wall_s:.1f} s; wrote {out}/trials.csv, auc.csv, roc.png")
     return 0

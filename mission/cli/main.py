@@ -5,6 +5,8 @@ from __future__ import annotations
 import importlib
 import sys
 
+from ..invocation import command
+
 __all__ = ["main", "SUBCOMMANDS"]
 
 #: Each subcommand, its module under :mod:`mission.cli` and what it does.
@@ -25,6 +27,10 @@ A discrete-event simulator for satellites that keep an entangled-photon source a
 
 commands:
 {commands}
+
+options:
+  -h, --help   this message
+  --version    print the version and exit
 
 example:
   mission run scenarios/leo.yaml
@@ -61,6 +67,4 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     module = importlib.import_module(f".{SUBCOMMANDS[name][0]}", __package__)
     rest = args[1:]
-    if name == "reference" and not any(a.startswith("--") for a in rest):
-        rest = ["--reference", *rest]
-    return int(module.main(rest, prog=f"mission {name}"))
+    return int(module.main(rest, prog=command(name)))

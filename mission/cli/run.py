@@ -88,7 +88,7 @@ def main(argv: list[str] | None = None, prog: str | None = None) -> int:
     args = _parser(prog).parse_args(argv)
     args.prog = prog or "python -m mission.run"
     if args.scenario is None and args.resume is None:
-        raise MissionError("give a scenario file, e.g. python -m mission.run scenarios/leo.yaml (or --resume DIR)")
+        raise MissionError(f"give a scenario file, e.g. {args.prog} scenarios/leo.yaml (or --resume DIR)")
     if args.resume is not None:
         return _sweep(args, argv)
     scenario = scenario_with_sets(args.scenario, args.set)
@@ -108,9 +108,10 @@ def _single(args, argv: list[str], scenario) -> int:
     scenario = apply_flags(scenario, {"--orbits": ("mission.orbits", args.orbits), "--seed": ("seed", args.seed)})
     orbits, seed = scenario.mission.orbits, scenario.seed
     names = _controllers(args.controllers, scenario)
-    out = Path(args.out) if args.out else Path("reports") / scenario.name / stamp()
+    out = Path(args.out) if args.out else Path("reports") / scenario.folder / stamp()
     claim = claim_out(out, "run", args.force, argv, args.prog)
-    print(f"{scenario.name}: propagating {orbits:g} orbits ...", file=sys.stderr)
+    if not args.quiet:
+        print(f"{scenario.name}: propagating {orbits:g} orbits ...", file=sys.stderr)
     bar = tqdm(total=len(names) * orbits, unit="orbit", desc="mission", disable=args.quiet, file=sys.stderr)
     try:
         run = mission_job(scenario, names, seed, orbits, out, argv, progress=bar.update, on_start=bar.set_postfix_str)
@@ -122,9 +123,10 @@ def _single(args, argv: list[str], scenario) -> int:
             "secure_bits_per_day", "alignment_energy_Wh", "heater_energy_Wh", "min_state_of_charge"]
     if "handed_on_fraction" in summary and summary["handed_on_fraction"].notna().any():
         cols.insert(3, "handed_on_fraction")  # sac_mission: the share its policy handed on
-    with pd.option_context("display.width", 160, "display.max_columns", 20):
-        print(summary[[c for c in cols if c in summary.columns]].to_string(index=False, float_format=lambda v: f"{v:.4g}",
-                                                                            na_rep="-"))
+    from ..reporting.fmt import text_table
+
+    with pd.option_context("display.width", 200, "display.max_columns", 20):
+        print(text_table(summary[[c for c in cols if c in summary.columns]]))
     period = run.orbit.period_s
     speed = ", ".join(f"{n}: {orbits * period / 86400 / w:.1f} sim-days/s" for n, w in run.wall_s.items())
     print(f"{orbits:g} orbits x {len(names)} controllers in {run.total_s:.1f} s ({speed}); report: {out}/report.html")
@@ -157,7 +159,7 @@ def _sweep(args, argv: list[str], scenario=None) -> int:
     elif args.out:
         out = Path(args.out)
     else:
-        out = Path("reports") / scenario.name / stamp()
+        out = Path("reports") / scenario.folder / stamp()
     # Without a scenario file, --resume repeats the manifest's options; given ones must match it.
     recorded = manifest if (manifest is not None and args.scenario is None) else {}
     orbits = args.orbits if args.orbits is not None else recorded.get("orbits", scenario.mission.orbits)

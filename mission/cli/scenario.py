@@ -1,4 +1,4 @@
-"""``python -m mission.scenario --reference | --update-readme README.md``.
+"""``mission reference [--update-readme FILE]`` (also ``python -m mission.scenario``).
 
 Print the scenario reference (every field, its type, default and meaning, generated from the
 schema), or write it into a README between its ``<!-- scenario-reference -->`` markers.
@@ -13,12 +13,21 @@ from . import Parser, guarded
 
 __all__ = ["main"]
 
+DESCRIPTION = """Print the scenario reference: every field a scenario file may set, its type, default and
+meaning, generated from the schema (a Markdown table). With --update-readme FILE, write it into
+FILE between its <!-- scenario-reference:start --> and :end --> markers instead.
+
+example:
+  mission reference
+  mission reference | grep oven
+  mission reference --update-readme docs/scenario_reference.md"""
+
 
 def _parser(prog: str | None = None) -> argparse.ArgumentParser:
-    parser = Parser(prog=prog or "python -m mission.scenario", description=(__doc__ or "").splitlines()[2])
-    group = parser.add_mutually_exclusive_group(required=True)
-    group.add_argument("--reference", action="store_true", help="print the scenario reference (Markdown table)")
-    group.add_argument("--update-readme", metavar="README", help="replace the reference block in README")
+    parser = Parser(prog=prog or "python -m mission.scenario", description=DESCRIPTION)
+    group = parser.add_mutually_exclusive_group()
+    group.add_argument("--reference", action="store_true", help="print the reference (what it does without options)")
+    group.add_argument("--update-readme", metavar="FILE", help="write the reference into FILE between its markers")
     return parser
 
 

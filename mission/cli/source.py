@@ -49,7 +49,7 @@ def main(argv: list[str] | None = None, prog: str | None = None) -> int:
     if not 0.01 <= args.step_K <= 50:
         raise MissionError(f"--step-K={args.step_K:g}: must be between 0.01 and 50 K")
     scenario = scenario_with_sets(args.scenario, args.set)
-    out = Path(args.out) if args.out else Path("reports") / scenario.name / f"source-{stamp()}"
+    out = Path(args.out) if args.out else Path("reports") / scenario.folder / f"source-{stamp()}"
     with claim_out(out, "source", args.force, argv, prog or "python -m mission.source"):
         print(f"characterising {scenario.name}: crystal 0-100 °C in {args.step_K:g} K steps ...", file=sys.stderr)
         lines, figures = write_source_report(out, scenario, args.step_K, argv)

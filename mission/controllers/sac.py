@@ -4,7 +4,7 @@ A policy file is two files side by side: ``NAME.safetensors`` (the actor's weigh
 pickled code: loading it cannot run anything) and ``NAME.safetensors.json`` (its spaces,
 the MDP it was trained on and its provenance: the command, seed and steps). Inference is a
 three-layer numpy forward pass, so neither torch nor stable-baselines3 is needed to *use* a
-policy, only to train one (``python -m mission.train``).
+policy, only to train one (``mission train``).
 
 The deterministic action of an SB3 SAC actor is ``tanh(mu(relu(W2 relu(W1 s + b1) + b2)))``
 (stable-baselines3 ``sac/policies.py``: ``Actor.forward`` with ``deterministic=True`` and the
@@ -25,11 +25,19 @@ from .base import AlignTask, Controller, Measure, MoveTo
 from .config import SACConfig
 from .mdp import ObservationHistory, apply_action
 
-__all__ = ["Policy", "SACController", "MDP_KEYS", "TRAIN_HINT", "SHIPPED_POLICIES", "resolve_policy_path"]
+__all__ = ["Policy", "SACController", "MDP_KEYS", "TRAIN_HINT", "train_hint", "SHIPPED_POLICIES", "resolve_policy_path"]
 
 #: The MDP settings a policy must have been trained with to be used with a scenario.
 MDP_KEYS = ("t_step_s", "r_step_max_um", "theta_step_max_rad", "z_step_max_um", "observations", "r_scale_um", "z_scale_um")
-TRAIN_HINT = "train one with: python -m mission.train scenarios/leo.yaml --export PATH"
+TRAIN_HINT = ("train one for this scenario into a new file with: {command} SCENARIO.yaml{agent} --export NEW.safetensors, "
+              "then set controllers.{section}.model_path to it")
+
+
+def train_hint(agent: str = "sac") -> str:
+    """How to get a policy that fits: a *new* file (never the user's own policy's path) and the field to set."""
+    from ..invocation import command
+
+    return TRAIN_HINT.format(command=command("train"), agent="" if agent == "sac" else f" --agent {agent}", section=agent)
 #: A policy of 2 x 256 units is ~300 kB; a file far bigger is not one.
 MAX_POLICY_BYTES = 50_000_000
 #: The policies shipped inside the package (``mission/models/``), found by file name.
@@ -98,7 +106,7 @@ class Policy:
         (a flipped byte is caught, not flown).
         """
         path = Path(path)
-        hint = TRAIN_HINT.format(path=path)
+        hint = train_hint()
         meta_path = Path(str(path) + ".json")
         where = f"SAC policy {str(path)!r}"
         if not path.is_file() or not meta_path.is_file():
@@ -162,7 +170,7 @@ class Policy:
     def check(self, cfg: SACConfig, path: str | Path) -> None:
         """Raise :class:`ModelFileError` unless the policy was trained on ``cfg``'s MDP."""
         trained = self.meta.get("mdp", {})
-        hint = TRAIN_HINT.format(path=path)
+        hint = train_hint()
         if self.obs_size != 4 * cfg.observations or self.weights[-1][0].shape[0] != 3:
             raise ModelFileError(f"SAC policy {str(path)!r} expects a {self.obs_size}-D state; the scenario's MDP has "
                                  f"{4 * cfg.observations}-D: {hint}")

@@ -43,16 +43,16 @@ from .config import HAConfig, SACMissionConfig
 from .heuristic import HeuristicController
 from .mission_mdp import MISSION_MDP_KEYS, MissionObservation, apply_mission_action, observation_size
 from .model_based import ModelBasedController
-from .sac import Policy, resolve_policy_path
+from .sac import Policy, resolve_policy_path, train_hint
 
 __all__ = ["SACMissionController", "check_mission_policy", "MISSION_TRAIN_HINT"]
 
-MISSION_TRAIN_HINT = "train one with: python -m mission.rl.train_mission scenarios/leo.yaml --export {path}"
+MISSION_TRAIN_HINT = "sac_mission"  # the --agent of the hint (mission.controllers.sac.train_hint)
 
 
 def check_mission_policy(policy: Policy, cfg: SACMissionConfig, path: str | Path) -> None:
     """Raise :class:`ModelFileError` unless ``policy`` was trained on ``cfg``'s mission MDP."""
-    hint = MISSION_TRAIN_HINT.format(path=path)
+    hint = train_hint(MISSION_TRAIN_HINT)
     if policy.meta.get("agent") != "sac_mission":
         raise ModelFileError(f"policy {str(path)!r} is not a sac_mission policy (agent={policy.meta.get('agent')!r}): {hint}")
     n = observation_size(cfg)
@@ -105,7 +105,7 @@ class SACMissionController(Controller):
         try:
             policy = Policy.load(path)
         except ModelFileError as exc:
-            raise ModelFileError(str(exc).replace("python -m mission.train", "python -m mission.rl.train_mission")) from None
+            raise ModelFileError(str(exc).replace(train_hint(), train_hint(MISSION_TRAIN_HINT))) from None
         check_mission_policy(policy, cfg, path)
         return cls(policy, cfg, ha_config, model)
 

@@ -51,6 +51,16 @@ __all__ = [
 _BLOCK_SAMPLES = 20_000
 
 
+def sgp4_message(geo, index: int) -> str:
+    """skyfield's SGP4 error message for sample ``index``, once (``geo.message`` holds one per time sample)."""
+    message = getattr(geo, "message", None)
+    if message is None or isinstance(message, str):
+        return message or "no message"
+    items = list(np.atleast_1d(message))
+    text = items[index] if index < len(items) else next((m for m in items if m), None)
+    return str(text) if text else "no message"
+
+
 @dataclasses.dataclass(frozen=True, eq=False)
 class OrbitTrack:
     """The orbit sampled on a time grid (arrays share the sample axis; vectors are GCRS).
@@ -184,7 +194,7 @@ class _Propagator:
         if not np.all(np.isfinite(pos)):
             bad = int(np.flatnonzero(~np.isfinite(pos).all(axis=0))[0])
             raise MissionError(
-                f"SGP4 cannot propagate the orbit at t_s={t_s[bad]:.0f} ({getattr(geo, 'message', '')}); "
+                f"SGP4 cannot propagate the orbit at t_s={t_s[bad]:.0f} ({sgp4_message(geo, bad)}); "
                 "the orbit has decayed or the elements are unphysical: raise the altitude or shorten the run"
             )
         ecef_m = geo.frame_xyz(itrs).m.T

@@ -19,7 +19,7 @@ from . import fmt
 from .files import save_figure, write_csv
 from .html import Page
 from .roc import controller_label, draw_roc
-from .runfolder import RunFolder, read_mission_run
+from .runfolder import COMPARED_FILE, RunFolder, read_mission_run
 
 __all__ = ["COMPARED", "compare_runs", "comparison_table", "scenario_differences", "format_delta"]
 
@@ -82,10 +82,12 @@ def comparison_table(sa: pd.DataFrame, sb: pd.DataFrame, columns: Sequence[str] 
 
 
 def _display(table: pd.DataFrame) -> pd.DataFrame:
+    # A and B of a row in the same unit (106 s and 371 s, not 106 s and 6.18 min).
+    pairs = [fmt.format_column(c, [a, b]) for c, a, b in zip(table.quantity, table.A, table.B, strict=True)]
     return pd.DataFrame({
         "controller": table.controller, "quantity": [fmt.label(c) for c in table.quantity],
-        "A": [fmt.format_value(c, v) for c, v in zip(table.quantity, table.A, strict=True)],
-        "B": [fmt.format_value(c, v) for c, v in zip(table.quantity, table.B, strict=True)],
+        "A": [p[0] for p in pairs],
+        "B": [p[1] for p in pairs],
         "B − A": [format_delta(c, v) for c, v in zip(table.quantity, table.B_minus_A, strict=True)],
     })
 
@@ -145,6 +147,20 @@ def _recal(folder: Path) -> pd.DataFrame:
         return pd.DataFrame(columns=["controller", "time_to_align_s"])
 
 
+def write_compared(out: Path, a: RunFolder, b: RunFolder) -> Path:
+    """``compared.json``: which two runs this folder compares (how ``mission runs`` lists a comparison)."""
+    import json
+    from datetime import datetime, timezone
+
+    from .files import write_text
+
+    return write_text(out / COMPARED_FILE, json.dumps({
+        "a": str(a.path), "b": str(b.path), "scenarios": [a.scenario, b.scenario],
+        "controllers": list(dict.fromkeys([*a.controllers, *b.controllers])),
+        "started_utc": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+    }, indent=2) + "\n")
+
+
 def compare_runs(run_a: Path, run_b: Path, out: Path) -> Path:
     """Compare two mission run folders into ``out``; return the path of ``out/report.html``.
 
@@ -157,6 +173,7 @@ def compare_runs(run_a: Path, run_b: Path, out: Path) -> Path:
     ra, rb = _recal(a.path), _recal(b.path)
     table = comparison_table(sa, sb)
     write_csv(out / "comparison.csv", table)
+    write_compared(out, a, b)
     diffs = scenario_differences(a, b)
     horizon = float(_flatten(a.scenario_data).get("benchmark.time_limit_s") or 3600.0)
     figs = _plots(out, a, b, ra, rb, table, horizon)

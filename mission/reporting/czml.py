@@ -1,9 +1,11 @@
 """A CZML export of the run's orbit, eclipses and ground passes, for viewing in Cesium (optional ``czml`` extra).
 
-``orbit.czml`` holds, on the run's UTC clock:
+``orbit.czml`` holds, on the run's UTC clock, over the first :data:`MAX_SPAN_S` (three days; the
+whole run if shorter: a file one can watch, written in the same time for a day or a year):
 
 * ``satellite``: the SGP4 position in the Earth-fixed frame (ITRS, Cesium's ``FIXED``) every
-  ``step_s``, Lagrange-interpolated, with its path half an orbit ahead and behind;
+  ``step_s`` (60 s, ~95 samples an orbit), Lagrange-interpolated, with its path half an orbit
+  ahead and behind;
 * ``eclipse``: a dark marker on the satellite, shown only while it is in the Earth's shadow
   (the eclipse intervals of the run, sunlit fraction < 0.5);
 * one packet per station (a labelled point), and one per pass: the line of sight from the
@@ -30,9 +32,10 @@ if TYPE_CHECKING:
     from ..engine.orbitdata import OrbitData
     from ..scenario import Scenario
 
-__all__ = ["czml_available", "fixed_positions_m", "write_czml"]
+__all__ = ["czml_available", "fixed_positions_m", "write_czml", "MAX_SPAN_S"]
 
-_MAX_SAMPLES = 20_000
+#: The span the CZML covers at most [s] (from the start): three days at 60 s is ~4 300 samples.
+MAX_SPAN_S = 3 * SECONDS_PER_DAY
 
 
 def czml_available() -> bool:
@@ -47,12 +50,14 @@ def czml_available() -> bool:
 def fixed_positions_m(scenario: Scenario, t_s: np.ndarray) -> np.ndarray:
     """The satellite's Earth-fixed (ITRS) position at mission times ``t_s``, shape (N, 3) [m]."""
     from skyfield.framelib import itrs
+    from skyfield.nutationlib import iau2000b_radians
 
     from ..orbit.ephemeris import load_timescale, satellite_from_config, start_time
 
     sat = satellite_from_config(scenario.orbit)
     t0 = start_time(scenario.orbit, sat)
     t = load_timescale().tt_jd(t0.whole, t0.tt_fraction + np.asarray(t_s, float) / SECONDS_PER_DAY)
+    t._nutation_angles_radians = iau2000b_radians(t)  # 1 mas (~1 cm here), 10x faster than 2000A (as orbit.track)
     return sat.at(t).frame_xyz(itrs).m.T
 
 
@@ -60,8 +65,9 @@ def _iso(start: datetime, t_s: float) -> str:
     return (start + timedelta(seconds=float(t_s))).astimezone(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
 
 
-def write_czml(out: Path, scenario: Scenario, orbit: OrbitData, duration_s: float, step_s: float = 60.0) -> Path:
-    """Write ``out`` (a ``.czml`` file) with the orbit, eclipses, stations and passes of ``[0, duration_s]``."""
+def write_czml(out: Path, scenario: Scenario, orbit: OrbitData, duration_s: float, step_s: float = 60.0,
+               max_span_s: float = MAX_SPAN_S) -> Path:
+    """Write ``out`` (a ``.czml`` file) with the orbit, eclipses, stations and passes of ``[0, min(duration_s, max_span_s)]``."""
     try:
         from czml3 import Clock, Color, Document, Label, Packet, Point, Polyline, Position
         from czml3 import Path as CzPath
@@ -73,7 +79,8 @@ def write_czml(out: Path, scenario: Scenario, orbit: OrbitData, duration_s: floa
     from .passes import start_datetime
 
     start = start_datetime(scenario)
-    step = max(step_s, duration_s / _MAX_SAMPLES)
+    duration_s = min(duration_s, max_span_s)
+    step = step_s
     t = np.append(np.arange(0.0, duration_s, step), duration_s)
     xyz = fixed_positions_m(scenario, t)
     samples = np.column_stack([t, xyz]).ravel().tolist()

@@ -54,11 +54,15 @@ def write_csv(path: Path, frame) -> Path:
     return atomic_write(path, lambda p: frame.to_csv(p, index=False))
 
 
-def save_figure(path: Path, fig) -> Path:
-    """Save a matplotlib figure as PNG atomically and close it."""
+def save_figure(path: Path, fig, tight: bool = True) -> Path:
+    """Save a matplotlib figure as PNG atomically and close it.
+
+    ``tight``: crop to what is drawn (``bbox_inches="tight"``, which draws the figure twice); a
+    figure laid out with fixed margins passes ``False`` and is drawn once.
+    """
     import matplotlib.pyplot as plt
 
     try:
-        return atomic_write(path, lambda p: fig.savefig(p, dpi=120, bbox_inches="tight", format="png"))
+        return atomic_write(path, lambda p: fig.savefig(p, dpi=120, bbox_inches="tight" if tight else None, format="png"))
     finally:
         plt.close(fig)

@@ -5,8 +5,11 @@ formatters here. The rules:
 
 * three significant figures by default, positional notation between 10⁻³ and 10⁴;
 * outside that, ``4.78 × 10⁸`` with a superscript exponent (never ``e+08``);
-* times pick their unit (``12.3 s``, ``4.6 min``, ``2.5 h``, ``3.1 d``); fractions show as
-  percentages; counts of things stay integers with thin-space thousands;
+* times pick their unit (``12.3 s``, ``4.6 min``, ``2.5 h``, ``3.1 d``), one unit per table
+  column (:func:`durations`, :func:`energies`: ``106 s`` and ``371 s``, not ``106 s`` and
+  ``6.18 min``); fractions show as percentages; counts of things stay integers with thin-space
+  thousands;
+* UTC and mission time of the same instant agree to the second (both round to the nearest);
 * a value and its unit are joined by a no-break space, so a cell wraps between quantities,
   never inside one.
 
@@ -24,7 +27,7 @@ import numpy as np
 import pandas as pd
 
 __all__ = ["NBSP", "sig", "plain", "celsius", "quantity", "duration", "count", "percent", "auc", "utc", "mission_time", "label",
-           "format_value", "format_table", "COLUMNS"]
+           "format_value", "format_table", "format_column", "text_table", "durations", "energies", "COLUMNS"]
 
 NBSP = "\u00a0"
 _SUPER = str.maketrans("0123456789-", "⁰¹²³⁴⁵⁶⁷⁸⁹⁻")
@@ -61,18 +64,58 @@ def quantity(x: float, unit: str, digits: int = 3) -> str:
     return f"{text}{unit}" if unit == "°" else f"{text}{NBSP}{unit}"
 
 
-def duration(seconds: float, digits: int = 3, never: str = "not reached") -> str:
-    """A time span in the unit that reads best: s below 2 min, min below 2 h, h below 2 d, then d."""
+_TIME_UNITS = ((120.0, 1.0, "s"), (7200.0, 60.0, "min"), (172800.0, 3600.0, "h"), (math.inf, 86400.0, "d"))
+
+
+def _time_unit(a: float) -> tuple[float, str]:
+    return next((scale, unit) for limit, scale, unit in _TIME_UNITS if a < limit)
+
+
+def duration(seconds: float, digits: int = 3, never: str = "not reached", unit: str | None = None) -> str:
+    """A time span in the unit that reads best: s below 2 min, min below 2 h, h below 2 d, then d (or ``unit``)."""
     if _bad(seconds):
         return MISSING
     s = float(seconds)
     if math.isinf(s):
         return never
-    a = abs(s)
-    for limit, scale, unit in ((120.0, 1.0, "s"), (7200.0, 60.0, "min"), (172800.0, 3600.0, "h")):
-        if a < limit:
-            return quantity(s / scale, unit, digits)
-    return quantity(s / 86400.0, "d", digits)
+    if unit is not None:
+        scale = next(sc for _, sc, u in _TIME_UNITS if u == unit)
+        return quantity(s / scale, unit, digits)
+    scale, name = _time_unit(abs(s))
+    return quantity(s / scale, name, digits)
+
+
+def _magnitudes(values) -> np.ndarray:
+    """The finite, non-zero magnitudes among ``values`` (what a column's unit is chosen for)."""
+    a = np.abs(np.asarray([float(v) for v in values if not _bad(v)], float))
+    return a[np.isfinite(a) & (a > 0)]
+
+
+def durations(values, digits: int = 3, never: str = "not reached") -> list[str]:
+    """A column of time spans in one unit: the one that reads best for its shortest (``1.27 s``, ``272 s``, ``1540 s``).
+
+    The shortest sets the unit so that no cell reads ``0.0212 min``; the longest then has more digits.
+    """
+    a = _magnitudes(values)
+    unit = _time_unit(float(a.min()))[1] if a.size else None
+    return [duration(v, digits, never, unit) for v in values]
+
+
+def energy(value: float, unit: str | None = None) -> str:
+    """An energy in Wh: in mWh below 0.1 Wh (or in ``unit``, ``"Wh"`` or ``"mWh"``)."""
+    if _bad(value):
+        return quantity(value, "Wh")
+    v = float(value)
+    if unit is None:
+        unit = "mWh" if 0 < abs(v) < 0.1 else "Wh"
+    return quantity(v * 1e3, "mWh") if unit == "mWh" else quantity(v, "Wh")
+
+
+def energies(values) -> list[str]:
+    """A column of energies [Wh] in one unit: mWh when every one is below 0.1 Wh, else Wh."""
+    a = _magnitudes(values)
+    unit = None if not a.size else ("mWh" if a.max() < 0.1 else "Wh")
+    return [energy(v, unit) for v in values]
 
 
 def count(x: float, unit: str = "", digits: int = 3) -> str:
@@ -113,6 +156,7 @@ def utc(start: datetime | None, t_s: float) -> str:
     if start is None or _bad(t_s) or math.isinf(float(t_s)):
         return MISSING
     when = start.astimezone(timezone.utc) + timedelta(seconds=float(t_s))
+    when = (when + timedelta(microseconds=500_000)).replace(microsecond=0)  # to the nearest second, as mission_time
     return when.strftime("%Y-%m-%d %H:%M:%S")
 
 
@@ -189,7 +233,7 @@ _SUFFIXES: tuple[tuple[str, str, Callable], ...] = (
     ("_Wh_per_orbit", "Wh/orbit", lambda v: quantity(v, "Wh")),
     ("_per_orbit", "per orbit", lambda v: sig(v)),
     ("_s", "", duration),
-    ("_Wh", "", lambda v: quantity(v * 1e3, "mWh") if not _bad(v) and 0 < abs(v) < 0.1 else quantity(v, "Wh")),
+    ("_Wh", "", energy),
     ("_W", "", lambda v: quantity(v, "W")),
     ("_C", "", lambda v: celsius(v)),
     ("_K", "", lambda v: quantity(v, "K")),
@@ -245,10 +289,33 @@ def format_value(column: str, value) -> str:
     return MISSING if value is None else str(value)
 
 
+def format_column(column: str, values) -> list[str]:
+    """A column's cells as text, in one unit for the whole column where the unit is chosen (times, energies)."""
+    values = list(values)
+    together = {duration: durations, energy: energies}.get(formatter(column))  # type: ignore[call-overload]
+    if together is not None:
+        try:
+            shown = together([math.nan if isinstance(v, str) else v for v in values])
+            return [v if isinstance(v, str) else t for v, t in zip(values, shown, strict=True)]
+        except (TypeError, ValueError):
+            pass
+    return [format_value(column, v) for v in values]
+
+
 def format_table(frame: pd.DataFrame, labels: bool = True) -> pd.DataFrame:
     """A copy of ``frame`` with every cell as formatted text and, if ``labels``, readable headers."""
-    out = pd.DataFrame({c: [format_value(str(c), v) for v in frame[c].tolist()] for c in frame.columns},
-                       index=frame.index)
+    out = pd.DataFrame({c: format_column(str(c), frame[c].tolist()) for c in frame.columns}, index=frame.index)
     if labels:
         out.columns = [label(str(c)) for c in frame.columns]
     return out
+
+
+def text_table(frame: pd.DataFrame, blank: str = "-") -> str:
+    """``frame`` for a terminal: every cell formatted with its unit (``7.20 min``, ``91.7 %``), headers kept as names.
+
+    Plain spaces instead of no-break ones and ASCII minus signs, so that the text pastes and greps;
+    a missing value prints as ``blank``.
+    """
+    cells = format_table(frame, labels=False)
+    text = cells.replace({MISSING: blank}).to_string(index=False)
+    return text.replace(NBSP, " ").replace("\u2009", " ").replace("−", "-")

@@ -65,8 +65,12 @@ def _break_wraps(lon: np.ndarray, *ys: np.ndarray):
 
 def _in_intervals(t: np.ndarray, intervals) -> np.ndarray:
     mask = np.zeros(t.shape, bool)
+    if not len(t):
+        return mask
+    lo, hi = float(t[0]), float(t[-1])
     for a, b in intervals:
-        mask |= (t >= a) & (t <= b)
+        if b >= lo and a <= hi:  # only the intervals the drawn span meets (a year has thousands)
+            mask |= (t >= a) & (t <= b)
     return mask
 
 

@@ -7,6 +7,7 @@ keeps what it finished) and, at the end, the page: :func:`write_mission_page`, w
 
 from __future__ import annotations
 
+import weakref
 from datetime import datetime
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -34,7 +35,10 @@ if TYPE_CHECKING:
     from ..engine.run import MissionResult
     from ..scenario import Scenario
 
-__all__ = ["write_mission_page", "write_mission_outputs", "mission_frames", "PASS_CAPTION"]
+__all__ = ["write_mission_page", "write_mission_outputs", "mission_frames", "PASS_CAPTION", "recalibration_caption"]
+
+#: The most rows a table of the page lists (the CSV files hold them all): the page costs the same for a year.
+TABLE_ROWS = 200
 
 PASS_CAPTION = (
     "Every ground pass of the run, in time order. Rise and set are where the elevation crosses the station's "
@@ -45,6 +49,13 @@ PASS_CAPTION = (
     "the per-pass figures add up to more than the time in passes; counting each second once, the timeline gives "
     "{sums}."
 )
+
+
+def recalibration_caption(alignment_target: float, more: str = "") -> str:
+    """The recalibration table's caption, with the run's own success rule (``schedule.alignment_target``)."""
+    return ("Each recalibration: when it started, how long its windows lasted in all, what triggered it, whether the "
+            f"controller reached {fmt.plain(100 * alignment_target)} % of the predicted maximum count rate "
+            f"(schedule.alignment_target) and how long it worked{more}.")
 
 
 def _iso(start: datetime | None, t_s: float) -> str:
@@ -121,27 +132,30 @@ def write_mission_page(out: Path, scenario: Scenario, results: list[MissionResul
     exact = summary.set_index("controller").pairs_delivered_in_passes
     sums = "; ".join(f"{c}: {fmt.count(pairs_in_any_pass(passes, timeline, scenario, c, duration), 'pairs')} (summary: "
                      f"{fmt.count(exact.get(c), 'pairs')})" for c in controllers if f"pairs_{c}" in passes)
-    page.table(display_passes(passes, start, controllers),
+    listed = f" The first {TABLE_ROWS} of {len(passes)} passes are listed; all are in passes.csv." \
+        if len(passes) > TABLE_ROWS else ""
+    page.table(display_passes(passes.head(TABLE_ROWS), start, controllers),
                PASS_CAPTION.format(step=scenario.mission.timeline_step_s, engine=scenario.mission.step_s,
-                                   sums=sums or "no passes"), table_id="passes", formatted=True)
+                                   sums=sums or "no passes") + listed, table_id="passes", formatted=True)
     page.heading("Recalibrations")
-    shown = recalibrations_display(recal, start)
-    more = f" (the first 200 of {len(recal)}; all are in recalibrations.csv)" if len(recal) > 200 else ""
-    page.table(shown, "Each recalibration: when it started, how long its windows lasted in all, what triggered it, "
-                      f"whether the controller reached 90 % of the maximum count rate and how long it worked{more}.",
-               table_id="recalibrations", formatted=True)
+    shown = recalibrations_display(recal, start, TABLE_ROWS)
+    more = f" (the first {TABLE_ROWS} of {len(recal)}; all are in recalibrations.csv)" if len(recal) > TABLE_ROWS else ""
+    page.table(shown, recalibration_caption(scenario.schedule.alignment_target, more), table_id="recalibrations",
+               formatted=True)
     page.heading("Figures")
     for path, caption in figs:
         page.figure(path, caption)
     page.heading("Files")
     page.paragraph("summary.csv, recalibrations.csv, passes.csv, vibrations.csv and timeline.parquet hold every number "
                    "shown here; scenario.resolved.yaml and provenance.json say how to repeat the run.")
+    from .czml import MAX_SPAN_S as CZML_SPAN_S
     from .czml import czml_available, write_czml
 
     if czml_available():
         write_czml(out / "orbit.czml", scenario, orbit, duration)
-        page.paragraph("orbit.czml: the orbit, eclipses, stations and passes on the run's UTC clock, for Cesium (drop it "
-                       "on https://sandcastle.cesium.com).")
+        shown = "" if duration <= CZML_SPAN_S else f" over the first {fmt.duration(CZML_SPAN_S)} of the run"
+        page.paragraph(f"orbit.czml: the orbit, eclipses, stations and passes on the run's UTC clock{shown}, for Cesium "
+                       "(drop it on https://sandcastle.cesium.com).")
     page.write(out / "report.html")
     return [p for p, _ in figs]
 
@@ -154,8 +168,33 @@ def mission_frames(results: list[MissionResult]) -> tuple[pd.DataFrame, pd.DataF
     if recal.empty:
         recal = pd.DataFrame(columns=["controller", "orbit", "start_s", "end_s", "trigger", "aligned", "time_to_align_s",
                                       "energy_Wh"])
-    timeline = pd.DataFrame([{"controller": r.controller, **row} for r in results for row in r.timeline])
+    frames = [_timeline_frame(r) for r in results]
+    timeline = pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
     return summary, recal, timeline
+
+
+#: id(result) -> (a weak reference to it, its samples, the frame): each result's timeline becomes a
+#: DataFrame once, not again after each later controller and for the figures (a year is ~500 000 rows).
+_TIMELINES: dict[int, tuple[weakref.ref, int, pd.DataFrame]] = {}
+#: out -> what its tables were last written from (weak references to the results, their lengths).
+_WRITTEN: dict[Path, list[tuple[weakref.ref, int, int]]] = {}
+
+
+def _timeline_frame(result: MissionResult) -> pd.DataFrame:
+    """``result.timeline`` (a list of sample dicts) as a DataFrame with a ``controller`` column first, cached."""
+    hit = _TIMELINES.get(id(result))
+    if hit is not None and hit[0]() is result and hit[1] == len(result.timeline):
+        return hit[2]
+    rows = result.timeline
+    keys = list(rows[0]) if rows else []
+    if rows and all(len(r) == len(keys) for r in rows):  # the usual case: every sample has the same fields
+        frame = pd.DataFrame({"controller": [result.controller] * len(rows), **{k: [r[k] for r in rows] for k in keys}})
+    else:
+        frame = pd.DataFrame([{"controller": result.controller, **row} for row in rows])
+    for key in [k for k, (ref, _, _) in _TIMELINES.items() if ref() is None]:
+        del _TIMELINES[key]
+    _TIMELINES[id(result)] = (weakref.ref(result), len(rows), frame)
+    return frame
 
 
 def write_mission_outputs(out: Path, scenario: Scenario, results: list[MissionResult], orbit: OrbitData,
@@ -166,11 +205,17 @@ def write_mission_outputs(out: Path, scenario: Scenario, results: list[MissionRe
     what it finished) and once at the end with ``figures_too=True``.
     """
     summary, recal, timeline = mission_frames(results)
-    write_csv(out / "summary.csv", summary)
-    write_csv(out / "recalibrations.csv", recal)
-    write_timeline(out / "timeline.parquet", timeline)
-    vib = pd.DataFrame([{"controller": r.controller, **v} for r in results for v in r.vibrations])
-    write_csv(out / "vibrations.csv", vib)
+    last = _WRITTEN.get(Path(out))
+    same = last is not None and len(last) == len(results) and all(
+        ref() is r and n == len(r.timeline) and m == len(r.recalibrations) for (ref, n, m), r in zip(last, results, strict=True))
+    if not same or not (Path(out) / "timeline.parquet").is_file():
+        # (the end-of-run call gets the results the last per-controller call wrote: the tables are on disk)
+        write_csv(out / "summary.csv", summary)
+        write_csv(out / "recalibrations.csv", recal)
+        write_timeline(out / "timeline.parquet", timeline)
+        vib = pd.DataFrame([{"controller": r.controller, **v} for r in results for v in r.vibrations])
+        write_csv(out / "vibrations.csv", vib)
+        _WRITTEN[Path(out)] = [(weakref.ref(r), len(r.timeline), len(r.recalibrations)) for r in results]
     if not figures_too:
         return []
     return write_mission_page(out, scenario, results, orbit, summary, recal, timeline)

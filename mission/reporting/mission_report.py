@@ -116,9 +116,11 @@ def write_html(out: Path, title: str, intro: str, tables: Sequence[tuple], figur
 
 def summary_display(summary: pd.DataFrame, rows: Sequence[str] = SUMMARY_ROWS) -> pd.DataFrame:
     """The summary transposed for reading: a row per quantity (label with unit), a column per controller."""
-    body = {"quantity": [fmt.label(c) for c in rows if c in summary]}
-    for _, r in summary.iterrows():
-        body[str(r.controller)] = [fmt.format_value(c, r[c]) for c in rows if c in summary]
+    shown = [c for c in rows if c in summary]
+    body = {"quantity": [fmt.label(c) for c in shown]}
+    cells = {c: fmt.format_column(c, summary[c].tolist()) for c in shown}  # one unit per quantity, across controllers
+    for i, name in enumerate(summary.controller):
+        body[str(name)] = [cells[c][i] for c in shown]
     return pd.DataFrame(body)
 
 
@@ -130,11 +132,11 @@ def recalibrations_display(recal: pd.DataFrame, start: datetime | None, limit: i
         "orbit": [str(int(v)) for v in r.orbit],
         "start (UTC)": [fmt.utc(start, t) for t in r.start_s],
         "mission time": [fmt.mission_time(t) for t in r.start_s],
-        "length": [fmt.duration(b - a) for a, b in zip(r.start_s, r.end_s, strict=True)],
+        "length": fmt.durations([b - a for a, b in zip(r.start_s, r.end_s, strict=True)]),
         "trigger": r.trigger.astype(str),
         "aligned": ["yes" if v else "no" for v in r.aligned],
-        "time to align": [fmt.duration(v) for v in r.time_to_align_s],
-        "energy": [fmt.format_value("energy_Wh", v) for v in r.energy_Wh],
+        "time to align": fmt.durations(r.time_to_align_s.tolist()),
+        "energy": fmt.energies(r.energy_Wh.tolist()),
     })
     if "start_efficiency" in r and "final_efficiency" in r:
         shown["coupling η before → after"] = [f"{fmt.sig(a)} → {fmt.sig(b)}"

@@ -41,9 +41,9 @@ class Claim:
     _lock: IO[Any] | None = None
 
     def release(self) -> None:
-        """Let other runs claim the folder (its outputs stay)."""
+        """Let other runs claim the folder (its outputs stay; the lock file goes, so a finished folder holds none)."""
         if self._lock is not None:
-            self._lock.close()  # closing the descriptor drops the flock
+            _unlock(self._lock, self.path)
             self._lock = None
 
     def __enter__(self) -> Claim:
@@ -66,6 +66,19 @@ def _lock(path: Path) -> IO[Any] | None:
         raise MissionError(f"{path}: another mission command is writing there right now; wait for it or choose "
                            "another --out") from None
     return handle
+
+
+def _unlock(handle: IO[Any], path: Path) -> None:
+    """Remove ``path``'s lock file while still holding it, then drop the lock (closing the descriptor drops the flock).
+
+    Removed first, so that nobody can lock the old file in between; a command that claims the
+    folder later creates a new one.
+    """
+    try:
+        (path / LOCK).unlink(missing_ok=True)
+    except OSError:
+        pass  # a folder gone read-only: the empty lock file stays, harmless
+    handle.close()
 
 
 def _ours(path: Path) -> dict[str, Any] | None:
@@ -118,6 +131,6 @@ def claim(path: str | Path, kind: str, force: bool = False, resume: bool = False
             }, indent=2) + "\n")
     except BaseException:
         if handle is not None:
-            handle.close()
+            _unlock(handle, out)
         raise
     return Claim(out, kind, handle)

@@ -41,22 +41,38 @@ def start_datetime(scenario: Scenario) -> datetime:
     return start_time(scenario.orbit).utc_datetime()
 
 
-def culmination_times_s(scenario: Scenario, passes, step_s: float = 5.0) -> np.ndarray:
-    """The time of highest elevation of each pass [s from the start] (see the module notes)."""
+def culmination_times_s(scenario: Scenario, passes, step_s: float = 5.0, coarse: int = 6) -> np.ndarray:
+    """The time of highest elevation of each pass [s from the start] (see the module notes).
+
+    The maximum of the elevation on the pass's ``step_s`` grid, refined by a parabola through it
+    and its neighbours. The grid is searched in two rounds, so that a year's ~2 000 passes cost
+    ~30 propagations each, not ~100: every ``coarse``-th point first, then every point within
+    ``coarse`` steps of the best (the elevation has one maximum in a pass, so this finds the
+    grid's own maximum: the same times as a search of the whole grid).
+    """
     from ..orbit.track import track_at_times
 
     if not passes:
         return np.array([])
     grids = [np.arange(p.start_s, p.end_s + step_s, step_s).clip(max=p.end_s) for p in passes]
-    track = track_at_times(scenario.orbit, scenario.stations, np.concatenate(grids))
+    picks = [np.unique(np.append(np.arange(0, len(g), coarse), len(g) - 1)) for g in grids]
+    first = track_at_times(scenario.orbit, scenario.stations, np.concatenate([g[k] for g, k in zip(grids, picks, strict=True)]))
+    near, k = [], 0
+    for p, g, pick in zip(passes, grids, picks, strict=True):
+        el = first.elevation_deg[p.station_index, k:k + len(pick)]
+        k += len(pick)
+        best = int(pick[int(np.argmax(el))])
+        near.append(np.arange(max(best - coarse, 0), min(best + coarse, len(g) - 1) + 1))
+    second = track_at_times(scenario.orbit, scenario.stations, np.concatenate([g[n] for g, n in zip(grids, near, strict=True)]))
     out, k = [], 0
-    for p, g in zip(passes, grids, strict=True):
-        el = track.elevation_deg[p.station_index, k:k + len(g)]
-        k += len(g)
-        j = int(np.argmax(el))
+    for p, g, n in zip(passes, grids, near, strict=True):
+        el = second.elevation_deg[p.station_index, k:k + len(n)]
+        k += len(n)
+        i = int(np.argmax(el))
+        j = int(n[i])
         t = float(g[j])
-        if 0 < j < len(g) - 1:
-            y0, y1, y2 = el[j - 1], el[j], el[j + 1]
+        if 0 < j < len(g) - 1 and 0 < i < len(n) - 1:
+            y0, y1, y2 = el[i - 1], el[i], el[i + 1]
             den = y0 - 2 * y1 + y2
             if den < 0:
                 t += 0.5 * step_s * (y0 - y2) / den
@@ -105,12 +121,16 @@ def pass_metrics(passes: pd.DataFrame, timeline: pd.DataFrame, scenario: Scenari
         rate = np.asarray(model.photon_rate_for_brightness(tl.brightness_rel.to_numpy(float)), float) \
             * tl.coupling_efficiency.to_numpy(float)
         ok = tl.pair_rate_rel.to_numpy(float) >= UPTIME_THRESHOLD
-        for i, p in passes.iterrows():
-            end = min(p.set_s, duration_s)
-            w = _hold_weights(t, duration_s, p.rise_s, end)
+        for i, rise, set_ in zip(passes.index, passes.rise_s.to_numpy(float), passes.set_s.to_numpy(float), strict=True):
+            end = min(set_, duration_s)
+            # Only the samples that hold during [rise, end] weigh (the others' weights are 0): a pass costs
+            # its own length, not the whole timeline's (a year has ~2 000 passes and ~500 000 samples).
+            lo = max(int(np.searchsorted(t, rise, side="right")) - 1, 0)
+            hi = max(int(np.searchsorted(t, end, side="left")), lo + 1)
+            w = _hold_weights(t[lo:hi], duration_s if hi >= len(t) else float(t[hi]), rise, end)
             covered = float(w.sum())
-            rows.append({"pass": i, "controller": name, "pairs": float(np.dot(w, rate)),
-                         "uptime": float(np.dot(w, ok)) / covered if covered > 0 else float("nan")})
+            rows.append({"pass": i, "controller": name, "pairs": float(np.dot(w, rate[lo:hi])),
+                         "uptime": float(np.dot(w, ok[lo:hi])) / covered if covered > 0 else float("nan")})
     return pd.DataFrame(rows, columns=["pass", "controller", "pairs", "uptime"])
 
 
@@ -161,7 +181,7 @@ def display_passes(table: pd.DataFrame, start: datetime | None, controllers: Seq
         "culmination (UTC)": [fmt.utc(start, t)[11:] for t in table.culmination_s],
         "set (UTC)": [fmt.utc(start, t)[11:] for t in table.set_s],
         "max elevation": [fmt.quantity(v, "°") for v in table.max_elevation_deg],
-        "duration": [fmt.duration(v) for v in table.duration_s],
+        "duration": fmt.durations(table.duration_s.tolist()),
         "satellite in": ["eclipse" if v else "sunlight" for v in table.in_eclipse],
     })
     if "arm_loss_culmination_dB" in table:

@@ -10,11 +10,26 @@ from typing import Any
 
 from .files import write_text
 
-__all__ = ["write_provenance"]
+__all__ = ["write_provenance", "command_line"]
+
+
+def command_line(argv: list[str]) -> str:
+    """``["mission.run", "x.yaml"]`` as the user typed it: ``mission run x.yaml`` (see :mod:`mission.invocation`)."""
+    from ..invocation import MODULES, command
+
+    if argv and argv[0].startswith("mission."):
+        module = argv[0].split(".", 1)[1]
+        sub = next((s for s, m in MODULES.items() if m == module), module)
+        return " ".join([command(sub), *argv[1:]])
+    return " ".join(argv)
 
 
 def write_provenance(out_dir: Path, scenario_yaml: str, argv: list[str], seed: int | None = None, **extra: Any) -> None:
-    """Write ``scenario.resolved.yaml`` and ``provenance.json`` (each atomically) into ``out_dir``."""
+    """Write ``scenario.resolved.yaml`` and ``provenance.json`` (each atomically) into ``out_dir``.
+
+    ``argv`` is the module and its arguments (``["mission.run", "scenarios/leo.yaml", ...]``);
+    ``provenance.json``'s ``command`` names it the way the user typed it (``mission run ...``).
+    """
     import numpy
     import scipy
 
@@ -23,7 +38,7 @@ def write_provenance(out_dir: Path, scenario_yaml: str, argv: list[str], seed: i
     out_dir = Path(out_dir)
     write_text(out_dir / "scenario.resolved.yaml", scenario_yaml)
     info = {
-        "command": " ".join(["python", "-m"] + argv),
+        "command": command_line(argv),
         "seed": seed,
         "started_utc": datetime.now(timezone.utc).isoformat(timespec="seconds"),
         "mission": __version__,

@@ -10,6 +10,7 @@ sweep      ``manifest.json`` (:mod:`mission.sweep.store`)
 run        ``summary.csv`` and ``timeline.parquet`` (``mission run``)
 benchmark  ``trials.csv`` and ``auc.csv`` (``mission benchmark``)
 source     ``source_vs_temperature.csv`` (``mission source``)
+compare    ``compared.json`` (``mission compare``)
 ========== ==========================================================
 """
 
@@ -23,9 +24,11 @@ from typing import Any
 
 from ..errors import MissionError
 
-__all__ = ["KINDS", "RunFolder", "folder_kind", "read_folder", "read_mission_run"]
+__all__ = ["KINDS", "COMPARED_FILE", "RunFolder", "folder_kind", "read_folder", "read_mission_run", "set_overrides"]
 
-KINDS = ("run", "sweep", "benchmark", "source")
+KINDS = ("run", "sweep", "benchmark", "source", "compare")
+#: What ``mission compare`` leaves in its folder: the two runs it compares.
+COMPARED_FILE = "compared.json"
 _STAMP = re.compile(r"^(\d{4})(\d{2})(\d{2})T(\d{2})(\d{2})(\d{2})Z$")
 
 
@@ -56,6 +59,8 @@ def _kind_by_files(f: Path) -> str | None:
         return "benchmark"
     if (f / "source_vs_temperature.csv").is_file():
         return "source"
+    if (f / COMPARED_FILE).is_file():
+        return "compare"
     return None
 
 
@@ -106,6 +111,11 @@ def read_folder(folder: Path) -> RunFolder | None:
     kind = folder_kind(folder)
     if kind is None:
         return None
+    if kind == "compare":
+        info = _read_json(folder / COMPARED_FILE)
+        names = [str(n) for n in info.get("scenarios", [])]
+        return RunFolder(folder, kind, " vs ".join(dict.fromkeys(names)), [str(c) for c in info.get("controllers", [])],
+                         _stamp(folder, info), None, info, {})
     prov = _read_json(folder / "provenance.json")
     scen = _read_yaml(folder / "scenario.resolved.yaml")
     if kind == "sweep":
@@ -120,6 +130,23 @@ def read_folder(folder: Path) -> RunFolder | None:
     seed = prov.get("seed")
     return RunFolder(folder, kind, str(scen.get("name", "") or folder.parent.name), [str(c) for c in controllers or []],
                      _stamp(folder, prov), int(seed) if isinstance(seed, int) else None, prov, scen)
+
+
+def set_overrides(command: str) -> list[str]:
+    """The ``--set PATH=VALUE`` changes in a recorded command line (``provenance.json``'s ``command``)."""
+    import shlex
+
+    try:
+        words = shlex.split(command)
+    except ValueError:
+        words = command.split()
+    out = []
+    for i, w in enumerate(words):
+        if w == "--set" and i + 1 < len(words):
+            out.append(words[i + 1])
+        elif w.startswith("--set="):
+            out.append(w[len("--set="):])
+    return out
 
 
 def read_mission_run(folder: Path) -> RunFolder:

@@ -3,7 +3,8 @@
 :func:`index_runs` finds every folder a command wrote (:mod:`.runfolder` tells the kind) and
 reads its headline figures: per controller, a mission run's uptime, uptime during passes and
 modified AUC; a sweep's pooled uptime and AUC; a benchmark's AUC; a source's degeneracy and
-peak-brightness temperatures. :func:`write_runs_index` writes the table as an HTML page with
+peak-brightness temperatures (from its ``headline.json``, as its report gives them); a
+comparison's two folders. Each row also shows the ``--set`` changes its command made. :func:`write_runs_index` writes the table as an HTML page with
 a link to each folder's ``report.html``.
 """
 
@@ -18,11 +19,11 @@ import pandas as pd
 from . import fmt
 from .files import write_text
 from .html import CSS
-from .runfolder import RunFolder, read_folder
+from .runfolder import RunFolder, read_folder, set_overrides
 
 __all__ = ["INDEX_COLUMNS", "index_runs", "headline", "write_runs_index", "write_index_html"]
 
-INDEX_COLUMNS = ["path", "kind", "scenario", "controllers", "stamp", "seed", "span", "headline", "report"]
+INDEX_COLUMNS = ["path", "kind", "scenario", "controllers", "stamp", "seed", "overrides", "span", "headline", "report"]
 
 
 def _csv(path: Path) -> pd.DataFrame:
@@ -30,6 +31,16 @@ def _csv(path: Path) -> pd.DataFrame:
         return pd.read_csv(path)
     except (FileNotFoundError, pd.errors.EmptyDataError, pd.errors.ParserError):
         return pd.DataFrame()
+
+
+def _json(path: Path) -> dict:
+    import json
+
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return {}
+    return data if isinstance(data, dict) else {}
 
 
 def _per_controller(frame: pd.DataFrame, parts: list[tuple[str, str]]) -> str:
@@ -57,7 +68,14 @@ def headline(info: RunFolder) -> tuple[str, str]:
         a = _csv(f / "auc.csv")
         span = f"{int(a.trials.max())} trials" if "trials" in a and len(a) else ""
         return span, _per_controller(a, [("auc", "AUC"), ("median_time_to_align_s", "median")])
-    t = _csv(f / "source_vs_temperature.csv")
+    if info.kind == "compare":
+        a, b = info.provenance.get("a", ""), info.provenance.get("b", "")
+        return "", f"A {a} vs B {b}"
+    numbers = _json(f / "headline.json")
+    if "degeneracy_temperature_C" in numbers and "peak_brightness_temperature_C" in numbers:  # as the report says
+        return "0–100 °C", (f"collinear from {fmt.quantity(numbers['degeneracy_temperature_C'], '°C', 4)}; brightest at "
+                            f"{fmt.quantity(numbers['peak_brightness_temperature_C'], '°C', 4)}")
+    t = _csv(f / "source_vs_temperature.csv")  # a folder from before headline.json: the table's grid
     if "signal_nm" not in t or t.empty:
         return "", ""
     collinear = t[t.signal_nm.notna()]
@@ -69,8 +87,9 @@ def headline(info: RunFolder) -> tuple[str, str]:
 def index_runs(root: Path) -> pd.DataFrame:
     """One row per output folder under ``root`` (``root`` itself included), newest first.
 
-    Columns: ``path`` (relative to root), ``kind`` (run/sweep/benchmark/source), ``scenario``,
-    ``controllers`` (comma-separated), ``stamp`` (ISO 8601 UTC), ``seed``, ``span``,
+    Columns: ``path`` (relative to root), ``kind`` (run/sweep/benchmark/source/compare), ``scenario``,
+    ``controllers`` (comma-separated), ``stamp`` (ISO 8601 UTC), ``seed``, ``overrides`` (the
+    command's ``--set PATH=VALUE`` changes, space-separated), ``span``,
     ``headline`` (key figures per controller, as text) and ``report`` (the report page, relative
     to root, or "" when the folder has none). An empty or missing root gives an empty table.
     """
@@ -88,7 +107,7 @@ def index_runs(root: Path) -> pd.DataFrame:
             report = (Path(here) / "report.html")
             rows.append({"path": rel, "kind": info.kind, "scenario": info.scenario,
                          "controllers": ",".join(info.controllers), "stamp": info.stamp, "seed": info.seed,
-                         "span": span, "headline": head,
+                         "overrides": " ".join(set_overrides(str(info.provenance.get("command", "")))), "span": span, "headline": head,
                          "report": report.relative_to(root).as_posix() if report.is_file() else ""})
     frame = pd.DataFrame(rows, columns=INDEX_COLUMNS)
     return frame.sort_values(["stamp", "path"], ascending=[False, True], kind="stable").reset_index(drop=True)
@@ -101,7 +120,7 @@ def write_runs_index(frame: pd.DataFrame, out: Path, title: str = "Runs") -> Pat
     that root (the usual ``reports/index.html``).
     """
     out = Path(out)
-    head = ["folder", "kind", "scenario", "controllers", "when (UTC)", "seed", "span", "headline figures"]
+    head = ["folder", "kind", "scenario", "controllers", "when (UTC)", "seed", "--set", "span", "headline figures"]
     rows = []
     for r in frame.itertuples(index=False):
         folder = html.escape(r.path or ".")
@@ -109,7 +128,7 @@ def write_runs_index(frame: pd.DataFrame, out: Path, title: str = "Runs") -> Pat
         when = html.escape(str(r.stamp).replace("T", " ").replace("Z", ""))
         seed = "" if pd.isna(r.seed) else str(int(r.seed))
         cells = [link, html.escape(r.kind), html.escape(r.scenario), html.escape(r.controllers.replace(",", ", ")),
-                 when, seed, html.escape(r.span), html.escape(r.headline)]
+                 when, seed, html.escape(r.overrides), html.escape(r.span), html.escape(r.headline)]
         rows.append("<tr>" + "".join(f'<td class="text">{c}</td>' for c in cells) + "</tr>")
     if not rows:
         rows.append(f'<tr><td class="text" colspan="{len(head)}">(no run folders found)</td></tr>')

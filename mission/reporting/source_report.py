@@ -234,7 +234,8 @@ def plot_coupling(model: SourceModel, table: pd.DataFrame, out_dir: Path) -> Pat
     axes[0].axvline(z0, color="r", ls="--", lw=0.8)
     axes[0].set(xlabel="lens separation z [µm]", ylabel="lateral offset r [µm]",
                 title=f"coupling efficiency (contours 1/e², 0.5, 0.9); Z0 = {z0:.0f} µm")
-    fig.colorbar(im, ax=axes[0], label="η")
+    bar = fig.colorbar(im, ax=axes[0], pad=0.02)
+    bar.set_label("η", labelpad=2)
     rr = np.linspace(0, r.max(), 400)
     axes[1].plot(rr, c.efficiency(rr, 0.0, z0))
     axes[1].axhline(0.9, color="grey", ls=":", label="90 % (alignment criterion)")
@@ -246,6 +247,7 @@ def plot_coupling(model: SourceModel, table: pd.DataFrame, out_dir: Path) -> Pat
     axes[2].axhline(0.9, color="grey", ls=":", label="90 %")
     axes[2].set(xlabel="lens separation z [µm] at r = 0", ylabel="η", title="axial cut")
     _legend(axes[2], below=True)
+    fig.subplots_adjust(wspace=0.32)  # room between the colourbar's label and the next panel's axis label
     fig.suptitle(f"Fibre-to-fibre Gaussian-mode coupling (waists {c.waists_um[0]:.1f} / {c.waists_um[1]:.1f} µm)")
     return save_figure(out_dir / "coupling_map.png", fig)
 
@@ -342,6 +344,24 @@ def _write_source_page(out: Path, scenario: Scenario, model: SourceModel, table:
     return page.write(out / "report.html")
 
 
+HEADLINE = "headline.json"
+
+
+def write_headline(out: Path, model: SourceModel) -> Path:
+    """``headline.json``: the headline numbers in full precision (what ``mission runs`` quotes, as the page does)."""
+    import json
+
+    from .files import write_text
+
+    cr = model.crystal
+    numbers = {"degeneracy_temperature_C": float(cr.degeneracy_temperature_C()),
+               "peak_brightness_temperature_C": float(cr.peak_brightness_temperature_C()),
+               "temperature_acceptance_K": float(cr.temperature_acceptance_K()),
+               "coupling_optimum_z_um": float(model.coupling.optimum_z_um),
+               "peak_coupling_efficiency": float(model.coupling.peak_efficiency)}
+    return write_text(out / HEADLINE, json.dumps(numbers, indent=2) + "\n")
+
+
 def write_source_report(out: Path, scenario: Scenario, step_K: float = 0.5, argv: list[str] | tuple[str, ...] = ()
                         ) -> tuple[list[str], list[Path]]:
     """Tabulate and draw a source design into ``out``; return the headline lines and the figures.
@@ -358,6 +378,7 @@ def write_source_report(out: Path, scenario: Scenario, step_K: float = 0.5, argv
     lines = summary_lines(model)
     write_csv(out / "source_vs_temperature.csv", table)
     write_csv(out / "coupling_map.csv", cmap)
+    write_headline(out, model)
     figures = plot_crystal(model.crystal, table, out) + [plot_coupling(model, cmap, out)]
     write_provenance(out, dump_scenario(scenario), ["mission.source", *argv], scenario.seed)
     _write_source_page(out, scenario, model, table, step_K, figures)

@@ -21,7 +21,11 @@ from ..metrics import UPTIME_THRESHOLD
 from .files import save_figure
 from .roc import controller_label
 
-__all__ = ["plot_mission_timeline", "busiest_orbit", "station_color"]
+__all__ = ["plot_mission_timeline", "busiest_orbit", "station_color", "envelope", "merge_spans", "MAX_POINTS"]
+
+#: The most points a line of the figure gets: about two per pixel column of its axes (11 in at 120 dpi
+#: is ~1,300 px), so that drawing costs the same for a day or a year (the full data is in timeline.parquet).
+MAX_POINTS = 2400
 
 
 def station_color(index: int) -> str:
@@ -38,6 +42,52 @@ def _colors(controllers: Sequence[str]) -> dict[str, str]:
             out[name] = f"C{k % 10}"
             k += 1
     return out
+
+
+def envelope(t: np.ndarray, y: np.ndarray, max_points: int = MAX_POINTS) -> tuple[np.ndarray, np.ndarray]:
+    """``(t, y)`` cut to at most ``max_points``: the minimum and maximum of each of ``max_points // 2`` bins.
+
+    A line through each bin's extremes covers the same pixels as the full series at the figure's
+    resolution (the min-max decimation of plotting libraries), so a dip to zero that lasts one
+    sample still shows. Bins hold equal numbers of samples (the timeline is evenly sampled);
+    the minimum is drawn at the bin's first time and the maximum at its last, or the reverse when
+    the maximum comes first. NaN samples are skipped unless a bin holds only NaN.
+    """
+    t = np.asarray(t, float)
+    y = np.asarray(y, float)
+    n = len(t)
+    if n <= max_points:
+        return t, y
+    bins = max(1, max_points // 2)
+    starts = np.unique(np.linspace(0, n, bins + 1).astype(int)[:-1])
+    ends = np.append(starts[1:], n) - 1
+    with np.errstate(invalid="ignore"):
+        lo = np.fmin.reduceat(y, starts)
+        hi = np.fmax.reduceat(y, starts)
+    # Which extreme comes first in each bin: compare the first index of each (ties: the minimum first).
+    index = np.arange(n)
+    big = n + 1
+    first_lo = np.minimum.reduceat(np.where(y == np.repeat(lo, np.diff(np.append(starts, n))), index, big), starts)
+    first_hi = np.minimum.reduceat(np.where(y == np.repeat(hi, np.diff(np.append(starts, n))), index, big), starts)
+    hi_first = first_hi < first_lo
+    a = np.where(hi_first, hi, lo)
+    b = np.where(hi_first, lo, hi)
+    return np.column_stack([t[starts], t[ends]]).ravel(), np.column_stack([a, b]).ravel()
+
+
+def merge_spans(spans, t0: float, t1: float, resolution_s: float) -> list[tuple[float, float]]:
+    """The parts of ``spans`` inside ``[t0, t1]``, sorted, with gaps shorter than ``resolution_s`` closed.
+
+    A figure of a year cannot show a gap of a minute: merging what no pixel separates keeps
+    the number of rectangles (and the drawing time) bounded by the figure's width, not the run's length.
+    """
+    out: list[list[float]] = []
+    for a, b in sorted((max(float(a), t0), min(float(b), t1)) for a, b in spans if b >= t0 and a <= t1):
+        if out and a - out[-1][1] < resolution_s:
+            out[-1][1] = max(out[-1][1], b)
+        else:
+            out.append([a, b])
+    return [(a, b) for a, b in out]
 
 
 def busiest_orbit(recal: pd.DataFrame, orbits: float) -> int:
@@ -78,6 +128,7 @@ def plot_mission_timeline(timeline: pd.DataFrame, recal: pd.DataFrame, orbit, co
     import matplotlib.pyplot as plt
 
     t0, t1 = span_s
+    pixel_s = max(t1 - t0, 1.0) / MAX_POINTS  # what one pixel column of the axes spans, about
     colors = _colors(controllers)
     per = {n: timeline[(timeline.controller == n) & (timeline.time_s >= t0) & (timeline.time_s <= t1)]
            for n in controllers}
@@ -87,21 +138,23 @@ def plot_mission_timeline(timeline: pd.DataFrame, recal: pd.DataFrame, orbit, co
     fig, axes = plt.subplots(6, 1, figsize=(11, 13), sharex=True,
                              gridspec_kw={"height_ratios": [0.4 + 0.2 * (len(names) + len(stations) + 1), 2, 1.4, 1.4, 1.4, 1.2]})
     ev = axes[0]
+
+    def bars(spans, min_width_s: float = 0.0):
+        """``broken_barh`` spans in hours: merged below a pixel, each at least ``min_width_s`` wide (to show)."""
+        return [(a / 3600, max(b - a, min_width_s) / 3600) for a, b in merge_spans(spans, t0, t1, pixel_s)]
+
     # One row each: eclipses, each station's passes, each controller's recalibration windows.
     rows = ["eclipse"] + [f"pass {s}" for s in stations] + [f"recal. {n}" for n in names]
-    ecl = [(max(a, t0) / 3600, (min(b, t1) - max(a, t0)) / 3600) for a, b in orbit.eclipses if b >= t0 and a <= t1]
-    ev.broken_barh(ecl, (0.6, 0.8), color="#445")
-    for p in orbit.passes:
-        if p.end_s >= t0 and p.start_s <= t1 and p.station_index < len(stations):
-            a = max(p.start_s, t0)
-            ev.broken_barh([(a / 3600, max((min(p.end_s, t1) - a) / 3600, 1e-3))], (1.6 + p.station_index, 0.8),
-                           color=station_color(p.station_index))
+    eclipses = bars(orbit.eclipses)
+    ev.broken_barh(eclipses, (0.6, 0.8), color="#445")
+    for k in range(len(stations)):
+        mine = [(p.start_s, p.end_s) for p in orbit.passes if p.station_index == k]
+        ev.broken_barh(bars(mine, 3.6), (1.6 + k, 0.8), color=station_color(k))
     first = 2 + len(stations)
     for i, n in enumerate(names):
         rc = recal[recal.controller == n] if len(recal) else recal
-        bars = [(max(r.start_s, t0) / 3600, max((min(r.end_s, t1) - max(r.start_s, t0)) / 3600, 1e-3))
-                for r in rc.itertuples() if r.end_s >= t0 and r.start_s <= t1]
-        ev.broken_barh(bars, (first + i - 0.3, 0.6), color=colors[n])
+        spans = list(zip(rc.start_s, rc.end_s, strict=True)) if len(rc) else []
+        ev.broken_barh(bars(spans, 3.6), (first + i - 0.3, 0.6), color=colors[n])
     ev.set_yticks(range(1, len(rows) + 1), rows, fontsize=8)
     ev.set_ylim(0.4, len(rows) + 0.6)
     ev.invert_yaxis()
@@ -109,20 +162,27 @@ def plot_mission_timeline(timeline: pd.DataFrame, recal: pd.DataFrame, orbit, co
     _utc_axis(ev, start)
 
     def shade(ax):
-        for a, b in orbit.eclipses:
-            if b >= t0 and a <= t1:
-                ax.axvspan(max(a, t0) / 3600, min(b, t1) / 3600, color="#445", alpha=0.10, lw=0)
+        """Eclipses shaded over the whole height, one collection (not one artist per eclipse)."""
+        from matplotlib.collections import PolyCollection
+
+        verts = [[(a, 0.0), (a, 1.0), (a + w, 1.0), (a + w, 0.0)] for a, w in eclipses]
+        if verts:
+            ax.add_collection(PolyCollection(verts, facecolor="#445", alpha=0.10, lw=0,
+                                             transform=ax.get_xaxis_transform()), autolim=False)
+
+    def plot(ax, f, y, **kw):
+        x, v = envelope(f.time_s.to_numpy(float) / 3600, np.asarray(y, float))
+        ax.plot(x, v, **kw)
 
     def lines(ax, column, ylabel, transform=None, shared_tol=None, **kw):
         if shared_tol is not None and len(frames) > 1 and _same(frames, column, shared_tol):
             f = frames[0]
             y = f[column] if transform is None else transform(f)
-            ax.plot(f.time_s / 3600, y, color="C7", label="all controllers", **kw)
+            plot(ax, f, y, color="C7", label="all controllers", **kw)
         else:
             for n, f in per.items():
                 y = f[column] if transform is None else transform(f)
-                ax.plot(f.time_s / 3600, y, color=colors[n], label=controller_label(n) if n != "oracle" else "oracle",
-                        **kw)
+                plot(ax, f, y, color=colors[n], label=controller_label(n) if n != "oracle" else "oracle", **kw)
         ax.set_ylabel(ylabel)
 
     ax = axes[1]
@@ -137,10 +197,10 @@ def plot_mission_timeline(timeline: pd.DataFrame, recal: pd.DataFrame, orbit, co
     ax = axes[4]
     if frames:
         f = frames[0]
-        ax.plot(f.time_s / 3600, f.structure_C, color="C8", label="structure")
-        ax.plot(f.time_s / 3600, f.bench_C, color="C9", label="optical bench")
+        plot(ax, f, f.structure_C, color="C8", label="structure")
+        plot(ax, f, f.bench_C, color="C9", label="optical bench")
         oven = ax.twinx()
-        oven.plot(f.time_s / 3600, f.oven_C, color="C3", lw=1.0, label="crystal oven (right axis)")
+        plot(oven, f, f.oven_C, color="C3", lw=1.0, label="crystal oven (right axis)")
         oven.ticklabel_format(axis="y", useOffset=False)
         oven.set_ylabel("oven [°C]", color="C3")
         h1, l1 = ax.get_legend_handles_labels()
@@ -156,5 +216,6 @@ def plot_mission_timeline(timeline: pd.DataFrame, recal: pd.DataFrame, orbit, co
         if i != 4 and ax.get_legend_handles_labels()[0]:
             ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False)
     axes[-1].set_xlim(t0 / 3600, t1 / 3600)
-    fig.tight_layout()
-    return save_figure(out, fig)
+    # Fixed margins (the legends take the right fifth): laid out without measuring every text, drawn once.
+    fig.subplots_adjust(left=0.085, right=0.765, bottom=0.045, top=0.935, hspace=0.12)
+    return save_figure(out, fig, tight=False)

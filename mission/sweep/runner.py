@@ -26,7 +26,9 @@ from datetime import datetime, timezone
 from pathlib import Path
 
 from ..errors import MissionError
+from ..invocation import command
 from ..reporting.files import write_csv, write_text
+from ..reporting.provenance import command_line
 from .executor import make_backend, run_tasks
 from .stats import comparison, per_seed, sort_recalibrations, sort_tasks, value_columns
 from .store import RunStore
@@ -114,7 +116,7 @@ def _run(backend, todo, plan, store: RunStore, stats: dict, out: Path, quiet: bo
     except KeyboardInterrupt:
         bar.close()
         print(f"interrupted: {len(store.done() & ids)} of {len(ids)} tasks are stored; continue with: "
-              f"python -m mission.run --resume {out}", file=sys.stderr)
+              f"{command('run')} --resume {out}", file=sys.stderr)
         raise
     bar.close()
     stats["tasks_phase_s"] = time.perf_counter() - t1
@@ -123,7 +125,7 @@ def _run(backend, todo, plan, store: RunStore, stats: dict, out: Path, quiet: bo
 def _append_resume(out: Path, command: list[str]) -> None:
     path = out / "resumes.json"
     past = json.loads(path.read_text(encoding="utf-8")) if path.is_file() else []
-    past.append({"command": " ".join(["python", "-m"] + command),
+    past.append({"command": command_line(command),
                  "utc": datetime.now(timezone.utc).isoformat(timespec="seconds")})
     write_text(path, json.dumps(past, indent=1) + "\n")
 

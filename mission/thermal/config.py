@@ -159,7 +159,7 @@ class OvenConfig:
         0.05, doc="conductance of the oven's insulating standoffs to the bench [W/K]", ge=0)
     setpoint_C: float = spec(
         28.0, doc="crystal set point; set it to the peak-brightness temperature that "
-        "`python -m mission.source` reports [degC]", gt=_ABSOLUTE_ZERO_C, le=250)
+        "`mission source` reports [degC]", gt=_ABSOLUTE_ZERO_C, le=250)
     max_power_W: float = spec(3.0, doc="heater's maximum electrical power [W]", gt=0)
     proportional_gain_W_per_K: float = spec(
         2.0, doc="PI controller proportional gain [W/K]", ge=0)

@@ -1,0 +1,139 @@
+"""Wall time the user waits for ``mission run``: the quick start, the cost of each extra day, a year's report.
+
+    python benchmarks/cli_wall.py [--repeats 3] [--year] [--skip-quick] [--skip-days] [--baseline DIR]
+
+Three figures, each the fastest of ``--repeats`` fresh processes (``python -m mission run ...
+--quiet --out TMP``, the same code as the ``mission`` command):
+
+* **quick start**: ``mission run scenarios/leo.yaml`` as shipped (75 orbits x 3 controllers);
+  issue 23's target is <= 4 s on 2 cores;
+* **per extra day**: for the oracle and the HA alone, runs of 15 and 75 orbits; the slope
+  ``(wall(75) - wall(15)) / (days(75) - days(15))`` is the wall time each extra simulated day costs
+  through the CLI (start-up, engine, tables and report together); target <= 0.1 s/day;
+* **a year's report** (``--year``): one 365-day leo mission with the oracle, in this process,
+  then ``write_mission_outputs(..., figures_too=True)`` timed alone (the figures, pass table,
+  CZML and page: what the CLI does after the last controller); target <= 3 s. Also the
+  same for a 1-day mission, so that the two can be compared in one run.
+
+The machine may be shared: compare the figures of one run with each other (ratios), not with
+another run's. ``--baseline DIR`` (another checkout, e.g. ``/work/main``) measures the same
+figures with DIR's code in the same run, interleaved, and prints the ratios.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+SCENARIO = ROOT / "scenarios" / "leo.yaml"
+
+
+def _wall(args: list[str], repeats: int, root: Path = ROOT) -> float:
+    """The fastest wall time of ``python -m mission ARGS --quiet --out TMP`` over ``repeats`` fresh processes."""
+    env = {**os.environ, "PYTHONPATH": str(root)}
+    best = float("inf")
+    for _ in range(repeats):
+        with tempfile.TemporaryDirectory() as tmp:
+            t0 = time.perf_counter()
+            subprocess.run([sys.executable, "-m", "mission", *args, "--quiet", "--out", str(Path(tmp) / "run")],
+                           check=True, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, cwd=tmp)
+            best = min(best, time.perf_counter() - t0)
+    return best
+
+
+def _report_s(days: float, controller: str = "oracle") -> tuple[float, float, int]:
+    """(engine s, report s, timeline rows) of one ``days``-long leo mission, the report timed alone."""
+    from mission.engine import orbit_for, run_mission
+    try:
+        from mission.reporting.mission_page import write_mission_outputs
+    except ImportError:  # a baseline from before write_mission_outputs moved to mission_page
+        from mission.reporting.mission_report import write_mission_outputs  # type: ignore[attr-defined,no-redef]
+    from mission.scenario import load_scenario
+
+    scenario = load_scenario(SCENARIO)
+    t0 = time.perf_counter()
+    orbits = days * 86400.0 / orbit_for(scenario, 1.0).period_s
+    orbit = orbit_for(scenario, orbits)
+    result = run_mission(scenario, controller, scenario.seed, orbits, orbit)
+    engine = time.perf_counter() - t0
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp)
+        write_mission_outputs(out, scenario, [result], orbit, figures_too=False)  # as the CLI does after each
+        t1 = time.perf_counter()
+        write_mission_outputs(out, scenario, [result], orbit, figures_too=True)
+        report = time.perf_counter() - t1
+    return engine, report, len(result.timeline)
+
+
+def _report_in(root: Path, days: float) -> tuple[float, float, int]:
+    """:func:`_report_s` in a fresh process running ``root``'s code."""
+    env = {**os.environ, "PYTHONPATH": str(root)}
+    proc = subprocess.run([sys.executable, __file__, "--report-days", str(days)], check=True, env=env,
+                          capture_output=True, text=True)
+    engine, report, rows = json.loads(proc.stdout.strip().splitlines()[-1])
+    return engine, report, rows
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--baseline", type=Path, default=None, help="another checkout to measure in the same run")
+    parser.add_argument("--report-days", type=float, default=None, help=argparse.SUPPRESS)
+    parser.add_argument("--repeats", type=int, default=3, help="fresh processes per figure (the fastest counts)")
+    parser.add_argument("--year", action="store_true", help="also time a 365-day oracle mission's report (~1 min)")
+    parser.add_argument("--skip-quick", action="store_true", help="skip the quick start")
+    parser.add_argument("--skip-days", action="store_true", help="skip the per-day slope")
+    args = parser.parse_args()
+    if args.report_days is not None:  # the child of _report_in
+        print(json.dumps(_report_s(args.report_days)))
+        return 0
+    roots = {"HEAD": ROOT, **({"baseline": args.baseline.resolve()} if args.baseline else {})}
+    print(f"python {sys.version.split()[0]}, {os.cpu_count()} CPUs, load average "
+          f"{', '.join(f'{v:.1f}' for v in os.getloadavg())}; fastest of {args.repeats}")
+    figures: dict[str, dict[str, float]] = {k: {} for k in roots}
+
+    def show(key: str, text: str) -> None:
+        ratio = ""
+        if "baseline" in roots and key in figures["baseline"] and figures["baseline"][key] > 0:
+            ratio = f"  [HEAD / baseline = {figures['HEAD'][key] / figures['baseline'][key]:.2f}]"
+        for label in roots:
+            print(f"{label:<8} {text.format(v=figures[label][key])}")
+        if ratio:
+            print(f"         {ratio.strip()}")
+
+    if not args.skip_quick:
+        for label, root in roots.items():
+            figures[label]["quick"] = _wall(["run", str(SCENARIO)], args.repeats, root)
+        show("quick", "quick start  mission run scenarios/leo.yaml: {v:.2f} s (target <= 4 s)")
+    if not args.skip_days:
+        period_days = 5668.75 / 86400.0  # leo.yaml's orbital period
+        for name in ("oracle", "ha"):
+            for label, root in roots.items():
+                short = _wall(["run", str(SCENARIO), "--controllers", name, "--orbits", "15"], args.repeats, root)
+                long = _wall(["run", str(SCENARIO), "--controllers", name, "--orbits", "75"], args.repeats, root)
+                figures[label][f"{name}15"], figures[label][f"{name}75"] = short, long
+                figures[label][name] = (long - short) / (60 * period_days)
+            for label in roots:
+                f = figures[label]
+                print(f"{label:<8} per day  {name:<6} 15 orbits {f[name + '15']:.2f} s, 75 orbits {f[name + '75']:.2f} s: "
+                      f"{f[name]:.3f} s per extra simulated day (target <= 0.1)")
+            if "baseline" in roots and figures["baseline"][name] > 0:
+                print(f"         [HEAD / baseline = {figures['HEAD'][name] / figures['baseline'][name]:.2f}]")
+    if args.year:
+        for days in (1.0, 365.0):
+            for label, root in roots.items():
+                engine, report, rows = _report_in(root, days)
+                figures[label][f"report{days:g}"] = report
+                print(f"{label:<8} report  oracle, {days:g} days ({rows} timeline rows): engine {engine:.1f} s, "
+                      f"report {report:.2f} s (target <= 3 s)")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
