@@ -48,6 +48,22 @@ def test_simulate_returns_dataframes_on_a_utc_index(smoke_path):
     assert set(r.passes.columns) >= {"station", "rise_utc", "set_utc", "duration_s", "max_elevation_deg"}
 
 
+def test_timeline_of_gives_one_controllers_samples_to_slice_by_time(smoke_path):
+    r = mission.simulate(smoke_path, controllers=["oracle", "ha"], orbits=0.5)
+    hour = r.start_utc + pd.Timedelta("30min")
+    with pytest.raises(KeyError):  # why: the shared timeline has each time once per controller
+        r.timeline.loc[:hour]
+    ha = r.timeline_of("ha")
+    assert ha.index.is_unique and ha.index.is_monotonic_increasing and "controller" not in ha
+    first = ha.loc[:hour]
+    assert len(first) == 31  # t = 0 and one sample per 60 s (mission.timeline_step_s) up to 30 min, both ends
+    mine = r.timeline[r.timeline.controller == "ha"]
+    assert np.array_equal(ha.pair_rate_rel.to_numpy(), mine.pair_rate_rel.to_numpy())
+    assert r.controllers == ["oracle", "ha"]
+    with pytest.raises(mission.MissionError, match=r"timeline_of\('sac'\): not flown in this run; choose from oracle, ha"):
+        r.timeline_of("sac")
+
+
 def test_benchmark_returns_trials_and_the_closed_form_auc(smoke_path):
     b = mission.benchmark(smoke_path, controllers=["oracle", "ha"], trials=4, seed=5)
     assert len(b.trials) == 8 and list(b.auc.controller) == ["oracle", "ha"]
@@ -61,7 +77,7 @@ def test_the_example_script_runs(root):
     proc = subprocess.run([sys.executable, "examples/notebook_api.py"], capture_output=True, text=True, timeout=300,
                           cwd=root)
     assert proc.returncode == 0, proc.stderr[-2000:]
-    assert "samples in the first hour" in proc.stdout and "auc" in proc.stdout
+    assert "samples in the first 6 h" in proc.stdout and "auc" in proc.stdout
 
 
 def test_an_output_folder_holds_one_run_from_the_api_too(tmp_path, smoke_path):
