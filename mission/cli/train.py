@@ -92,5 +92,15 @@ def main(argv: list[str] | None = None, prog: str | None = None) -> int:
             result = train(scenario, out=out, resume=Path(args.resume) if args.resume else None, export=export,
                            sb3_defaults=args.sb3_defaults, progress=not args.quiet, argv=argv,
                            tensorboard=Path(args.tensorboard) if args.tensorboard else None)
-    print(json.dumps(result, default=str))
+    print(_summary(result))
     return 0
+
+
+def _summary(result: dict) -> str:
+    """The training's result as lines a person reads (``steps 150000``, ``best evaluation AUC 0.9123``), not a JSON dict."""
+    names = {"steps": "steps", "best_eval_auc": "best evaluation AUC", "out": "run folder", "export": "policy written to"}
+    lines = ["training finished:"]
+    for key, value in result.items():
+        shown = json.dumps(value, default=str) if isinstance(value, (dict, list)) else str(value)
+        lines.append(f"  {names.get(key, key.replace('_', ' '))}: {shown}")
+    return "\n".join(lines)

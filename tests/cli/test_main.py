@@ -202,3 +202,12 @@ def test_a_name_that_could_leave_its_folder_is_refused_in_one_line(name, why):
     proc = _mission("validate", "scenarios/smoke.yaml", "--set", f"name={json.dumps(name)}")
     lines = proc.stderr.strip().splitlines()
     assert proc.returncode == 2 and len(lines) == 1 and why in lines[0] and "name=" in lines[0], proc.stderr
+
+
+def test_train_ends_with_a_readable_summary_not_a_json_dict():
+    from mission.cli.train import _summary
+
+    text = _summary({"steps": 150000, "best_eval_auc": 0.9123, "out": "reports/leo/train-x"})
+    assert text.splitlines() == ["training finished:", "  steps: 150000", "  best evaluation AUC: 0.9123",
+                                 "  run folder: reports/leo/train-x"]
+    assert "{" not in text

@@ -83,7 +83,7 @@ def test_train_with_its_progress_bar(tmp_path):
                            "--set", "batch_size=16", "--set", "hidden_units=16", "--out", str(tmp_path / "bar")],
                           cwd=ROOT, capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stderr[-2000:]
-    assert json.loads(proc.stdout.strip().splitlines()[-1])["steps"] == 60
+    assert "  steps: 60" in proc.stdout.splitlines()  # the readable summary train ends with
 
 
 def test_hyperparameters_from_a_yaml_file_then_set(tmp_path):
