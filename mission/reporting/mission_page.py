@@ -29,6 +29,7 @@ from .mission_report import (
 )
 from .passes import display_passes, merge_intervals, pairs_in_any_pass, start_datetime
 from .timeline import busiest_orbit, plot_mission_timeline
+from .zoom import ZOOM_AFTER_S
 
 if TYPE_CHECKING:
     from ..engine.orbitdata import OrbitData
@@ -143,6 +144,14 @@ def write_mission_page(out: Path, scenario: Scenario, results: list[MissionResul
     page.table(shown, recalibration_caption(scenario.schedule.alignment_target, more), table_id="recalibrations",
                formatted=True)
     page.heading("Figures")
+    if duration > ZOOM_AFTER_S:  # a pixel of the whole-run figure spans more than a recalibration: zoom in a page
+        from .timeline import _colors
+        from .zoom import write_zoom_page
+
+        write_zoom_page(out / "timeline.html", f"{name}: the pair rate over {fmt.duration(duration)}, zoomable",
+                        timeline, recal, orbit.eclipses, controllers, _colors(controllers), duration)
+        page.raw('<p>A figure of the whole run cannot show one recalibration: <a href="timeline.html">timeline.html</a> '
+                 "is a zoomable view of the pair rate, eclipses and windows (mouse wheel to zoom, drag to pan).</p>")
     for path, caption in figs:
         page.figure(path, caption)
     page.heading("Files")

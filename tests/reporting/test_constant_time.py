@@ -69,3 +69,52 @@ def test_the_timeline_figure_draws_no_more_than_its_budget_for_a_year(tmp_path, 
     plot_mission_timeline(frame, recal, orbit, ["oracle"], [], tmp_path / "t.png", (0.0, float(t[-1])), "a year")
     assert drawn["lines"] and max(drawn["lines"]) <= MAX_POINTS
     assert max(drawn["bars"]) <= MAX_POINTS + 1  # eclipses and windows merged below a pixel
+
+
+def _year(n_controllers: int = 2):
+    t = np.arange(365 * 1440) * 60.0
+    frames = []
+    for k in range(n_controllers):
+        rate = np.full(len(t), 0.97)
+        rate[200_000 + k] = 0.0  # one sample of a lost alignment
+        frames.append(pd.DataFrame({"controller": f"c{k}", "time_s": t, "pair_rate_rel": rate}))
+    recal = pd.DataFrame({"controller": ["c0"] * 3000, "start_s": np.linspace(0, t[-1] - 100, 3000),
+                          "end_s": np.linspace(0, t[-1] - 100, 3000) + 60.0})
+    eclipses = [(k * 5670.0, k * 5670.0 + 2100.0) for k in range(5563)]
+    return pd.concat(frames, ignore_index=True), recal, eclipses, float(t[-1])
+
+
+def test_the_zoomable_view_of_a_year_is_bounded_and_keeps_every_dip(tmp_path):
+    import json
+    import re
+
+    from mission.reporting.zoom import LEVELS, write_zoom_page
+
+    timeline, recal, eclipses, end = _year()
+    page = write_zoom_page(tmp_path / "timeline.html", "a year", timeline, recal, eclipses, ["c0", "c1"],
+                           {"c0": "C0", "c1": "C1"}, end)
+    assert page.stat().st_size < 2_000_000  # the same size for a year as for a week: bounded by LEVELS
+    data = json.loads(re.search(r"id='data'>(.*?)</script>", page.read_text(), re.S).group(1))
+    for series in data["series"]:
+        assert [len(level["t"]) for level in series["levels"]] == [min(n, 365 * 1440) for n in LEVELS]
+        assert all(min(level["v"]) == 0 for level in series["levels"])  # the one-sample loss shows at every zoom
+    assert all(len(row["spans"]) <= LEVELS[-1] for row in data["rows"])
+
+
+def test_the_zoomable_views_script_draws_zooms_and_pans(tmp_path):
+    import shutil
+    import subprocess
+    from pathlib import Path
+
+    from mission.reporting.zoom import write_zoom_page
+
+    node = shutil.which("node")
+    if node is None:
+        import pytest
+
+        pytest.skip("node is not installed (the page's script is checked with it)")
+    timeline, recal, eclipses, end = _year(1)
+    page = write_zoom_page(tmp_path / "timeline.html", "a year", timeline, recal, eclipses, ["c0"], {"c0": "C0"}, end)
+    check = Path(__file__).with_name("zoom_page_check.js")
+    proc = subprocess.run([node, str(check), str(page)], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0 and proc.stdout.startswith("ok: lines drawn"), proc.stderr[-2000:]
