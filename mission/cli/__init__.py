@@ -76,14 +76,14 @@ class Parser(argparse.ArgumentParser):
         kwargs.setdefault("formatter_class", Formatter)
         super().__init__(*args, **kwargs)
 
-    def parse_known_args(self, args=None, namespace=None):  # type: ignore[override]
+    def parse_known_args(self, args=None, namespace=None):
         """As argparse's, but an unknown ``--option`` close to a known one says which (``--trails``: ``--trials``)."""
         parsed, extras = super().parse_known_args(args, namespace)
         if extras and self._caller_wants_all:
             self.error(self._unknown(extras))
         return parsed, extras
 
-    def parse_args(self, args=None, namespace=None):  # type: ignore[override]
+    def parse_args(self, args=None, namespace=None):
         self._caller_wants_all = True
         try:
             parsed, _ = self.parse_known_args(args, namespace)

@@ -292,7 +292,8 @@ def format_value(column: str, value) -> str:
 def format_column(column: str, values) -> list[str]:
     """A column's cells as text, in one unit for the whole column where the unit is chosen (times, energies)."""
     values = list(values)
-    together = {duration: durations, energy: energies}.get(formatter(column))  # type: ignore[call-overload]
+    fn = formatter(column)
+    together = durations if fn is duration else energies if fn is energy else None
     if together is not None:
         try:
             shown = together([math.nan if isinstance(v, str) else v for v in values])

@@ -93,7 +93,8 @@ def write_zoom_page(out: Path, title: str, timeline: pd.DataFrame, recal: pd.Dat
                     controllers: Sequence[str], colors: dict[str, str], duration_s: float) -> Path:
     """Write ``out`` (``timeline.html``): each controller's pair rate, the eclipses and the windows, zoomable."""
     finest = (duration_s or 1.0) / LEVELS[-1]
-    series, rows = [], [{"label": "eclipse", "color": "#445",
+    series: list[dict] = []
+    rows: list[dict] = [{"label": "eclipse", "color": "#445",
                          "spans": [[round(a), round(b)] for a, b in merge_spans(eclipses, 0.0, duration_s, finest)]}]
     for name in controllers:
         f = timeline[timeline.controller == name]
