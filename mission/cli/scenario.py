@@ -20,7 +20,7 @@ FILE between its <!-- scenario-reference:start --> and :end --> markers instead.
 example:
   mission reference
   mission reference | grep oven
-  mission reference --update-readme docs/scenario_reference.md"""
+  mission reference --update-readme docs/scenario-reference.md"""
 
 
 def _parser(prog: str | None = None) -> argparse.ArgumentParser:
