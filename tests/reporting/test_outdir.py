@@ -8,7 +8,7 @@ import sys
 import pytest
 
 from mission.errors import MissionError
-from mission.reporting.outdir import LOCK, MARKER, claim
+from mission.reporting.outdir import MARKER, claim
 
 
 def test_a_second_run_into_the_same_folder_is_refused_then_forced(tmp_path):
@@ -19,7 +19,7 @@ def test_a_second_run_into_the_same_folder_is_refused_then_forced(tmp_path):
         claim(out, "benchmark")
     with claim(out, "benchmark", force=True):
         pass
-    assert sorted(p.name for p in out.iterdir()) == sorted([MARKER, LOCK])  # the old run's files are gone
+    assert [p.name for p in out.iterdir()] == [MARKER]  # the old run's files are gone, and the released lock too
 
 
 def test_a_folder_being_written_is_refused(tmp_path):
