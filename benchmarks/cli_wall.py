@@ -35,16 +35,31 @@ ROOT = Path(__file__).resolve().parents[1]
 SCENARIO = ROOT / "scenarios" / "leo.yaml"
 
 
+#: What the last _wall call measured besides the wall time: the fastest CPU time (user + system) of the process.
+LAST_CPU = {"s": float("nan")}
+
+
 def _wall(args: list[str], repeats: int, root: Path = ROOT) -> float:
-    """The fastest wall time of ``python -m mission ARGS --quiet --out TMP`` over ``repeats`` fresh processes."""
+    """The fastest wall time of ``python -m mission ARGS --quiet --out TMP`` over ``repeats`` fresh processes.
+
+    Also keeps the fastest CPU time (user + system, from ``getrusage(RUSAGE_CHILDREN)``) in
+    :data:`LAST_CPU`: on a machine shared with other work the wall time includes waiting for a core,
+    the CPU time does not (a single ``mission run`` is one process: on an idle machine they agree).
+    """
+    import resource
+
     env = {**os.environ, "PYTHONPATH": str(root)}
-    best = float("inf")
+    best, best_cpu = float("inf"), float("inf")
     for _ in range(repeats):
         with tempfile.TemporaryDirectory() as tmp:
+            before = resource.getrusage(resource.RUSAGE_CHILDREN)
             t0 = time.perf_counter()
             subprocess.run([sys.executable, "-m", "mission", *args, "--quiet", "--out", str(Path(tmp) / "run")],
                            check=True, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, cwd=tmp)
             best = min(best, time.perf_counter() - t0)
+            after = resource.getrusage(resource.RUSAGE_CHILDREN)
+            best_cpu = min(best_cpu, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime))
+    LAST_CPU["s"] = best_cpu
     return best
 
 
@@ -88,6 +103,7 @@ def main() -> int:
     parser.add_argument("--repeats", type=int, default=3, help="fresh processes per figure (the fastest counts)")
     parser.add_argument("--year", action="store_true", help="also time a 365-day oracle mission's report (~1 min)")
     parser.add_argument("--skip-quick", action="store_true", help="skip the quick start")
+    parser.add_argument("--year-head-only", action="store_true", help="time the year's report for HEAD only")
     parser.add_argument("--skip-days", action="store_true", help="skip the per-day slope")
     args = parser.parse_args()
     if args.report_days is not None:  # the child of _report_in
@@ -110,24 +126,28 @@ def main() -> int:
     if not args.skip_quick:
         for label, root in roots.items():
             figures[label]["quick"] = _wall(["run", str(SCENARIO)], args.repeats, root)
-        show("quick", "quick start  mission run scenarios/leo.yaml: {v:.2f} s (target <= 4 s)")
+            figures[label]["quick_cpu"] = LAST_CPU["s"]
+        show("quick", "quick start  mission run scenarios/leo.yaml: wall {v:.2f} s (target <= 4 s)")
+        show("quick_cpu", "quick start  mission run scenarios/leo.yaml: CPU  {v:.2f} s")
     if not args.skip_days:
         period_days = 5668.75 / 86400.0  # leo.yaml's orbital period
         for name in ("oracle", "ha"):
             for label, root in roots.items():
                 short = _wall(["run", str(SCENARIO), "--controllers", name, "--orbits", "15"], args.repeats, root)
+                short_cpu = LAST_CPU["s"]
                 long = _wall(["run", str(SCENARIO), "--controllers", name, "--orbits", "75"], args.repeats, root)
                 figures[label][f"{name}15"], figures[label][f"{name}75"] = short, long
                 figures[label][name] = (long - short) / (60 * period_days)
+                figures[label][name + "_cpu"] = (LAST_CPU["s"] - short_cpu) / (60 * period_days)
             for label in roots:
                 f = figures[label]
                 print(f"{label:<8} per day  {name:<6} 15 orbits {f[name + '15']:.2f} s, 75 orbits {f[name + '75']:.2f} s: "
-                      f"{f[name]:.3f} s per extra simulated day (target <= 0.1)")
-            if "baseline" in roots and figures["baseline"][name] > 0:
-                print(f"         [HEAD / baseline = {figures['HEAD'][name] / figures['baseline'][name]:.2f}]")
+                      f"wall {f[name]:.3f} s, CPU {f[name + '_cpu']:.3f} s per extra simulated day (target <= 0.1)")
+            if "baseline" in roots and figures["baseline"][name + "_cpu"] > 0:
+                print(f"         [CPU per day, HEAD / baseline = {figures['HEAD'][name + '_cpu'] / figures['baseline'][name + '_cpu']:.2f}]")
     if args.year:
         for days in (1.0, 365.0):
-            for label, root in roots.items():
+            for label, root in list(roots.items())[:1 if args.year_head_only else None]:
                 engine, report, rows = _report_in(root, days)
                 figures[label][f"report{days:g}"] = report
                 print(f"{label:<8} report  oracle, {days:g} days ({rows} timeline rows): engine {engine:.1f} s, "
