@@ -10,10 +10,11 @@ Three figures, each the fastest of ``--repeats`` fresh processes (``python -m mi
 * **per extra day**: for the oracle and the HA alone, runs of 15 and 75 orbits; the slope
   ``(wall(75) - wall(15)) / (days(75) - days(15))`` is the wall time each extra simulated day costs
   through the CLI (start-up, engine, tables and report together); target <= 0.1 s/day;
-* **a year's report** (``--year``): one 365-day leo mission with the oracle, in this process,
-  then ``write_mission_outputs(..., figures_too=True)`` timed alone (the figures, pass table,
-  CZML and page: what the CLI does after the last controller); target <= 3 s. Also the
-  same for a 1-day mission, so that the two can be compared in one run.
+* **a year's report** (``--year``, or ``--report-days 1,5,30,365``): one leo mission of each
+  length with the oracle, in a fresh process, then ``write_mission_outputs(..., figures_too=True)``
+  timed alone (the figures, pass table, CZML and page: what the CLI does after the last
+  controller), wall and CPU time; target <= 3 s for 365 days, and the same for 1 day as for 365.
+  The baseline's reports stop at ``--baseline-max-days`` (30: its year took minutes).
 
 The machine may be shared: compare the figures of one run with each other (ratios), not with
 another run's. ``--baseline DIR`` (another checkout, e.g. ``/work/main``) measures the same
@@ -63,8 +64,8 @@ def _wall(args: list[str], repeats: int, root: Path = ROOT) -> float:
     return best
 
 
-def _report_s(days: float, controller: str = "oracle") -> tuple[float, float, int]:
-    """(engine s, report s, timeline rows) of one ``days``-long leo mission, the report timed alone."""
+def _report_s(days: float, controller: str = "oracle") -> tuple[float, float, float, int]:
+    """(engine s, report wall s, report CPU s, timeline rows) of one ``days``-long leo mission, the report timed alone."""
     from mission.engine import orbit_for, run_mission
     try:
         from mission.reporting.mission_page import write_mission_outputs
@@ -81,33 +82,37 @@ def _report_s(days: float, controller: str = "oracle") -> tuple[float, float, in
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp)
         write_mission_outputs(out, scenario, [result], orbit, figures_too=False)  # as the CLI does after each
-        t1 = time.perf_counter()
+        t1, c1 = time.perf_counter(), time.process_time()
         write_mission_outputs(out, scenario, [result], orbit, figures_too=True)
-        report = time.perf_counter() - t1
-    return engine, report, len(result.timeline)
+        report, cpu = time.perf_counter() - t1, time.process_time() - c1
+    return engine, report, cpu, len(result.timeline)
 
 
-def _report_in(root: Path, days: float) -> tuple[float, float, int]:
+def _report_in(root: Path, days: float) -> tuple[float, float, float, int]:
     """:func:`_report_s` in a fresh process running ``root``'s code."""
     env = {**os.environ, "PYTHONPATH": str(root)}
-    proc = subprocess.run([sys.executable, __file__, "--report-days", str(days)], check=True, env=env,
+    proc = subprocess.run([sys.executable, __file__, "--report-child", str(days)], check=True, env=env,
                           capture_output=True, text=True)
-    engine, report, rows = json.loads(proc.stdout.strip().splitlines()[-1])
-    return engine, report, rows
+    engine, report, cpu, rows = json.loads(proc.stdout.strip().splitlines()[-1])
+    return engine, report, cpu, rows
 
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--baseline", type=Path, default=None, help="another checkout to measure in the same run")
-    parser.add_argument("--report-days", type=float, default=None, help=argparse.SUPPRESS)
+    parser.add_argument("--report-child", type=float, default=None, help=argparse.SUPPRESS)
     parser.add_argument("--repeats", type=int, default=3, help="fresh processes per figure (the fastest counts)")
     parser.add_argument("--year", action="store_true", help="also time a 365-day oracle mission's report (~1 min)")
     parser.add_argument("--skip-quick", action="store_true", help="skip the quick start")
     parser.add_argument("--year-head-only", action="store_true", help="time the year's report for HEAD only")
+    parser.add_argument("--report-days", default=None, help="time the report of oracle missions of these lengths [days], "
+                                                            "e.g. 1,5,30,365 (--year: 1,365)")
+    parser.add_argument("--baseline-max-days", type=float, default=30.0,
+                        help="the baseline's reports only up to this length (an old report of a year takes minutes)")
     parser.add_argument("--skip-days", action="store_true", help="skip the per-day slope")
     args = parser.parse_args()
-    if args.report_days is not None:  # the child of _report_in
-        print(json.dumps(_report_s(args.report_days)))
+    if args.report_child is not None:  # the child of _report_in
+        print(json.dumps(_report_s(args.report_child)))
         return 0
     roots = {"HEAD": ROOT, **({"baseline": args.baseline.resolve()} if args.baseline else {})}
     print(f"python {sys.version.split()[0]}, {os.cpu_count()} CPUs, load average "
@@ -145,13 +150,15 @@ def main() -> int:
                       f"wall {f[name]:.3f} s, CPU {f[name + '_cpu']:.3f} s per extra simulated day (target <= 0.1)")
             if "baseline" in roots and figures["baseline"][name + "_cpu"] > 0:
                 print(f"         [CPU per day, HEAD / baseline = {figures['HEAD'][name + '_cpu'] / figures['baseline'][name + '_cpu']:.2f}]")
-    if args.year:
-        for days in (1.0, 365.0):
-            for label, root in list(roots.items())[:1 if args.year_head_only else None]:
-                engine, report, rows = _report_in(root, days)
+    if args.year or args.report_days:
+        for days in [float(d) for d in (args.report_days or "1,365").split(",")]:
+            for label, root in roots.items():
+                if label == "baseline" and (args.year_head_only or days > args.baseline_max_days):
+                    continue
+                engine, report, cpu, rows = _report_in(root, days)
                 figures[label][f"report{days:g}"] = report
                 print(f"{label:<8} report  oracle, {days:g} days ({rows} timeline rows): engine {engine:.1f} s, "
-                      f"report {report:.2f} s (target <= 3 s)")
+                      f"report wall {report:.2f} s, CPU {cpu:.2f} s (target for 365 days <= 3 s)")
     return 0
 
 
