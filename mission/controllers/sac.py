@@ -29,15 +29,15 @@ __all__ = ["Policy", "SACController", "MDP_KEYS", "TRAIN_HINT", "train_hint", "S
 
 #: The MDP settings a policy must have been trained with to be used with a scenario.
 MDP_KEYS = ("t_step_s", "r_step_max_um", "theta_step_max_rad", "z_step_max_um", "observations", "r_scale_um", "z_scale_um")
-TRAIN_HINT = ("train one for this scenario into a new file with: {command} SCENARIO.yaml{agent} --export NEW.safetensors, "
-              "then set controllers.{section}.model_path to it")
+TRAIN_HINT = "retrain to a new file: {command} SCENARIO.yaml{agent} --export NEW.safetensors"
 
 
-def train_hint(agent: str = "sac") -> str:
-    """How to get a policy that fits: a *new* file (never the user's own policy's path) and the field to set."""
+def train_hint(agent: str = "sac", fly: bool = False) -> str:
+    """How to get a policy that fits: into a *new* file (never the user's own policy's path); with ``fly``, the field to set."""
     from ..invocation import command
 
-    return TRAIN_HINT.format(command=command("train"), agent="" if agent == "sac" else f" --agent {agent}", section=agent)
+    hint = TRAIN_HINT.format(command=command("train"), agent="" if agent == "sac" else f" --agent {agent}")
+    return hint + (f", then set controllers.{agent}.model_path to it" if fly else "")
 #: A policy of 2 x 256 units is ~300 kB; a file far bigger is not one.
 MAX_POLICY_BYTES = 50_000_000
 #: The policies shipped inside the package (``mission/models/``), found by file name.
@@ -170,7 +170,7 @@ class Policy:
     def check(self, cfg: SACConfig, path: str | Path) -> None:
         """Raise :class:`ModelFileError` unless the policy was trained on ``cfg``'s MDP."""
         trained = self.meta.get("mdp", {})
-        hint = train_hint()
+        hint = train_hint(fly=True)
         if self.obs_size != 4 * cfg.observations or self.weights[-1][0].shape[0] != 3:
             raise ModelFileError(f"SAC policy {str(path)!r} expects a {self.obs_size}-D state; the scenario's MDP has "
                                  f"{4 * cfg.observations}-D: {hint}")

@@ -52,7 +52,7 @@ MISSION_TRAIN_HINT = "sac_mission"  # the --agent of the hint (mission.controlle
 
 def check_mission_policy(policy: Policy, cfg: SACMissionConfig, path: str | Path) -> None:
     """Raise :class:`ModelFileError` unless ``policy`` was trained on ``cfg``'s mission MDP."""
-    hint = train_hint(MISSION_TRAIN_HINT)
+    hint = train_hint(MISSION_TRAIN_HINT, fly=True)
     if policy.meta.get("agent") != "sac_mission":
         raise ModelFileError(f"policy {str(path)!r} is not a sac_mission policy (agent={policy.meta.get('agent')!r}): {hint}")
     n = observation_size(cfg)

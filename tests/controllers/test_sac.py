@@ -47,7 +47,7 @@ def test_save_load_round_trip_is_weights_only(tmp_path):
 
 
 def test_missing_model_says_how_to_train_one(tmp_path):
-    with pytest.raises(ModelFileError, match=r"not found: train one .* into a new file with: mission train SCENARIO.yaml --export NEW.safetensors"):
+    with pytest.raises(ModelFileError, match=r"not found: retrain to a new file: mission train SCENARIO.yaml --export NEW.safetensors"):
         Policy.load(tmp_path / "none.safetensors")
 
 
