@@ -128,7 +128,7 @@ def _single(args, argv: list[str], scenario) -> int:
     with pd.option_context("display.width", 200, "display.max_columns", 20):
         print(text_table(summary[[c for c in cols if c in summary.columns]]))
     period = run.orbit.period_s
-    speed = ", ".join(f"{n}: {orbits * period / 86400 / w:.1f} sim-days/s" for n, w in run.wall_s.items())
+    speed = ", ".join(f"{n}: {orbits * period / 86400 / w:.3g} sim-days/s" for n, w in run.wall_s.items())
     print(f"{orbits:g} orbits x {len(names)} controllers in {run.total_s:.1f} s ({speed}); report: {out}/report.html")
     return 0
 

@@ -164,6 +164,7 @@ def test_quiet_prints_no_progress_and_the_summary_has_units(tmp_path):
     assert proc.stderr.strip() == "", proc.stderr  # no "propagating N orbits", no bar
     header, row = proc.stdout.splitlines()[:2]
     assert "uptime" in header and "%" in row  # fractions as percentages, times with units (not 1168.8660)
+    assert ": 0.0 sim-days/s" not in proc.stdout and "sim-days/s" in proc.stdout  # a short run's speed, not rounded to 0
 
 
 def test_a_mismatched_policys_hint_never_overwrites_it(tmp_path):
