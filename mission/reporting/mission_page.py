@@ -75,6 +75,38 @@ def write_mission_page(out: Path, scenario: Scenario, results: list[MissionResul
     write_csv(out / "passes.csv", passes.assign(rise_utc=[_iso(start, t) for t in passes.rise_s],
                                                 culmination_utc=[_iso(start, t) for t in passes.culmination_s],
                                                 set_utc=[_iso(start, t) for t in passes.set_s]))
+    figs = _figures(out, scenario, orbit, results, recal, timeline, passes, start)
+    in_view = sum(b - a for a, b in merge_intervals(list(zip(passes.rise_s, passes.set_s, strict=True))))
+    name, period = scenario.name, orbit.period_s
+    page = Page(f"Mission report — {name}", scenario.description.strip())
+    end = duration
+    page.meta([
+        ("scenario", name),
+        ("controllers", ", ".join(controllers)),
+        ("span", f"{fmt.plain(orbits)} orbits = {fmt.duration(duration)} (orbital period {fmt.duration(period)})"),
+        ("start (UTC)", f"{fmt.utc(start, 0.0)} (mission time T+00:00:00)"),
+        ("end (UTC)", f"{fmt.utc(start, end)} ({fmt.mission_time(end)})"),
+        ("seed", str(results[0].seed) if results else fmt.MISSING),
+        ("ground stations", ", ".join(f"{s.name} (ε ≥ {s.min_elevation_deg:g}°)" for s in scenario.stations) or "none"),
+        ("passes", f"{len(passes)}; some station sees the satellite for {fmt.duration(in_view)} in all"),
+    ])
+    _tables(page, scenario, summary, recal, timeline, passes, controllers, start, duration)
+    page.heading("Figures")
+    _zoom(page, out, scenario, recal, timeline, orbit, controllers, duration)
+    for path, caption in figs:
+        page.figure(path, caption)
+    _files(page, out, scenario, orbit, duration)
+    page.write(out / "report.html")
+    return [p for p, _ in figs]
+
+
+
+def _figures(out: Path, scenario: Scenario, orbit: OrbitData, results: list[MissionResult], recal: pd.DataFrame,
+             timeline: pd.DataFrame, passes: pd.DataFrame, start: datetime) -> list[tuple[Path, str]]:
+    """The page's figures and their captions: the whole run, its busiest orbit, the ground track, the ROC, the key."""
+    controllers = [r.controller for r in results]
+    duration = max((r.duration_s for r in results), default=0.0)
+    orbits = max((r.orbits for r in results), default=0.0)
     stations = [s.name for s in scenario.stations]
     name = scenario.name
     figs: list[tuple[Path, str]] = []
@@ -112,19 +144,12 @@ def write_mission_page(out: Path, scenario: Scenario, results: list[MissionResul
                      "key (daylight, too short, or booked on the partner station) sit at 0.5 on the log axis. The "
                      "key is computed after the run from the pass geometry and each controller's pair rate "
                      "(docs/key.md)."))
-    in_view = sum(b - a for a, b in merge_intervals(list(zip(passes.rise_s, passes.set_s, strict=True))))
-    page = Page(f"Mission report — {name}", scenario.description.strip())
-    end = duration
-    page.meta([
-        ("scenario", name),
-        ("controllers", ", ".join(controllers)),
-        ("span", f"{fmt.plain(orbits)} orbits = {fmt.duration(duration)} (orbital period {fmt.duration(period)})"),
-        ("start (UTC)", f"{fmt.utc(start, 0.0)} (mission time T+00:00:00)"),
-        ("end (UTC)", f"{fmt.utc(start, end)} ({fmt.mission_time(end)})"),
-        ("seed", str(results[0].seed) if results else fmt.MISSING),
-        ("ground stations", ", ".join(f"{s.name} (ε ≥ {s.min_elevation_deg:g}°)" for s in scenario.stations) or "none"),
-        ("passes", f"{len(passes)}; some station sees the satellite for {fmt.duration(in_view)} in all"),
-    ])
+    return figs
+
+
+def _tables(page: Page, scenario: Scenario, summary: pd.DataFrame, recal: pd.DataFrame, timeline: pd.DataFrame,
+            passes: pd.DataFrame, controllers: list[str], start: datetime, duration: float) -> None:
+    """The summary, pass and recalibration sections of the page."""
     page.heading("Summary")
     page.table(summary_display(summary), "One column per controller; every controller flew the same orbit, "
                                          "temperatures and vibration.", table_id="summary", formatted=True)
@@ -143,7 +168,12 @@ def write_mission_page(out: Path, scenario: Scenario, results: list[MissionResul
     more = f" (the first {TABLE_ROWS} of {len(recal)}; all are in recalibrations.csv)" if len(recal) > TABLE_ROWS else ""
     page.table(shown, recalibration_caption(scenario.schedule.alignment_target, more), table_id="recalibrations",
                formatted=True)
-    page.heading("Figures")
+
+
+def _zoom(page: Page, out: Path, scenario: Scenario, recal: pd.DataFrame, timeline: pd.DataFrame, orbit: OrbitData,
+          controllers: list[str], duration: float) -> None:
+    """A zoomable pair-rate page for a run too long for one figure to show a recalibration."""
+    name = scenario.name
     if duration > ZOOM_AFTER_S:  # a pixel of the whole-run figure spans more than a recalibration: zoom in a page
         from .timeline import _colors
         from .zoom import write_zoom_page
@@ -152,8 +182,10 @@ def write_mission_page(out: Path, scenario: Scenario, results: list[MissionResul
                         timeline, recal, orbit.eclipses, controllers, _colors(controllers), duration)
         page.raw('<p>A figure of the whole run cannot show one recalibration: <a href="timeline.html">timeline.html</a> '
                  "is a zoomable view of the pair rate, eclipses and windows (mouse wheel to zoom, drag to pan).</p>")
-    for path, caption in figs:
-        page.figure(path, caption)
+
+
+def _files(page: Page, out: Path, scenario: Scenario, orbit: OrbitData, duration: float) -> None:
+    """The files section, and the CZML of the orbit where czml3 is installed."""
     page.heading("Files")
     page.paragraph("summary.csv, recalibrations.csv, passes.csv, vibrations.csv and timeline.parquet hold every number "
                    "shown here; scenario.resolved.yaml and provenance.json say how to repeat the run.")
@@ -165,8 +197,6 @@ def write_mission_page(out: Path, scenario: Scenario, results: list[MissionResul
         shown = "" if duration <= CZML_SPAN_S else f" over the first {fmt.duration(CZML_SPAN_S)} of the run"
         page.paragraph(f"orbit.czml: the orbit, eclipses, stations and passes on the run's UTC clock{shown}, for Cesium "
                        "(drop it on https://sandcastle.cesium.com).")
-    page.write(out / "report.html")
-    return [p for p, _ in figs]
 
 
 def mission_frames(results: list[MissionResult]) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame]:

@@ -143,23 +143,7 @@ def plot_mission_timeline(timeline: pd.DataFrame, recal: pd.DataFrame, orbit, co
         """``broken_barh`` spans in hours: merged below a pixel, each at least ``min_width_s`` wide (to show)."""
         return [(a / 3600, max(b - a, min_width_s) / 3600) for a, b in merge_spans(spans, t0, t1, pixel_s)]
 
-    # One row each: eclipses, each station's passes, each controller's recalibration windows.
-    rows = ["eclipse"] + [f"pass {s}" for s in stations] + [f"recal. {n}" for n in names]
-    eclipses = bars(orbit.eclipses)
-    ev.broken_barh(eclipses, (0.6, 0.8), color="#445")
-    for k in range(len(stations)):
-        mine = [(p.start_s, p.end_s) for p in orbit.passes if p.station_index == k]
-        ev.broken_barh(bars(mine, 3.6), (1.6 + k, 0.8), color=station_color(k))
-    first = 2 + len(stations)
-    for i, n in enumerate(names):
-        rc = recal[recal.controller == n] if len(recal) else recal
-        spans = list(zip(rc.start_s, rc.end_s, strict=True)) if len(rc) else []
-        ev.broken_barh(bars(spans, 3.6), (first + i - 0.3, 0.6), color=colors[n])
-    ev.set_yticks(range(1, len(rows) + 1), rows, fontsize=8)
-    ev.set_ylim(0.4, len(rows) + 0.6)
-    ev.invert_yaxis()
-    ev.set_title(title)
-    _utc_axis(ev, start)
+    eclipses = _event_rows(ev, orbit, recal, names, stations, colors, bars, title, start)
 
     def shade(ax):
         """Eclipses shaded over the whole height, one collection (not one artist per eclipse)."""
@@ -196,16 +180,7 @@ def plot_mission_timeline(timeline: pd.DataFrame, recal: pd.DataFrame, orbit, co
     lines(ax, "optimum_dz_um", "axial offset of\nthe optimum [µm]", shared_tol=0.05, lw=1.0)
     ax = axes[4]
     if frames:
-        f = frames[0]
-        plot(ax, f, f.structure_C, color="C8", label="structure")
-        plot(ax, f, f.bench_C, color="C9", label="optical bench")
-        oven = ax.twinx()
-        plot(oven, f, f.oven_C, color="C3", lw=1.0, label="crystal oven (right axis)")
-        oven.ticklabel_format(axis="y", useOffset=False)
-        oven.set_ylabel("oven [°C]", color="C3")
-        h1, l1 = ax.get_legend_handles_labels()
-        h2, l2 = oven.get_legend_handles_labels()
-        ax.legend(h1 + h2, l1 + l2, loc="upper left", bbox_to_anchor=(1.08, 1.0), fontsize=8, frameon=False)
+        _temperatures(ax, frames[0], plot)
     ax.set_ylabel("temperature [°C]")
     ax = axes[5]
     lines(ax, "state_of_charge", "state of charge", shared_tol=1e-4, lw=1.1)
@@ -219,3 +194,40 @@ def plot_mission_timeline(timeline: pd.DataFrame, recal: pd.DataFrame, orbit, co
     # Fixed margins (the legends take the right fifth): laid out without measuring every text, drawn once.
     fig.subplots_adjust(left=0.085, right=0.765, bottom=0.045, top=0.935, hspace=0.12)
     return save_figure(out, fig, tight=False)
+
+
+def _event_rows(ev, orbit, recal: pd.DataFrame, names: Sequence[str], stations: Sequence[str], colors: dict, bars,
+                title: str, start: datetime | None) -> list[tuple[float, float]]:
+    """The top panel: one row each for eclipses, each station's passes, each controller's windows; the eclipse bars."""
+    # One row each: eclipses, each station's passes, each controller's recalibration windows.
+    rows = ["eclipse"] + [f"pass {s}" for s in stations] + [f"recal. {n}" for n in names]
+    eclipses = bars(orbit.eclipses)
+    ev.broken_barh(eclipses, (0.6, 0.8), color="#445")
+    for k in range(len(stations)):
+        mine = [(p.start_s, p.end_s) for p in orbit.passes if p.station_index == k]
+        ev.broken_barh(bars(mine, 3.6), (1.6 + k, 0.8), color=station_color(k))
+    first = 2 + len(stations)
+    for i, n in enumerate(names):
+        rc = recal[recal.controller == n] if len(recal) else recal
+        spans = list(zip(rc.start_s, rc.end_s, strict=True)) if len(rc) else []
+        ev.broken_barh(bars(spans, 3.6), (first + i - 0.3, 0.6), color=colors[n])
+    ev.set_yticks(range(1, len(rows) + 1), rows, fontsize=8)
+    ev.set_ylim(0.4, len(rows) + 0.6)
+    ev.invert_yaxis()
+    ev.set_title(title)
+    _utc_axis(ev, start)
+
+    return eclipses
+
+
+def _temperatures(ax, f: pd.DataFrame, plot) -> None:
+    """The temperature panel: structure and bench on the left axis, the oven on the right."""
+    plot(ax, f, f.structure_C, color="C8", label="structure")
+    plot(ax, f, f.bench_C, color="C9", label="optical bench")
+    oven = ax.twinx()
+    plot(oven, f, f.oven_C, color="C3", lw=1.0, label="crystal oven (right axis)")
+    oven.ticklabel_format(axis="y", useOffset=False)
+    oven.set_ylabel("oven [°C]", color="C3")
+    h1, l1 = ax.get_legend_handles_labels()
+    h2, l2 = oven.get_legend_handles_labels()
+    ax.legend(h1 + h2, l1 + l2, loc="upper left", bbox_to_anchor=(1.08, 1.0), fontsize=8, frameon=False)
