@@ -11,7 +11,7 @@ Prints, in one run (issue 14):
    Targets: oracle <= 0.1 s, HA and SAC <= 0.2 s, model <= 0.5 s on leo.
 2. **Accuracy**: the largest temperature and uptime differences between the two steppings
    (the issue allows 0.05 K and 0.002), and for the thermal network alone the 30-s Euler and
-   the long-interval integrator (:mod:`mission.thermal.integrate`) against scipy's LSODA on a
+   the long-interval integrator (:mod:`mission.thermal.reference`) against scipy's LSODA on a
    day of each scenario's loads.
 3. **Sweep speed-up** of 2 workers over 1 on N-task sweeps (``--sweep-tasks``: N/2 seeds x the
    two ``--sweep-controllers``; each task ``--sweep-orbits`` long), tables checked identical,
@@ -109,9 +109,9 @@ def thermal_accuracy(scenarios):
     from scipy.integrate import solve_ivp
 
     from mission.constants import ZERO_CELSIUS_K as K0
-    from mission.thermal.integrate import IntegrationStats, integrate, network_rhs
     from mission.thermal.loads import sun_tracking_terms_W
     from mission.thermal.network import ThermalNetwork
+    from mission.thermal.reference import IntegrationStats, integrate, network_rhs
 
     print("\n2b. thermal network alone, one day of each scenario's loads (orbit samples held over their 30-s step), "
           "max |T - T_LSODA| over the nodes (structure, bench, oven) [K]")

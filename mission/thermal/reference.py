@@ -1,4 +1,9 @@
-"""Long-interval integration of the thermal network: an L-stable Rosenbrock pair with error control.
+"""The thermal network's reference integrator: an L-stable Rosenbrock pair with error control.
+
+Not flown: the mission steps the network with the backward Euler of
+:class:`~mission.thermal.network.ThermalNetwork`. This module is the independent reference that
+the tests (``tests/thermal/test_reference_integrator.py``) and ``benchmarks/engine_speed.py`` hold
+that Euler against, beside scipy's LSODA.
 
 Between events (eclipse edges, a heater that saturates, a change of the loads) the network
 of :mod:`mission.thermal.network` is a smooth, stiff ODE: the closed oven loop relaxes in
@@ -100,27 +105,15 @@ def integrate(rhs: Callable[[float, np.ndarray], np.ndarray], jac: Callable[[flo
             h = min(h, stop - t)
             if stop - t - h < 1e-9 * max(1.0, abs(stop)):
                 h = stop - t  # land on the stop exactly
-            w = eye - (h * _D) * jac(t, y)
-            lu = np.linalg.inv(w)  # 4x4: an explicit inverse is cheaper than a factorisation object
-            k1 = lu @ f0
-            f1 = rhs(t + 0.5 * h, y + (0.5 * h) * k1)
-            k2 = lu @ (f1 - k1) + k1
-            y_new = y + h * k2
-            f2: np.ndarray | None = rhs(t + h - (min(_INSIDE_S, 0.01 * h) if t + h >= stop else 0.0), y_new)
-            k3 = lu @ (f2 - _E32 * (k2 - f1) - 2.0 * (k1 - f0))
+            y_new, k1, k2, f2, err = _rosenbrock_step(rhs, jac, t, y, f0, h, stop, eye)
             st.evaluations += 2
-            err = (h / 6.0) * (k1 - 2.0 * k2 + k3)
             scale = tol_abs + rtol * np.maximum(np.abs(y), np.abs(y_new))
             e = float(np.max(np.abs(err) / scale))
             if e <= 1.0:
                 t_new = t + h
                 if t_new >= stop:  # the next interval starts with its own loads
                     f2 = None
-                # Dense output on (t, t_new]: y(t + s h) = y + h [s (1 - s) k1 + s (s - 2d) k2] / (1 - 2d).
-                while j_out < times.size and times[j_out] <= t_new + 1e-12:
-                    s = (times[j_out] - t) / h
-                    out[j_out] = y + (h / (1.0 - 2.0 * _D)) * ((s * (1.0 - s)) * k1 + (s * (s - 2.0 * _D)) * k2)
-                    j_out += 1
+                j_out = _dense_output(out, times, j_out, t, t_new, y, k1, k2)
                 t, y = t_new, y_new
                 if f2 is not None:
                     f0 = f2
@@ -133,6 +126,36 @@ def integrate(rhs: Callable[[float, np.ndarray], np.ndarray], jac: Callable[[flo
         out[j_out] = y
         j_out += 1
     return out
+
+
+def _rosenbrock_step(rhs, jac, t: float, y: np.ndarray, f0: np.ndarray, h: float, stop: float, eye: np.ndarray):
+    """One ode23s step of ``h`` from ``(t, y)`` (``f0 = rhs(t, y)``): ``(y_new, k1, k2, f(t + h), error estimate)``.
+
+    At the interval's end the right-hand side is evaluated just inside it (the loads may jump there).
+    """
+    w = eye - (h * _D) * jac(t, y)
+    lu = np.linalg.inv(w)  # 4x4: an explicit inverse is cheaper than a factorisation object
+    k1 = lu @ f0
+    f1 = rhs(t + 0.5 * h, y + (0.5 * h) * k1)
+    k2 = lu @ (f1 - k1) + k1
+    y_new = y + h * k2
+    f2: np.ndarray | None = rhs(t + h - (min(_INSIDE_S, 0.01 * h) if t + h >= stop else 0.0), y_new)
+    k3 = lu @ (f2 - _E32 * (k2 - f1) - 2.0 * (k1 - f0))
+    return y_new, k1, k2, f2, (h / 6.0) * (k1 - 2.0 * k2 + k3)
+
+
+def _dense_output(out: np.ndarray, times: np.ndarray, j_out: int, t: float, t_new: float, y: np.ndarray,
+                  k1: np.ndarray, k2: np.ndarray) -> int:
+    """Fill the outputs on ``(t, t_new]`` from the step's continuous extension; the next output's index.
+
+    ``y(t + s h) = y + h [s (1 - s) k1 + s (s - 2d) k2] / (1 - 2d)`` (Shampine & Reichelt 1997, eq. 3.2).
+    """
+    h = t_new - t
+    while j_out < times.size and times[j_out] <= t_new + 1e-12:
+        s = (times[j_out] - t) / h
+        out[j_out] = y + (h / (1.0 - 2.0 * _D)) * ((s * (1.0 - s)) * k1 + (s * (s - 2.0 * _D)) * k2)
+        j_out += 1
+    return j_out
 
 
 def heater_power_W(cfg: ThermalConfig, oven_K: float, integral_W: float, limit_W: float) -> tuple[float, bool]:

@@ -17,9 +17,9 @@ from scipy.linalg import expm
 from mission.constants import ZERO_CELSIUS_K as K0
 from mission.engine import orbit_for
 from mission.scenario import load_scenario
-from mission.thermal.integrate import IntegrationStats, integrate, network_rhs
 from mission.thermal.loads import sun_tracking_terms_W
 from mission.thermal.network import ThermalNetwork
+from mission.thermal.reference import IntegrationStats, integrate, network_rhs
 
 
 def test_linear_chain_matches_the_matrix_exponential():
