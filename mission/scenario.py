@@ -16,7 +16,7 @@ from typing import Any
 
 import yaml
 
-from .controllers.config import ControllersConfig
+from .controllers.config import ControllersConfig, OnboardConfig
 from .disturbances import DisturbanceConfig
 from .engine.config import MissionConfig, MonitorConfig, ScheduleConfig
 from .errors import MissionError, ScenarioError
@@ -92,6 +92,9 @@ class Scenario:
     controllers: ControllersConfig = spec(doc="the alignment controllers' settings", factory=ControllersConfig)
     link: LinkConfig = spec(doc="the quantum downlink and the secure key made over it (mission.link, mission.qkd)",
                             factory=LinkConfig)
+    onboard: OnboardConfig = spec(doc="what the flight software knows: the peak-rate estimate, the measured noise, the "
+                                      "local-peak rule (controllers, monitor and scheduler read only this)",
+                                  factory=OnboardConfig)
     benchmark: BenchmarkConfig = spec(doc="the alignment benchmark (mission benchmark)", factory=BenchmarkConfig)
     sweep: SweepConfig = spec(doc="variants, seeds and chunks of a sweep (mission run with --seeds/--workers)",
                               factory=SweepConfig)
@@ -110,7 +113,9 @@ class Scenario:
     def check_windows(self, controllers: tuple[str, ...] | list[str]) -> None:
         """The schedule's windows must fit one step of every controller that will fly (the scenario's
         ``mission.controllers``, or the ones a command or the API names)."""
-        steps = {"sac": self.controllers.sac.t_step_s, "sac_mission": self.controllers.sac_mission.t_step_s}
+        mission_step = self.controllers.sac_mission.t_step_s
+        steps = {"sac": self.controllers.sac.t_step_s, "sac_mission": mission_step, "sac_mission_zero": mission_step,
+                 "sac_alone": mission_step}
         step = max([steps.get(name, 1.0) for name in controllers] or [1.0])
         for name in ("max_window_s", "max_alignment_s_per_orbit"):
             value = getattr(self.schedule, name)

@@ -30,6 +30,7 @@ from typing import Any
 import numpy as np
 
 from ..source.bench import Stage
+from .onboard import LocalPeakRule
 
 __all__ = ["MoveTo", "Measure", "Reading", "AlignTask", "Controller", "Request"]
 
@@ -89,6 +90,11 @@ class AlignTask:
         success_min_counts: a reading counts as "aligned" only with at least this many counts;
             a shorter one that reaches the target is confirmed by the driver (see
             :mod:`mission.controllers.drive`), so one lucky short gate is not success.
+        local_peak: the driver's local-peak rule (:class:`~mission.controllers.onboard.LocalPeakRule`),
+            the same for every controller: a wrong estimate of ``max_rate_hz`` must not make a
+            controller chase an unreachable target; None: no rule (the paper's benchmark).
+        truth: where the optimum really is ``(r, theta, z)``: set for the oracle only (None for
+            every other controller, by construction of the task in the benchmark and the mission).
     """
 
     max_rate_hz: float
@@ -99,7 +105,8 @@ class AlignTask:
     success_fraction: float = 0.9
     time_limit_s: float = 3600.0
     success_min_counts: int = 0
-    #: Where the optimum really is (r, theta, z). Only the oracle may read it.
+    local_peak: LocalPeakRule | None = None
+    #: Where the optimum really is (r, theta, z). Only the oracle is given it.
     truth: tuple[float, float, float] | None = None
 
     @property
@@ -112,6 +119,8 @@ class Controller:
     """Base class of the alignment controllers (subclasses set ``name`` and implement ``run``)."""
 
     name: str = "controller"
+    #: Whether the controller is handed the truth (``AlignTask.truth``): the oracle alone.
+    reads_truth: bool = False
 
     def run(self, task: AlignTask, rng: np.random.Generator) -> Generator[Request, Any, None]:
         """Yield requests until aligned or out of ideas; receive each request's result.

@@ -10,12 +10,12 @@ from typing import Literal
 from ..errors import ScenarioError
 from ..schema import spec
 
-__all__ = ["CONTROLLER_NAMES", "HAConfig", "SACConfig", "SACMissionConfig", "ModelBasedConfig", "SPSAConfig",
+__all__ = ["CONTROLLER_NAMES", "OnboardConfig", "HAConfig", "SACConfig", "SACMissionConfig", "ModelBasedConfig", "SPSAConfig",
            "ControllersConfig"]
 
 #: Every controller the registry (:mod:`mission.controllers.registry`) can build, in the order
 #: reports list them; scenario validation and every command-line check ask this tuple.
-CONTROLLER_NAMES = ("oracle", "ha", "sac", "sac_mission", "model", "spsa")
+CONTROLLER_NAMES = ("oracle", "ha", "sac", "sac_mission", "model", "spsa", "sac_mission_zero", "sac_alone")
 
 
 @dataclass(frozen=True)
@@ -234,3 +234,34 @@ class ControllersConfig:
     sac_mission: SACMissionConfig = spec(doc="the mission-grade SAC agent (relative state, model-based fallback)", factory=SACMissionConfig)
     model: ModelBasedConfig = spec(doc="the model-based controller (Poisson MLE of the coupling peak)", factory=ModelBasedConfig)
     spsa: SPSAConfig = spec(doc="the SPSA optimiser (Spall 1998)", factory=SPSAConfig)
+
+
+@dataclass(frozen=True)
+class OnboardConfig:
+    """What the flight software knows: the on-board peak-rate estimate, the noise it measured, the local-peak rule.
+
+    Controllers, the monitor, the scheduler and the success rule read only this knowledge, the counts
+    and the stage positions; the simulator's truth is the oracle's alone. Design and assumptions:
+    ``design/onboard_knowledge.md``.
+    """
+
+    peak_rate_bias: float = spec(
+        0.0, doc="initial relative error of the on-board peak-rate estimate: it starts at (1 + bias) x the true "
+                 "aligned count rate (0.10: 10 % too bright)", gt=-0.9, le=2)
+    calibration_temperature_error_C: float = spec(
+        0.0, doc="error of the ground calibration's brightness-vs-temperature curve: the curve the satellite carries is "
+                 "the true one shifted by this [C] (assumption: a 0.02 K thermometer calibration)", ge=-10, le=10)
+    noise_gate_s: float = spec(
+        30.0, doc="shutter count of dark + background, at the start and at each recalibration request [s] (the noise "
+                  "rate's statistical error is sqrt(N) / gate)", gt=0, le=3600)
+    local_peak_stall_s: float | None = spec(
+        900.0, doc="the local-peak rule: a controller that has not beaten its best reading by local_peak_progress of "
+                   "the estimate for this long [s of its work] is stopped there; the referee returns to the best point, "
+                   "confirms it with benchmark.success_min_counts counts and, at or above local_peak_floor of the "
+                   "estimate, accepts it as aligned and sets the estimate to it; null = no rule", gt=0)
+    local_peak_progress: float = spec(0.01, doc="the local-peak rule: progress = a reading beats the best by this share "
+                                                "of the estimate", gt=0, lt=1)
+    local_peak_min_counts: int = spec(1000, doc="the local-peak rule: readings with fewer counts do not count as a best "
+                                                "(3 % shot noise at 1000)", ge=1)
+    local_peak_floor: float = spec(0.5, doc="the local-peak rule: a confirmed best below this share of the estimate is "
+                                            "not accepted (the fibre is lost, not the estimate wrong)", gt=0, le=1)

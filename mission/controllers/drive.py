@@ -28,23 +28,33 @@ import numpy as np
 
 from ..source.bench import Bench
 from .base import AlignTask, Controller, Measure, MoveTo, Reading, Request
+from .onboard import LocalPeakRule
 
 __all__ = ["Episode", "TrialResult", "run_trial", "align_process", "task_for"]
 
 
-def task_for(bench: Bench, cfg, max_rate_hz: float | None = None) -> AlignTask:
+def task_for(bench: Bench, cfg, max_rate_hz: float | None = None, noise_rate_hz: float | None = None,
+             controller: Controller | None = None, local_peak: LocalPeakRule | None = None) -> AlignTask:
     """What a controller may know on ``bench`` now, under the benchmark section ``cfg``.
 
     Args:
         bench: the bench (its position is the start; its optimum the oracle's truth).
         cfg: a :class:`~mission.controllers.config.BenchmarkConfig` (success rule, time limit).
-        max_rate_hz: the predicted maximum count rate (default: the bench's own).
+        max_rate_hz: the on-board estimate of the maximum count rate (default: the bench's true one,
+            the paper's benchmark, whose simulator knew it exactly).
+        noise_rate_hz: the measured noise rate (default: the bench's true one, likewise).
+        controller: the controller the task is for: only one that ``reads_truth`` (the oracle) is
+            given where the optimum is; None: the truth is set (the benchmark's oracle bound reads
+            the bench itself anyway).
+        local_peak: the driver's local-peak rule (None: none).
     """
+    truth = bench.optimum_position() if controller is None or controller.reads_truth else None
     return AlignTask(
         max_rate_hz=bench.max_rate_hz if max_rate_hz is None else max_rate_hz,
-        noise_rate_hz=float(bench.detector.rate(0.0)), z0_um=bench.z0_um, stage=bench.stage,
+        noise_rate_hz=float(bench.detector.rate(0.0)) if noise_rate_hz is None else float(noise_rate_hz),
+        z0_um=bench.z0_um, stage=bench.stage,
         start=bench.position, success_fraction=cfg.success_fraction, time_limit_s=cfg.time_limit_s,
-        success_min_counts=cfg.success_min_counts, truth=bench.optimum_position(),
+        success_min_counts=cfg.success_min_counts, local_peak=local_peak, truth=truth,
     )
 
 
@@ -62,6 +72,10 @@ class TrialResult:
         final_efficiency: the true coupling when the attempt ended.
         extra: what the controller adds to its record (``episode_record()``, e.g. sac_mission's
             ``{"fallback": True, "fallback_step": 20}``); empty for most controllers.
+        local_peak: the attempt was accepted at a confirmed local peak (the task's
+            :class:`~mission.controllers.onboard.LocalPeakRule`), not at the target.
+        confirmed_rate_hz: the rate of the reading (or the referee's confirmation) that ended the
+            attempt aligned [1/s]; what the on-board estimate may learn from (None if not aligned).
     """
 
     aligned: bool = False
@@ -74,6 +88,8 @@ class TrialResult:
     final_efficiency: float = 0.0
     trace: list[tuple[float, float, float, float, int]] = field(default_factory=list)
     extra: dict = field(default_factory=dict)
+    local_peak: bool = False
+    confirmed_rate_hz: float | None = None
 
 
 class Episode:
@@ -101,6 +117,10 @@ class Episode:
         self._reply: tuple[float, float, float] | Reading | None = None  # sent back to the controller
         self._refuted_at: tuple[float, float, float] | None = None
         self._pending: MoveTo | Measure | None = None  # fetched by next_gate_s, not yet executed
+        # The local-peak rule's state: the best reading (rate, position) and when it last made progress.
+        self._best_rate = -1.0
+        self._best_at: tuple[float, float, float] | None = None
+        self._progress_s = 0.0
 
     def next_gate_s(self) -> float:
         """How long the controller's next request counts (0 for a move), fetched but not executed [s].
@@ -151,9 +171,20 @@ class Episode:
                     self.clock_s += dt
                     res.aligned = True
                     res.time_to_align_s = self.clock_s
+                    res.confirmed_rate_hz = self._confirmed_rate
                     self._finish()
                     return dt
                 dt += extra
+            if self.task.local_peak is not None:
+                done, extra = self._local_peak(reading, dt)
+                dt += extra
+                if done:
+                    self.clock_s += dt
+                    res.aligned = res.local_peak = True
+                    res.time_to_align_s = self.clock_s
+                    res.confirmed_rate_hz = self._confirmed_rate
+                    self._finish()
+                    return dt
         else:
             raise TypeError(f"controller yielded {request!r}; expected MoveTo or Measure")
         self.clock_s += dt
@@ -176,16 +207,60 @@ class Episode:
         """The referee's confirmation of a short reading: ``(confirmed, time it took)``."""
         need = self.task.success_min_counts
         if reading.counts >= need:
+            self._confirmed_rate = reading.rate_hz
             return True, 0.0
         if reading.position == self._refuted_at:
             return False, 0.0  # one confirmation per position: no fishing with repeated short gates
         gate = need / self.task.target_rate_hz
         counts, dt = self.bench.measure(self.rng, gate)
         self.result.measure_s += dt
+        self._confirmed_rate = counts / dt
         confirmed = counts / dt >= self.task.target_rate_hz
         if not confirmed:
             self._refuted_at = reading.position
         return confirmed, dt
+
+    _confirmed_rate: float | None = None
+
+    def _local_peak(self, reading: Reading, dt: float) -> tuple[bool, float]:
+        """The local-peak rule after a reading that missed the target: ``(accepted, time the referee took)``.
+
+        A reading of at least ``min_counts`` counts that beats the best by ``progress_fraction`` of
+        the estimate is progress. After ``stall_s`` of the controller's work without progress the
+        referee moves the stage back to the best point, counts ``success_min_counts`` there (at
+        least 10 000 counts' worth at the best rate) and accepts when that count reaches
+        ``floor_fraction`` of the estimate; otherwise it returns the stage to where the controller
+        left it and the controller goes on (the stall clock restarts).
+        """
+        rule, task, res = self.task.local_peak, self.task, self.result
+        assert rule is not None
+        now = self.clock_s + dt
+        if reading.counts >= rule.min_counts:
+            if reading.rate_hz > self._best_rate + rule.progress_fraction * task.max_rate_hz:
+                self._progress_s = now
+            if reading.rate_hz > self._best_rate:
+                self._best_rate, self._best_at = reading.rate_hz, reading.position
+        if self._best_at is None or now - self._progress_s < rule.stall_s:
+            return False, 0.0
+        self._progress_s = now  # one confirmation per stall
+        here = self.bench.position
+        extra = self.bench.move_to(*self._best_at)
+        res.moves += 1
+        res.move_s += extra
+        gate = max(task.success_min_counts, rule.min_counts) / max(self._best_rate, 1e-9)
+        counts, t_count = self.bench.measure(self.rng, gate)
+        res.measurements += 1
+        res.measure_s += t_count
+        extra += t_count
+        rate = counts / t_count
+        if rate >= rule.floor_fraction * task.max_rate_hz and now + extra <= task.time_limit_s:
+            self._confirmed_rate = rate
+            return True, extra
+        self._best_rate = rate  # the confirmed value replaces the (noise-selected) best reading
+        back = self.bench.move_to(*here)
+        res.moves += 1
+        res.move_s += back
+        return False, extra + back
 
     def controller_record(self) -> dict:
         """The controller's own fields of this attempt's record (its ``episode_record()``, if it has one)."""

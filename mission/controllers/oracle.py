@@ -171,6 +171,7 @@ class Oracle(Controller):
     """
 
     name = "oracle"
+    reads_truth = True
 
     def __init__(self, verify_counts: int = 100, sigma: float = 5.0):
         self.verify_counts = verify_counts

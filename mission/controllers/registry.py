@@ -60,9 +60,42 @@ def _sac_mission(scenario: Scenario) -> Controller:
     return SACMissionController.from_config(scenario.controllers.sac_mission, scenario.controllers.ha, _model(scenario))
 
 
+def _sac_mission_zero(scenario: Scenario) -> Controller:
+    """The zero-policy control: sac_mission's hand-over machinery with a policy that never moves.
+
+    The shipped policy with its output layer zeroed (``tanh(0) = 0``: every action is "stay"), so
+    its counts, its stall and near-peak tests and its hand-over to the model are sac_mission's
+    own. What sac_mission scores beyond this control is what the policy adds.
+    """
+    import numpy as np
+
+    from .sac import Policy
+
+    ctrl = _sac_mission(scenario)
+    policy = ctrl.policy  # type: ignore[attr-defined]
+    w, b = policy.weights[-1]
+    ctrl.policy = Policy(policy.weights[:-1] + ((np.zeros_like(w), np.zeros_like(b)),),  # type: ignore[attr-defined]
+                         policy.meta)
+    ctrl.name = "sac_mission_zero"
+    return ctrl
+
+
+def _sac_alone(scenario: Scenario) -> Controller:
+    """The learned policy alone: sac_mission with ``on_stall: stop`` (no fallback; it gives the window back)."""
+    import dataclasses
+
+    from .sac_mission import SACMissionController
+
+    cfg = dataclasses.replace(scenario.controllers.sac_mission, on_stall="stop")
+    ctrl = SACMissionController.from_config(cfg, scenario.controllers.ha)
+    ctrl.name = "sac_alone"
+    return ctrl
+
+
 #: How each controller is built from a scenario (the modules are imported on first use).
 CONTROLLERS: dict[str, Callable[[Scenario], Controller]] = {
     "oracle": _oracle, "ha": _ha, "sac": _sac, "sac_mission": _sac_mission, "model": _model, "spsa": _spsa,
+    "sac_mission_zero": _sac_mission_zero, "sac_alone": _sac_alone,
 }
 assert tuple(CONTROLLERS) == CONTROLLER_NAMES  # a programming invariant, not user input
 

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .coupling import Coupling
+from .coupling import Coupling, WorldCoupling
 from .detector import Detector
 
 __all__ = ["Stage", "Bench", "cartesian", "cylindrical"]
@@ -81,6 +81,9 @@ class Bench:
         optimum_offset_um: where the optimum sits relative to nominal ``(0, 0, Z0)``, as
             ``(dx, dy, dz)`` [um]; the mission's drift and vibration move it.
         position: the stage position ``(r_um, theta_rad, z_um)``.
+        world: the true coupling with tilt and aberration (:class:`~mission.source.coupling.WorldCoupling`);
+            None: the ideal Gaussian bench of ``coupling`` (the paper's).
+        tilt_rad: the beam-to-fibre tilt now ``(about x, about y)`` [rad] (with ``world`` only).
     """
 
     coupling: Coupling
@@ -89,10 +92,18 @@ class Bench:
     source_rate_hz: float
     optimum_offset_um: tuple[float, float, float] = (0.0, 0.0, 0.0)
     position: tuple[float, float, float] = field(default=(0.0, 0.0, 0.0))
+    world: WorldCoupling | None = None
+    tilt_rad: tuple[float, float] = (0.0, 0.0)
 
     @property
     def z0_um(self) -> float:
-        """The nominal optimum lens separation, derived from the optics [um]."""
+        """The nominal optimum lens separation (no offset, no tilt), derived from the optics [um].
+
+        On the world's bench it is the aberrated lens's (found numerically): where the fibre was
+        aligned on the ground, and what the satellite knows as Z0.
+        """
+        if self.world is not None:
+            return self.world.nominal_optimum[2]
         return self.coupling.optimum_z_um
 
     def efficiency(self, position: tuple[float, float, float] | None = None) -> float:
@@ -101,11 +112,23 @@ class Bench:
         x, y = cartesian(float(r), float(th))
         dx, dy, dz = self.optimum_offset_um
         # The optimum moved by dz: the optics see the separation z - dz.
+        if self.world is not None:
+            return self.world.efficiency_scalar(x - dx, y - dy, float(z) - dz, *self.tilt_rad)
         return self.coupling.efficiency_scalar(x - dx, y - dy, float(z) - dz)
 
+    def peak_efficiency(self) -> float:
+        """The coupling at the true optimum now (the world's: with the tilt of now)."""
+        if self.world is not None:
+            return self.world.optimum(*self.tilt_rad)[3]
+        return self.coupling.peak_efficiency
+
     def optimum_position(self) -> tuple[float, float, float]:
-        """The stage position of peak coupling now ``(r, theta, z)``."""
+        """The stage position of peak coupling now ``(r, theta, z)`` (the truth: only the oracle may read it)."""
         dx, dy, dz = self.optimum_offset_um
+        if self.world is not None:
+            x, y, z, _ = self.world.optimum(*self.tilt_rad)
+            r, th = cylindrical(x + dx, y + dy)
+            return r, th, z + dz
         r, th = cylindrical(dx, dy)
         return r, th, self.z0_um + dz
 
@@ -115,8 +138,8 @@ class Bench:
 
     @property
     def max_rate_hz(self) -> float:
-        """The theoretical maximum count rate: the registered rate at perfect alignment [1/s]."""
-        return float(self.detector.rate(self.source_rate_hz * self.coupling.peak_efficiency))
+        """The theoretical maximum count rate: the registered rate at perfect alignment now [1/s] (the truth)."""
+        return float(self.detector.rate(self.source_rate_hz * self.peak_efficiency()))
 
     def move_to(self, r_um: float, theta_rad: float, z_um: float) -> float:
         """Move the stage (clipped to its travel) and return the time it took [s]."""

@@ -7,7 +7,8 @@ from dataclasses import dataclass
 from ..errors import ScenarioError
 from ..schema import spec
 
-__all__ = ["CrystalConfig", "PumpConfig", "DetectorConfig", "SourceConfig", "FocuserConfig", "StageConfig", "BenchConfig"]
+__all__ = ["CrystalConfig", "PumpConfig", "DetectorConfig", "SourceConfig", "FocuserConfig", "StageConfig", "BenchConfig",
+           "TiltConfig", "AberrationConfig"]
 
 
 @dataclass(frozen=True)
@@ -48,6 +49,9 @@ class PumpConfig:
 
     wavelength_nm: float = spec(775.0, doc="pump wavelength [nm] (paper: 775 nm)", gt=300, lt=1200)
     power_mW: float = spec(0.2, doc="pump power at the crystal [mW] (attenuated for alignment)", gt=0, le=1000)
+    ageing_percent_per_year: float = spec(
+        0.0, doc="world: loss of pump power per year of mission [%/year], unknown to the on-board estimate (0: none; leo "
+                 "assumes 2 %/year, the order of SHG-pumped and diode lasers' output decline at constant current)", ge=0, le=100)
 
 
 @dataclass(frozen=True)
@@ -64,6 +68,10 @@ class DetectorConfig:
     dark_count_rate_hz: float = spec(500.0, doc="dark count rate [1/s]", ge=0, le=1e7)
     background_rate_hz: float = spec(100.0, doc="stray light / pump leakage count rate [1/s]", ge=0, le=1e7)
     dead_time_us: float = spec(5.0, doc="non-paralysable dead time [us]", ge=0, le=1e4)
+    efficiency_change_percent_per_year: float = spec(
+        0.0, doc="world: relative change of the detection efficiency per year of mission [%/year] (negative: it falls), "
+                 "unknown to the on-board estimate (leo assumes -1 %/year: radiation damage of the avalanche diode)",
+        ge=-100, le=100)
 
 
 @dataclass(frozen=True)
@@ -118,9 +126,47 @@ class StageConfig:
 
 
 @dataclass(frozen=True)
+class TiltConfig:
+    """World: the angle between the focused beam and the output fibre's mode (no controller models it).
+
+    Tilt lowers the peak coupling (Joyce & DeLoach 1984; :func:`mission.source.coupling.tilt_overlap`)
+    and the XYZ stage cannot undo it. Defaults 0: the paper's ideal bench. Assumptions of leo and
+    mismatch_strong: ``design/onboard_knowledge.md``.
+    """
+
+    static_mrad: tuple[float, float] = spec((0.0, 0.0), doc="tilt left after assembly, about x and y [mrad]",
+                                            ge=-50, le=50)
+    bending_urad_per_K: tuple[float, float] = spec(
+        (0.0, 0.0), doc="tilt per kelvin of bench temperature away from thermal.bench.reference_C, about x and y: the "
+                        "bench bending (bimetal-like) with temperature [urad/K]", ge=-1e4, le=1e4)
+    knock_lever_arm_mm: float | None = spec(
+        None, doc="a displacement d of the mount (creep and knocks) also tilts the fibre by d / this lever arm "
+                  "[mm]; null = knocks do not tilt", gt=0, le=1e4)
+
+
+@dataclass(frozen=True)
+class AberrationConfig:
+    """World: the coupling lens's aberrations, in waves at the beam's 1/e^2 radius in the lens.
+
+    The focal field is then not the Gaussian every controller's model assumes; its overlap with the
+    output mode is computed numerically and tabulated
+    (:class:`mission.source.coupling.AberrationTable`). Defaults 0: the paper's ideal bench.
+    """
+
+    spherical_waves: float = spec(0.0, doc="primary spherical aberration W040 [waves] (lambda/14 rms is Marechal's "
+                                           "'diffraction limited')", ge=-2, le=2)
+    astigmatism_waves: float = spec(0.0, doc="astigmatism W22 (ux^2 - uy^2) [waves]", ge=-2, le=2)
+    focus_shift_um_per_K: float = spec(
+        0.0, doc="axial shift of the lens's focus per kelvin of bench temperature away from thermal.bench.reference_C "
+                 "(thermo-optic change of the lens) [um/K]", ge=-1e3, le=1e3)
+
+
+@dataclass(frozen=True)
 class BenchConfig:
     """The fibre-to-fibre coupling bench (paper, Methods: input fibre actuated in Z and XY)."""
 
     input_fibre: FocuserConfig = spec(doc="the actuated input fibre's focuser", factory=FocuserConfig)
     output_fibre: FocuserConfig = spec(doc="the fixed output fibre's focuser", factory=FocuserConfig)
     stage: StageConfig = spec(doc="the input fibre's stage", factory=StageConfig)
+    tilt: TiltConfig = spec(doc="world: beam-to-fibre tilt (static, bending with temperature, knocks)", factory=TiltConfig)
+    aberration: AberrationConfig = spec(doc="world: the coupling lens's aberrations", factory=AberrationConfig)

@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from .bench import Bench, Stage
 from .config import BenchConfig, FocuserConfig, SourceConfig
-from .coupling import Coupling, FocusedMode
+from .coupling import Coupling, FocusedMode, WorldCoupling
 from .crystal import Crystal
 from .detector import Detector
 
@@ -28,6 +28,11 @@ class SourceModel:
         stage: the input fibre's stage.
         pair_rate_per_mW_hz: photons per second per mW entering the fibre mode at peak brightness.
         pump_power_mW: pump power [mW].
+        world: the true coupling (tilt and aberration) of the scenario's bench; ``coupling`` is the
+            ideal Gaussian design every controller's model uses.
+        bench_config: the scenario's bench section (tilt, aberration: the world's state laws).
+        pump_ageing_per_s, detector_change_per_s: the world's slow drifts of the pump power and of
+            the detection efficiency, as relative rates [1/s] (unknown to the on-board estimate).
     """
 
     crystal: Crystal
@@ -36,6 +41,10 @@ class SourceModel:
     stage: Stage
     pair_rate_per_mW_hz: float
     pump_power_mW: float
+    world: WorldCoupling | None = None
+    bench_config: BenchConfig | None = field(default=None, compare=False)
+    pump_ageing_per_s: float = 0.0
+    detector_change_per_s: float = 0.0
 
     @classmethod
     def from_config(cls, source: SourceConfig, bench: BenchConfig) -> SourceModel:
@@ -58,7 +67,46 @@ class SourceModel:
         detector = Detector(d.efficiency, d.dark_count_rate_hz, d.background_rate_hz, d.dead_time_us * 1e-6)
         s = bench.stage
         stage = Stage(s.r_max_um, s.z_min_um, s.z_max_um, s.speed_um_per_s, s.settle_s)
-        return cls(crystal, coupling, detector, stage, source.pair_rate_per_mW_hz, source.pump.power_mW)
+        ab = bench.aberration
+        world = WorldCoupling(coupling, ab.spherical_waves, ab.astigmatism_waves)
+        year_s = 365.25 * 86400.0
+        return cls(crystal, coupling, detector, stage, source.pair_rate_per_mW_hz, source.pump.power_mW, world, bench,
+                   -source.pump.ageing_percent_per_year / 100.0 / year_s,
+                   d.efficiency_change_percent_per_year / 100.0 / year_s)
+
+    def world_rate_factor(self, t_s: float) -> float:
+        """The world's drift of the registered signal by mission time ``t_s``: pump ageing x detector change (linear)."""
+        return max(0.0, 1.0 + self.pump_ageing_per_s * t_s) * max(0.0, 1.0 + self.detector_change_per_s * t_s)
+
+    def tilt_rad(self, bench_C: float, reference_C: float, mount_um=(0.0, 0.0, 0.0)) -> tuple[float, float]:
+        """The beam-to-fibre tilt [rad]: static + bending with the bench temperature + the mount's displacement / lever arm."""
+        if self.bench_config is None:
+            return 0.0, 0.0
+        t = self.bench_config.tilt
+        d = bench_C - reference_C
+        tx = t.static_mrad[0] * 1e-3 + t.bending_urad_per_K[0] * 1e-6 * d
+        ty = t.static_mrad[1] * 1e-3 + t.bending_urad_per_K[1] * 1e-6 * d
+        if t.knock_lever_arm_mm is not None:
+            arm_um = t.knock_lever_arm_mm * 1e3
+            tx += float(mount_um[1]) / arm_um  # a displacement along y turns the fibre about x
+            ty += float(mount_um[0]) / arm_um
+        return tx, ty
+
+    def focus_shift_um(self, bench_C: float, reference_C: float) -> float:
+        """The lens's axial focus shift with the bench temperature [um] (moves the optimum along z)."""
+        if self.bench_config is None:
+            return 0.0
+        return self.bench_config.aberration.focus_shift_um_per_K * (bench_C - reference_C)
+
+    @property
+    def mismatched(self) -> bool:
+        """Whether the scenario's bench differs from the ideal Gaussian one (tilt, aberration or focus shift)."""
+        b = self.bench_config
+        if b is None:
+            return False
+        t, a = b.tilt, b.aberration
+        return bool(any(t.static_mrad) or any(t.bending_urad_per_K) or t.knock_lever_arm_mm is not None
+                    or a.spherical_waves or a.astigmatism_waves or a.focus_shift_um_per_K)
 
     def photon_rate_hz(self, temperature_C):
         """Photons per second entering the input fibre's mode at crystal temperature ``temperature_C``."""
@@ -73,9 +121,17 @@ class SourceModel:
         t = benchmark.crystal_temperature_C
         return self.crystal.peak_brightness_temperature_C() if t is None else t
 
-    def bench(self, temperature_C: float) -> Bench:
-        """A fresh bench with the source at ``temperature_C`` and the stage at the nominal optimum."""
+    def bench(self, temperature_C: float, world: bool = False) -> Bench:
+        """A fresh bench with the source at ``temperature_C`` and the stage at the nominal optimum.
+
+        ``world``: the scenario's true coupling (tilt, aberration; the stage at its optimum, as aligned
+        on the ground); otherwise the ideal Gaussian bench (the paper's). A bench without any
+        mismatch is the Gaussian one either way (the same numbers).
+        """
         rate = float(self.photon_rate_hz(temperature_C))
-        bench = Bench(self.coupling, self.detector, self.stage, rate)
-        bench.position = (0.0, 0.0, self.coupling.optimum_z_um)
+        use_world = world and self.mismatched
+        bench = Bench(self.coupling, self.detector, self.stage, rate, world=self.world if use_world else None)
+        if use_world and self.bench_config is not None:
+            bench.tilt_rad = (self.bench_config.tilt.static_mrad[0] * 1e-3, self.bench_config.tilt.static_mrad[1] * 1e-3)
+        bench.position = (0.0, 0.0, bench.z0_um)
         return bench
