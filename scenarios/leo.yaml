@@ -18,6 +18,7 @@ source:
   pump:
     wavelength_nm: 775.0       # paper
     power_mW: 0.2
+    ageing_percent_per_year: 2.0   # world: pump output decline, unknown on board (assumption)
   pair_rate_per_mW_hz: 1.0e+6
   detector:
     part: free-running InGaAs SPAD, ID Qube NIR FR class (typical)
@@ -25,6 +26,7 @@ source:
     dark_count_rate_hz: 500
     background_rate_hz: 100
     dead_time_us: 5
+    efficiency_change_percent_per_year: -1.0   # world: radiation damage of the SPAD (assumption)
 
 bench:
   input_fibre:                 # SMF-28 (MFD 10.4 um at 1550 nm) behind a 260 um micro-lens
@@ -41,6 +43,16 @@ bench:
     z_max_um: 4000
     speed_um_per_s: 50
     settle_s: 0.5
+  # The world's coupling, richer than every controller's Gaussian model (issue 22; assumptions and
+  # their sources: design/onboard_knowledge.md). Realistic, small: together < 1 % of the peak.
+  tilt:
+    static_mrad: [0.5, 0.0]        # residual pointing after assembly (bonded collimator class: <= 1 mrad)
+    bending_urad_per_K: [10, 5]    # bench bending with temperature (bimetal-like, Al bench)
+    knock_lever_arm_mm: 50         # a mount displacement d tilts the fibre by d / 50 mm
+  aberration:
+    spherical_waves: 0.02          # lambda/50 at the beam's 1/e^2 radius: a diffraction-limited micro-lens
+    astigmatism_waves: 0.01
+    focus_shift_um_per_K: 0.05     # thermo-optic focal shift of the lens, imaged to the waist
 
 mission:
   orbits: 75                 # five days (94.5 min period): one day hides how controllers wear over days
@@ -96,3 +108,12 @@ schedule:
   max_window_s: 1800
   max_alignment_s_per_orbit: 2400
   pass_guard_s: 120
+
+# What the flight software knows (issue 22): the peak-rate estimate starts at the true aligned
+# rate (bias 0) from a ground calibration whose temperature axis is 0.02 K off; the noise rate is
+# a 30 s shutter count; the local-peak rule (900 s without progress) bounds a wrong estimate.
+onboard:
+  peak_rate_bias: 0.0
+  calibration_temperature_error_C: 0.02
+  noise_gate_s: 30
+  local_peak_stall_s: 900

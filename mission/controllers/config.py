@@ -263,5 +263,9 @@ class OnboardConfig:
                                                 "of the estimate", gt=0, lt=1)
     local_peak_min_counts: int = spec(1000, doc="the local-peak rule: readings with fewer counts do not count as a best "
                                                 "(3 % shot noise at 1000)", ge=1)
-    local_peak_floor: float = spec(0.5, doc="the local-peak rule: a confirmed best below this share of the estimate is "
-                                            "not accepted (the fibre is lost, not the estimate wrong)", gt=0, le=1)
+    local_peak_confirm_counts: int = spec(100_000, doc="the local-peak rule: counts of the referee's confirmation at the "
+                                                       "best point, which becomes the estimate (0.3 % shot noise: ~5 s "
+                                                       "at the leo peak)", ge=1)
+    local_peak_floor: float = spec(0.8, doc="the local-peak rule: a confirmed best below this share of the estimate is "
+                                            "not accepted (the fibre is more likely lost than the estimate 20 % wrong)",
+                                   gt=0, le=1)

@@ -26,7 +26,9 @@ from typing import Any
 
 import numpy as np
 
-from ..source.bench import Bench
+import math
+
+from ..source.bench import Bench, cartesian, cylindrical
 from .base import AlignTask, Controller, Measure, MoveTo, Reading, Request
 from .onboard import LocalPeakRule
 
@@ -134,8 +136,9 @@ class Episode:
             try:
                 self._pending = self._next()
             except StopIteration:
-                self._finish()
-                return 0.0
+                if self.task.local_peak is None or self._best_at is None:
+                    self._finish()
+                return 0.0  # (with the local-peak rule, step() still confirms the best point)
         return float(self._pending.integration_s) if isinstance(self._pending, Measure) else 0.0
 
     def step(self) -> float:
@@ -148,8 +151,7 @@ class Episode:
             try:
                 request = self._next()
             except StopIteration:
-                self._finish()
-                return 0.0
+                return self._gave_up()
         res = self.result
         if isinstance(request, MoveTo):
             dt = self.bench.move_to(request.r_um, request.theta_rad, request.z_um)
@@ -222,13 +224,27 @@ class Episode:
 
     _confirmed_rate: float | None = None
 
+    def _gave_up(self) -> float:
+        """The controller stopped short of the target: under the local-peak rule its best point is confirmed
+        (its own "I cannot do better" is the evidence a stall is); returns the time that took [s]."""
+        dt = 0.0
+        if self.task.local_peak is not None and self._best_at is not None:
+            accepted, dt = self._confirm_best(self.clock_s)
+            self.clock_s += dt
+            if accepted:
+                self.result.aligned = self.result.local_peak = True
+                self.result.time_to_align_s = self.clock_s
+                self.result.confirmed_rate_hz = self._confirmed_rate
+        self._finish()
+        return dt
+
     def _local_peak(self, reading: Reading, dt: float) -> tuple[bool, float]:
         """The local-peak rule after a reading that missed the target: ``(accepted, time the referee took)``.
 
         A reading of at least ``min_counts`` counts that beats the best by ``progress_fraction`` of
         the estimate is progress. After ``stall_s`` of the controller's work without progress the
-        referee moves the stage back to the best point, counts ``success_min_counts`` there (at
-        least 10 000 counts' worth at the best rate) and accepts when that count reaches
+        referee moves the stage back to the best point, counts ``confirm_counts`` there (their
+        worth at the best rate: 0.3 % shot noise at 10^5) and accepts when that count reaches
         ``floor_fraction`` of the estimate; otherwise it returns the stage to where the controller
         left it and the controller goes on (the stall clock restarts).
         """
@@ -243,24 +259,65 @@ class Episode:
         if self._best_at is None or now - self._progress_s < rule.stall_s:
             return False, 0.0
         self._progress_s = now  # one confirmation per stall
+        return self._confirm_best(now)
+
+    def _confirm_best(self, now: float) -> tuple[bool, float]:
+        """The referee at the best point: ``(accepted, time it took)`` (see :meth:`_local_peak`).
+
+        A *confirmed local peak*: ``confirm_counts`` at the best point reach ``floor_fraction`` of the
+        estimate, and none of its six neighbours (``+/- lateral_step_um`` along x and y,
+        ``+/- axial_step_um`` along z; ``neighbour_counts`` each) is better by three standard
+        deviations of the two rates' Poisson difference. A point off the peak by 15 % of the coupling
+        has a neighbour ~15 % better; at the peak each neighbour is ~10 % worse (the steps are a
+        quarter of the design coupling's 1/e^2 radius and half its Rayleigh range). Whatever the
+        verdict, a rejected point sends the stage back to where the controller left it.
+        """
+        rule, task, res = self.task.local_peak, self.task, self.result
+        assert rule is not None and self._best_at is not None
         here = self.bench.position
-        extra = self.bench.move_to(*self._best_at)
-        res.moves += 1
-        res.move_s += extra
-        gate = max(task.success_min_counts, rule.min_counts) / max(self._best_rate, 1e-9)
-        counts, t_count = self.bench.measure(self.rng, gate)
-        res.measurements += 1
-        res.measure_s += t_count
-        extra += t_count
-        rate = counts / t_count
-        if rate >= rule.floor_fraction * task.max_rate_hz and now + extra <= task.time_limit_s:
+        spent = 0.0
+
+        def count_at(position, counts_wanted: int) -> tuple[int, float]:
+            nonlocal spent
+            dt = self.bench.move_to(*position)
+            res.moves += 1
+            res.move_s += dt
+            gate = counts_wanted / max(self._best_rate, 1e-9)
+            n, t = self.bench.measure(self.rng, gate)
+            res.measurements += 1
+            res.measure_s += t
+            spent += dt + t
+            return int(n), float(t)
+
+        n0, t0 = count_at(self._best_at, max(rule.confirm_counts, rule.min_counts))
+        rate = n0 / t0
+        accepted = rate >= rule.floor_fraction * task.max_rate_hz
+        if accepted and (rule.lateral_step_um > 0 or rule.axial_step_um > 0):
+            r, th, z = self._best_at
+            x, y = cartesian(r, th)
+            for dx, dy, dz in ((rule.lateral_step_um, 0.0, 0.0), (-rule.lateral_step_um, 0.0, 0.0),
+                               (0.0, rule.lateral_step_um, 0.0), (0.0, -rule.lateral_step_um, 0.0),
+                               (0.0, 0.0, rule.axial_step_um), (0.0, 0.0, -rule.axial_step_um)):
+                if dx == dy == dz == 0.0:
+                    continue
+                nr, nth = cylindrical(x + dx, y + dy)
+                n1, t1 = count_at((nr, nth, z + dz), rule.neighbour_counts)
+                # W = (r1 - r0) / sqrt(r1 / t1 + r0 / t0): Poisson rates' difference in standard deviations.
+                r1 = n1 / t1
+                if (r1 - rate) / math.sqrt(max(r1 / t1 + rate / t0, 1e-12)) > 3.0:
+                    accepted = False
+                    break
+        if accepted and now + spent <= task.time_limit_s:
+            dt = self.bench.move_to(*self._best_at)  # back onto the peak
+            res.moves += 1
+            res.move_s += dt
             self._confirmed_rate = rate
-            return True, extra
+            return True, spent + dt
         self._best_rate = rate  # the confirmed value replaces the (noise-selected) best reading
         back = self.bench.move_to(*here)
         res.moves += 1
         res.move_s += back
-        return False, extra + back
+        return False, spent + back
 
     def controller_record(self) -> dict:
         """The controller's own fields of this attempt's record (its ``episode_record()``, if it has one)."""
@@ -290,7 +347,7 @@ def run_trial(controller: Controller, bench: Bench, task: AlignTask, rng: np.ran
     result is that bound, which needs no random numbers.
     """
     bound = getattr(controller, "bound_trial", None)
-    if bound is not None:
+    if bound is not None and bench.world is None:  # (the bound's closed form is the Gaussian bench's: on the world's, the oracle runs)
         return bound(bench, task)
     episode = Episode(controller, bench, task, rng, record_trace)
     while not episode.done:

@@ -48,19 +48,43 @@ class LocalPeakRule:
         stall_s: controller time without progress after which the best point is confirmed [s].
         progress_fraction: progress = a reading beats the best by this share of the estimate.
         min_counts: readings with fewer counts do not count as a best.
+        confirm_counts: counts of the referee's confirmation at the best point.
         floor_fraction: a confirmed best below this share of the estimate is not accepted.
+        lateral_step_um, axial_step_um: the neighbours the referee compares the best point with
+            (0: none), from the optics' design (:meth:`steps_for`).
+        neighbour_counts: counts at each neighbour.
     """
 
     stall_s: float
     progress_fraction: float = 0.01
     min_counts: int = 1000
-    floor_fraction: float = 0.5
+    confirm_counts: int = 100_000
+    floor_fraction: float = 0.8
+    lateral_step_um: float = 0.0
+    axial_step_um: float = 0.0
+    neighbour_counts: int = 10_000
+
+    @staticmethod
+    def steps_for(lateral_radius_um: float, rayleigh_um: float) -> tuple[float, float]:
+        """The neighbour steps from the design coupling: a quarter of its 1/e^2 lateral radius, half its Rayleigh range."""
+        return 0.25 * lateral_radius_um, 0.5 * rayleigh_um
 
     @classmethod
-    def from_config(cls, cfg: OnboardConfig) -> LocalPeakRule | None:
+    def from_config(cls, cfg: OnboardConfig, lateral_radius_um: float = 0.0, rayleigh_um: float = 0.0
+                    ) -> LocalPeakRule | None:
+        """The rule of an ``onboard`` section (None when ``local_peak_stall_s`` is null), with the design's neighbour steps."""
         if cfg.local_peak_stall_s is None:
             return None
-        return cls(cfg.local_peak_stall_s, cfg.local_peak_progress, cfg.local_peak_min_counts, cfg.local_peak_floor)
+        lat, ax = cls.steps_for(lateral_radius_um, rayleigh_um)
+        return cls(cfg.local_peak_stall_s, cfg.local_peak_progress, cfg.local_peak_min_counts,
+                   cfg.local_peak_confirm_counts, cfg.local_peak_floor, lat, ax)
+
+    @classmethod
+    def for_source(cls, cfg: OnboardConfig, coupling) -> LocalPeakRule | None:
+        """:meth:`from_config` with the steps of a design :class:`~mission.source.coupling.Coupling` (what is known on board)."""
+        w1, w2 = coupling.waists_um
+        lam = coupling.wavelength_nm * 1e-3 / coupling.medium_index
+        return cls.from_config(cfg, coupling.lateral_tolerance_um(), math.pi * 0.5 * (w1 * w1 + w2 * w2) / lam)
 
 
 def _g(true_hz: float, tau_s: float) -> float:

@@ -1,7 +1,8 @@
 """Monitoring and recalibration as SimPy processes.
 
 The monitor counts for a short gate every ``monitor.interval_s`` and compares the rate with
-what the crystal temperature predicts at perfect alignment; after ``confirmations`` low
+the on-board estimate of the rate at perfect alignment (:class:`~mission.controllers.onboard.OnboardEstimate`:
+a ground calibration scaled by the last confirmed peak; never the simulator's truth); after ``confirmations`` low
 counts in a row it asks for a recalibration. The scheduler grants a window only within the
 budgets (state of charge, window length, alignment time per orbit, no alignment during or
 just before a ground pass) and closes it early if the charge falls to the floor; inside the window the controller runs as a SimPy process
@@ -14,6 +15,12 @@ ground pass (each stretch of passes, overlapping ones merged) and, if the rate i
 ``prepass_fraction`` of the prediction, asks for a recalibration at once: its windows obey
 the same budgets (they end ``pass_guard_s`` before the pass), so the source is at its peak
 when the key is made. The count draws from its own stream (``prepass``).
+
+What the controller is told (:meth:`Recalibrator._task`) is the satellite's knowledge only: the
+estimate, the noise rate a shutter count measured at the request, Z0, the stage; the true
+optimum is given to a controller that ``reads_truth`` (the oracle) alone. Every episode runs
+under the same local-peak rule (``onboard.local_peak_*``), and its outcome updates the estimate
+(:meth:`~mission.controllers.onboard.OnboardEstimate.confirm`; recorded per recalibration).
 """
 
 from __future__ import annotations
@@ -24,7 +31,12 @@ import numpy as np
 
 from ..controllers.base import AlignTask
 from ..controllers.drive import Episode, task_for
+from ..controllers.onboard import LocalPeakRule, OnboardEstimate
+from ..streams import stream
 from .satellite import Satellite
+
+#: The named random stream of the shutter's dark counts (the on-board noise measurement).
+SHUTTER = "shutter"
 
 __all__ = ["Recalibrator"]
 
@@ -54,10 +66,27 @@ class Recalibrator:
         self.requested = self.env.event()
         self._open: dict | None = None
         self.prepass_rng = self.monitor_rng if prepass_rng is None else prepass_rng
+        # The flight software's knowledge: the estimate starts at (1 + bias) x the true aligned rate.
+        ob = sat.scenario.onboard
+        self.onboard_cfg = ob
+        crystal, shift = sat.model.crystal, ob.calibration_temperature_error_C
+        self.shutter_rng = stream(sat.seed, SHUTTER)
+        self.onboard = OnboardEstimate.start(ob, lambda t: crystal.brightness_rel_scalar(t - shift),
+                                             sat.model.detector.dead_time_s, sat.true_max_rate_hz(),
+                                             sat.thermal.state.oven_C, self._shutter_counts(), ob.noise_gate_s)
+        self.local_peak = LocalPeakRule.for_source(ob, sat.model.coupling)  # the design's optics: known on board
         self.env.process(self.monitor())
         self.env.process(self.scheduler())
         if self.sched.prepass_check:
             self.env.process(self.prepass())
+
+    def _shutter_counts(self) -> int:
+        """Dark + background counts of one shutter gate (the detector sees no signal; the truth is only the world's)."""
+        return int(self.shutter_rng.poisson(float(self.sat.bench.detector.rate(0.0)) * self.onboard_cfg.noise_gate_s))
+
+    def predicted_max_rate_hz(self) -> float:
+        """The on-board estimate of the count rate at perfect alignment, at the crystal temperature the oven reads [1/s]."""
+        return self.onboard.max_rate_hz(self.sat.thermal.state.oven_C)
 
     def orbit_number(self, t_s: float | None = None) -> int:
         return int((self.env.now if t_s is None else t_s) // self.sat.orbit.period_s)
@@ -74,7 +103,7 @@ class Recalibrator:
                 continue
             self.sat.sync()
             counts, dt = self.sat.bench.measure(self.monitor_rng, self.mon.gate_s)
-            predicted = self.sat.predicted_max_rate_hz()
+            predicted = self.predicted_max_rate_hz()
             low = low + 1 if counts / dt < self.mon.trigger_fraction * predicted else 0
             if low >= self.mon.confirmations:
                 low = 0
@@ -99,7 +128,7 @@ class Recalibrator:
                 continue
             self.sat.sync()
             counts, dt = self.sat.bench.measure(self.prepass_rng, self.mon.gate_s)
-            if counts / dt < s.prepass_fraction * self.sat.predicted_max_rate_hz():
+            if counts / dt < s.prepass_fraction * self.predicted_max_rate_hz():
                 self.sat.mode = "waiting"
                 self.requested.succeed("pre-pass")
                 self.requested = self.env.event()
@@ -131,19 +160,23 @@ class Recalibrator:
         """What the controller may know now; the mission's own success rule (``schedule.alignment_target``)."""
         sc = self.sat.scenario
         rule = dataclasses.replace(sc.benchmark, success_fraction=sc.schedule.alignment_target)
-        return task_for(self.sat.bench, rule, self.sat.predicted_max_rate_hz())
+        return task_for(self.sat.bench, rule, self.predicted_max_rate_hz(), self.onboard.noise_rate_hz,
+                        controller=self.controller, local_peak=self.local_peak)
 
     def recalibrate(self, trigger: str):
         """One recalibration: possibly several windows, one controller episode."""
         sat = self.sat
         power_W = sat.scenario.power.alignment_power_W
         sat.sync()
+        self.onboard.measure_noise(self._shutter_counts(), self.onboard_cfg.noise_gate_s)  # while it waits for a window
+        estimate_hz = self.predicted_max_rate_hz()
         episode = Episode(self.controller, sat.bench, self._task(), self.rng)
         self._open = rec = {
             "controller": self.controller.name, "orbit": self.orbit_number(), "start_s": float(self.env.now),
             "trigger": trigger, "windows": 0, "energy_Wh": 0.0, "episode": episode,
             "start_efficiency": sat.bench.efficiency(), "start_oven_C": sat.thermal.state.oven_C,
             "start_soc": sat.battery.soc, "start_offset_um": float(np.hypot(*sat.bench.optimum_offset_um[:2])),
+            "estimate_hz": estimate_hz, "noise_estimate_hz": self.onboard.noise_rate_hz,
         }
         while not episode.done and self.env.now < sat.duration_s:
             allowed = self.window_allowed_s()
@@ -153,8 +186,10 @@ class Recalibrator:
                 continue
             rec["windows"] += 1
             sat.mode = "aligning"  # (takes the steps up to now: the task below reads the bench as it is)
-            # Where the optimum is now (the oracle's truth); c_max is updated before each step below.
-            episode.task = dataclasses.replace(episode.task, truth=sat.bench.optimum_position())
+            # Where the optimum is now: the oracle's truth, and no other controller's; c_max is updated
+            # before each step below.
+            if getattr(self.controller, "reads_truth", False):
+                episode.task = dataclasses.replace(episode.task, truth=sat.bench.optimum_position())
             t_open = float(self.env.now)
             orbit = self.orbit_number()
             # The window closes early if the charge falls to the floor while it runs.
@@ -168,7 +203,7 @@ class Recalibrator:
                     break
                 # The crystal moves between windows and within one: the success rule (and a controller's
                 # first task) follows it.
-                rate = sat.predicted_max_rate_hz()
+                rate = self.predicted_max_rate_hz()
                 if rate != episode.task.max_rate_hz:
                     episode.task = dataclasses.replace(episode.task, max_rate_hz=rate)
                 dt = episode.step()  # on the bench as it is now (synced just above)
@@ -189,6 +224,10 @@ class Recalibrator:
         episode = rec.pop("episode")
         res = episode.result
         self.sat.sync()
+        oven_C = self.sat.thermal.state.oven_C
+        update = ""
+        if res.aligned and res.confirmed_rate_hz is not None:
+            update = self.onboard.confirm(res.confirmed_rate_hz, oven_C, res.local_peak)
         self.records.append({
             **{k: rec[k] for k in ("controller", "orbit", "start_s")}, "end_s": float(self.env.now),
             "trigger": rec["trigger"], "aligned": bool(res.aligned),
@@ -196,5 +235,10 @@ class Recalibrator:
             "windows": rec["windows"], "energy_Wh": rec["energy_Wh"], "moves": res.moves,
             "measurements": res.measurements, "final_efficiency": self.sat.bench.efficiency(),
             **{k: rec[k] for k in ("start_efficiency", "start_oven_C", "start_soc", "start_offset_um")},
+            # The on-board knowledge and the local-peak rule (issue 22); true_max_rate_hz is the world's,
+            # recorded for the reader, read by nothing on board.
+            "local_peak": bool(res.local_peak), "estimate_update": update, "estimate_hz": rec["estimate_hz"],
+            "estimate_after_hz": self.onboard.max_rate_hz(oven_C), "true_max_rate_hz": self.sat.true_max_rate_hz(),
+            "noise_estimate_hz": rec["noise_estimate_hz"],
             **episode.controller_record(),  # e.g. sac_mission's "fallback"
         })

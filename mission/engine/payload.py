@@ -41,12 +41,18 @@ class Payload:
     def __init__(self, model: SourceModel, thermal_bench: BenchNodeConfig, nominal_C: float, oven_C: float):
         self.model = model
         self.thermal_bench = thermal_bench
-        self.bench = model.bench(oven_C)
+        # The world's bench: tilt and aberration when the scenario has them (issue 22); the ideal
+        # Gaussian bench, with the same numbers as before, when it has none.
+        self.bench = model.bench(oven_C, world=True)
+        self.world = self.bench.world
         self.nominal_brightness = float(model.crystal.brightness_rel(nominal_C))
         self._brightness = model.crystal.brightness_rel_scalar
         self._efficiency = model.coupling.efficiency_scalar
-        self._peak = model.coupling.peak_efficiency
+        # Nominal = the bench as built and aligned on the ground (the world's peak at its static tilt).
+        self._peak = self.bench.peak_efficiency()
         self._rate_per_brightness = float(model.photon_rate_for_brightness(1.0))
+        self._drifts = model.pump_ageing_per_s != 0.0 or model.detector_change_per_s != 0.0
+        self.t_s = 0.0  # the time of the last step's state (the world's slow drifts)
         self.brightness = float(model.crystal.brightness_rel(oven_C))
         self.held = False  # whether the optimum rests on an end of the stage's travel
 
@@ -54,14 +60,25 @@ class Payload:
         """Pairs delivered into the fibre relative to nominal (the nominal temperature, perfect alignment)."""
         return brightness / self.nominal_brightness * efficiency / self._peak
 
-    def state(self, bench_C: float, oven_C: float, shock_um) -> BenchState:
+    def tilt_rad(self, bench_C: float, shock_um) -> tuple[float, float]:
+        """The beam-to-fibre tilt for this bench temperature and mount offset [rad] (0 on the ideal bench)."""
+        if self.world is None:
+            return 0.0, 0.0
+        return self.model.tilt_rad(bench_C, self.thermal_bench.reference_C, shock_um)
+
+    def state(self, bench_C: float, oven_C: float, shock_um, t_s: float | None = None) -> BenchState:
         """The bench's state for these temperatures and mount offset, with the fibre where it is now.
 
         The stage's travel is enforced: the optimum cannot leave what the stage reaches (end stops;
-        :attr:`held` records it).
+        :attr:`held` records it). On the world's bench the tilt (:meth:`tilt_rad`) and the lens's
+        focus shift enter too, and the source rate follows the pump's ageing and the detector's
+        change by ``t_s`` (default: the last step's time).
         """
         th = self.thermal_bench
         ex, ey, ez = fibre_offset_um(bench_C, th.reference_C, th.expansion_um_per_K)
+        world = self.world
+        if world is not None:
+            ez += self.model.focus_shift_um(bench_C, th.reference_C)
         offset = (ex + float(shock_um[0]), ey + float(shock_um[1]), ez + float(shock_um[2]))
         bench = self.bench
         st, z0 = bench.stage, bench.z0_um
@@ -73,13 +90,23 @@ class Payload:
             offset = (float(clamped[0]), float(clamped[1]), float(clamped[2]))
         bright = self._brightness(oven_C)
         rate = bright * self._rate_per_brightness
+        if self._drifts:
+            rate *= self.model.world_rate_factor(self.t_s if t_s is None else t_s)
         r, thet, z = bench.position
         x, y = r * math.cos(thet), r * math.sin(thet)
-        eff = self._efficiency(x - offset[0], y - offset[1], z - offset[2])
+        if world is None:
+            eff = self._efficiency(x - offset[0], y - offset[1], z - offset[2])
+        else:
+            tx, ty = self.tilt_rad(bench_C, shock_um)
+            eff = world.efficiency_scalar(x - offset[0], y - offset[1], z - offset[2], tx, ty)
         return offset, bright, rate, eff
 
-    def step(self, bench_C: float, oven_C: float, shock_um) -> BenchState:
-        """Move the bench to its state for these temperatures and mount offset; return that state."""
+    def step(self, bench_C: float, oven_C: float, shock_um, t_s: float | None = None) -> BenchState:
+        """Move the bench to its state for these temperatures and mount offset (at time ``t_s``); return that state."""
+        if t_s is not None:
+            self.t_s = t_s
         state = self.state(bench_C, oven_C, shock_um)
         self.bench.optimum_offset_um, self.brightness, self.bench.source_rate_hz = state[0], state[1], state[2]
+        if self.world is not None:
+            self.bench.tilt_rad = self.tilt_rad(bench_C, shock_um)
         return state

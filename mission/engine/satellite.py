@@ -167,8 +167,10 @@ class Satellite:
         self.sync()
         self.power.add_alignment_s(dt_s)
 
-    def predicted_max_rate_hz(self) -> float:
-        """The count rate at perfect alignment for the crystal temperature the oven reads [1/s]."""
+    def true_max_rate_hz(self) -> float:
+        """The world's count rate at perfect alignment now [1/s]: the truth, which no controller, monitor or
+        scheduler reads (the on-board estimate, :class:`~mission.controllers.onboard.OnboardEstimate`, starts
+        from it once: the ground calibration's outcome, with its bias)."""
         return self.bench.max_rate_hz
 
     # --- stepping -----------------------------------------------------------------------
@@ -203,7 +205,7 @@ class Satellite:
         self.recorder.book_energy(dt, self.heater_W, deficit, align_W)
         self.shock_um = self.mount.offset_at(t + dt)
         st = self.thermal.state
-        _, bright, rate, eff = self.payload.step(st.bench_C, st.oven_C, self.shock_um)
+        _, bright, rate, eff = self.payload.step(st.bench_C, st.oven_C, self.shock_um, t + dt)
         self.recorder.book(t, dt, self.payload.relative_pair_rate(bright, eff), rate * eff, self.payload.held)
         if self.recorder.due(t + dt):  # a sample carries the state and the time it holds at: the step's end
             self._sample(t + dt)
@@ -239,5 +241,5 @@ class Satellite:
         self.mount.knock(self.env.now, dxyz)
         self.shock_um = self.mount.offset_at(self.env.now)
         st = self.thermal.state
-        self.payload.step(st.bench_C, st.oven_C, self.shock_um)
+        self.payload.step(st.bench_C, st.oven_C, self.shock_um, float(self.env.now))
         self.recorder.vibration(self.env.now, name, dxyz)

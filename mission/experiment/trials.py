@@ -16,6 +16,7 @@ import pandas as pd
 
 from ..controllers.base import Controller
 from ..controllers.drive import run_trial, task_for
+from ..controllers.onboard import LocalPeakRule
 from ..controllers.registry import check_names, make_controller
 from ..parallel import map_unordered
 from ..source.model import SourceModel
@@ -28,7 +29,7 @@ __all__ = ["TRIAL_COLUMNS", "draw_start", "draw_trials", "trial_rng", "run_trial
 
 TRIAL_COLUMNS = ["controller", "trial", "start_r_um", "start_theta_rad", "start_z_um", "optimum_dx_um",
                  "optimum_dy_um", "optimum_dz_um", "aligned", "time_to_align_s", "final_efficiency",
-                 "measurements", "moves", "measure_s", "move_s", "elapsed_s"]
+                 "measurements", "moves", "measure_s", "move_s", "elapsed_s", "handed_over", "local_peak"]
 
 
 def _disc(rng: np.random.Generator, radius: float) -> tuple[float, float]:
@@ -73,19 +74,30 @@ def _run_rows(scenario: Scenario, controller: Controller, rows: Sequence[dict[st
     cfg = scenario.benchmark
     temp = model.benchmark_temperature_C(cfg)
     name = controller.name
+    ob = scenario.onboard
+    rule = LocalPeakRule.for_source(ob, model.coupling) if cfg.world else None
     out = []
     for row in rows:
-        bench = model.bench(temp)
+        bench = model.bench(temp, world=cfg.world)
         bench.optimum_offset_um = (row["optimum_dx_um"], row["optimum_dy_um"], row["optimum_dz_um"])
         start = (row["start_r_um"], row["start_theta_rad"], row["start_z_um"])
         bench.position = bench.stage.clip(*start)
-        task = task_for(bench, cfg)
+        if cfg.world:  # the satellite's knowledge: the biased estimate, a shutter count (the same for every controller)
+            shutter = trial_rng(seed, row["trial"], "shutter")
+            noise = shutter.poisson(float(bench.detector.rate(0.0)) * ob.noise_gate_s) / ob.noise_gate_s
+            task = task_for(bench, cfg, (1.0 + ob.peak_rate_bias) * bench.max_rate_hz, noise, controller=controller,
+                            local_peak=rule)
+        else:
+            task = task_for(bench, cfg)
         res = run_trial(controller, bench, task, trial_rng(seed, row["trial"], name))
+        handed = res.extra.get("fallback")
         out.append({
             "controller": name, **row, "aligned": res.aligned,
             "time_to_align_s": res.time_to_align_s if res.aligned else np.nan,
             "final_efficiency": res.final_efficiency, "measurements": res.measurements, "moves": res.moves,
             "measure_s": res.measure_s, "move_s": res.move_s, "elapsed_s": res.elapsed_s,
+            # Whether a policy handed the attempt on (sac_mission and its variants; empty for the others).
+            "handed_over": bool(handed) if handed is not None else None, "local_peak": bool(res.local_peak),
         })
     return out
 
@@ -108,7 +120,8 @@ def run_benchmark(scenario: Scenario, controllers: Sequence[str], trials: int, s
         progress: show a progress bar (True), none (False), or call this with chunks done.
     """
     names = check_names(controllers)
-    z0 = SourceModel.from_config(scenario.source, scenario.bench).coupling.optimum_z_um
+    model = SourceModel.from_config(scenario.source, scenario.bench)
+    z0 = model.bench(model.benchmark_temperature_C(scenario.benchmark), world=scenario.benchmark.world).z0_um
     starts = draw_trials(scenario.benchmark, z0, trials, seed).to_dict("records")
     size = max(1, min(50, trials // max(1, 4 * workers)))
     jobs = [(scenario, name, starts[i:i + size], seed) for name in names for i in range(0, trials, size)]
