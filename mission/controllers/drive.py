@@ -20,13 +20,12 @@ method), the shortest time any controller could need under this rule.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Generator
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-
-import math
 
 from ..source.bench import Bench, cartesian, cylindrical
 from .base import AlignTask, Controller, Measure, MoveTo, Reading, Request
@@ -248,7 +247,7 @@ class Episode:
         ``floor_fraction`` of the estimate; otherwise it returns the stage to where the controller
         left it and the controller goes on (the stall clock restarts).
         """
-        rule, task, res = self.task.local_peak, self.task, self.result
+        rule, task = self.task.local_peak, self.task
         assert rule is not None
         now = self.clock_s + dt
         if reading.counts >= rule.min_counts:

@@ -49,7 +49,8 @@ def test_no_alignment_during_ground_passes():
         sc = scenario_from_dict({"seed": 7, "mission": {"orbits": 3, "controllers": ["ha"], "timeline_step_s": 30.0},
                                  "disturbances": {"creep_lateral_sigma_um": 20.0, "relaxation_time_h": 2.0},  # frequent recalibrations
                                  "schedule": {"align_during_passes": allow, "pass_guard_s": 0.0 if allow else 120.0}})
-        tl = pd.DataFrame(run_mission(sc, "ha", seed=11, orbits=3, orbit=ORBIT).timeline)
+        # (seed 14: a mission whose recalibrations meet a pass; which seeds do is chance)
+        tl = pd.DataFrame(run_mission(sc, "ha", seed=14, orbits=3, orbit=ORBIT).timeline)
         assert (tl["mode"] == "aligning").sum() > 0 and tl.in_pass.sum() > 0
         return int((tl.in_pass & (tl["mode"] == "aligning")).sum())
 
@@ -125,7 +126,7 @@ def test_the_mission_aligns_to_its_own_target_above_the_uptime_threshold():
     sat = Satellite(simpy.Environment(), sc, orbit, SourceModel.from_config(sc.source, sc.bench), 1, orbit.period_s)
     recal = Recalibrator(sat, make_controller("oracle", sc), np.random.default_rng(0))
     task = recal._task()
-    assert task.success_fraction == 0.95 and task.target_rate_hz == pytest.approx(0.95 * sat.predicted_max_rate_hz())
+    assert task.success_fraction == 0.95 and task.target_rate_hz == pytest.approx(0.95 * recal.predicted_max_rate_hz())
     lower = sc.replace(**{"schedule.alignment_target": 0.9})
     # 30 orbits: with the 62.7-kJ/K structure (issue 20) the first 15 hold only 4 recalibrations, which
     # happened to give the same uptime for both targets
