@@ -467,7 +467,12 @@ class WorldCoupling:
             return -self.efficiency_scalar(float(p[0]), float(p[1]), z0 + float(p[2]) * zs, tilt_x_rad, tilt_y_rad)
 
         best = None
-        for start in ((0.0, 0.0, 0.0), (0.0, 0.0, 3.0), (0.0, 0.0, -3.0)):
+        if tilt_x_rad == 0.0 and tilt_y_rad == 0.0:  # the nominal optimum (once): three starts along z
+            starts = [(0.0, 0.0, 0.0), (0.0, 0.0, 3.0), (0.0, 0.0, -3.0)]
+        else:  # a tilt of a few mrad moves it little: one start from the nominal one
+            x0, y0, zn, _ = self.nominal_optimum
+            starts = [(x0, y0, (zn - z0) / zs)]
+        for start in starts:
             res = minimize(neg, np.array(start), method="Nelder-Mead",
                            options={"xatol": 1e-4, "fatol": 1e-12, "maxiter": 2000})
             if best is None or res.fun < best.fun:

@@ -102,3 +102,16 @@ def test_world_bench_is_the_scenario_bench_and_the_gaussian_one_without_mismatch
     assert world.efficiency() == pytest.approx(world.peak_efficiency(), abs=2e-3)  # aligned on the ground
     plain = SourceModel.from_config(SourceConfig(), BenchConfig())
     assert plain.bench(28.4, world=True).world is None  # no mismatch: the same bench as the paper's
+
+
+def test_the_payloads_fast_tilt_law_is_the_models():
+    from mission.engine.payload import Payload
+    from mission.scenario import load_scenario
+
+    sc = load_scenario("scenarios/mismatch_strong.yaml")
+    model = SourceModel.from_config(sc.source, sc.bench)
+    payload = Payload(model, sc.thermal.bench, 28.4, 28.4)
+    for bench_C, shock in [(20.0, (0.0, 0.0, 0.0)), (9.5, (12.0, -4.0, 300.0)), (31.0, (-3.0, 7.0, 0.0))]:
+        assert payload.tilt_rad(bench_C, shock) == pytest.approx(model.tilt_rad(bench_C, sc.thermal.bench.reference_C, shock),
+                                                                 abs=1e-15)
+    assert payload.tilt_rad(9.5, (0.0, 0.0, 0.0))[0] == pytest.approx(3e-3 + 150e-6 * 10.5)
