@@ -91,6 +91,7 @@ class TrialResult:
     extra: dict = field(default_factory=dict)
     local_peak: bool = False
     confirmed_rate_hz: float | None = None
+    confirmed_counts: int = 0
 
 
 class Episode:
@@ -172,7 +173,7 @@ class Episode:
                     self.clock_s += dt
                     res.aligned = True
                     res.time_to_align_s = self.clock_s
-                    res.confirmed_rate_hz = self._confirmed_rate
+                    res.confirmed_rate_hz, res.confirmed_counts = self._confirmed_rate, self._confirmed_counts
                     self._finish()
                     return dt
                 dt += extra
@@ -183,7 +184,7 @@ class Episode:
                     self.clock_s += dt
                     res.aligned = res.local_peak = True
                     res.time_to_align_s = self.clock_s
-                    res.confirmed_rate_hz = self._confirmed_rate
+                    res.confirmed_rate_hz, res.confirmed_counts = self._confirmed_rate, self._confirmed_counts
                     self._finish()
                     return dt
         else:
@@ -208,20 +209,21 @@ class Episode:
         """The referee's confirmation of a short reading: ``(confirmed, time it took)``."""
         need = self.task.success_min_counts
         if reading.counts >= need:
-            self._confirmed_rate = reading.rate_hz
+            self._confirmed_rate, self._confirmed_counts = reading.rate_hz, int(reading.counts)
             return True, 0.0
         if reading.position == self._refuted_at:
             return False, 0.0  # one confirmation per position: no fishing with repeated short gates
         gate = need / self.task.target_rate_hz
         counts, dt = self.bench.measure(self.rng, gate)
         self.result.measure_s += dt
-        self._confirmed_rate = counts / dt
+        self._confirmed_rate, self._confirmed_counts = counts / dt, int(counts)
         confirmed = counts / dt >= self.task.target_rate_hz
         if not confirmed:
             self._refuted_at = reading.position
         return confirmed, dt
 
     _confirmed_rate: float | None = None
+    _confirmed_counts: int = 0
 
     def _gave_up(self) -> float:
         """The controller stopped short of the target: under the local-peak rule its best point is confirmed
@@ -233,7 +235,7 @@ class Episode:
             if accepted:
                 self.result.aligned = self.result.local_peak = True
                 self.result.time_to_align_s = self.clock_s
-                self.result.confirmed_rate_hz = self._confirmed_rate
+                self.result.confirmed_rate_hz, self.result.confirmed_counts = self._confirmed_rate, self._confirmed_counts
         self._finish()
         return dt
 
@@ -264,12 +266,12 @@ class Episode:
         """The referee at the best point: ``(accepted, time it took)`` (see :meth:`_local_peak`).
 
         A *confirmed local peak*: ``confirm_counts`` at the best point reach ``floor_fraction`` of the
-        estimate, and none of its six neighbours (``+/- lateral_step_um`` along x and y,
-        ``+/- axial_step_um`` along z; ``neighbour_counts`` each) is better by three standard
-        deviations of the two rates' Poisson difference. A point off the peak by 15 % of the coupling
-        has a neighbour ~15 % better; at the peak each neighbour is ~10 % worse (the steps are a
-        quarter of the design coupling's 1/e^2 radius and half its Rayleigh range). Whatever the
-        verdict, a rejected point sends the stage back to where the controller left it.
+        estimate, and none of its ten neighbours (eight at ``lateral_step_um`` around it, 45 deg apart,
+        and ``+/- axial_step_um`` along z; ``neighbour_counts`` each) is better by three standard
+        deviations of the two rates' Poisson difference. A point off the peak by 7 % of the coupling
+        has a neighbour >= 5 % better, in any direction (within 22.5 deg of one); at the peak every
+        neighbour is ~10 % worse (the steps are a quarter of the design coupling's 1/e^2 radius and
+        half its Rayleigh range). A rejected point sends the stage back to where the controller left it.
         """
         rule, task, res = self.task.local_peak, self.task, self.result
         assert rule is not None and self._best_at is not None
@@ -294,11 +296,11 @@ class Episode:
         if accepted and (rule.lateral_step_um > 0 or rule.axial_step_um > 0):
             r, th, z = self._best_at
             x, y = cartesian(r, th)
-            for dx, dy, dz in ((rule.lateral_step_um, 0.0, 0.0), (-rule.lateral_step_um, 0.0, 0.0),
-                               (0.0, rule.lateral_step_um, 0.0), (0.0, -rule.lateral_step_um, 0.0),
-                               (0.0, 0.0, rule.axial_step_um), (0.0, 0.0, -rule.axial_step_um)):
-                if dx == dy == dz == 0.0:
-                    continue
+            s = rule.lateral_step_um
+            around = [(s * math.cos(k * math.pi / 4), s * math.sin(k * math.pi / 4), 0.0) for k in range(8)] if s > 0 else []
+            if rule.axial_step_um > 0:
+                around += [(0.0, 0.0, rule.axial_step_um), (0.0, 0.0, -rule.axial_step_um)]
+            for dx, dy, dz in around:
                 nr, nth = cylindrical(x + dx, y + dy)
                 n1, t1 = count_at((nr, nth, z + dz), rule.neighbour_counts)
                 # W = (r1 - r0) / sqrt(r1 / t1 + r0 / t0): Poisson rates' difference in standard deviations.
@@ -310,7 +312,7 @@ class Episode:
             dt = self.bench.move_to(*self._best_at)  # back onto the peak
             res.moves += 1
             res.move_s += dt
-            self._confirmed_rate = rate
+            self._confirmed_rate, self._confirmed_counts = rate, n0
             return True, spent + dt
         self._best_rate = rate  # the confirmed value replaces the (noise-selected) best reading
         back = self.bench.move_to(*here)

@@ -22,8 +22,9 @@ move it.
 
 * a recalibration accepted at a confirmed local peak (:class:`LocalPeakRule`, applied by the
   driver): the estimate becomes the confirmed rate (``"local_peak"``);
-* a recalibration that succeeded with a confirmed rate above the estimate: the estimate rises to
-  it (``"raised"``; a too-low estimate is corrected only by a reading that beats it).
+* a recalibration that succeeded with a confirmed rate above the estimate by three standard
+  deviations of its count: the estimate rises to it (``"raised"``; a too-low estimate is
+  corrected only by a reading that beats it clearly).
 
 **Noise.** A shutter count of ``onboard.noise_gate_s``: ``n_hat = N / S``, error ``sqrt(N) / S``
 (Poisson).
@@ -149,16 +150,18 @@ class OnboardEstimate:
         signal = max(_g_inv(self.peak_rate_hz, tau) - n, 0.0)
         return _g(signal * float(self.calibration(temperature_C)) / self._cal_peak + n, tau)
 
-    def confirm(self, rate_hz: float, temperature_C: float, local_peak: bool) -> str:
-        """A recalibration ended aligned with a confirmed rate ``rate_hz`` at ``temperature_C``; returns the update made.
+    def confirm(self, rate_hz: float, temperature_C: float, local_peak: bool, counts: int = 0) -> str:
+        """A recalibration ended aligned with a confirmed rate ``rate_hz`` (of ``counts`` counts) at ``temperature_C``.
 
-        ``"local_peak"``: accepted at a confirmed local peak, the estimate becomes that rate;
-        ``"raised"``: a success above the estimate, which rises to it; ``""``: unchanged.
+        Returns the update made: ``"local_peak"``: accepted at a confirmed local peak, the estimate
+        becomes that rate; ``"raised"``: a success above the estimate by three standard deviations
+        of its count (``rate > c_max (1 + 3 / sqrt(counts))``: 3 % at 10^4 counts; a lucky reading at
+        the peak must not lift the estimate out of reach), which rises to it; ``""``: unchanged.
         """
         believed = self.max_rate_hz(temperature_C)
         if local_peak:
             kind = "local_peak"
-        elif rate_hz > believed:
+        elif counts > 0 and rate_hz > believed * (1.0 + 3.0 / math.sqrt(counts)):
             kind = "raised"
         else:
             return ""

@@ -227,7 +227,7 @@ class Recalibrator:
         oven_C = self.sat.thermal.state.oven_C
         update = ""
         if res.aligned and res.confirmed_rate_hz is not None:
-            update = self.onboard.confirm(res.confirmed_rate_hz, oven_C, res.local_peak)
+            update = self.onboard.confirm(res.confirmed_rate_hz, oven_C, res.local_peak, res.confirmed_counts)
         self.records.append({
             **{k: rec[k] for k in ("controller", "orbit", "start_s")}, "end_s": float(self.env.now),
             "trigger": rec["trigger"], "aligned": bool(res.aligned),

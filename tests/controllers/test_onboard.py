@@ -46,7 +46,8 @@ def test_estimate_updates_at_a_local_peak_and_rises_on_a_brighter_success():
     assert est.confirm(19500.0, 28.4, local_peak=False) == ""  # a success below the estimate teaches nothing
     assert est.confirm(18300.0, 28.4, local_peak=True) == "local_peak"
     assert est.max_rate_hz(28.4) == 18300.0
-    assert est.confirm(18900.0, 28.4, local_peak=False) == "raised"
+    assert est.confirm(18700.0, 28.4, local_peak=False, counts=10_000) == ""  # +2.2 %: within 3 sigma of 1e4 counts
+    assert est.confirm(18900.0, 28.4, local_peak=False, counts=10_000) == "raised"  # +3.3 %
     assert est.max_rate_hz(28.4) == 18900.0
     assert [u[0] for u in est.updates] == ["local_peak", "raised"]
 
@@ -79,18 +80,20 @@ def test_a_ten_percent_bias_is_recovered_in_one_alignment_by_the_local_peak_rule
     assert res.aligned and res.local_peak
     assert rule.stall_s <= res.time_to_align_s <= rule.stall_s + 120  # the stall, then the referee's checks
     est = OnboardEstimate(_flat, 5e-6, 1.1 * truth, 28.4, float(bench.detector.rate(0.0)))
-    est.confirm(res.confirmed_rate_hz, 28.4, res.local_peak)
+    est.confirm(res.confirmed_rate_hz, 28.4, res.local_peak, res.confirmed_counts)
     assert est.max_rate_hz(28.4) == pytest.approx(truth, rel=0.01)  # 1e5 counts: 0.3 % shot noise
     # Without the rule the same controller chases the target until the time limit.
     res = run_trial(_Stay(), bench, dataclasses.replace(task, local_peak=None), np.random.default_rng(1))
     assert not res.aligned
 
 
-def test_the_local_peak_rule_refuses_a_point_off_the_peak():
-    """A controller that gives up 12 um off the peak (coupling ~0.73): the neighbours are better, not accepted."""
+@pytest.mark.parametrize("theta", [0.0, 0.785398, 2.0])
+def test_the_local_peak_rule_refuses_a_point_off_the_peak(theta):
+    """A controller that gives up 6 um off the peak (coupling 0.93), in any direction: a neighbour is better, not accepted."""
     model, bench = _bench()
     truth = bench.max_rate_hz
-    bench.position = (12.0, 0.0, bench.z0_um)  # the optimum is on the axis
+    bench.position = (6.0, theta, bench.z0_um)  # the optimum is on the axis
+    assert 0.92 < bench.efficiency() < 0.94
 
     class GiveUp(Controller):
         name = "give_up"
@@ -99,7 +102,7 @@ def test_the_local_peak_rule_refuses_a_point_off_the_peak():
             yield Measure(2.0)
 
     rule = dataclasses.replace(LocalPeakRule.for_source(OnboardConfig(), model.coupling), floor_fraction=0.5)
-    task = task_for(bench, LEO.benchmark, truth, local_peak=rule, controller=GiveUp())
+    task = task_for(bench, LEO.benchmark, 1.2 * truth, local_peak=rule, controller=GiveUp())  # target out of reach
     res = run_trial(GiveUp(), bench, task, np.random.default_rng(2))
     assert not res.aligned and not res.local_peak
     bench.position = (0.5, 0.0, bench.z0_um)  # at the peak (the estimate 20 % high: no ordinary success): accepted
