@@ -32,3 +32,18 @@ def test_one_worker_equals_two_workers():
     pd.testing.assert_frame_equal(one.sort_values(key).reset_index(drop=True), two.sort_values(key).reset_index(drop=True))
     auc = auc_table(one).set_index("controller")
     assert auc.loc["oracle", "auc"] > auc.loc["ha", "auc"]  # the oracle is the floor of alignment time
+
+
+def test_trials_record_whether_the_policy_handed_over_and_the_world_benchmark_runs_on_the_true_bench():
+    """trials.csv: ``handed_over`` per trial for the policies (sac_mission hands over, its zero-policy control always
+    does, sac_alone gives the window back), empty for the others; benchmark.world uses the biased estimate."""
+    strong = load_scenario("scenarios/mismatch_strong.yaml")
+    t = run_benchmark(strong, ["ha", "sac_mission_zero", "sac_alone"], 3, seed=4, workers=1, progress=False)
+    assert t.loc[t.controller == "ha", "handed_over"].isna().all()
+    zero = t[t.controller == "sac_mission_zero"]
+    assert zero.handed_over.astype(bool).all()  # a policy that never moves always stalls and hands over
+    assert t.loc[t.controller == "sac_alone", "handed_over"].notna().all()
+    # The +10 % bias makes the target (90 % of the estimate = 99 % of the truth) a near-miss: some trials end at a
+    # confirmed local peak, none chases the target for the whole hour.
+    assert (t.elapsed_s < strong.benchmark.time_limit_s).all()
+    assert set(t.columns) >= {"handed_over", "local_peak"}
