@@ -255,10 +255,9 @@ class OnboardConfig:
         30.0, doc="shutter count of dark + background, at the start and at each recalibration request [s] (the noise "
                   "rate's statistical error is sqrt(N) / gate)", gt=0, le=3600)
     local_peak_stall_s: float | None = spec(
-        900.0, doc="the local-peak rule: a controller that has not beaten its best reading by local_peak_progress of "
-                   "the estimate for this long [s of its work] is stopped there; the referee returns to the best point, "
-                   "confirms it with benchmark.success_min_counts counts and, at or above local_peak_floor of the "
-                   "estimate, accepts it as aligned and sets the estimate to it; null = no rule", gt=0)
+        900.0, doc="the local-peak rule: after this long [s of a controller's work] without progress, or when it gives "
+                   "up, the referee checks the best point and its neighbours and may accept it as aligned; null = "
+                   "no rule", gt=0)
     local_peak_progress: float = spec(0.01, doc="the local-peak rule: progress = a reading beats the best by this share "
                                                 "of the estimate", gt=0, lt=1)
     local_peak_min_counts: int = spec(1000, doc="the local-peak rule: readings with fewer counts do not count as a best "

@@ -36,6 +36,6 @@ class BenchmarkConfig:
     success_min_counts: int = spec(10_000, doc="counts a reading needs to declare alignment; shorter ones are confirmed by a "
                                    "count this long (1 % statistical error)", ge=0)
     start: StartDistribution = spec(doc="the distribution of start points", factory=StartDistribution)
-    world: bool = spec(False, doc="run on the scenario's true bench (bench.tilt, bench.aberration) with the satellite's "
-                                  "knowledge (onboard: the biased peak-rate estimate, a shutter-measured noise rate, the "
-                                  "local-peak rule); false = the paper's ideal Gaussian bench with the exact c_max")
+    world: bool = spec(False, doc="run on the scenario's true bench (bench.tilt, bench.aberration) with the on-board "
+                                  "knowledge (onboard: biased estimate, shutter noise, local-peak rule); false = the "
+                                  "paper's ideal bench, exact c_max")
