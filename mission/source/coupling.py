@@ -450,9 +450,11 @@ class WorldCoupling:
     def optimum(self, tilt_x_rad: float = 0.0, tilt_y_rad: float = 0.0) -> tuple[float, float, float, float]:
         """``(x, y, z, efficiency)`` of peak coupling, maximised numerically (Nelder-Mead from the Gaussian optimum).
 
-        The last few tilts' answers are kept (a mission asks once per window, often at the same tilt).
+        The tilt is taken to the nearest 10 urad (its loss changes by < 1e-4 over that at the
+        tilts of the shipped scenarios, <= 5 mrad) and the last answers are kept: a mission asks
+        once per window and per recalibration record, mostly at tilts it has seen.
         """
-        return _world_optimum(self, float(tilt_x_rad), float(tilt_y_rad))
+        return _world_optimum(self, round(float(tilt_x_rad), 5), round(float(tilt_y_rad), 5))
 
     def _optimum(self, tilt_x_rad: float, tilt_y_rad: float) -> tuple[float, float, float, float]:
         g = self.gaussian
