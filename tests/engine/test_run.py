@@ -45,17 +45,19 @@ def test_alignment_energy_is_power_times_working_time():
 
 
 def test_no_alignment_during_ground_passes():
-    def overlap(allow):
+    def overlap(allow, seed):
         sc = scenario_from_dict({"seed": 7, "mission": {"orbits": 3, "controllers": ["ha"], "timeline_step_s": 30.0},
                                  "disturbances": {"creep_lateral_sigma_um": 20.0, "relaxation_time_h": 2.0},  # frequent recalibrations
                                  "schedule": {"align_during_passes": allow, "pass_guard_s": 0.0 if allow else 120.0}})
-        # (seed 14: a mission whose recalibrations meet a pass; which seeds do is chance)
-        tl = pd.DataFrame(run_mission(sc, "ha", seed=14, orbits=3, orbit=ORBIT).timeline)
+        tl = pd.DataFrame(run_mission(sc, "ha", seed=seed, orbits=3, orbit=ORBIT).timeline)
         assert (tl["mode"] == "aligning").sum() > 0 and tl.in_pass.sum() > 0
         return int((tl.in_pass & (tl["mode"] == "aligning")).sum())
 
-    assert overlap(False) == 0
-    assert overlap(True) > 0  # the same mission does align in passes when the budget allows it
+    # Whether a seed's recalibrations meet one of the few passes of 3 orbits is chance: over several seeds, none
+    # aligns in a pass when it may not, and at least one does when the budget allows it.
+    seeds = (11, 12, 13, 14, 15, 16)
+    assert all(overlap(False, s) == 0 for s in seeds)
+    assert any(overlap(True, s) > 0 for s in seeds)
 
 
 def test_windows_that_run_out_resume_where_they_stopped():
