@@ -16,7 +16,8 @@ import sys
 from collections.abc import Callable, Iterator, Sequence
 from typing import Any, TypeVar
 
-__all__ = ["InProcessExecutor", "process_context", "make_executor", "map_unordered", "die_with_parent", "init_worker"]
+__all__ = ["InProcessExecutor", "process_context", "make_executor", "map_unordered", "die_with_parent", "init_worker",
+           "stop_executor", "ignore_interrupts"]
 
 T = TypeVar("T")
 R = TypeVar("R")
@@ -43,6 +44,36 @@ def die_with_parent() -> None:
             os._exit(1)
     except (OSError, AttributeError):
         pass
+
+
+def ignore_interrupts() -> None:
+    """Leave Ctrl-C to the command: ignore SIGINT here, then let through a SIGINT blocked at start-up.
+
+    The fork server is started with SIGINT blocked (:func:`process_context`), so a Ctrl-C while it
+    imports its preloads stays pending instead of printing a traceback from that process; this
+    (its first preload) ignores it for good and unblocks it.
+    """
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+
+
+def stop_executor(pool: cf.Executor) -> None:
+    """Stop ``pool`` now: cancel the queued tasks and end the running ones (their results are not wanted).
+
+    ``shutdown(wait=False)`` alone lets a process pool's workers finish their tasks, and the
+    interpreter's exit then joins them (a Ctrl-C used to wait for the whole queue, or hang in
+    ``process.join``); terminating the workers ends the pool's manager thread at once.
+    """
+    processes = list((getattr(pool, "_processes", None) or {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for proc in processes:
+        with contextlib.suppress(Exception):
+            proc.terminate()
+    for proc in processes:
+        with contextlib.suppress(Exception):
+            proc.join(timeout=1.0)
 
 
 def init_worker() -> None:
@@ -100,8 +131,15 @@ def process_context(preload: Sequence[str] = ()) -> Any:
         ctx.set_forkserver_preload(["mission._forkserver", *preload])  # the server dies with this process
         from multiprocessing import forkserver
 
-        with _one_blas_thread():
-            forkserver.ensure_running()
+        import signal
+
+        # SIGINT stays blocked in the server until its first preload ignores it (ignore_interrupts).
+        blocked = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+        try:
+            with _one_blas_thread():
+                forkserver.ensure_running()
+        finally:
+            signal.pthread_sigmask(signal.SIG_SETMASK, blocked)
         return ctx
     return multiprocessing.get_context("spawn")
 
@@ -129,13 +167,18 @@ def map_unordered(fn: Callable[[T], R], items: Sequence[T], workers: int = 1,
         update = bar.update
     elif callable(progress):
         update = progress
+    pool = make_executor(workers, preload)
     try:
-        with make_executor(workers, preload) as pool:
-            futures = {pool.submit(fn, item): i for i, item in enumerate(items)}
-            for future in cf.as_completed(futures):
-                yield futures[future], future.result()
-                if update is not None:
-                    update(1)
+        futures = {pool.submit(fn, item): i for i, item in enumerate(items)}
+        for future in cf.as_completed(futures):
+            yield futures[future], future.result()
+            if update is not None:
+                update(1)
+    except BaseException:  # Ctrl-C, a failed task, a consumer that stopped early: the queue is not wanted
+        stop_executor(pool)
+        raise
+    else:
+        pool.shutdown(wait=True)
     finally:
         if bar is not None:
             bar.close()

@@ -3,13 +3,22 @@
 A ``main(argv) -> int`` wrapped in :func:`guarded` prints a :class:`~mission.errors.MissionError`
 as one line and exits 2, and Ctrl-C exits 130 (finished outputs are kept: every file is
 written atomically). One module per command: :mod:`.benchmark`, :mod:`.train`, ...
+
+Interrupts (:class:`Interrupts`): the first Ctrl-C or SIGTERM raises ``KeyboardInterrupt``, so
+the command cancels its queued work, stops its workers and says so in one line; if that
+clean-up has not ended the command within :data:`STOP_WITHIN_S`, or a second signal arrives,
+the process exits at once (status 130). Every output is written to a temporary name and
+renamed, so an exit at any moment leaves no half-written file.
 """
 
 from __future__ import annotations
 
 import argparse
 import functools
+import os
+import signal
 import sys
+import threading
 from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, NoReturn
@@ -24,6 +33,70 @@ __all__ = ["guarded", "EXIT_USAGE", "EXIT_INTERRUPTED", "add_set_option", "scena
 
 EXIT_USAGE = 2
 EXIT_INTERRUPTED = 130
+#: After the first Ctrl-C/SIGTERM the clean-up (cancel the queue, stop the workers) has this long [s].
+STOP_WITHIN_S = 2.0
+INTERRUPTED = "interrupted: finished outputs are kept, nothing half-written was left"
+
+
+def _exit_now(why: str) -> None:
+    """Leave at once (no clean-up can hang): remove half-written temporary files, one line, status 130."""
+    try:
+        from ..reporting.files import discard_partial_files
+
+        discard_partial_files()
+        os.write(2, f"\ninterrupted: {why}; finished outputs are kept, nothing half-written was left\n".encode())
+    finally:
+        os._exit(EXIT_INTERRUPTED)
+
+
+class Interrupts:
+    """SIGINT and SIGTERM for a command: the first raises KeyboardInterrupt, a second (or a stuck clean-up) exits.
+
+    Entered by :func:`guarded` (and by ``mission``'s dispatcher, so a Ctrl-C while a command's
+    modules load is one line too) in the main thread; nested entries share one process-wide
+    state. The first signal raises ``KeyboardInterrupt`` where the command is, and arms a
+    watchdog: if the command has not returned :data:`STOP_WITHIN_S` later, the process exits
+    (status 130). A second signal exits at once. Once a signal has arrived the handler stays
+    until the process ends (a Ctrl-C during the interpreter's own exit must not print a
+    traceback either).
+    """
+
+    SIGNALS = (signal.SIGINT, signal.SIGTERM)
+    count = 0  # signals received by this process
+    _depth = 0
+    _saved: dict[int, object] = {}
+    _watchdog: threading.Timer | None = None
+
+    @classmethod
+    def _handler(cls, signum, frame) -> None:
+        cls.count += 1
+        if cls.count > 1:
+            _exit_now("stopped at once (second signal)")
+        cls._watchdog = threading.Timer(STOP_WITHIN_S, _exit_now, args=(f"clean-up took over {STOP_WITHIN_S:g} s",))
+        cls._watchdog.daemon = True
+        cls._watchdog.start()
+        raise KeyboardInterrupt
+
+    def __enter__(self) -> Interrupts:
+        cls = type(self)
+        if threading.current_thread() is threading.main_thread():
+            if cls._depth == 0:
+                cls._saved = {sig: signal.signal(sig, cls._handler) for sig in cls.SIGNALS}
+            cls._depth += 1
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        cls = type(self)
+        if threading.current_thread() is not threading.main_thread() or cls._depth == 0:
+            return
+        cls._depth -= 1
+        if cls._depth == 0:
+            if cls._watchdog is not None:
+                cls._watchdog.cancel()
+                cls._watchdog = None
+            if cls.count == 0:
+                for sig, old in cls._saved.items():
+                    signal.signal(sig, old)  # type: ignore[arg-type]
 
 
 def guarded(main: Callable[..., int]) -> Callable[..., int]:
@@ -32,12 +105,13 @@ def guarded(main: Callable[..., int]) -> Callable[..., int]:
     @functools.wraps(main)
     def wrapper(argv: list[str] | None = None, prog: str | None = None) -> int:
         try:
-            return main(argv, prog)
+            with Interrupts():
+                return main(argv, prog)
         except MissionError as exc:
             print(f"error: {exc}", file=sys.stderr)
             return EXIT_USAGE
         except KeyboardInterrupt:
-            print("interrupted: finished outputs are kept, nothing half-written was left", file=sys.stderr)
+            print(INTERRUPTED, file=sys.stderr)
             return EXIT_INTERRUPTED
         except OSError as exc:  # a full disk, a read-only folder, a path that is a file: one line with the path
             where = exc.filename or "a file"

@@ -46,7 +46,18 @@ def _usage() -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Dispatch to the subcommand's ``main`` with the rest of the arguments."""
+    """Dispatch to the subcommand's ``main`` with the rest of the arguments (Ctrl-C while loading it: one line)."""
+    from . import EXIT_INTERRUPTED, INTERRUPTED, Interrupts
+
+    try:
+        with Interrupts():
+            return _dispatch(argv)
+    except KeyboardInterrupt:
+        print(INTERRUPTED, file=sys.stderr)
+        return EXIT_INTERRUPTED
+
+
+def _dispatch(argv: list[str] | None) -> int:
     args = list(sys.argv[1:] if argv is None else argv)
     if not args or args[0] in ("-h", "--help", "help"):
         print(_usage())

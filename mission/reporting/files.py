@@ -14,7 +14,19 @@ from pathlib import Path
 
 from ..errors import MissionError
 
-__all__ = ["atomic_write", "write_text", "write_csv", "save_figure"]
+__all__ = ["atomic_write", "write_text", "write_csv", "save_figure", "discard_partial_files"]
+
+#: Temporary files being written right now (removed by :func:`discard_partial_files` on a forced exit).
+_IN_FLIGHT: set[str] = set()
+
+
+def discard_partial_files() -> None:
+    """Remove every temporary file still being written (a command about to ``os._exit`` on a second Ctrl-C)."""
+    for tmp in list(_IN_FLIGHT):
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
 
 
 def atomic_write(path: Path, writer: Callable[[Path], object]) -> Path:
@@ -23,6 +35,7 @@ def atomic_write(path: Path, writer: Callable[[Path], object]) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=path.suffix, dir=path.parent)
     os.close(fd)
+    _IN_FLIGHT.add(tmp)
     try:
         os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; outputs are ordinary files
         writer(Path(tmp))
@@ -35,6 +48,8 @@ def atomic_write(path: Path, writer: Callable[[Path], object]) -> Path:
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+    finally:
+        _IN_FLIGHT.discard(tmp)
     return path
 
 
