@@ -8,6 +8,7 @@ dotted YAML path, the value and what is accepted.
 
 from __future__ import annotations
 
+import math
 import re
 from dataclasses import dataclass
 from datetime import timedelta
@@ -26,10 +27,13 @@ from .orbit.config import MICIUS_STATIONS, OrbitConfig, StationConfig
 from .power import PowerConfig
 from .schema import describe, parse, resolve_path, spec, split_path, to_plain
 from .source.config import BenchConfig, SourceConfig
+from .source.solvable import check_source, check_stage_reaches, lateral_radius_um
 from .sweep.config import SweepConfig
 from .thermal.config import ThermalConfig
 from .yamlio import load_yaml_text, read_yaml_file
 
+#: The most points the model-based controller's coarse search grid may hold (a square of side 2 r_max).
+MAX_SEARCH_POINTS = 4_000_000
 #: The longest mission one run may cover (orbits x period) [days]: ten years.
 MAX_MISSION_DAYS = 3660
 #: A scenario's name is a label (any script: "леo", "墨子号", "🛰 test"); its folder under reports/ is
@@ -153,6 +157,22 @@ class Scenario:
             resolve_path(Scenario, axis.path, f"sweep.grid[{i}].path")
         self.check_span(self.mission.orbits, "mission.orbits")
         self.check_windows(self.mission.controllers)
+        # The physics' own solvability (issue 24): a phase-matching solution, an optimum in the stage's reach.
+        check_source(self.source, "source")
+        start = self.benchmark.start
+        check_stage_reaches(self.bench, 2 * self.source.pump.wavelength_nm, start.optimum_lateral_max_um,
+                            start.optimum_axial_max_um, "benchmark.start.optimum_lateral_max_um and optimum_axial_max_um")
+        spacing = self.controllers.model.search_spacing_fraction * lateral_radius_um(self.bench, 2 * self.source.pump.wavelength_nm)
+        points = (2 * math.ceil(self.bench.stage.r_max_um / spacing) + 1) ** 2
+        if points > MAX_SEARCH_POINTS:
+            raise ScenarioError("controllers.model.search_spacing_fraction", self.controllers.model.search_spacing_fraction,
+                                f"a coarse-search grid {spacing:.3g} um apart over the stage's {self.bench.stage.r_max_um:g} um "
+                                f"radius has {points:.3g} points (at most {MAX_SEARCH_POINTS:.0e}); use a larger fraction")
+        st = self.thermal.structure
+        for name in ("sun_facing_area_m2", "earth_facing_area_m2"):
+            if getattr(st, name) > st.area_m2:  # a projected area never exceeds the radiating surface it is part of
+                raise ScenarioError(f"thermal.structure.{name}", getattr(st, name),
+                                    f"exceeds the radiating area thermal.structure.area_m2={st.area_m2:g}; use at most that")
         s = self.schedule
         floor = s.min_soc if s.min_soc is not None else self.power.min_soc
         if floor >= 1.0:

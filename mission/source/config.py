@@ -114,7 +114,7 @@ class FocuserConfig:
 class StageConfig:
     """The input fibre's stage (piezo inertia actuators, closed-loop)."""
 
-    r_max_um: float = spec(500.0, doc="lateral travel radius [um]", gt=0)
+    r_max_um: float = spec(500.0, doc="lateral travel radius [um] (a fibre stage travels millimetres at most)", gt=0, le=10_000)
     z_min_um: float = spec(200.0, doc="smallest lens separation [um]", ge=0)
     z_max_um: float = spec(4000.0, doc="largest lens separation [um]", gt=0)
     speed_um_per_s: float = spec(50.0, doc="speed of each axis [um/s]", gt=0)

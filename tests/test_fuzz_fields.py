@@ -1,0 +1,117 @@
+"""Every numeric field at both ends of its range: the physics runs or refuses in one line (issue 24).
+
+The cases are generated from the schema (``describe(Scenario)``): each number at its lowest and
+highest accepted value (a strict bound is approached to 1 ppm; an open upper end is tried at
+10⁶). Each scenario is validated; then the physics a command would run on it is run, briefly: the
+source model (degeneracy, the benchmark temperature, Z0) and one benchmark trial of the heuristic
+and the model-based controllers for the source, bench, controller and benchmark fields, a tenth
+of an orbit of the mission for the others. What must never happen: an exception that is not a
+one-line :class:`MissionError`, or a case that runs past its deadline (a hang).
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import signal
+import time
+
+import pytest
+
+from mission.errors import MissionError
+from mission.schema import describe
+from mission.scenario import Scenario, load_scenario
+
+#: Each case's deadline [s] (the slowest in-range case takes ~3 s on a loaded CI core).
+CASE_DEADLINE_S = 20.0
+#: The whole sweep's budget [s]: it took 37 s on a shared 2-core machine.
+BUDGET_S = 90.0
+_BOUND = re.compile(r"(>=|<=|>|<) (-?[0-9.]+(?:e[+-]?[0-9]+)?)")
+
+
+def _extremes(doc: str, is_int: bool) -> list[float]:
+    bounds = dict(_BOUND.findall(doc.rsplit("(", 1)[-1])) if doc.endswith(")") else {}
+    lo = float(bounds[">="]) if ">=" in bounds else None
+    hi = float(bounds["<="]) if "<=" in bounds else None
+    if lo is None and ">" in bounds:
+        v = float(bounds[">"])
+        lo = v + max(abs(v) * 1e-6, 1e-6)
+    if hi is None and "<" in bounds:
+        v = float(bounds["<"])
+        hi = v - max(abs(v) * 1e-6, 1e-6)
+    hi = 1e6 if hi is None else hi
+    lo = -1e6 if lo is None else lo
+    if is_int:
+        lo, hi = math.ceil(lo), math.floor(hi)
+    return [lo, hi]
+
+
+def _cases() -> list[tuple[str, float]]:
+    out = []
+    for d in describe(Scenario):
+        if d.type not in ("float", "int", "float or null", "int or null") or "[]" in d.path:
+            continue
+        out += [(d.path, v) for v in _extremes(d.doc, d.type.startswith("int"))]
+    return out
+
+
+CASES = _cases()
+_BENCH_SECTIONS = ("source", "bench", "controllers", "benchmark")
+
+
+class _Hang(Exception):
+    pass
+
+
+def _probe(scenario) -> None:
+    """The source model's solutions every command needs (the degeneracy, the benchmark temperature, Z0)."""
+    from mission.source.model import SourceModel
+
+    model = SourceModel.from_config(scenario.source, scenario.bench)
+    model.crystal.degeneracy_temperature_C()
+    model.benchmark_temperature_C(scenario.benchmark)
+    assert math.isfinite(model.coupling.optimum_z_um)
+
+
+def test_the_cases_cover_every_numeric_field():
+    assert len(CASES) >= 300  # ~2 x 170 numbers: the generator did not silently lose the schema
+    assert ("source.crystal.poling_period_um", 1.000001) in CASES
+
+
+def test_every_numeric_field_at_its_extremes_runs_or_is_refused_in_one_line():
+    from mission.engine.run import orbit_for, run_mission
+    from mission.experiment.trials import run_benchmark
+
+    base = load_scenario("scenarios/smoke.yaml")
+    failures = []
+    t0 = time.monotonic()
+    old = signal.signal(signal.SIGALRM, lambda *a: (_ for _ in ()).throw(_Hang()))
+    try:
+        for path, value in CASES:
+            signal.setitimer(signal.ITIMER_REAL, CASE_DEADLINE_S)
+            try:
+                try:
+                    sc = base.replace(**{path: value, "benchmark.time_limit_s": 600})
+                except MissionError as exc:
+                    assert "\n" not in str(exc), (path, value, str(exc))
+                    continue
+                _probe(sc)
+                if path.split(".")[0] in _BENCH_SECTIONS:
+                    run_benchmark(sc, ["ha", "model"], 1, 1, progress=False)
+                else:
+                    n = min(sc.mission.orbits, 0.1)
+                    run_mission(sc, "oracle", 1, n, orbit_for(sc, n))
+            except MissionError as exc:
+                if "\n" in str(exc):
+                    failures.append(f"{path}={value}: a message of several lines: {exc!s:.200}")
+            except _Hang:
+                failures.append(f"{path}={value}: still running after {CASE_DEADLINE_S:g} s")
+            except Exception as exc:  # noqa: BLE001 - what the test is looking for
+                failures.append(f"{path}={value}: {type(exc).__name__}: {exc!s:.200}")
+            finally:
+                signal.setitimer(signal.ITIMER_REAL, 0)
+    finally:
+        signal.signal(signal.SIGALRM, old)
+    took = time.monotonic() - t0
+    assert not failures, "\n".join(failures)
+    assert took < BUDGET_S, f"the sweep took {took:.0f} s (budget {BUDGET_S:g} s): make the probe cheaper"
