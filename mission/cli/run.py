@@ -76,6 +76,11 @@ def _parser(prog: str | None = None) -> argparse.ArgumentParser:
     sweep.add_argument("--scheduler", default=None, help="Dask scheduler address, e.g. tcp://10.0.0.5:8786 (default: "
                                                          "$DASK_SCHEDULER_ADDRESS; 'local' forces the local pool)")
     sweep.add_argument("--resume", default=None, metavar="DIR", help="continue the sweep in DIR: run only its missing tasks")
+    sweep.add_argument("--cluster-timeout-s", type=float, default=None,
+                       help="deadline of each network step with a Dask cluster: connect, handshake, heartbeat "
+                            "(default 10)")
+    sweep.add_argument("--task-timeout-s", type=float, default=None,
+                       help="the longest one task may be out on a Dask cluster (default 3600)")
     add_set_option(parser)
     add_force_option(parser)
     return parser
@@ -172,13 +177,21 @@ def _sweep(args, argv: list[str], scenario=None) -> int:
     apply_flags(scenario, {"--orbits": ("mission.orbits", args.orbits), "--seeds": ("sweep.seeds", args.seeds),
                            "--chunk-orbits": ("sweep.chunk_orbits", args.chunk_orbits), "--seed": ("seed", args.seed)})
     check_workers(args.workers)
-    claim = claim_out(out, "sweep", args.force, argv, args.prog, resume=args.resume is not None)
+    for flag, value in (("--cluster-timeout-s", args.cluster_timeout_s), ("--task-timeout-s", args.task_timeout_s)):
+        if value is not None and not 0.1 <= value <= 1e6:
+            raise MissionError(f"{flag}={value:g}: must be between 0.1 and 1e6 s")
     scheduler = scheduler_address(args.scheduler)
+    if scheduler:
+        from ..sweep.executor import check_address
+
+        check_address(scheduler)  # a malformed address is one line before the folder is claimed
+    claim = claim_out(out, "sweep", args.force, argv, args.prog, resume=args.resume is not None)
     if scheduler and args.workers is not None:
         print(f"note: --workers is ignored: the tasks run on the Dask cluster at {scheduler}", file=sys.stderr)
     try:
         info = run_sweep(scenario, names, seeds, orbits, chunk, base_seed, out, workers=args.workers, scheduler=scheduler,
-                         resume=args.resume is not None, quiet=args.quiet, argv=argv)
+                         resume=args.resume is not None, quiet=args.quiet, argv=argv,
+                         cluster_timeout_s=args.cluster_timeout_s, task_timeout_s=args.task_timeout_s)
     finally:
         claim.release()
     comp = pd.read_csv(out / "comparison.csv")

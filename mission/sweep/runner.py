@@ -29,7 +29,7 @@ from ..errors import MissionError
 from ..invocation import command
 from ..reporting.files import write_csv, write_text
 from ..reporting.provenance import command_line
-from .executor import make_backend, run_tasks
+from .executor import ClusterError, make_backend, run_tasks
 from .stats import comparison, per_seed, sort_recalibrations, sort_tasks, value_columns
 from .store import RunStore
 from .tasks import plan as make_plan
@@ -39,7 +39,8 @@ __all__ = ["run_sweep", "finalize"]
 
 def run_sweep(scenario, controllers: list[str], seeds: int, orbits: float, chunk_orbits: float | None, base_seed: int, out: Path,
               workers: int | None = None, scheduler: str | None = None, resume: bool = False, quiet: bool = False,
-              argv: list[str] | None = None, retries: int = 2) -> dict:
+              argv: list[str] | None = None, retries: int = 2, cluster_timeout_s: float | None = None,
+              task_timeout_s: float | None = None) -> dict:
     """Run (or continue) a sweep in ``out``; returns what was done (paths, counts, timings).
 
     ``chunk_orbits`` None: every task is one continuous mission of ``orbits``; a number cuts
@@ -68,15 +69,22 @@ def run_sweep(scenario, controllers: list[str], seeds: int, orbits: float, chunk
         todo = [t for t in plan.tasks if t.id not in done]
         stats = {"tasks": len(plan.tasks), "already_done": len(done), "ran": 0, "resubmitted": 0, "tasks_phase_s": 0.0,
                  "task_wall_s": 0.0, "task_cpu_s": 0.0, "worker_peak_rss_MB": 0.0, "backend": None, "workers": None}
-        # Reach the workers before writing anything: an unreachable scheduler leaves no folder behind.
-        with make_backend(workers, scheduler) if todo else contextlib.nullcontext() as backend:
-            if not resume:
-                store.create(plan.manifest)
-                stack.callback(store.close)
-                write_provenance(out, dump_scenario(scenario), command, base_seed, controllers=controllers,
-                                 orbits=orbits, seeds=seeds, chunk_orbits=chunk_orbits, tasks=len(plan.tasks))
-            if backend is not None:
-                _run(backend, todo, plan, store, stats, out, quiet, retries)
+        # The folder is a sweep (its manifest written) before the workers are reached, so a cluster that
+        # cannot be reached, or is lost later, leaves a folder that --resume continues (issue 24).
+        if not resume:
+            store.create(plan.manifest)
+            stack.callback(store.close)
+            write_provenance(out, dump_scenario(scenario), command, base_seed, controllers=controllers,
+                             orbits=orbits, seeds=seeds, chunk_orbits=chunk_orbits, tasks=len(plan.tasks))
+        timeouts = {k: v for k, v in (("timeout_s", cluster_timeout_s), ("task_timeout_s", task_timeout_s)) if v is not None}
+        try:
+            with make_backend(workers, scheduler, **timeouts) if todo else contextlib.nullcontext() as backend:
+                if backend is not None:
+                    _run(backend, todo, plan, store, stats, out, quiet, retries)
+        except ClusterError as exc:
+            stored = len(store.done() & ids)
+            raise MissionError(f"{exc}; {stored} of {len(ids)} tasks are stored in {out}: continue with --resume {out} "
+                               "(on this cluster, another, or --scheduler local)") from None
         t2 = time.perf_counter()
         stats["parent_peak_rss_before_tables_MB"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
         files = finalize(out, plan, store)
