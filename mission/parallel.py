@@ -129,9 +129,8 @@ def process_context(preload: Sequence[str] = ()) -> Any:
     if "forkserver" in methods:
         ctx = multiprocessing.get_context("forkserver")
         ctx.set_forkserver_preload(["mission._forkserver", *preload])  # the server dies with this process
-        from multiprocessing import forkserver
-
         import signal
+        from multiprocessing import forkserver
 
         # SIGINT stays blocked in the server until its first preload ignores it (ignore_interrupts).
         blocked = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})

@@ -16,11 +16,9 @@ import re
 import signal
 import time
 
-import pytest
-
 from mission.errors import MissionError
-from mission.schema import describe
 from mission.scenario import Scenario, load_scenario
+from mission.schema import describe
 
 #: Each case's deadline [s] (the slowest in-range case takes ~3 s on a loaded CI core).
 CASE_DEADLINE_S = 20.0

@@ -29,7 +29,7 @@ if TYPE_CHECKING:
     from ..scenario import Scenario
 
 __all__ = ["guarded", "EXIT_USAGE", "EXIT_INTERRUPTED", "add_set_option", "scenario_with_sets", "Formatter", "Parser", "apply_flags",
-           "check_workers", "add_force_option", "stamp", "claim_out"]
+           "check_workers", "add_force_option", "stamp", "claim_out", "add_limits_option", "Interrupts", "out_dir"]
 
 EXIT_USAGE = 2
 EXIT_INTERRUPTED = 130
@@ -236,9 +236,25 @@ def check_workers(workers: int | None, flag: str = "--workers") -> None:
         raise MissionError(f"{flag}={workers}: must be between 0 (in this process) and {MAX_WORKERS}")
 
 
+def add_limits_option(parser: argparse.ArgumentParser) -> None:
+    """``--no-limits``: run work larger than :mod:`mission.limits` allows (tasks, steps, memory, trials)."""
+    parser.add_argument("--no-limits", action="store_true",
+                        help="run even if the work exceeds mission's size limits (see mission.limits)")
+
+
 def add_force_option(parser: argparse.ArgumentParser) -> None:
     """``--force``: replace the outputs of an earlier run in ``--out`` (a folder mission wrote only)."""
     parser.add_argument("--force", action="store_true", help="replace an earlier run's outputs in --out")
+
+
+def out_dir(arg: str | None, default: Path) -> Path:
+    """The output folder: ``--out`` if given (an empty one is refused: it used to mean reports/ silently), else ``default``."""
+    if arg is None:
+        return default
+    if not arg.strip():
+        raise MissionError(f"--out {arg!r}: an empty folder name; give a folder, e.g. --out reports/mine (or leave --out "
+                           f"out for {default.parent}/...)")
+    return Path(arg)
 
 
 def stamp() -> str:

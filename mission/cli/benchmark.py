@@ -13,7 +13,20 @@ import sys
 from pathlib import Path
 
 from ..controllers.config import CONTROLLER_NAMES
-from . import Formatter, Parser, add_force_option, add_set_option, apply_flags, check_workers, claim_out, guarded, scenario_with_sets, stamp
+from . import (
+    Formatter,
+    Parser,
+    add_force_option,
+    add_limits_option,
+    add_set_option,
+    apply_flags,
+    check_workers,
+    claim_out,
+    guarded,
+    out_dir,
+    scenario_with_sets,
+    stamp,
+)
 
 __all__ = ["main"]
 
@@ -41,6 +54,7 @@ def _parser(prog: str | None = None) -> argparse.ArgumentParser:
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     add_set_option(parser)
     add_force_option(parser)
+    add_limits_option(parser)
     return parser
 
 
@@ -60,8 +74,15 @@ def main(argv: list[str] | None = None, prog: str | None = None) -> int:
     names = parse_names(args.controllers)
     for name in names:
         make_controller(name, scenario)  # fail fast (a missing model file) before any work
-    out = Path(args.out) if args.out else Path("reports") / scenario.folder / f"benchmark-{stamp()}"
+    if not args.no_limits:
+        from ..limits import check_benchmark_size
+
+        check_benchmark_size(trials, len(names))
+    out = out_dir(args.out, Path("reports") / scenario.folder / f"benchmark-{stamp()}")
     with claim_out(out, "benchmark", args.force, argv, prog or "python -m mission.benchmark"):
+        # Drawing a million start points takes a while: say what is coming before the bar appears.
+        print(f"{scenario.name}: {trials} trials x {len(names)} controllers on {max(args.workers, 1)} "
+              f"worker{'s' if args.workers > 1 else ''} ...", file=sys.stderr, flush=True)
         run = benchmark_job(scenario, names, trials, seed, out, workers=args.workers, progress=not args.quiet, argv=argv)
     from ..reporting.fmt import text_table
 

@@ -23,7 +23,20 @@ import sys
 from pathlib import Path
 
 from ..errors import MissionError
-from . import Formatter, Parser, add_force_option, add_set_option, apply_flags, check_workers, claim_out, guarded, scenario_with_sets, stamp
+from . import (
+    Formatter,
+    Parser,
+    add_force_option,
+    add_limits_option,
+    add_set_option,
+    apply_flags,
+    check_workers,
+    claim_out,
+    guarded,
+    out_dir,
+    scenario_with_sets,
+    stamp,
+)
 
 __all__ = ["main"]
 
@@ -83,7 +96,23 @@ def _parser(prog: str | None = None) -> argparse.ArgumentParser:
                        help="the longest one task may be out on a Dask cluster (default 3600)")
     add_set_option(parser)
     add_force_option(parser)
+    add_limits_option(parser)
     return parser
+
+
+def _check_size(args, scenario, orbits: float, controllers: int, seeds: int = 1, chunk: float | None = None) -> None:
+    """The work's size against :mod:`mission.limits` (unless --no-limits), before anything runs."""
+    import math
+
+    from ..limits import check_mission_size, check_sweep_size
+    from ..orbit.elements import orbit_period_estimate_s
+
+    if args.no_limits:
+        return
+    segments = math.ceil(orbits / chunk - 1e-9) if chunk else 1
+    check_sweep_size([len(a.values) for a in scenario.sweep.grid], seeds, segments, controllers)
+    check_mission_size(min(orbits, chunk) if chunk else orbits, orbit_period_estimate_s(scenario.orbit),
+                       scenario.mission.step_s, "--chunk-orbits" if chunk else "mission.orbits")
 
 
 @guarded
@@ -113,7 +142,8 @@ def _single(args, argv: list[str], scenario) -> int:
     scenario = apply_flags(scenario, {"--orbits": ("mission.orbits", args.orbits), "--seed": ("seed", args.seed)})
     orbits, seed = scenario.mission.orbits, scenario.seed
     names = _controllers(args.controllers, scenario)
-    out = Path(args.out) if args.out else Path("reports") / scenario.folder / stamp()
+    _check_size(args, scenario, orbits, len(names))
+    out = out_dir(args.out, Path("reports") / scenario.folder / stamp())
     claim = claim_out(out, "run", args.force, argv, args.prog)
     if not args.quiet:
         print(f"{scenario.name}: propagating {orbits:g} orbits ...", file=sys.stderr)
@@ -161,10 +191,8 @@ def _sweep(args, argv: list[str], scenario=None) -> int:
             from ..scenario import scenario_from_dict
 
             scenario = scenario_from_dict(manifest["scenario"])
-    elif args.out:
-        out = Path(args.out)
     else:
-        out = Path("reports") / scenario.folder / stamp()
+        out = out_dir(args.out, Path("reports") / scenario.folder / stamp())
     # Without a scenario file, --resume repeats the manifest's options; given ones must match it.
     recorded = manifest if (manifest is not None and args.scenario is None) else {}
     orbits = args.orbits if args.orbits is not None else recorded.get("orbits", scenario.mission.orbits)
@@ -177,6 +205,7 @@ def _sweep(args, argv: list[str], scenario=None) -> int:
     apply_flags(scenario, {"--orbits": ("mission.orbits", args.orbits), "--seeds": ("sweep.seeds", args.seeds),
                            "--chunk-orbits": ("sweep.chunk_orbits", args.chunk_orbits), "--seed": ("seed", args.seed)})
     check_workers(args.workers)
+    _check_size(args, scenario, orbits, len(names), seeds, chunk)
     for flag, value in (("--cluster-timeout-s", args.cluster_timeout_s), ("--task-timeout-s", args.task_timeout_s)):
         if value is not None and not 0.1 <= value <= 1e6:
             raise MissionError(f"{flag}={value:g}: must be between 0.1 and 1e6 s")

@@ -13,7 +13,7 @@ import sys
 from pathlib import Path
 
 from ..errors import MissionError
-from . import Formatter, Parser, add_force_option, add_set_option, claim_out, guarded, scenario_with_sets, stamp
+from . import Formatter, Parser, add_force_option, add_set_option, claim_out, guarded, out_dir, scenario_with_sets, stamp
 
 __all__ = ["main"]
 
@@ -49,7 +49,7 @@ def main(argv: list[str] | None = None, prog: str | None = None) -> int:
     if not 0.01 <= args.step_K <= 50:
         raise MissionError(f"--step-K={args.step_K:g}: must be between 0.01 and 50 K")
     scenario = scenario_with_sets(args.scenario, args.set)
-    out = Path(args.out) if args.out else Path("reports") / scenario.folder / f"source-{stamp()}"
+    out = out_dir(args.out, Path("reports") / scenario.folder / f"source-{stamp()}")
     with claim_out(out, "source", args.force, argv, prog or "python -m mission.source"):
         print(f"characterising {scenario.name}: crystal 0-100 °C in {args.step_K:g} K steps ...", file=sys.stderr)
         lines, figures = write_source_report(out, scenario, args.step_K, argv)

@@ -237,7 +237,7 @@ class DaskBackend(Backend):
         except ConnectionRefusedError:
             raise ClusterError(f"{where}: nothing listens on port {port} of {host}; is the scheduler running there "
                                f"(dask scheduler --port {port})?") from None
-        except (TimeoutError, socket.timeout):
+        except TimeoutError:
             raise ClusterError(f"{where}: no TCP connection within {timeout_s:g} s; check the host, the port and any "
                                "firewall between here and the scheduler") from None
         except OSError as exc:
