@@ -268,4 +268,8 @@ def claim_out(out: Path, kind: str, force: bool, argv: list[str], prog: str, res
     """Claim the output folder for this command (see :mod:`mission.reporting.outdir`)."""
     from ..reporting.outdir import claim
 
-    return claim(out, kind, force=force, resume=resume, command=" ".join([prog, *argv]))
+    got = claim(out, kind, force=force, resume=resume, command=" ".join([prog, *argv]))
+    if got.kept:
+        print(f"note: --force kept {len(got.kept)} entries mission did not write in {out} (e.g. {got.kept[0]})",
+              file=sys.stderr)
+    return got

@@ -3,6 +3,11 @@
 Each writer writes to a temporary file in the same folder and renames it into place
 (``os.replace`` is atomic on POSIX and Windows), so a reader sees the old file or the new
 one, never a torn one.
+
+Every file written inside a claimed output folder (:mod:`.outdir`) is also appended to that
+folder's outputs log (:data:`OUTPUTS_LOG`, one relative path a line, appended as it is
+written so that a killed run's log is complete too): ``--force`` removes what the log lists and
+nothing else.
 """
 
 from __future__ import annotations
@@ -14,7 +19,49 @@ from pathlib import Path
 
 from ..errors import MissionError
 
-__all__ = ["atomic_write", "write_text", "write_csv", "save_figure", "discard_partial_files"]
+__all__ = ["atomic_write", "write_text", "write_csv", "save_figure", "discard_partial_files", "OUTPUTS_LOG",
+           "log_outputs_in", "stop_logging", "record_output", "logged_outputs"]
+
+#: The log of the files mission wrote in a claimed folder (relative paths, one a line).
+OUTPUTS_LOG = ".mission-outputs"
+#: Claimed folders (resolved) whose writes are logged.
+_LOGGED: set[Path] = set()
+
+
+def log_outputs_in(folder: Path) -> None:
+    """Log every file written under ``folder`` from now on (called when the folder is claimed)."""
+    _LOGGED.add(Path(folder).resolve())
+
+
+def stop_logging(folder: Path) -> None:
+    """Stop logging writes under ``folder`` (its claim was released)."""
+    _LOGGED.discard(Path(folder).resolve())
+
+
+def record_output(path: Path) -> None:
+    """Append ``path`` (a file, or a folder mission made whole, e.g. renamed into place) to its claimed folder's log."""
+    if not _LOGGED:
+        return
+    target = Path(path).resolve()
+    owners = [f for f in _LOGGED if f == target.parent or f in target.parents]
+    if not owners:
+        return
+    folder = max(owners, key=lambda f: len(f.parts))  # the innermost claim owns it
+    line = (target.relative_to(folder).as_posix() + "\n").encode("utf-8", "surrogateescape")
+    fd = os.open(folder / OUTPUTS_LOG, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
+    try:
+        os.write(fd, line)
+    finally:
+        os.close(fd)
+
+
+def logged_outputs(folder: Path) -> list[str]:
+    """The relative paths the folder's outputs log lists (empty when it has none), each once."""
+    try:
+        text = (Path(folder) / OUTPUTS_LOG).read_bytes().decode("utf-8", "surrogateescape")
+    except OSError:
+        return []
+    return list(dict.fromkeys(line for line in text.splitlines() if line))
 
 #: Temporary files being written right now (removed by :func:`discard_partial_files` on a forced exit).
 _IN_FLIGHT: set[str] = set()
@@ -40,6 +87,7 @@ def atomic_write(path: Path, writer: Callable[[Path], object]) -> Path:
         os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; outputs are ordinary files
         writer(Path(tmp))
         os.replace(tmp, path)
+        record_output(path)
     except OSError as exc:  # a full disk, a file-size limit, a folder gone read-only: name the file
         Path(tmp).unlink(missing_ok=True)
         why = exc.strerror or " ".join(str(exc).split())[-80:] or type(exc).__name__

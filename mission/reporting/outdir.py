@@ -6,8 +6,10 @@
 * a folder that another live process is writing to (an exclusive ``flock`` on ``.mission.lock``)
   is refused;
 * a folder that holds another run's outputs (its ``.mission-run.json``) or any other files is
-  refused, unless ``force``: then a folder of ours is emptied first (a folder without our marker
-  is never emptied: it may be the user's);
+  refused, unless ``force``: then the files mission wrote there, as its outputs log lists them
+  (:data:`~.files.OUTPUTS_LOG`), are removed, and nothing else: a user's file or a run nested in
+  the folder stays (and is named in :attr:`Claim.kept`); a folder without our marker is never
+  touched: it may be the user's;
 * a sweep resumed in its own folder (``resume=True``, same kind) is allowed.
 
 The claim writes the marker and holds the lock until :meth:`Claim.release` (or process exit).
@@ -24,12 +26,14 @@ from pathlib import Path
 from typing import IO, Any
 
 from ..errors import MissionError
-from .files import write_text
+from .files import OUTPUTS_LOG, log_outputs_in, logged_outputs, stop_logging, write_text
 
-__all__ = ["Claim", "claim", "MARKER", "LOCK"]
+__all__ = ["Claim", "claim", "MARKER", "LOCK", "remove_outputs"]
 
 MARKER = ".mission-run.json"
 LOCK = ".mission.lock"
+#: Bookkeeping mission keeps in a run folder besides its outputs (the sweep store's lock included).
+_BOOKKEEPING = (MARKER, LOCK, OUTPUTS_LOG, ".lock")
 
 
 @dataclass
@@ -39,9 +43,12 @@ class Claim:
     path: Path
     kind: str
     _lock: IO[Any] | None = None
+    #: What ``--force`` left in place because mission did not write it (relative paths).
+    kept: tuple[str, ...] = ()
 
     def release(self) -> None:
         """Let other runs claim the folder (its outputs stay; the lock file goes, so a finished folder holds none)."""
+        stop_logging(self.path)
         if self._lock is not None:
             _unlock(self._lock, self.path)
             self._lock = None
@@ -88,6 +95,38 @@ def _ours(path: Path) -> dict[str, Any] | None:
         return None
 
 
+def remove_outputs(out: Path) -> tuple[str, ...]:
+    """Remove the files mission wrote in ``out`` (its outputs log) and the folders they leave empty.
+
+    Nothing the log does not list is touched: a user's file, a run nested in the folder (its
+    files are in its own log), a path that climbs out of ``out``. Returns what is left besides
+    mission's bookkeeping, for the command to name.
+    """
+    root = out.resolve()
+    emptied: set[Path] = set()
+    for rel in logged_outputs(out):
+        p = out / rel
+        try:
+            inside = p.resolve().is_relative_to(root) and p.resolve() != root
+        except OSError:
+            continue
+        if not inside or ".." in Path(rel).parts:
+            continue
+        if p.is_symlink() or p.is_file():
+            p.unlink(missing_ok=True)
+        elif p.is_dir() and not (p / MARKER).exists():
+            shutil.rmtree(p)  # a folder mission made whole (renamed into place) and no run of its own
+        emptied.update(a for a in p.parents if a.resolve().is_relative_to(root) and a.resolve() != root)
+    for d in sorted(emptied, key=lambda d: len(d.parts), reverse=True):
+        try:
+            d.rmdir()  # only if empty: a folder that still holds something not ours stays
+        except OSError:
+            pass
+    for name in (OUTPUTS_LOG, ".lock"):
+        (out / name).unlink(missing_ok=True)
+    return tuple(sorted(str(p.relative_to(out)) for p in out.iterdir() if p.name not in _BOOKKEEPING))
+
+
 def claim(path: str | Path, kind: str, force: bool = False, resume: bool = False, command: str = "") -> Claim:
     """Claim ``path`` for a run of ``kind`` (``run``, ``sweep``, ``benchmark``, ``source``, ``train``, ...).
 
@@ -95,6 +134,7 @@ def claim(path: str | Path, kind: str, force: bool = False, resume: bool = False
         MissionError: one line naming the folder and the way out (``--force``, another ``--out``).
     """
     out = Path(path)
+    kept: tuple[str, ...] = ()
     if resume and not out.is_dir():
         raise MissionError(f"--resume {out}: no such folder; start a {kind} with --out {out} first")
     if out.exists() and not out.is_dir():
@@ -103,7 +143,7 @@ def claim(path: str | Path, kind: str, force: bool = False, resume: bool = False
     handle = _lock(out)
     try:
         previous = _ours(out)
-        others = [p for p in out.iterdir() if p.name not in (MARKER, LOCK)]
+        others = [p for p in out.iterdir() if p.name not in (MARKER, LOCK, OUTPUTS_LOG)]
         if resume:
             # A folder without the marker (written by the Python API) is checked by the job itself
             # (a sweep's manifest, a training checkpoint); one with another kind's marker is refused here.
@@ -122,8 +162,7 @@ def claim(path: str | Path, kind: str, force: bool = False, resume: bool = False
             if was is None:
                 raise MissionError(f"--out {out}: holds files that mission did not write; --force only replaces a "
                                    "mission output folder, so choose another --out")
-            for p in others:
-                shutil.rmtree(p) if p.is_dir() and not p.is_symlink() else p.unlink()
+            kept = remove_outputs(out)
         if not resume:
             write_text(out / MARKER, json.dumps({
                 "kind": kind, "command": command, "pid": os.getpid(),
@@ -133,4 +172,5 @@ def claim(path: str | Path, kind: str, force: bool = False, resume: bool = False
         if handle is not None:
             _unlock(handle, out)
         raise
-    return Claim(out, kind, handle)
+    log_outputs_in(out)
+    return Claim(out, kind, handle, kept)

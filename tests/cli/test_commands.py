@@ -140,7 +140,8 @@ def test_ctrl_c_keeps_what_was_finished(tmp_path):
     assert proc.returncode == 130 and "Traceback" not in err
     summary = pd.read_csv(out / "summary.csv")
     assert list(summary.controller) == ["oracle"]  # the finished controller is kept whole
+    from mission.reporting.files import OUTPUTS_LOG
     from mission.reporting.outdir import LOCK, MARKER
 
-    # no half-written temporary file (the folder's claim marker and lock are the only dotfiles)
-    assert not [p for p in out.iterdir() if p.name.startswith(".") and p.name not in (MARKER, LOCK)]
+    # no half-written temporary file (the claim's marker and lock and the outputs log are the only dotfiles)
+    assert not [p for p in out.iterdir() if p.name.startswith(".") and p.name not in (MARKER, LOCK, OUTPUTS_LOG)]

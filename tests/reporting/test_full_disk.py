@@ -33,7 +33,7 @@ def test_a_full_disk_is_one_line_and_leaves_no_partial_file(tmp_path, root):
     assert lines and "Traceback" not in proc.stderr
     assert "File too large" in lines[-1] and str(out) in lines[-1] and len(lines[-1]) < 300
     # Every output is written to a temporary name and renamed: what is there is whole, nothing half-written.
-    leftovers = [p.name for p in out.rglob(".*") if p.name not in (".mission-run.json", ".mission.lock")]
+    leftovers = [p.name for p in out.rglob(".*") if p.name not in (".mission-run.json", ".mission.lock", ".mission-outputs")]
     assert leftovers == []
     for p in out.rglob("*.json"):
         if p.name != ".mission-run.json":

@@ -8,13 +8,14 @@ import sys
 import pytest
 
 from mission.errors import MissionError
+from mission.reporting.files import write_text
 from mission.reporting.outdir import MARKER, claim
 
 
 def test_a_second_run_into_the_same_folder_is_refused_then_forced(tmp_path):
     out = tmp_path / "run"
     with claim(out, "run", command="mission run a.yaml"):
-        (out / "summary.csv").write_text("x\n")
+        write_text(out / "summary.csv", "x\n")
     with pytest.raises(MissionError, match=r"already holds the outputs of another run \(mission run a.yaml\); .*--force"):
         claim(out, "benchmark")
     with claim(out, "benchmark", force=True):
