@@ -97,6 +97,11 @@ def read_yaml_file(path: str | Path, what: str = "scenario") -> Any:
     try:
         if not p.is_file():
             hint = ", e.g. scenarios/leo.yaml" if what == "scenario" else ""
+            if p.is_dir():
+                raise MissionError(f"{what} file {str(p)!r} is a folder, not a file: give the path of a YAML {what}{hint}")
+            if p.exists():
+                raise MissionError(f"{what} file {str(p)!r} is not a regular file (a pipe, socket or device): give the "
+                                   f"path of a YAML {what}{hint}")
             raise MissionError(f"{what} file {str(p)!r} not found: give the path of a YAML {what}{hint}")
         size = p.stat().st_size
         if size > MAX_YAML_BYTES:

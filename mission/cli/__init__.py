@@ -99,11 +99,40 @@ class Interrupts:
                     signal.signal(sig, old)  # type: ignore[arg-type]
 
 
+def _printable(text: str) -> str:
+    return text.encode("utf-8", "backslashreplace").decode("utf-8")
+
+
+def headless() -> None:
+    """What every command needs of its process: output any terminal can show, figures without a display.
+
+    A path or a unit (°C) printed to an ASCII terminal (``PYTHONIOENCODING=ascii``, ``LANG=C``) is
+    written with backslash escapes instead of raising ``UnicodeEncodeError``; the figures are
+    files, so matplotlib draws them with Agg whatever ``MPLBACKEND`` says (a bad value used to be a
+    traceback at the first plot).
+    """
+    for stream in (sys.stdout, sys.stderr):
+        reconfigure = getattr(stream, "reconfigure", None)
+        if reconfigure is not None:
+            try:
+                reconfigure(errors="backslashreplace")
+            except (ValueError, OSError):  # a closed or detached stream: nothing to print to anyway
+                pass
+    os.environ["MPLBACKEND"] = "Agg"
+    mpl = sys.modules.get("matplotlib")
+    if mpl is not None:
+        try:
+            mpl.use("Agg")
+        except Exception:  # noqa: BLE001 - a backend already in use for figures the caller made: keep it
+            pass
+
+
 def guarded(main: Callable[..., int]) -> Callable[..., int]:
     """Wrap a ``main(argv, prog=None) -> int``: a MissionError prints one line and exits 2, Ctrl-C exits 130."""
 
     @functools.wraps(main)
     def wrapper(argv: list[str] | None = None, prog: str | None = None) -> int:
+        headless()
         try:
             with Interrupts():
                 return main(argv, prog)
@@ -114,13 +143,21 @@ def guarded(main: Callable[..., int]) -> Callable[..., int]:
             print(INTERRUPTED, file=sys.stderr)
             return EXIT_INTERRUPTED
         except OSError as exc:  # a full disk, a read-only folder, a path that is a file: one line with the path
+            from ..reporting.files import os_error_fix
+
             where = exc.filename or "a file"
             what = exc.strerror or type(exc).__name__
-            if isinstance(exc, (FileNotFoundError, PermissionError, IsADirectoryError, NotADirectoryError)):
-                fix = "check the path and its permissions"
+            if isinstance(exc, (FileNotFoundError, IsADirectoryError, NotADirectoryError)):
+                fix = "check the path"
             else:
-                fix = "free some space or choose another folder with --out (finished outputs are kept)"
-            print(f"error: {where}: {what}; {fix}", file=sys.stderr)
+                fix = os_error_fix(exc) + " (finished outputs are kept)"
+            print(f"error: {_printable(where)}: {what}; {fix}", file=sys.stderr)
+            return EXIT_USAGE
+        except UnicodeError as exc:  # a path this system's file-name encoding cannot hold (PYTHONUTF8=0, LANG=C)
+            enc = sys.getfilesystemencoding()
+            print(f"error: a path with characters the file-name encoding ({enc}) cannot hold "
+                  f"({type(exc).__name__}: {_printable(str(exc))[:80]}); use ASCII names or a UTF-8 locale (LANG=C.UTF-8)",
+                  file=sys.stderr)
             return EXIT_USAGE
 
     return wrapper
@@ -264,10 +301,30 @@ def stamp() -> str:
     return datetime.now(timezone.utc).strftime("%Y%m%dT%H%M%SZ")
 
 
-def claim_out(out: Path, kind: str, force: bool, argv: list[str], prog: str, resume: bool = False):
-    """Claim the output folder for this command (see :mod:`mission.reporting.outdir`)."""
+def _fresh(out: Path) -> Path:
+    """``out``, or ``out-2``, ``out-3``, ... : the first that did not exist, created now (atomically, so two commands
+    started in the same second never get the same default folder)."""
+    for i in range(1, 1000):
+        candidate = out if i == 1 else out.with_name(f"{out.name}-{i}")
+        try:
+            candidate.mkdir(parents=True, exist_ok=False)
+            return candidate
+        except FileExistsError:
+            continue
+    raise MissionError(f"{out}: 999 folders of that name exist already; give --out")
+
+
+def claim_out(out: Path, kind: str, force: bool, argv: list[str], prog: str, resume: bool = False, auto: bool = False):
+    """Claim the output folder for this command (see :mod:`mission.reporting.outdir`).
+
+    ``auto``: ``out`` is a default name mission chose (a time stamp); if that folder exists already
+    (another command started in the same second), the next free ``out-2``, ``out-3``, ... is used:
+    the claim's ``path`` is the folder to write.
+    """
     from ..reporting.outdir import claim
 
+    if auto and not resume:
+        out = _fresh(out)
     got = claim(out, kind, force=force, resume=resume, command=" ".join([prog, *argv]))
     if got.kept:
         print(f"note: --force kept {len(got.kept)} entries mission did not write in {out} (e.g. {got.kept[0]})",

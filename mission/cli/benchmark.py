@@ -79,7 +79,8 @@ def main(argv: list[str] | None = None, prog: str | None = None) -> int:
 
         check_benchmark_size(trials, len(names))
     out = out_dir(args.out, Path("reports") / scenario.folder / f"benchmark-{stamp()}")
-    with claim_out(out, "benchmark", args.force, argv, prog or "python -m mission.benchmark"):
+    with claim_out(out, "benchmark", args.force, argv, prog or "python -m mission.benchmark", auto=args.out is None) as claim:
+        out = claim.path
         # Drawing a million start points takes a while: say what is coming before the bar appears.
         print(f"{scenario.name}: {trials} trials x {len(names)} controllers on {max(args.workers, 1)} "
               f"worker{'s' if args.workers > 1 else ''} ...", file=sys.stderr, flush=True)

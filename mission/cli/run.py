@@ -144,12 +144,14 @@ def _single(args, argv: list[str], scenario) -> int:
     names = _controllers(args.controllers, scenario)
     _check_size(args, scenario, orbits, len(names))
     out = out_dir(args.out, Path("reports") / scenario.folder / stamp())
-    claim = claim_out(out, "run", args.force, argv, args.prog)
+    claim = claim_out(out, "run", args.force, argv, args.prog, auto=args.out is None)
+    out = claim.path
     if not args.quiet:
         print(f"{scenario.name}: propagating {orbits:g} orbits ...", file=sys.stderr)
     bar = tqdm(total=len(names) * orbits, unit="orbit", desc="mission", disable=args.quiet, file=sys.stderr)
     try:
         run = mission_job(scenario, names, seed, orbits, out, argv, progress=bar.update, on_start=bar.set_postfix_str)
+        claim.finish()
     finally:
         bar.close()
         claim.release()
@@ -214,13 +216,16 @@ def _sweep(args, argv: list[str], scenario=None) -> int:
         from ..sweep.executor import check_address
 
         check_address(scheduler)  # a malformed address is one line before the folder is claimed
-    claim = claim_out(out, "sweep", args.force, argv, args.prog, resume=args.resume is not None)
+    claim = claim_out(out, "sweep", args.force, argv, args.prog, resume=args.resume is not None,
+                      auto=args.out is None and args.resume is None)
+    out = claim.path
     if scheduler and args.workers is not None:
         print(f"note: --workers is ignored: the tasks run on the Dask cluster at {scheduler}", file=sys.stderr)
     try:
         info = run_sweep(scenario, names, seeds, orbits, chunk, base_seed, out, workers=args.workers, scheduler=scheduler,
                          resume=args.resume is not None, quiet=args.quiet, argv=argv,
                          cluster_timeout_s=args.cluster_timeout_s, task_timeout_s=args.task_timeout_s)
+        claim.finish()
     finally:
         claim.release()
     comp = pd.read_csv(out / "comparison.csv")

@@ -50,7 +50,8 @@ def main(argv: list[str] | None = None, prog: str | None = None) -> int:
         raise MissionError(f"--step-K={args.step_K:g}: must be between 0.01 and 50 K")
     scenario = scenario_with_sets(args.scenario, args.set)
     out = out_dir(args.out, Path("reports") / scenario.folder / f"source-{stamp()}")
-    with claim_out(out, "source", args.force, argv, prog or "python -m mission.source"):
+    with claim_out(out, "source", args.force, argv, prog or "python -m mission.source", auto=args.out is None) as claim:
+        out = claim.path
         print(f"characterising {scenario.name}: crystal 0-100 °C in {args.step_K:g} K steps ...", file=sys.stderr)
         lines, figures = write_source_report(out, scenario, args.step_K, argv)
     print("\n".join(lines))

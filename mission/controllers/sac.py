@@ -27,6 +27,16 @@ from .mdp import ObservationHistory, apply_action
 
 __all__ = ["Policy", "SACController", "MDP_KEYS", "TRAIN_HINT", "train_hint", "SHIPPED_POLICIES", "resolve_policy_path"]
 
+def _finite_number(value: object) -> bool:
+    """A JSON number (not a boolean) that is finite as a float."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return False
+    try:
+        return bool(np.isfinite(float(value)))
+    except OverflowError:
+        return False
+
+
 #: The MDP settings a policy must have been trained with to be used with a scenario.
 MDP_KEYS = ("t_step_s", "r_step_max_um", "theta_step_max_rad", "z_step_max_um", "observations", "r_scale_um", "z_scale_um")
 TRAIN_HINT = "retrain to a new file: {command} SCENARIO.yaml{agent} --export NEW.safetensors"
@@ -127,12 +137,15 @@ class Policy:
             raise ModelFileError(f"{bad} its .json is not UTF-8 text; {hint}") from None
         try:
             meta = json.loads(meta_text)
-        except ValueError as exc:  # JSONDecodeError, or e.g. an integer too long to convert
+        except (ValueError, RecursionError) as exc:  # JSONDecodeError, an integer too long to convert, nesting too deep
             why = exc.msg if isinstance(exc, json.JSONDecodeError) else type(exc).__name__
             raise ModelFileError(f"{bad} its .json is not valid JSON ({why}); {hint}") from None
         if not isinstance(meta, dict) or not isinstance(meta.get("mdp"), dict):
             raise ModelFileError(f"{bad} its .json must be an object with an 'mdp' section (the MDP it was trained "
                                  f"on); {hint}")
+        for key, value in meta["mdp"].items():  # compared with the scenario's numbers later: numbers only
+            if key in MDP_KEYS and not _finite_number(value):
+                raise ModelFileError(f"{bad} its .json gives mdp.{key}={str(value)[:40]!r}, not a finite number; {hint}")
         digest = hashlib.sha256(raw).hexdigest()
         if meta.get("weights_sha256") != digest:
             raise ModelFileError(f"{bad} the weights do not match the sha256 recorded in its .json (a damaged or "

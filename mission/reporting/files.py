@@ -12,6 +12,7 @@ nothing else.
 
 from __future__ import annotations
 
+import errno
 import os
 import tempfile
 from collections.abc import Callable
@@ -20,7 +21,7 @@ from pathlib import Path
 from ..errors import MissionError
 
 __all__ = ["atomic_write", "write_text", "write_csv", "save_figure", "discard_partial_files", "OUTPUTS_LOG",
-           "log_outputs_in", "stop_logging", "record_output", "logged_outputs"]
+           "log_outputs_in", "stop_logging", "record_output", "logged_outputs", "os_error_fix"]
 
 #: The log of the files mission wrote in a claimed folder (relative paths, one a line).
 OUTPUTS_LOG = ".mission-outputs"
@@ -91,14 +92,27 @@ def atomic_write(path: Path, writer: Callable[[Path], object]) -> Path:
     except OSError as exc:  # a full disk, a file-size limit, a folder gone read-only: name the file
         Path(tmp).unlink(missing_ok=True)
         why = exc.strerror or " ".join(str(exc).split())[-80:] or type(exc).__name__
-        raise MissionError(f"{path}: cannot write it ({why}); free some space or choose another folder with --out "
-                           "(finished outputs are kept, nothing half-written)") from None
+        raise MissionError(f"{path}: cannot write it ({why}); {os_error_fix(exc)} (finished outputs are kept, nothing "
+                           "half-written)") from None
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
     finally:
         _IN_FLIGHT.discard(tmp)
     return path
+
+
+#: Errors that more space would cure; any other write error is about the path or its permissions.
+_SPACE_ERRNOS = {errno.ENOSPC, errno.EFBIG, getattr(errno, "EDQUOT", errno.ENOSPC)}
+
+
+def os_error_fix(exc: OSError) -> str:
+    """What to do about a failed write, by its cause: free space for a full disk, permissions for a read-only path."""
+    if exc.errno in _SPACE_ERRNOS:
+        return "free some space or choose another folder with --out"
+    if exc.errno in (errno.EROFS, errno.EACCES, errno.EPERM):
+        return "the folder is read-only or not yours: choose another folder with --out or change its permissions"
+    return "check the path (a folder where a file should be, or the other way round) or choose another --out"
 
 
 def _umask() -> int:

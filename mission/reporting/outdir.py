@@ -28,7 +28,7 @@ from typing import IO, Any
 from ..errors import MissionError
 from .files import OUTPUTS_LOG, log_outputs_in, logged_outputs, stop_logging, write_text
 
-__all__ = ["Claim", "claim", "MARKER", "LOCK", "remove_outputs"]
+__all__ = ["Claim", "claim", "MARKER", "LOCK", "remove_outputs", "run_state"]
 
 MARKER = ".mission-run.json"
 LOCK = ".mission.lock"
@@ -46,6 +46,14 @@ class Claim:
     #: What ``--force`` left in place because mission did not write it (relative paths).
     kept: tuple[str, ...] = ()
 
+    def finish(self) -> None:
+        """Mark the run finished in its marker (``finished_utc``): ``runs`` and ``compare`` mark any other as unfinished."""
+        stop_logging(self.path)  # the marker is bookkeeping, not an output
+        marker = _ours(self.path)
+        if marker is not None and self._lock is not None:
+            marker["finished_utc"] = datetime.now(timezone.utc).isoformat(timespec="seconds")
+            write_text(self.path / MARKER, json.dumps(marker, indent=2) + "\n")
+
     def release(self) -> None:
         """Let other runs claim the folder (its outputs stay; the lock file goes, so a finished folder holds none)."""
         stop_logging(self.path)
@@ -56,7 +64,9 @@ class Claim:
     def __enter__(self) -> Claim:
         return self
 
-    def __exit__(self, *exc: object) -> None:
+    def __exit__(self, exc_type: object, *exc: object) -> None:
+        if exc_type is None:
+            self.finish()
         self.release()
 
 
@@ -86,6 +96,30 @@ def _unlock(handle: IO[Any], path: Path) -> None:
     except OSError:
         pass  # a folder gone read-only: the empty lock file stays, harmless
     handle.close()
+
+
+def run_state(path: Path) -> str | None:
+    """``finished``, ``running`` (its command holds the lock), ``unfinished`` (killed or failed), or None (no marker,
+    or one written before markers recorded the end)."""
+    marker = _ours(Path(path))
+    if marker is None or "finished_utc" not in marker:
+        return None
+    if marker["finished_utc"]:
+        return "finished"
+    lock = Path(path) / LOCK
+    if not lock.exists():  # a released (or killed) claim's lock file is gone or unheld: nobody writes there
+        return "unfinished"
+    try:
+        import fcntl
+
+        with open(lock) as handle:  # never created here: reading a folder leaves no file behind
+            try:
+                fcntl.flock(handle.fileno(), fcntl.LOCK_SH | fcntl.LOCK_NB)
+            except OSError:
+                return "running"
+    except (ImportError, OSError):
+        pass
+    return "unfinished"
 
 
 def _ours(path: Path) -> dict[str, Any] | None:
@@ -166,7 +200,7 @@ def claim(path: str | Path, kind: str, force: bool = False, resume: bool = False
         if not resume:
             write_text(out / MARKER, json.dumps({
                 "kind": kind, "command": command, "pid": os.getpid(),
-                "started_utc": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+                "started_utc": datetime.now(timezone.utc).isoformat(timespec="seconds"), "finished_utc": None,
             }, indent=2) + "\n")
     except BaseException:
         if handle is not None:

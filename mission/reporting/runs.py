@@ -19,6 +19,7 @@ import pandas as pd
 from . import fmt
 from .files import write_text
 from .html import CSS
+from .outdir import run_state
 from .runfolder import RunFolder, read_folder, set_overrides
 
 __all__ = ["INDEX_COLUMNS", "index_runs", "headline", "write_runs_index", "write_index_html"]
@@ -103,6 +104,9 @@ def index_runs(root: Path) -> pd.DataFrame:
                 continue
             dirs[:] = []  # a run folder's subfolders are its own (parts/, checkpoints)
             span, head = headline(info)
+            state = run_state(Path(here))
+            if state in ("unfinished", "running"):  # a killed run's folder is not a result (issue 24)
+                head = f"[{state.upper()}: {'killed or failed' if state == 'unfinished' else 'being written'}] {head}"
             rel = Path(here).relative_to(root).as_posix()
             report = (Path(here) / "report.html")
             rows.append({"path": rel, "kind": info.kind, "scenario": info.scenario,

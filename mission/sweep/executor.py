@@ -277,9 +277,12 @@ class DaskBackend(Backend):
         pass  # the cluster goes on; the task is simply submitted again
 
     def close(self, interrupted: bool = False) -> None:
+        def shut() -> None:
+            self.lanes[0].executor.shutdown(wait=False)
+            self.client.close(timeout=self.heartbeat_s)
+
         try:
-            _within(self.heartbeat_s or CLUSTER_TIMEOUT_S, lambda: (self.lanes[0].executor.shutdown(wait=False),
-                                                                    self.client.close(timeout=self.heartbeat_s)), "")
+            _within(self.heartbeat_s or CLUSTER_TIMEOUT_S, shut, "")
         except Exception:  # noqa: BLE001 - a lost cluster cannot be closed politely; the process leaves anyway
             pass
 
