@@ -3,9 +3,10 @@
 The cases are generated from the schema (``describe(Scenario)``): each number at its lowest and
 highest accepted value (a strict bound is approached to 1 ppm; an open upper end is tried at
 10⁶). Each scenario is validated; then the physics a command would run on it is run, briefly: the
-source model (degeneracy, the benchmark temperature, Z0) and one benchmark trial of the heuristic
-and the model-based controllers for the source, bench, controller and benchmark fields, a tenth
-of an orbit of the mission for the others. What must never happen: an exception that is not a
+source model (degeneracy, the benchmark temperature, Z0) and one benchmark trial for the source,
+bench, controller and benchmark fields (of the controller a ``controllers.NAME`` field belongs to;
+of the heuristic and the model-based controllers otherwise), a tenth of an orbit of the mission
+for the others. What must never happen: an exception that is not a
 one-line :class:`MissionError`, or a case that runs past its deadline (a hang).
 """
 
@@ -57,6 +58,16 @@ CASES = _cases()
 _BENCH_SECTIONS = ("source", "bench", "controllers", "benchmark")
 
 
+def _controllers_for(path: str) -> list[str]:
+    """The controller a ``controllers.NAME.*`` field belongs to; the heuristic and the model-based one otherwise."""
+    from mission.controllers.config import CONTROLLER_NAMES
+
+    parts = path.split(".")
+    if parts[0] == "controllers" and parts[1] in CONTROLLER_NAMES:
+        return [parts[1]]
+    return ["ha", "model"]
+
+
 class _Hang(Exception):
     pass
 
@@ -95,7 +106,7 @@ def test_every_numeric_field_at_its_extremes_runs_or_is_refused_in_one_line():
                     continue
                 _probe(sc)
                 if path.split(".")[0] in _BENCH_SECTIONS:
-                    run_benchmark(sc, ["ha", "model"], 1, 1, progress=False)
+                    run_benchmark(sc, _controllers_for(path), 1, 1, progress=False)
                 else:
                     n = min(sc.mission.orbits, 0.1)
                     run_mission(sc, "oracle", 1, n, orbit_for(sc, n))

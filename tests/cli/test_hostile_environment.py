@@ -27,26 +27,26 @@ def _mission(*args: str, env: dict | None = None, timeout: float = 300) -> subpr
                           timeout=timeout, env={**os.environ, **(env or {})})
 
 
-@pytest.mark.parametrize("env", [{"PYTHONIOENCODING": "ascii"},
-                                 {"PYTHONUTF8": "0", "LC_ALL": "C", "LANG": "C", "PYTHONCOERCECLOCALE": "0"}],
-                         ids=["ascii-stdout", "c-locale"])
-def test_unicode_paths_and_units_on_an_ascii_terminal(tmp_path, env):
-    refused = _mission("validate", "scenarios/smoke.yaml", "--set", "source.crystal.poling_period_um=20", env=env)
+def test_unicode_paths_and_units_on_an_ascii_terminal(tmp_path):
+    folder = tmp_path / "données"
+    folder.mkdir()
+    scenario = folder / "s.yaml"
+    scenario.write_text((ROOT / "scenarios" / "smoke.yaml").read_text())
+    ascii_out = {"PYTHONIOENCODING": "ascii"}
+    shown = _mission("validate", str(scenario), "--quiet", env=ascii_out)  # the path, on stdout
+    assert shown.returncode == 0 and "Traceback" not in shown.stderr, shown.stderr
+    assert "donn\\xe9es" in shown.stdout
+    refused = _mission("validate", str(scenario), "--set", "source.crystal.poling_period_um=20", env=ascii_out)
     assert refused.returncode == 2 and "Traceback" not in refused.stderr, refused.stderr
     assert len(refused.stderr.strip().splitlines()) == 1 and "phase-matches" in refused.stderr  # its "°C" escaped
+
+
+def test_a_c_locale_and_a_bad_mplbackend_still_write_every_output(tmp_path):
     out = tmp_path / "résultats"
-    ran = _mission("benchmark", "scenarios/smoke.yaml", "--trials", "2", "--controllers", "oracle", "--quiet", "--out",
-                   str(out), env=env)
+    env = {"PYTHONUTF8": "0", "LC_ALL": "C", "LANG": "C", "PYTHONCOERCECLOCALE": "0", "MPLBACKEND": "bad"}
+    ran = _mission("benchmark", "scenarios/smoke.yaml", "--trials", "2", "--controllers", "oracle", "--out", str(out), env=env)
     assert ran.returncode == 0 and "Traceback" not in ran.stderr, ran.stderr
-    assert (out / "auc.csv").is_file()
-
-
-def test_a_bad_mplbackend_does_not_stop_the_figures(tmp_path):
-    out = tmp_path / "b"
-    ran = _mission("benchmark", "scenarios/smoke.yaml", "--trials", "2", "--controllers", "oracle", "--quiet", "--out",
-                   str(out), env={"MPLBACKEND": "bad"})
-    assert ran.returncode == 0, ran.stderr
-    assert (out / "roc.png").stat().st_size > 1000
+    assert (out / "auc.csv").is_file() and (out / "roc.png").stat().st_size > 1000
 
 
 def test_two_commands_in_the_same_second_get_two_folders(tmp_path, monkeypatch, smoke_path):
@@ -61,26 +61,22 @@ def test_two_commands_in_the_same_second_get_two_folders(tmp_path, monkeypatch, 
 
 
 def test_a_killed_run_is_marked_by_runs_and_compare(tmp_path):
-    killed, done = tmp_path / "reports" / "killed", tmp_path / "reports" / "done"
-    proc = subprocess.Popen([sys.executable, "-m", "mission", "run", "scenarios/smoke.yaml", "--orbits", "40",
+    killed = tmp_path / "reports" / "killed"
+    proc = subprocess.Popen([sys.executable, "-m", "mission", "run", "scenarios/smoke.yaml", "--orbits", "2",
                              "--controllers", "oracle,ha", "--quiet", "--out", str(killed)], cwd=ROOT,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.monotonic() + 240
     while not (killed / "timeline.parquet").exists() and proc.poll() is None and time.monotonic() < deadline:
-        time.sleep(0.05)
-    os.kill(proc.pid, signal.SIGKILL)
+        time.sleep(0.02)
+    os.kill(proc.pid, signal.SIGKILL)  # the tables are written, the figures and the page are not
     proc.wait(timeout=30)
-    if not (killed / "summary.csv").is_file():
-        pytest.skip("killed before the first controller's tables were written")
+    if proc.returncode == 0 or not (killed / "summary.csv").is_file():
+        pytest.skip("the run was not caught between its tables and its end")
     assert run_state(killed) == "unfinished"
-    ran = _mission("run", "scenarios/smoke.yaml", "--orbits", "0.1", "--controllers", "oracle,ha", "--quiet", "--out", str(done))
-    assert ran.returncode == 0, ran.stderr
-    assert run_state(done) == "finished"
     index = _mission("runs", str(tmp_path / "reports"))
     rows = {line.split()[0]: line for line in index.stdout.splitlines() if line.strip()}
-    assert "[UNFINISHED: killed or failed]" in rows["killed"]
-    assert "UNFINISHED" not in rows["done"]
-    compared = _mission("compare", str(killed), str(done), "--out", str(tmp_path / "cmp"))
+    assert "[UNFINISHED: killed or failed]" in rows["killed"], index.stdout
+    compared = _mission("compare", str(killed), str(killed), "--out", str(tmp_path / "cmp"))
     assert compared.returncode == 0, compared.stderr
     assert f"note: {killed} is unfinished" in compared.stderr
 

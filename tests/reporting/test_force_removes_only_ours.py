@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-from mission.cli.run import main as run_main
+from mission.cli.benchmark import main as benchmark_main
 from mission.reporting.files import OUTPUTS_LOG, logged_outputs, write_text
-from mission.reporting.outdir import claim
+from mission.reporting.outdir import claim, run_state
 
 
 def test_force_keeps_a_users_file_and_a_nested_run(tmp_path):
@@ -37,11 +37,12 @@ def test_a_log_entry_that_climbs_out_is_ignored(tmp_path):
 
 def test_the_command_with_force_names_what_it_kept(tmp_path, capsys):
     out = tmp_path / "run"
-    argv = ["scenarios/smoke.yaml", "--orbits", "0.1", "--controllers", "oracle", "--quiet", "--out", str(out)]
-    assert run_main(argv) == 0
-    assert "summary.csv" in logged_outputs(out) and "report.html" in logged_outputs(out)
+    argv = ["scenarios/smoke.yaml", "--trials", "2", "--controllers", "oracle", "--quiet", "--out", str(out)]
+    assert benchmark_main(argv) == 0
+    assert {"trials.csv", "auc.csv", "roc.png", "report.html"} <= set(logged_outputs(out))
+    assert run_state(out) == "finished"
     (out / "notes.md").write_text("mine")
     capsys.readouterr()
-    assert run_main([*argv, "--force"]) == 0
+    assert benchmark_main([*argv, "--force"]) == 0
     assert "note: --force kept 1 entries mission did not write" in capsys.readouterr().err
-    assert (out / "notes.md").read_text() == "mine" and (out / "summary.csv").is_file()
+    assert (out / "notes.md").read_text() == "mine" and (out / "auc.csv").is_file()

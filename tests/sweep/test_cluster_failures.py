@@ -140,8 +140,8 @@ def test_a_scheduler_stopped_mid_sweep_is_one_line_and_the_sweep_resumes(tmp_pat
                 break
             except OSError:
                 time.sleep(0.2)
-        cmd = subprocess.Popen([sys.executable, "-m", "mission", "run", "scenarios/smoke.yaml", "--orbits", "1",
-                                "--seeds", "6", "--controllers", "oracle", "--quiet", "--scheduler",
+        cmd = subprocess.Popen([sys.executable, "-m", "mission", "run", "scenarios/smoke.yaml", "--orbits", "0.5",
+                                "--seeds", "8", "--controllers", "oracle", "--quiet", "--scheduler",
                                 f"tcp://127.0.0.1:{port}", "--cluster-timeout-s", "2", "--out", str(out)],
                                cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
         deadline = time.monotonic() + 120
