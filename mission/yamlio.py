@@ -83,7 +83,8 @@ def load_yaml_text(text: str, source: str = "<yaml>") -> Any:
     except RecursionError:
         raise MissionError(f"{source}: YAML nested too deeply; a scenario is a few levels of sections") from None
     except ValueError as exc:  # a constructor's own limit, e.g. an integer of over 4300 digits (CPython's int limit)
-        what = " ".join(str(exc).split())[:100]
+        text = " ".join(str(exc).split())
+        what = "an integer of over 4300 digits" if "integer string conversion" in text else text[:100]
         raise MissionError(f"{source}: a value cannot be read ({what}); write numbers with at most a few dozen digits "
                            "(1e300, not its digits)") from None
     finally:

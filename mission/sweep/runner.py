@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import contextlib
 import json
+import math
 import resource
 import sys
 import time
@@ -34,7 +35,11 @@ from .stats import comparison, per_seed, sort_recalibrations, sort_tasks, value_
 from .store import RunStore
 from .tasks import plan as make_plan
 
-__all__ = ["run_sweep", "finalize"]
+__all__ = ["run_sweep", "finalize", "PLAN_NOTICE_TASKS"]
+
+#: From this many tasks, or variants, the plan takes over ~0.3 s: a line says it is coming.
+PLAN_NOTICE_TASKS = 2000
+PLAN_NOTICE_VARIANTS = 20
 
 
 def run_sweep(scenario, controllers: list[str], seeds: int, orbits: float, chunk_orbits: float | None, base_seed: int, out: Path,
@@ -54,6 +59,11 @@ def run_sweep(scenario, controllers: list[str], seeds: int, orbits: float, chunk
 
     t0 = time.perf_counter()
     out = Path(out)
+    variants = math.prod(len(a.values) for a in scenario.sweep.grid)
+    planned = variants * seeds * len(controllers) * (math.ceil(orbits / chunk_orbits - 1e-9) if chunk_orbits else 1)
+    if (planned >= PLAN_NOTICE_TASKS or variants >= PLAN_NOTICE_VARIANTS) and not quiet:
+        # planning takes ~0.15 ms a task and ~20 ms a variant (each is validated as a whole scenario): say so first
+        print(f"{scenario.name}: planning {planned} tasks of {variants} variants ...", file=sys.stderr, flush=True)
     plan = make_plan(scenario, controllers, seeds, orbits, chunk_orbits, base_seed)
     store = RunStore(out)
     command = ["mission.run"] + list(argv or [])

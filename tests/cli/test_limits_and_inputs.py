@@ -64,3 +64,25 @@ def test_an_integer_of_4301_digits_is_one_line(tmp_path, capsys, where):
 def test_an_empty_out_is_refused(capsys):
     assert run_main(["scenarios/smoke.yaml", "--orbits", "0.1", "--out", ""]) == 2
     assert "--out '': an empty folder name" in _line(capsys)
+
+
+def test_a_long_plan_is_announced_within_two_seconds(tmp_path):
+    """A sweep of 2000+ tasks takes seconds to plan: a line says so at once (it used to be silent)."""
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[2]
+    proc = subprocess.Popen([sys.executable, "-m", "mission", "run", "scenarios/smoke.yaml", "--orbits", "0.1", "--seeds",
+                             "1500", "--controllers", "oracle,ha", "--workers", "0", "--out", str(tmp_path / "s")],
+                            cwd=root, stderr=subprocess.PIPE, text=True, env=os.environ.copy())
+    try:
+        t0 = time.monotonic()
+        first = proc.stderr.readline()
+        took = time.monotonic() - t0
+    finally:
+        proc.kill()
+        proc.communicate()
+    assert "planning 3000 tasks" in first
+    assert took < 2.0 + 1.5, f"{took:.1f} s"  # (the interpreter's own start-up and imports: ~1 s of it)
