@@ -74,6 +74,12 @@ def stop_executor(pool: cf.Executor) -> None:
     for proc in processes:
         with contextlib.suppress(Exception):
             proc.join(timeout=1.0)
+    # Let the pool's manager thread finish now: at the interpreter's exit CPython 3.11 wakes it through a
+    # pipe that thread may be closing at that very moment ("Bad file descriptor" printed from atexit).
+    manager = getattr(pool, "_executor_manager_thread", None)
+    if manager is not None:
+        with contextlib.suppress(Exception):
+            manager.join(timeout=1.0)
 
 
 def init_worker() -> None:

@@ -235,8 +235,8 @@ class DaskBackend(Backend):
         except socket.gaierror:
             raise ClusterError(f"{where}: unknown host {host!r}; check the scheduler's host name or IP address") from None
         except ConnectionRefusedError:
-            raise ClusterError(f"{where}: nothing listens on port {port} of {host}; is the scheduler running there "
-                               f"(dask scheduler --port {port})?") from None
+            raise ClusterError(f"{where}: nothing listens on port {port} of {host}; is the scheduler running (dask "
+                               f"scheduler --port {port})?") from None
         except TimeoutError:
             raise ClusterError(f"{where}: no TCP connection within {timeout_s:g} s; check the host, the port and any "
                                "firewall between here and the scheduler") from None

@@ -93,8 +93,8 @@ def run_sweep(scenario, controllers: list[str], seeds: int, orbits: float, chunk
                     _run(backend, todo, plan, store, stats, out, quiet, retries)
         except ClusterError as exc:
             stored = len(store.done() & ids)
-            raise MissionError(f"{exc}; {stored} of {len(ids)} tasks are stored in {out}: continue with --resume {out} "
-                               "(on this cluster, another, or --scheduler local)") from None
+            raise MissionError(f"{exc}; {stored}/{len(ids)} tasks stored: continue with --resume {out} (any cluster, or "
+                               "--scheduler local)") from None
         t2 = time.perf_counter()
         stats["parent_peak_rss_before_tables_MB"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
         files = finalize(out, plan, store)
