@@ -105,7 +105,7 @@ def _check_size(args, scenario, orbits: float, controllers: int, seeds: int = 1,
     import math
 
     from ..limits import check_mission_size, check_sweep_size
-    from ..orbit.elements import orbit_period_estimate_s
+    from ..orbit.config import orbit_period_estimate_s
 
     if args.no_limits:
         return
