@@ -139,8 +139,8 @@ def guarded(main: Callable[..., int]) -> Callable[..., int]:
         except MissionError as exc:
             print(f"error: {exc}", file=sys.stderr)
             return EXIT_USAGE
-        except KeyboardInterrupt:
-            print(INTERRUPTED, file=sys.stderr)
+        except KeyboardInterrupt as exc:  # a job may say what it kept (a sweep: its tasks stored, how to resume)
+            print(str(exc) if str(exc).startswith("interrupted") else INTERRUPTED, file=sys.stderr)
             return EXIT_INTERRUPTED
         except OSError as exc:  # a full disk, a read-only folder, a path that is a file: one line with the path
             from ..reporting.files import os_error_fix

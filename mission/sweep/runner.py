@@ -133,9 +133,9 @@ def _run(backend, todo, plan, store: RunStore, stats: dict, out: Path, quiet: bo
         stats["resubmitted"] = run_tasks(todo, backend, on_result, retries=retries)
     except KeyboardInterrupt:
         bar.close()
-        print(f"interrupted: {len(store.done() & ids)} of {len(ids)} tasks are stored; continue with: "
-              f"{command('run')} --resume {out}", file=sys.stderr)
-        raise
+        # The command's one line (mission.cli.guarded prints a KeyboardInterrupt's message when it has one).
+        raise KeyboardInterrupt(f"interrupted: {len(store.done() & ids)} of {len(ids)} tasks are stored; continue with: "
+                                f"{command('run')} --resume {out}") from None
     bar.close()
     stats["tasks_phase_s"] = time.perf_counter() - t1
 

@@ -121,3 +121,21 @@ def test_ctrl_c_during_start_up_is_one_line(tmp_path, delay_s):
     assert "Traceback" not in err, err
     assert proc.returncode in (130, -signal.SIGINT), err
     assert len(err.strip().splitlines()) <= 2, err  # the "interrupted" line (and the sweep's plan line)
+
+
+def test_ctrl_c_mid_sweep_is_one_line_that_says_how_to_resume(tmp_path):
+    out = tmp_path / "s"
+    proc = _start("run", "scenarios/smoke.yaml", "--orbits", "3", "--seeds", "4", "--controllers", "ha", "--workers", "2",
+                  "--out", str(out))
+    try:
+        _wait_for(proc, lambda: b"sweep:" in _peek(proc))
+        time.sleep(1.0)  # the workers are inside their missions
+        assert proc.poll() is None
+        took, err = _stop(proc)
+    finally:
+        _reap(proc)
+    assert proc.returncode == 130 and "Traceback" not in err, err
+    assert took < 3.0, f"took {took:.1f} s to stop"
+    last = err.strip().splitlines()[-1]
+    assert last.startswith("interrupted: ") and f"--resume {out}" in last
+    assert sum(line.startswith("interrupted") for line in err.splitlines()) == 1
