@@ -1,7 +1,7 @@
 """Every numeric field at both ends of its range: the physics runs or refuses in one line (issue 24).
 
-The cases are generated from the schema (``describe(Scenario)``): each number at its lowest and
-highest accepted value (a strict bound is approached to 1 ppm; an open upper end is tried at
+The cases are generated from the schema (``describe(Scenario)``; a list's fields on its first
+entry): each number at its lowest and highest accepted value (a strict bound is approached to 1 ppm; an open upper end is tried at
 10⁶). Each scenario is validated; then the physics a command would run on it is run, briefly: the
 source model (degeneracy, the benchmark temperature, Z0) and one benchmark trial for the source,
 bench, controller and benchmark fields (of the controller a ``controllers.NAME`` field belongs to;
@@ -48,9 +48,10 @@ def _extremes(doc: str, is_int: bool) -> list[float]:
 def _cases() -> list[tuple[str, float]]:
     out = []
     for d in describe(Scenario):
-        if d.type not in ("float", "int", "float or null", "int or null") or "[]" in d.path:
+        if d.type not in ("float", "int", "float or null", "int or null"):
             continue
-        out += [(d.path, v) for v in _extremes(d.doc, d.type.startswith("int"))]
+        path = d.path.replace("[]", "[0]")  # a list's entries: the first one (smoke.yaml has stations and events)
+        out += [(path, v) for v in _extremes(d.doc, d.type.startswith("int"))]
     return out
 
 
@@ -83,7 +84,7 @@ def _probe(scenario) -> None:
 
 
 def test_the_cases_cover_every_numeric_field():
-    assert len(CASES) >= 300  # ~2 x 170 numbers: the generator did not silently lose the schema
+    assert len(CASES) >= 400  # 2 x 213 numbers: the generator did not silently lose the schema
     assert ("source.crystal.poling_period_um", 1.000001) in CASES
 
 
