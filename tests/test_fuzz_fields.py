@@ -6,7 +6,7 @@ entry): each number at its lowest and highest accepted value (a strict bound is 
 source model (degeneracy, the benchmark temperature, Z0) and one benchmark trial for the source,
 bench, controller and benchmark fields (of the controller a ``controllers.NAME`` field belongs to;
 of the heuristic and the model-based controllers otherwise), a tenth of an orbit of the mission
-for the others. What must never happen: an exception that is not a
+for the others (two orbits, through the first ground pass, for the link's fields). What must never happen: an exception that is not a
 one-line :class:`MissionError`, or a case that runs past its deadline (a hang).
 """
 
@@ -84,7 +84,7 @@ def _probe(scenario) -> None:
 
 
 def test_the_cases_cover_every_numeric_field():
-    assert len(CASES) >= 400  # 2 x 213 numbers: the generator did not silently lose the schema
+    assert len(CASES) >= 500  # 2 x 258 numbers: the generator did not silently lose the schema
     assert ("source.crystal.poling_period_um", 1.000001) in CASES
 
 
@@ -108,8 +108,8 @@ def test_every_numeric_field_at_its_extremes_runs_or_is_refused_in_one_line():
                 _probe(sc)
                 if path.split(".")[0] in _BENCH_SECTIONS:
                     run_benchmark(sc, _controllers_for(path), 1, 1, progress=False)
-                else:
-                    n = min(sc.mission.orbits, 0.1)
+                else:  # the link's physics runs in passes: smoke.yaml's first one ends at 1.97 orbits
+                    n = min(sc.mission.orbits, 2.0 if path.startswith("link.") else 0.1)
                     run_mission(sc, "oracle", 1, n, orbit_for(sc, n))
             except MissionError as exc:
                 if "\n" in str(exc):
