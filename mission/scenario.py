@@ -168,11 +168,7 @@ class Scenario:
             raise ScenarioError("controllers.model.search_spacing_fraction", self.controllers.model.search_spacing_fraction,
                                 f"a coarse-search grid {spacing:.3g} um apart over the stage's {self.bench.stage.r_max_um:g} um "
                                 f"radius has {points:.3g} points (at most {MAX_SEARCH_POINTS:.0e}); use a larger fraction")
-        st = self.thermal.structure
-        for name in ("sun_facing_area_m2", "earth_facing_area_m2"):
-            if getattr(st, name) > st.area_m2:  # a projected area never exceeds the radiating surface it is part of
-                raise ScenarioError(f"thermal.structure.{name}", getattr(st, name),
-                                    f"exceeds the radiating area thermal.structure.area_m2={st.area_m2:g}; use at most that")
+
         s = self.schedule
         floor = s.min_soc if s.min_soc is not None else self.power.min_soc
         if floor >= 1.0:
