@@ -53,37 +53,28 @@ from __future__ import annotations
 
 from typing import cast
 
-import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
 from ..controllers.mdp import ObservationHistory, apply_action, bonus_reward, training_start
 from ..experiment.trials import draw_start
-from ..scenario import Scenario, load_scenario
-from ..source.model import SourceModel
+from ..scenario import Scenario
 from . import ENV_ID
+from .base import AlignmentEnv
 
 __all__ = ["FiberAlignEnv", "ENV_ID"]
 
 
-class FiberAlignEnv(gym.Env):
+class FiberAlignEnv(AlignmentEnv):
     """The fibre-alignment MDP of the paper (see the module docstring for the tables)."""
 
-    metadata = {"render_modes": []}
+    section = "sac"
 
     def __init__(self, scenario: Scenario | str | None = None):
-        if scenario is None:
-            self.scenario = Scenario()  # the embedded defaults: the Micius-like leo mission
-        else:
-            self.scenario = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
-        self.cfg = self.scenario.controllers.sac
-        model = SourceModel.from_config(self.scenario.source, self.scenario.bench)
+        super().__init__(scenario)
         b = self.scenario.benchmark
-        self.bench = model.bench(model.benchmark_temperature_C(b))
-        self.z0_um = self.bench.z0_um
         self.max_rate_hz = self.bench.max_rate_hz
-        self.target_rate_hz = b.success_fraction * self.max_rate_hz
-        self.time_limit_s = b.time_limit_s
+        self._target_rate_hz = b.success_fraction * self.max_rate_hz
         self.history = ObservationHistory(self.cfg, self.z0_um, self.max_rate_hz)
         self.start_distribution = training_start(self.cfg, b.start)
         st, c = self.bench.stage, self.cfg
@@ -94,40 +85,28 @@ class FiberAlignEnv(gym.Env):
         n = c.observations
         self.observation_space = spaces.Box(np.tile(lo, n), np.tile(hi, n), dtype=np.float32)
         self.action_space = spaces.Box(-1.0, 1.0, shape=(3,), dtype=np.float32)
-        self.clock_s = 0.0
-        self._rate = 0.0
 
-    def _count(self) -> float:
-        counts, dt = self.bench.measure(self.np_random, self.cfg.t_step_s)
-        self.clock_s += dt
-        return counts / dt
+    @property
+    def target_rate_hz(self) -> float:
+        """``success_fraction`` (90 %) of ``c_max``."""
+        return self._target_rate_hz
 
-    def reset(self, *, seed: int | None = None, options: dict | None = None):
-        """Draw a start point and an optimum; count at the start; return the state."""
-        super().reset(seed=seed)
+    def _clip(self, obs: np.ndarray) -> np.ndarray:
+        box = cast(spaces.Box, self.observation_space)  # gym.Env types it as a bare Space; ours is a Box
+        return np.clip(obs, box.low, box.high)
+
+    def _start(self, options: dict) -> None:
+        """A start point and an optimum from the (widened) benchmark distribution."""
         start, offset = draw_start(self.start_distribution, self.z0_um, self.np_random)
         self.bench.optimum_offset_um = offset
         self.bench.position = self.bench.stage.clip(*start)
-        self.clock_s = 0.0
-        self._rate = self._count()
-        obs = self.history.reset(self.bench.position, self._rate)
-        box = cast(spaces.Box, self.observation_space)  # gym.Env types it as a bare Space; ours is a Box
-        return np.clip(obs, box.low, box.high), self._info()
 
-    def step(self, action):
-        """Move by the action, count for ``t_step_s``, reward the gain."""
-        target = apply_action(self.cfg, self.bench.position, action)
-        self.clock_s += self.bench.move_to(*target)
-        previous = self._rate
-        self._rate = self._count()
-        reward = bonus_reward(self.cfg, self._rate, previous, self.max_rate_hz)
-        terminated = self._rate >= self.target_rate_hz and self.clock_s <= self.time_limit_s
-        truncated = (not terminated) and self.clock_s >= self.time_limit_s
-        obs = self.history.push(self.bench.position, self._rate)
-        box = cast(spaces.Box, self.observation_space)  # gym.Env types it as a bare Space; ours is a Box
-        obs = np.clip(obs, box.low, box.high)
-        return obs, float(reward), bool(terminated), bool(truncated), self._info()
+    def _first_state(self) -> np.ndarray:
+        return self._clip(self.history.reset(self.bench.position, self._rate))
 
-    def _info(self) -> dict:
-        return {"time_s": self.clock_s, "rate_hz": self._rate, "efficiency": self.bench.efficiency(),
-                "aligned": self._rate >= self.target_rate_hz}
+    def _target(self, action: np.ndarray) -> tuple[float, float, float]:
+        return apply_action(self.cfg, self.bench.position, action)
+
+    def _observe(self, previous_rate_hz: float) -> tuple[np.ndarray, float]:
+        reward = bonus_reward(self.cfg, self._rate, previous_rate_hz, self.max_rate_hz)
+        return self._clip(self.history.push(self.bench.position, self._rate)), reward

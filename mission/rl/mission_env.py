@@ -47,7 +47,6 @@ training episodes at 0.95 was tried, see ``design/sac_mission.md``); *truncated*
 
 from __future__ import annotations
 
-import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
@@ -56,9 +55,9 @@ from ..controllers.mission_mdp import POSITION_CLIP, MissionObservation, apply_m
 from ..disturbances import DisturbanceConfig
 from ..experiment.trials import draw_start
 from ..orbit.config import orbit_period_estimate_s
-from ..scenario import Scenario, load_scenario
+from ..scenario import Scenario
 from ..source.bench import cartesian, cylindrical
-from ..source.model import SourceModel
+from .base import AlignmentEnv
 
 __all__ = ["FiberAlignMissionEnv", "KickModel", "draw_mission_start"]
 
@@ -121,70 +120,63 @@ def draw_mission_start(scenario: Scenario, difficulty: float, z0_um: float, rng:
     return (float(r), float(th), float(z)), (float(ox), float(oy), float(oz)), rate
 
 
-class FiberAlignMissionEnv(gym.Env):
+class FiberAlignMissionEnv(AlignmentEnv):
     """The mission-grade fibre-alignment MDP (see the module docstring)."""
 
-    metadata = {"render_modes": []}
+    section = "sac_mission"
 
     def __init__(self, scenario: Scenario | str | None = None, difficulty: float = 0.0):
-        if scenario is None:
-            self.scenario = Scenario()
-        else:
-            self.scenario = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
-        self.cfg = self.scenario.controllers.sac_mission
-        model = SourceModel.from_config(self.scenario.source, self.scenario.bench)
-        b = self.scenario.benchmark
-        self.bench = model.bench(model.benchmark_temperature_C(b))
+        super().__init__(scenario)
         self.peak_source_rate_hz = self.bench.source_rate_hz
-        self.z0_um = self.bench.z0_um
         self.noise_rate_hz = float(self.bench.detector.rate(0.0))
         self.success_fraction = self.cfg.train_success_fraction  # (the benchmark's 90 % by default)
-        self.time_limit_s = b.time_limit_s
         self.difficulty = float(difficulty)
         self.kicks = KickModel.of(self.scenario)
         self.obs = MissionObservation(self.cfg, self.bench.max_rate_hz, self.noise_rate_hz)
         n = self.obs.size
         self.observation_space = spaces.Box(-POSITION_CLIP, POSITION_CLIP, shape=(n,), dtype=np.float32)
         self.action_space = spaces.Box(-1.0, 1.0, shape=(3,), dtype=np.float32)
-        self.clock_s = 0.0
-        self._rate = 0.0
 
-    def _count(self) -> float:
-        counts, dt = self.bench.measure(self.np_random, self.cfg.t_step_s, self.cfg.step_min_counts or None)  # as the controller
-        self.clock_s += dt
-        return counts / dt
+    @property
+    def target_rate_hz(self) -> float:
+        """``train_success_fraction`` of this episode's predicted ``c_max``."""
+        return self.success_fraction * self.obs.max_rate_hz
 
-    def reset(self, *, seed: int | None = None, options: dict | None = None):
-        """Draw a start point, an optimum and a source rate at the current difficulty; count once."""
-        super().reset(seed=seed)
-        if options and "difficulty" in options:
+    def _min_counts(self) -> int | None:
+        return self.cfg.step_min_counts or None  # as the controller counts
+
+    def _start(self, options: dict) -> None:
+        """A start point, an optimum and a source rate at the current difficulty (``options["difficulty"]``)."""
+        if "difficulty" in options:
             self.difficulty = float(options["difficulty"])
         start, offset, rate = draw_mission_start(self.scenario, self.difficulty, self.z0_um, self.np_random, self.kicks)
         self.bench.source_rate_hz = self.peak_source_rate_hz * rate
         self.bench.optimum_offset_um = offset
         self.bench.position = self.bench.stage.clip(*start)
         self.obs = MissionObservation(self.cfg, self.bench.max_rate_hz, self.noise_rate_hz)
-        self.clock_s = 0.0
-        self._rate = self._count()
-        return self.obs.reset(self.bench.position, self._rate), self._info()
 
-    def step(self, action):
-        """Move by the action, count for ``t_step_s``, reward the gain; the optimum drifts a little."""
+    def _first_state(self) -> np.ndarray:
+        return self.obs.reset(self.bench.position, self._rate)
+
+    def _before_move(self) -> None:
+        """The optimum drifts by a random walk of ``difficulty x train_drift_*_um`` per step."""
         c, d = self.cfg, self.difficulty
         if d > 0 and (c.train_drift_lateral_um > 0 or c.train_drift_axial_um > 0):
             kick = self.np_random.normal(0.0, 1.0, 3) * d * np.array(
                 [c.train_drift_lateral_um, c.train_drift_lateral_um, c.train_drift_axial_um])
             ox, oy, oz = (float(v) for v in np.add(self.bench.optimum_offset_um, kick))
             self.bench.optimum_offset_um = (ox, oy, oz)
-        self.clock_s += self.bench.move_to(*apply_mission_action(c, self.bench.position, action))
-        previous, best_before = self._rate, self.obs.best_rate_hz
-        self._rate = self._count()
+
+    def _target(self, action: np.ndarray) -> tuple[float, float, float]:
+        return apply_mission_action(self.cfg, self.bench.position, action)
+
+    def _observe(self, previous_rate_hz: float) -> tuple[np.ndarray, float]:
+        best_before = self.obs.best_rate_hz
         state = self.obs.push(self.bench.position, self._rate)
-        reward = mission_reward(c, self.obs, self._rate, previous, best_before)
-        terminated = self._rate >= self.success_fraction * self.obs.max_rate_hz and self.clock_s <= self.time_limit_s
-        truncated = (not terminated) and (self.clock_s >= self.time_limit_s or self.obs.stalled)
-        return state, float(reward), bool(terminated), bool(truncated), self._info()
+        return state, mission_reward(self.cfg, self.obs, self._rate, previous_rate_hz, best_before)
+
+    def _stalled(self) -> bool:
+        return self.obs.stalled
 
     def _info(self) -> dict:
-        return {"time_s": self.clock_s, "rate_hz": self._rate, "efficiency": self.bench.efficiency(),
-                "aligned": self._rate >= self.success_fraction * self.obs.max_rate_hz, "stalled": self.obs.stalled}
+        return {**super()._info(), "stalled": self.obs.stalled}
