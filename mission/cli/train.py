@@ -1,8 +1,10 @@
-"""``python -m mission.train SCENARIO.yaml [--steps N] [--seed S] [--out DIR] [--resume DIR] [--export PATH]``.
+"""``mission train SCENARIO.yaml [--agent sac|sac_mission] [--steps N] [--seed S] [--out DIR] [--resume DIR] [--export PATH]``.
 
-Train the SAC alignment agent (stable-baselines3) on mission/FiberAlign-v0 with the paper's
-Table S1 as defaults (each overridable in the scenario's ``controllers.sac`` or with
-``--set KEY=VALUE``), evaluating the held-out AUC as it goes; see :mod:`mission.rl.train`.
+Train an alignment agent (stable-baselines3 SAC): ``sac`` on mission/FiberAlign-v0 with the
+paper's Table S1 as defaults, ``sac_mission`` on mission/FiberAlignMission-v0 with its
+curriculum (each setting overridable in the scenario's ``controllers.<agent>`` or with
+``--set KEY=VALUE``), evaluating on held-out sets as it goes. One driver for both
+(:mod:`mission.rl.train`): every option below means the same for every agent.
 """
 
 from __future__ import annotations
@@ -18,11 +20,12 @@ from . import Formatter, Parser, add_force_option, apply_flags, claim_out, guard
 __all__ = ["main"]
 
 
-DESCRIPTION = """Train the SAC alignment agent (stable-baselines3) on mission/FiberAlign-v0.
+DESCRIPTION = """Train an alignment agent (stable-baselines3 SAC): sac (the paper's MDP) or sac_mission.
 
-The defaults are the paper's Table S1 (scenario section controllers.sac). The held-out AUC is
-evaluated every eval_every_steps into DIR/eval.csv, with a checkpoint each time, so --resume DIR
-continues a stopped run; the best policy so far is DIR/policy.safetensors (weights only).
+The defaults are the scenario's controllers.<agent> section (for sac, the paper's Table S1).
+The held-out score is evaluated every eval_every_steps into DIR/eval.csv, with a checkpoint
+(DIR/checkpoint/, written as one unit) each time, so --resume DIR continues a stopped run; the
+best policy so far is DIR/policy.safetensors (weights only). Every option holds for both agents.
 
 example:
   mission train scenarios/leo.yaml --steps 150000 --seed 2026 --export models/my_policy.safetensors
@@ -34,13 +37,13 @@ def _parser(prog: str | None = None) -> argparse.ArgumentParser:
     parser = Parser(prog=prog or "python -m mission.train", description=DESCRIPTION,
                                      formatter_class=Formatter)
     parser.add_argument("scenario", help="scenario YAML, e.g. scenarios/leo.yaml")
-    parser.add_argument("--steps", type=int, default=None, help="total environment steps (default: controllers.sac.total_steps)")
+    parser.add_argument("--steps", type=int, default=None, help="total environment steps (default: controllers.<agent>.total_steps)")
     parser.add_argument("--seed", type=int, default=None, help="training seed (default: the scenario's)")
     parser.add_argument("--out", default=None, help="run folder (default reports/<scenario>/train-<UTC stamp>)")
     parser.add_argument("--resume", default=None, metavar="DIR", help="continue the run in DIR from its last checkpoint")
     parser.add_argument("--export", default=None, metavar="PATH", help="also write the best policy to PATH (e.g. models/sac_leo.safetensors)")
     parser.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
-                        help="change a scenario field, e.g. --set benchmark.trials=50; a bare KEY is controllers.sac.KEY "
+                        help="change a scenario field, e.g. --set benchmark.trials=50; a bare KEY is controllers.<agent>.KEY "
                              "(e.g. --set gamma=0.9)")
     parser.add_argument("--tensorboard", default=None, metavar="DIR", help="also log the training to TensorBoard in DIR "
                         "(the 'tensorboard' extra)")
@@ -50,8 +53,8 @@ def _parser(prog: str | None = None) -> argparse.ArgumentParser:
     parser.add_argument("--agent", choices=("sac", "sac_mission"), default="sac",
                         help="sac: the paper's MDP (controllers.sac); sac_mission: the mission-grade agent "
                              "(controllers.sac_mission, FiberAlignMission-v0, with its curriculum)")
-    parser.add_argument("--sb3-defaults", action="store_true", help="use stable-baselines3's SAC defaults instead of Table S1 (for comparison)")
-    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    parser.add_argument("--sb3-defaults", action="store_true", help="use stable-baselines3's SAC defaults instead of the agent's settings (for comparison)")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar and no line per evaluation")
     add_force_option(parser)
     return parser
 
@@ -81,24 +84,23 @@ def main(argv: list[str] | None = None, prog: str | None = None) -> int:
         scenario = scenario.replace("--set", **parse_assignments(sets))
     scenario = apply_flags(scenario, {"--steps": (f"{section}.total_steps", args.steps), "--seed": ("seed", args.seed)})
     from ..rl.train import train  # needs the rl extra; a one-line error without it
-    from ..rl.train_mission import train_mission
 
     out = Path(args.resume or args.out or Path("reports") / scenario.name / f"train-{stamp()}")
     export = Path(args.export) if args.export else None
     with claim_out(out, "train", args.force, argv, prog or "python -m mission.train", resume=args.resume is not None):
-        if args.agent == "sac_mission":
-            result = train_mission(scenario, out=out, export=export, argv=argv, resume=args.resume is not None)
-        else:
-            result = train(scenario, out=out, resume=Path(args.resume) if args.resume else None, export=export,
-                           sb3_defaults=args.sb3_defaults, progress=not args.quiet, argv=argv,
-                           tensorboard=Path(args.tensorboard) if args.tensorboard else None)
+        result = train(scenario, agent=args.agent, out=out, resume=args.resume is not None, export=export,
+                       sb3_defaults=args.sb3_defaults, progress=not args.quiet,
+                       tensorboard=Path(args.tensorboard) if args.tensorboard else None, argv=argv,
+                       prog=prog or "python -m mission.train")
     print(_summary(result))
     return 0
 
 
 def _summary(result: dict) -> str:
     """The training's result as lines a person reads (``steps 150000``, ``best evaluation AUC 0.9123``), not a JSON dict."""
-    names = {"steps": "steps", "best_eval_auc": "best evaluation AUC", "out": "run folder", "export": "policy written to"}
+    names = {"steps": "steps", "best_eval_auc": "best evaluation AUC", "best_score": "best evaluation score",
+             "best_steps": "best evaluation at step", "score": "score is", "out": "run folder",
+             "export": "policy written to"}
     lines = ["training finished:"]
     for key, value in result.items():
         shown = json.dumps(value, default=str) if isinstance(value, (dict, list)) else str(value)
