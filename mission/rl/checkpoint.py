@@ -30,6 +30,7 @@ import hashlib
 import json
 import os
 import shutil
+import warnings
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -233,7 +234,9 @@ def load_checkpoint(model: Any, out: Path, hyper: dict[str, Any]) -> Restored:
         raise MissionError(f"{where}: the checkpoint was trained with other settings ({', '.join(diff[:4]) or 'format'}); "
                            "resume with the same scenario, --agent and --set options")
     try:
-        state = torch.load(folder / CHECKPOINT, map_location="cpu", weights_only=True)
+        with warnings.catch_warnings():  # a refused pickle also warns (several lines); the error below says it
+            warnings.simplefilter("ignore")
+            state = torch.load(folder / CHECKPOINT, map_location="cpu", weights_only=True)
         model.policy.load_state_dict(state["policy"])
         model.actor.optimizer.load_state_dict(state["actor_optimizer"])
         model.critic.optimizer.load_state_dict(state["critic_optimizer"])

@@ -111,8 +111,7 @@ def train(scenario: Scenario, agent: str = "sac", steps: int | None = None, seed
 
             best = Policy.load(restored.best_path)
         publish(restored.folder, out_)  # the reader's copies as of the checkpoint (a kill may have left newer ones)
-        if progress:
-            print(f"resuming {out_} at step {model.num_timesteps}", file=sys.stderr)
+        print(f"resuming {out_} at step {model.num_timesteps}", file=sys.stderr)
     else:
         from ..reporting.provenance import write_provenance
 

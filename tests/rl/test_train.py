@@ -23,8 +23,11 @@ def test_train_checkpoint_resume_export(tmp_path):
     out = tmp_path / "run"
     first = _train("--steps", "150", "--seed", "3", "--out", str(out))
     assert first.returncode == 0, first.stderr
-    assert (out / "checkpoint.pt").is_file() and (out / "replay_buffer.npz").is_file() and (out / "checkpoint.json").is_file()
-    assert not list(out.glob("*.pkl")) and not list(out.glob("*.zip"))  # nothing that would need unpickling
+    unit = out / "checkpoint"  # one folder, renamed into place at once (issue 24 item 5)
+    assert {p.name for p in unit.iterdir()} == {"checkpoint.pt", "replay_buffer.npz", "checkpoint.json", "eval.csv",
+                                                  "policy.safetensors", "policy.safetensors.json"}
+    assert not list(out.rglob("*.pkl")) and not list(out.rglob("*.zip"))  # nothing that would need unpickling
+    assert json.loads((out / "provenance.json").read_text())["seed"] == 3
     assert list(pd.read_csv(out / "eval.csv").steps) == [150]
     export = tmp_path / "p.safetensors"
     second = _train("--steps", "300", "--resume", str(out), "--export", str(export))
@@ -34,6 +37,7 @@ def test_train_checkpoint_resume_export(tmp_path):
     assert list(evals.steps) == [150, 300]  # continued where it stopped, nothing repeated
     meta = json.loads((tmp_path / "p.safetensors.json").read_text())
     assert meta["observation_size"] == 20 and meta["steps"] in (150, 300) and "mission.train" in meta["command"]
+    assert meta["agent"] == "sac" and set(meta["weights_sha256_at_step"]) == set()  # no fingerprint step <= 300
     assert (tmp_path / "p.train.csv").is_file()
 
 
@@ -60,20 +64,36 @@ def test_a_crafted_checkpoint_folder_runs_no_code(tmp_path):
 
     import numpy as np
 
+    import hashlib
+
+    from mission.rl.checkpoint import FORMAT
+
     out = tmp_path / "crafted"
-    out.mkdir()
+    unit = out / "checkpoint"
+    unit.mkdir(parents=True)
     sentinel = tmp_path / "pwned"
-    # Every file a resume could read, each a pickle whose loading would create the sentinel file.
-    for name in ("checkpoint.pt", "checkpoint.zip", "replay_buffer.pkl"):
-        (out / name).write_bytes(pickle.dumps(_Payload(sentinel)))
-    with open(out / "replay_buffer.npz", "wb") as f:
+    # Every file a resume could read, each a pickle whose loading would create the sentinel file,
+    # with a manifest that matches them (an attacker can compute SHA-256 too).
+    for name in ("checkpoint.pt", "checkpoint.zip", "replay_buffer.pkl", "eval.csv"):
+        (unit / name).write_bytes(pickle.dumps(_Payload(sentinel)))
+    with open(unit / "replay_buffer.npz", "wb") as f:
         np.savez(f, rewards=np.array([_Payload(sentinel)], dtype=object))
-    (out / "checkpoint.json").write_text(json.dumps({"hyper": {}, "num_timesteps": 1, "n_updates": 0, "buffer_pos": 0,
-                                                     "buffer_full": False}))
+    files = {p.name: {"sha256": hashlib.sha256(p.read_bytes()).hexdigest(), "bytes": p.stat().st_size}
+             for p in unit.iterdir()}
+    from mission.cli import scenario_with_sets
+    from mission.rl.agents import make_agent
+
+    tiny = ["eval_every_steps=150", "eval_trials=3", "learning_starts=50", "batch_size=32", "hidden_units=32"]
+    hyper = make_agent("sac", scenario_with_sets(str(ROOT / "scenarios/smoke.yaml"),
+                                                 [f"controllers.sac.{t}" for t in tiny])).hyper()
+    (unit / "checkpoint.json").write_text(json.dumps({"format": FORMAT, "hyper": hyper, "num_timesteps": 1,
+                                                      "n_updates": 0, "buffer_pos": 0, "buffer_full": False,
+                                                      "files": files}))
     proc = _train("--steps", "10", "--resume", str(out))
     assert proc.returncode == 2 and "Traceback" not in proc.stderr
     assert not sentinel.exists()
     assert len(proc.stderr.strip().splitlines()) == 1 and "--resume" in proc.stderr
+    assert "cannot be restored" in proc.stderr  # the manifest and settings matched: torch.load(weights_only) refused
 
 
 def test_train_with_its_progress_bar(tmp_path):

@@ -26,7 +26,7 @@ def test_train_mission_checkpoint_resume_export(tmp_path):
     assert {"benchmark_auc", "mission_auc", "benchmark_fallback_fraction"} <= set(evals.columns)
     assert res["steps"] == 300
     meta = json.loads((tmp_path / "p.safetensors.json").read_text())
-    assert meta["agent"] == "sac_mission" and meta["command"] == "python -m mission.rl.train_mission tiny"
+    assert meta["agent"] == "sac_mission" and meta["command"] == "mission train tiny"
     assert (tmp_path / "p.train.csv").is_file()
     # The exported file is a sac_mission policy for this scenario (checked on load).
     SACMissionController.from_config(dataclasses.replace(cfg, model_path=str(export)))
