@@ -19,7 +19,7 @@ import argparse
 
 from mission.cli import add_set_option, scenario_with_sets
 from mission.controllers.registry import make_controller
-from mission.rl.train_mission import evaluate_mission_policy, held_out_sets
+from mission.rl.agents import evaluate_mission_policy, held_out_sets
 
 if __name__ == "__main__":
     ap = argparse.ArgumentParser()
