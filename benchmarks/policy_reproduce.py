@@ -104,7 +104,7 @@ def check(name: str, steps: int | None) -> dict:
     with tempfile.TemporaryDirectory(prefix="reproduce-") as tmp:
         fresh, wall = run(argv, Path(tmp) / "a", steps)
         row["wall_s"] = round(wall, 1)
-        if "scenario_sha256" in meta:
+        if "scenario_sha256" in meta and steps is None:  # (--steps changes the scenario's total_steps)
             row["scenario"] = "same" if fresh.get("scenario_sha256") == meta["scenario_sha256"] else "CHANGED"
         if steps is None:
             row["expected"], row["got"] = meta["weights_sha256"], fresh["weights_sha256"]

@@ -153,9 +153,9 @@ def save_checkpoint(model: Any, out: Path, hyper: dict[str, Any], seed: int, row
         (partial / META).write_text(json.dumps(meta, indent=2, sort_keys=True) + "\n", encoding="utf-8")
         _fsync(partial / META)
         _fsync(partial)
-        if previous.exists():
-            shutil.rmtree(previous)
-        if final.exists():
+        if final.exists():  # (without it, PREVIOUS may be the only complete checkpoint: kept until the swap)
+            if previous.exists():
+                shutil.rmtree(previous)
             os.replace(final, previous)
         os.replace(partial, final)  # the moment the new checkpoint exists: all of it or none
         _fsync(out)

@@ -145,3 +145,14 @@ def test_a_real_file_size_limit_is_one_line(tmp_path):
     assert proc.returncode == 2 and "Traceback" not in err and len(err.splitlines()) == 1, err[-1500:]
     assert "cannot write" in err
     assert not (tmp_path / "run" / "checkpoint").exists()  # nothing half-written was put in place
+
+
+def test_a_kill_between_the_two_renames_resumes_from_the_complete_folder(tmp_path, capsys):
+    # The one moment with no DIR/checkpoint: the last one moved aside, the new one not yet in place.
+    out = tmp_path / "run"
+    assert _train("--steps", "150", "--seed", "3", "--out", str(out)) == 0
+    (out / "checkpoint").rename(out / ".checkpoint.previous")
+    assert _train("--steps", "300", "--resume", str(out)) == 0
+    assert "at step 150" in capsys.readouterr().err
+    assert list(pd.read_csv(out / "eval.csv").steps) == [150, 300]
+    assert (out / "checkpoint").is_dir() and not (out / ".checkpoint.previous").exists()
