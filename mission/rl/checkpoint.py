@@ -40,7 +40,7 @@ import numpy as np
 
 from ..errors import MissionError
 
-__all__ = ["save_checkpoint", "load_checkpoint", "Restored", "write_errors", "FOLDER", "CHECKPOINT", "BUFFER",
+__all__ = ["save_checkpoint", "load_checkpoint", "verify_checkpoint", "Restored", "write_errors", "FOLDER", "CHECKPOINT", "BUFFER",
            "META", "EVAL", "BEST", "FORMAT"]
 
 FOLDER, PARTIAL, PREVIOUS = "checkpoint", ".checkpoint.partial", ".checkpoint.previous"
@@ -211,6 +211,25 @@ def _verified_meta(folder: Path, where: str) -> dict[str, Any]:
     return meta
 
 
+def verify_checkpoint(out: Path, hyper: dict[str, Any]) -> tuple[Path, dict[str, Any]]:
+    """The checkpoint folder of ``out`` and its manifest, checked (every file, the settings) before any model is built.
+
+    Raises:
+        MissionError: a missing, torn, altered or foreign checkpoint, or different hyper-parameters.
+    """
+    out = Path(out)
+    where = f"--resume {out}"
+    folder = _folder_of(out, where)
+    meta = _verified_meta(folder, where)
+    if meta.get("hyper") != json.loads(json.dumps(hyper)):
+        got = meta.get("hyper")
+        theirs: dict[str, Any] = got if isinstance(got, dict) else {}
+        diff = sorted(k for k in set(hyper) | set(theirs) if theirs.get(k) != hyper.get(k))
+        raise MissionError(f"{where}: the checkpoint was trained with other settings ({', '.join(diff[:4]) or 'format'}); "
+                           "resume with the same scenario, --agent and --set options")
+    return folder, meta
+
+
 def load_checkpoint(model: Any, out: Path, hyper: dict[str, Any]) -> Restored:
     """Restore a freshly built model from ``out``'s checkpoint (built with the same ``hyper``); nothing is unpickled.
 
@@ -223,16 +242,8 @@ def load_checkpoint(model: Any, out: Path, hyper: dict[str, Any]) -> Restored:
     import pandas as pd
     import torch
 
-    out = Path(out)
     where = f"--resume {out}"
-    folder = _folder_of(out, where)
-    meta = _verified_meta(folder, where)
-    if meta.get("hyper") != json.loads(json.dumps(hyper)):
-        got = meta.get("hyper")
-        theirs: dict[str, Any] = got if isinstance(got, dict) else {}
-        diff = sorted(k for k in set(hyper) | set(theirs) if theirs.get(k) != hyper.get(k))
-        raise MissionError(f"{where}: the checkpoint was trained with other settings ({', '.join(diff[:4]) or 'format'}); "
-                           "resume with the same scenario, --agent and --set options")
+    folder, meta = verify_checkpoint(out, hyper)
     try:
         with warnings.catch_warnings():  # a refused pickle also warns (several lines); the error below says it
             warnings.simplefilter("ignore")

@@ -26,7 +26,7 @@ from typing import Any
 from ..errors import MissionError
 from ..scenario import Scenario, dump_scenario
 from .agents import AGENTS, Agent, evaluate_policy, make_agent
-from .checkpoint import BEST, EVAL, load_checkpoint, write_errors
+from .checkpoint import BEST, EVAL, load_checkpoint, verify_checkpoint, write_errors
 
 __all__ = ["train", "evaluate_policy", "EVAL_SEED_OFFSET", "AGENTS"]
 
@@ -69,6 +69,10 @@ def train(scenario: Scenario, agent: str = "sac", steps: int | None = None, seed
     Raises:
         MissionError: bad options, a torn or foreign checkpoint, a failed write: one line.
     """
+    ag: Agent = make_agent(agent, scenario, sb3_defaults)
+    out_ = Path(out or Path("reports") / scenario.name / "train")
+    if resume:  # a torn, foreign or crafted checkpoint is refused before the RL stack is even loaded
+        verify_checkpoint(out_, ag.hyper())
     try:
         import torch
         from stable_baselines3 import SAC
@@ -81,7 +85,6 @@ def train(scenario: Scenario, agent: str = "sac", steps: int | None = None, seed
     from .callbacks import CheckpointCallback, FingerprintCallback, HeldOutEvalCallback, actor_policy, publish
 
     register()
-    ag: Agent = make_agent(agent, scenario, sb3_defaults)
     cfg = ag.cfg
     argv = list(argv)
     seed_: int = scenario.seed if seed is None else seed
@@ -89,7 +92,6 @@ def train(scenario: Scenario, agent: str = "sac", steps: int | None = None, seed
     if total < 1:
         raise MissionError(f"--steps={total}: must be >= 1")
     _check_tensorboard(tensorboard)
-    out_ = Path(out or Path("reports") / scenario.name / "train")
     with write_errors(out_, "the run folder"):
         out_.mkdir(parents=True, exist_ok=True)
     torch.set_num_threads(1)  # small networks: threads cost more than they give on 2 cores

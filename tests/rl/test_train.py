@@ -60,11 +60,10 @@ class _Payload:
 
 
 def test_a_crafted_checkpoint_folder_runs_no_code(tmp_path):
+    import hashlib
     import pickle
 
     import numpy as np
-
-    import hashlib
 
     from mission.rl.checkpoint import FORMAT
 
