@@ -237,5 +237,5 @@ def test_shipped_policy_records_its_training():
 
     meta = json.loads((SHIPPED_POLICIES / "sac_mission_leo.safetensors.json").read_text())
     assert meta["agent"] == "sac_mission" and meta["steps"] <= 500_000  # issue 10: within 500 k steps
-    assert meta["command"].startswith("python -m mission.rl.train_mission")
+    assert meta["command"].startswith("mission train scenarios/leo.yaml --agent sac_mission")  # issue 22: as written
     assert (SHIPPED_POLICIES / "sac_mission_leo.train.csv").is_file()
