@@ -52,9 +52,8 @@ def test_every_flag_holds_for_sac_mission(tmp_path):
     proc = subprocess.run(args, cwd=root, capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stderr[-2000:]
     assert "step 60: benchmark AUC" in proc.stderr  # not --quiet: a line per evaluation
-    result = json.loads(proc.stdout.strip().splitlines()[-1])
-    assert set(result) == {"agent", "steps", "best_score", "best_steps", "score", "out", "export"}  # as for sac
-    assert result["agent"] == "sac_mission" and result["steps"] == 60
+    lines = proc.stdout.splitlines()  # the readable summary: one "  name: value" line per result key, as for sac
+    assert "  agent: sac_mission" in lines and "  steps: 60" in lines and "  best evaluation at step: 60" in lines
     hyper = json.loads((out / "checkpoint" / "checkpoint.json").read_text())["hyper"]
     assert hyper == {"agent": "sac_mission", "sb3_defaults": True, "net_arch": None}
     from mission.controllers.sac import Policy
