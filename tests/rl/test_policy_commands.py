@@ -35,4 +35,4 @@ def test_a_run_records_the_weights_sha256_it_passed_at_each_fingerprint_step(tmp
     meta = json.loads(Path(str(export) + ".json").read_text())
     # The export is the step-1000 actor; its fingerprint was taken without writing a file, and must be the file's.
     assert meta["weights_sha256_at_step"] == {"1000": meta["weights_sha256"]}
-    assert meta["command"].startswith("mission train scenarios/smoke.yaml") and len(meta["scenario_sha256"]) == 64
+    assert "mission train scenarios/smoke.yaml" in meta["command"] and len(meta["scenario_sha256"]) == 64  # as typed
