@@ -86,6 +86,23 @@ def mode_overlap(
     return amplitude * np.exp(-2 * (a1 * a2c / s).real * r**2)
 
 
+def _gaussian_terms(consts: tuple[float, float, float, float], z_um: float) -> tuple[float, float, float, float, float]:
+    """The Gaussian overlap's axial terms at lens separation ``z_um``, in plain floats (the hot path).
+
+    ``consts = (k/2, z1, beta, axial0)`` (:attr:`Coupling._scalar_constants`); with ``d = z - axial0``,
+    ``a1 = k (z1 + i d) / (2 (d^2 + z1^2)) = re + i im`` and ``s = a1 + beta``. Returns ``(amplitude,
+    kappa, im, Re s, |s|^2)``: the efficiency on axis and its lateral decay rate, and what the tilt
+    terms need.
+    """
+    half_k, z1, beta, axial0 = consts
+    d = z_um - axial0
+    den = d * d + z1 * z1
+    re, im = half_k * z1 / den, half_k * d / den
+    sr = re + beta
+    s2 = sr * sr + im * im
+    return 4.0 * re * beta / s2, 2.0 * beta * (re * sr + im * im) / s2, im, sr, s2
+
+
 @dataclass(frozen=True)
 class FocusedMode:
     """A single-mode fibre behind a thin lens: its free-space waist and where it sits.
@@ -144,14 +161,7 @@ class Coupling:
         The overlap of :func:`mode_overlap` with ``a1 = k (z1 + i d) / (2 (d^2 + z1^2))`` and
         ``a2* = k / (2 z2)`` written out in real and imaginary parts; agrees with it to rounding.
         """
-        half_k, z1, beta, axial0 = self._scalar_constants
-        d = z_um - axial0
-        den = d * d + z1 * z1
-        re, im = half_k * z1 / den, half_k * d / den
-        sr = re + beta
-        s2 = sr * sr + im * im
-        amplitude = 4.0 * re * beta / s2
-        kappa = 2.0 * beta * (re * sr + im * im) / s2
+        amplitude, kappa, _, _, _ = _gaussian_terms(self._scalar_constants, z_um)
         return amplitude * math.exp(-kappa * (x_um * x_um + y_um * y_um))
 
     @cached_property
@@ -419,14 +429,8 @@ class WorldCoupling:
         if tilt_x_rad == 0.0 and tilt_y_rad == 0.0:
             eta = self.gaussian.efficiency_scalar(x_um, y_um, z_um)
         else:
-            half_k, z1, beta, axial0 = self._consts
-            d = z_um - axial0
-            den = d * d + z1 * z1
-            re, im = half_k * z1 / den, half_k * d / den
-            sr = re + beta
-            s2 = sr * sr + im * im
-            amplitude = 4.0 * re * beta / s2
-            kappa = 2.0 * beta * (re * sr + im * im) / s2
+            half_k, _, beta, _ = self._consts
+            amplitude, kappa, im, sr, s2 = _gaussian_terms(self._consts, z_um)
             k = 2.0 * half_k
             cross = -2.0 * k * beta * im / s2  # 2 k Im(a2* / s)
             tilt2 = tilt_x_rad * tilt_x_rad + tilt_y_rad * tilt_y_rad
