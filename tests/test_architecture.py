@@ -58,6 +58,24 @@ def test_import_linter_contracts_hold(root):
     assert "BROKEN" not in proc.stdout
 
 
+def _layers_contract(root: Path) -> dict:
+    tomllib = pytest.importorskip("tomllib")
+    config = tomllib.loads((root / "pyproject.toml").read_text())["tool"]["importlinter"]
+    return next(c for c in config["contracts"] if c["type"] == "layers")
+
+
+def test_the_layers_contract_places_every_module_of_mission(root):
+    # A new package or top-level module must be given a layer, or the layering says nothing about it.
+    import re
+
+    placed = {name.strip() for layer in _layers_contract(root)["layers"] for name in re.split(r"[|:]", layer)}
+    package = root / "mission"
+    modules = {f"mission.{p.stem}" for p in package.glob("*.py") if p.stem != "__init__"}
+    modules |= {f"mission.{p.parent.name}" for p in package.glob("*/__init__.py")}
+    assert modules - placed == set()
+    assert placed - modules == set()  # and it names nothing that is gone
+
+
 #: Imports that exist only when a module runs as a script (``python -m mission.scenario``: the file runs
 #: as ``__main__``, a module apart from ``mission.scenario``), so they close no cycle at run time.
 ENTRY_POINT_EDGES = {("mission.scenario", "mission.cli.scenario"), ("mission.source.__main__", "mission.cli.source")}

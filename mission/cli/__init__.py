@@ -41,7 +41,7 @@ INTERRUPTED = "interrupted: finished outputs are kept, nothing half-written was 
 def _exit_now(why: str) -> None:
     """Leave at once (no clean-up can hang): remove half-written temporary files, one line, status 130."""
     try:
-        from ..reporting.files import discard_partial_files
+        from ..files import discard_partial_files
 
         discard_partial_files()
         os.write(2, f"\ninterrupted: {why}; finished outputs are kept, nothing half-written was left\n".encode())
@@ -143,7 +143,7 @@ def guarded(main: Callable[..., int]) -> Callable[..., int]:
             print(str(exc) if str(exc).startswith("interrupted") else INTERRUPTED, file=sys.stderr)
             return EXIT_INTERRUPTED
         except OSError as exc:  # a full disk, a read-only folder, a path that is a file: one line with the path
-            from ..reporting.files import os_error_fix
+            from ..files import os_error_fix
 
             where = exc.filename or "a file"
             what = exc.strerror or type(exc).__name__

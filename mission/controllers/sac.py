@@ -94,7 +94,7 @@ class Policy:
         """Write ``path`` (safetensors, weights only) and ``path.json`` (description)."""
         from safetensors.numpy import save_file
 
-        from ..reporting.files import atomic_write, write_text
+        from ..files import atomic_write, write_text
 
         path = Path(path)
         tensors = {}

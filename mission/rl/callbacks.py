@@ -163,7 +163,7 @@ class CheckpointCallback(BaseCallback):
 
 def publish(folder: Path, out: Path) -> None:
     """Copy the checkpoint's evaluation table and best policy beside it, for the reader (each atomically)."""
-    from ..reporting.files import atomic_write
+    from ..files import atomic_write
 
     with write_errors(out, "the evaluation table or the best policy"):
         atomic_write(out / EVAL, functools.partial(_copy, folder / EVAL))

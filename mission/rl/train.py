@@ -151,7 +151,7 @@ def _export(out: Path, export: Path) -> None:
     """The run's best policy to ``export`` (+ ``.json``), its evaluation table to ``<export>.train.csv``."""
     import shutil
 
-    from ..reporting.files import atomic_write
+    from ..files import atomic_write
 
     best = _load(out / BEST)
     table = Path(str(export).removesuffix(".safetensors") + ".train.csv")

@@ -8,8 +8,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from ..files import save_figure
 from ..metrics import accuracy_curve, modified_auc
-from ..reporting.files import save_figure
 from ..reporting.mission_report import write_html
 from .stats import METRICS
 

@@ -27,8 +27,8 @@ from datetime import datetime, timezone
 from pathlib import Path
 
 from ..errors import MissionError
+from ..files import write_csv, write_text
 from ..invocation import command
-from ..reporting.files import write_csv, write_text
 from ..reporting.provenance import command_line
 from .executor import ClusterError, make_backend, run_tasks
 from .stats import comparison, per_seed, sort_recalibrations, sort_tasks, value_columns

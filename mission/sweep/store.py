@@ -27,7 +27,7 @@ from typing import Any
 import pandas as pd
 
 from ..errors import MissionError
-from ..reporting.files import atomic_write, write_text
+from ..files import atomic_write, write_text
 
 __all__ = ["RunStore", "manifest_difference"]
 

@@ -140,7 +140,7 @@ def test_ctrl_c_keeps_what_was_finished(tmp_path):
     assert proc.returncode == 130 and "Traceback" not in err
     summary = pd.read_csv(out / "summary.csv")
     assert list(summary.controller) == ["oracle"]  # the finished controller is kept whole
-    from mission.reporting.files import OUTPUTS_LOG
+    from mission.files import OUTPUTS_LOG
     from mission.reporting.outdir import LOCK, MARKER
 
     # no half-written temporary file (the claim's marker and lock and the outputs log are the only dotfiles)

@@ -16,7 +16,7 @@ import pytest
 
 from mission.cli.benchmark import main as benchmark_main
 from mission.cli.validate import main as validate_main
-from mission.reporting.files import os_error_fix
+from mission.files import os_error_fix
 from mission.reporting.outdir import run_state
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -4,7 +4,7 @@ import os
 
 import pytest
 
-from mission.reporting.files import atomic_write, write_text
+from mission.files import atomic_write, write_text
 
 
 def test_written_files_have_ordinary_permissions(tmp_path):

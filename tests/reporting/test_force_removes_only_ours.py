@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from mission.cli.benchmark import main as benchmark_main
-from mission.reporting.files import OUTPUTS_LOG, logged_outputs, write_text
+from mission.files import OUTPUTS_LOG, logged_outputs, write_text
 from mission.reporting.outdir import claim, run_state
 
 

@@ -8,7 +8,7 @@ import sys
 import pytest
 
 from mission.errors import MissionError
-from mission.reporting.files import write_text
+from mission.files import write_text
 from mission.reporting.outdir import MARKER, claim
 
 
