@@ -118,48 +118,64 @@ def main() -> int:
     print(f"python {sys.version.split()[0]}, {os.cpu_count()} CPUs, load average "
           f"{', '.join(f'{v:.1f}' for v in os.getloadavg())}; fastest of {args.repeats}")
     figures: dict[str, dict[str, float]] = {k: {} for k in roots}
-
-    def show(key: str, text: str) -> None:
-        ratio = ""
-        if "baseline" in roots and key in figures["baseline"] and figures["baseline"][key] > 0:
-            ratio = f"  [HEAD / baseline = {figures['HEAD'][key] / figures['baseline'][key]:.2f}]"
-        for label in roots:
-            print(f"{label:<8} {text.format(v=figures[label][key])}")
-        if ratio:
-            print(f"         {ratio.strip()}")
-
     if not args.skip_quick:
-        for label, root in roots.items():
-            figures[label]["quick"] = _wall(["run", str(SCENARIO)], args.repeats, root)
-            figures[label]["quick_cpu"] = LAST_CPU["s"]
-        show("quick", "quick start  mission run scenarios/leo.yaml: wall {v:.2f} s (target <= 4 s)")
-        show("quick_cpu", "quick start  mission run scenarios/leo.yaml: CPU  {v:.2f} s")
+        _quick_start(roots, figures, args.repeats)
     if not args.skip_days:
-        period_days = 5668.75 / 86400.0  # leo.yaml's orbital period
-        for name in ("oracle", "ha"):
-            for label, root in roots.items():
-                short = _wall(["run", str(SCENARIO), "--controllers", name, "--orbits", "15"], args.repeats, root)
-                short_cpu = LAST_CPU["s"]
-                long = _wall(["run", str(SCENARIO), "--controllers", name, "--orbits", "75"], args.repeats, root)
-                figures[label][f"{name}15"], figures[label][f"{name}75"] = short, long
-                figures[label][name] = (long - short) / (60 * period_days)
-                figures[label][name + "_cpu"] = (LAST_CPU["s"] - short_cpu) / (60 * period_days)
-            for label in roots:
-                f = figures[label]
-                print(f"{label:<8} per day  {name:<6} 15 orbits {f[name + '15']:.2f} s, 75 orbits {f[name + '75']:.2f} s: "
-                      f"wall {f[name]:.3f} s, CPU {f[name + '_cpu']:.3f} s per extra simulated day (target <= 0.1)")
-            if "baseline" in roots and figures["baseline"][name + "_cpu"] > 0:
-                print(f"         [CPU per day, HEAD / baseline = {figures['HEAD'][name + '_cpu'] / figures['baseline'][name + '_cpu']:.2f}]")
+        _per_day(roots, figures, args.repeats)
     if args.year or args.report_days:
-        for days in [float(d) for d in (args.report_days or "1,365").split(",")]:
-            for label, root in roots.items():
-                if label == "baseline" and (args.year_head_only or days > args.baseline_max_days):
-                    continue
-                engine, report, cpu, rows = _report_in(root, days)
-                figures[label][f"report{days:g}"] = report
-                print(f"{label:<8} report  oracle, {days:g} days ({rows} timeline rows): engine {engine:.1f} s, "
-                      f"report wall {report:.2f} s, CPU {cpu:.2f} s (target for 365 days <= 3 s)")
+        _reports(roots, figures, args)
     return 0
+
+
+def _show(roots: dict[str, Path], figures: dict[str, dict[str, float]], key: str, text: str) -> None:
+    """One line per checkout of figure ``key``, and HEAD / baseline beneath."""
+    ratio = ""
+    if "baseline" in roots and key in figures["baseline"] and figures["baseline"][key] > 0:
+        ratio = f"  [HEAD / baseline = {figures['HEAD'][key] / figures['baseline'][key]:.2f}]"
+    for label in roots:
+        print(f"{label:<8} {text.format(v=figures[label][key])}")
+    if ratio:
+        print(f"         {ratio.strip()}")
+
+
+def _quick_start(roots: dict[str, Path], figures: dict[str, dict[str, float]], repeats: int) -> None:
+    """The quick start's wall and CPU time in each checkout."""
+    for label, root in roots.items():
+        figures[label]["quick"] = _wall(["run", str(SCENARIO)], repeats, root)
+        figures[label]["quick_cpu"] = LAST_CPU["s"]
+    _show(roots, figures, "quick", "quick start  mission run scenarios/leo.yaml: wall {v:.2f} s (target <= 4 s)")
+    _show(roots, figures, "quick_cpu", "quick start  mission run scenarios/leo.yaml: CPU  {v:.2f} s")
+
+
+def _per_day(roots: dict[str, Path], figures: dict[str, dict[str, float]], repeats: int) -> None:
+    """The cost of an extra simulated day: 75 orbits less 15, per controller and checkout."""
+    period_days = 5668.75 / 86400.0  # leo.yaml's orbital period
+    for name in ("oracle", "ha"):
+        for label, root in roots.items():
+            short = _wall(["run", str(SCENARIO), "--controllers", name, "--orbits", "15"], repeats, root)
+            short_cpu = LAST_CPU["s"]
+            long = _wall(["run", str(SCENARIO), "--controllers", name, "--orbits", "75"], repeats, root)
+            figures[label][f"{name}15"], figures[label][f"{name}75"] = short, long
+            figures[label][name] = (long - short) / (60 * period_days)
+            figures[label][name + "_cpu"] = (LAST_CPU["s"] - short_cpu) / (60 * period_days)
+        for label in roots:
+            f = figures[label]
+            print(f"{label:<8} per day  {name:<6} 15 orbits {f[name + '15']:.2f} s, 75 orbits {f[name + '75']:.2f} s: "
+                  f"wall {f[name]:.3f} s, CPU {f[name + '_cpu']:.3f} s per extra simulated day (target <= 0.1)")
+        if "baseline" in roots and figures["baseline"][name + "_cpu"] > 0:
+            print(f"         [CPU per day, HEAD / baseline = {figures['HEAD'][name + '_cpu'] / figures['baseline'][name + '_cpu']:.2f}]")
+
+
+def _reports(roots: dict[str, Path], figures: dict[str, dict[str, float]], args: argparse.Namespace) -> None:
+    """The report's wall and CPU time for oracle missions of ``--report-days`` lengths."""
+    for days in [float(d) for d in (args.report_days or "1,365").split(",")]:
+        for label, root in roots.items():
+            if label == "baseline" and (args.year_head_only or days > args.baseline_max_days):
+                continue
+            engine, report, cpu, rows = _report_in(root, days)
+            figures[label][f"report{days:g}"] = report
+            print(f"{label:<8} report  oracle, {days:g} days ({rows} timeline rows): engine {engine:.1f} s, "
+                  f"report wall {report:.2f} s, CPU {cpu:.2f} s (target for 365 days <= 3 s)")
 
 
 if __name__ == "__main__":

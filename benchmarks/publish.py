@@ -194,30 +194,43 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--files", nargs="+", type=Path, metavar="FILE", help="only these Markdown files")
     args = parser.parse_args(argv)
     try:
-        files = [p.resolve() for p in args.files] if args.files else documents()
-        blocks = [b for f in files for b in find_blocks(f)]
+        blocks = selected_blocks(args.files, args.only)
     except (PublishError, OSError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    seen: dict[tuple[Path, str], int] = {}
-    for b in blocks:
-        if (b.path, b.name) in seen:
-            print(f"error: {b.path}:{b.line}: a second table named {b.name} (the first is at line "
-                  f"{seen[(b.path, b.name)]}); give each table of a file its own name", file=sys.stderr)
-            return 2
-        seen[(b.path, b.name)] = b.line
-    if args.only:
-        missing = set(args.only) - {b.name for b in blocks}
-        if missing:
-            print(f"error: no marked table named {', '.join(sorted(missing))}; --list shows them", file=sys.stderr)
-            return 2
-        blocks = [b for b in blocks if b.name in args.only]
     if args.list or not blocks:
         for b in blocks:
             print(f"{b.path.relative_to(ROOT) if b.path.is_relative_to(ROOT) else b.path}:{b.line}  {b.name}  {b.cmd}")
         if not blocks:
             print("no marked tables (see docs/publishing.md)")
         return 0
+    return publish(blocks, args.check)
+
+
+def selected_blocks(files: list[Path] | None, only: list[str] | None) -> list[Block]:
+    """The marked tables of ``files`` (default: every document), only those named ``only`` if given.
+
+    Raises:
+        PublishError: two tables of a file share a name, or ``only`` names a table there is not.
+    """
+    paths = [p.resolve() for p in files] if files else documents()
+    blocks = [b for f in paths for b in find_blocks(f)]
+    seen: dict[tuple[Path, str], int] = {}
+    for b in blocks:
+        if (b.path, b.name) in seen:
+            raise PublishError(f"{b.path}:{b.line}: a second table named {b.name} (the first is at line "
+                               f"{seen[(b.path, b.name)]}); give each table of a file its own name")
+        seen[(b.path, b.name)] = b.line
+    if only:
+        missing = set(only) - {b.name for b in blocks}
+        if missing:
+            raise PublishError(f"no marked table named {', '.join(sorted(missing))}; --list shows them")
+        blocks = [b for b in blocks if b.name in only]
+    return blocks
+
+
+def publish(blocks: list[Block], check: bool) -> int:
+    """Run each block's command; write the changed tables (``check``: list the changed values). The exit code."""
     changed: list[str] = []
     failed = 0
     for b in blocks:
@@ -230,7 +243,7 @@ def main(argv: list[str] | None = None) -> int:
             continue
         diff = differences(b, new)
         took = time.perf_counter() - t0
-        if args.check:
+        if check:
             changed += diff
             print(f"{'ok      ' if not diff else 'CHANGED '} {b.path.name}:{b.line} {b.name} ({took:.0f} s)")
             for line in diff:
@@ -241,7 +254,7 @@ def main(argv: list[str] | None = None) -> int:
             print(f"{'wrote   ' if diff else 'same    '} {b.path.name}:{b.line} {b.name} ({took:.0f} s)")
     if failed:
         return 2
-    if args.check and changed:
+    if check and changed:
         print(f"{len(changed)} published value(s) no longer match HEAD: run python benchmarks/publish.py to update them")
         return 1
     return 0

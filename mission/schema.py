@@ -101,76 +101,104 @@ def _check_bounds(value: float, meta: Mapping[str, Any], path: str) -> None:
 
 
 def _coerce(tp: Any, value: Any, path: str, meta: Mapping[str, Any]) -> Any:
+    """``value`` as the field type ``tp`` (checked against ``meta``'s bounds), or one ScenarioError line."""
     origin = get_origin(tp)
-    doc = meta.get("doc", "")
     if origin in (Union, types.UnionType):
-        args = get_args(tp)
-        if value is None and type(None) in args:
-            return None
-        errors = []
-        for arg in args:
-            if arg is type(None):
-                continue
-            try:
-                return _coerce(arg, value, path, meta)
-            except ScenarioError as exc:
-                errors.append(exc)
-        if len(errors) == 1:
-            raise errors[0]
-        raise ScenarioError(path, value, f"expected {_type_name(tp)} ({doc})")
+        return _coerce_union(tp, value, path, meta)
     if origin is Literal:
-        choices = get_args(tp)
-        if value not in choices or isinstance(value, bool) != isinstance(choices[0], bool):
-            raise ScenarioError(path, value, f"must be one of {', '.join(map(repr, choices))} ({doc})")
-        return value
+        return _coerce_literal(tp, value, path, meta)
     if origin is tuple:
-        args = get_args(tp)
-        if isinstance(value, (str, bytes, Mapping)) or not isinstance(value, (list, tuple)):
-            raise ScenarioError(path, value, f"expected a {_type_name(tp)} ({doc})")
-        if len(value) > MAX_LIST_ITEMS:
-            raise ScenarioError(path, f"<list of {len(value)}>", f"at most {MAX_LIST_ITEMS} entries ({doc})")
-        if len(args) == 2 and args[1] is Ellipsis:
-            elem_types = [args[0]] * len(value)
-        else:
-            if len(value) != len(args):
-                raise ScenarioError(path, value, f"expected a {_type_name(tp)} ({doc})")
-            elem_types = list(args)
-        return tuple(_coerce(et, v, f"{path}[{i}]", meta) for i, (et, v) in enumerate(zip(elem_types, value)))
+        return _coerce_tuple(tp, value, path, meta)
     if dataclasses.is_dataclass(tp):
         # a field's type hint: a dataclass here is a class, never an instance
         return parse(cast("type[DataclassInstance]", tp), value, path)
     if tp is bool:
         if not isinstance(value, bool):
-            raise ScenarioError(path, value, f"expected true or false ({doc})")
+            raise ScenarioError(path, value, f"expected true or false ({meta.get('doc', '')})")
         return value
     if tp is str:
-        if not isinstance(value, str):
-            raise ScenarioError(path, value, f"expected a string ({doc})")
-        if "\x00" in value or len(value) > MAX_STRING_CHARS:
-            raise ScenarioError(path, value, f"a string of at most {MAX_STRING_CHARS} characters and no NUL ({doc})")
-        return value
+        return _coerce_str(value, path, meta)
     if tp in (float, int):
-        num: Any = value
-        if isinstance(value, bool) or value is None:
-            raise ScenarioError(path, value, f"expected a number ({doc})")
-        if isinstance(value, str):
-            if not _NUMBER.match(value.strip()):
-                raise ScenarioError(path, value, f"expected a number ({doc})")
-            num = float(value)
-        if not isinstance(num, (int, float)):
-            raise ScenarioError(path, value, f"expected a number ({doc})")
-        if tp is int:
-            if isinstance(num, float):
-                if not (math.isfinite(num) and num.is_integer()):
-                    raise ScenarioError(path, value, f"expected a whole number ({doc})")
-                num = int(num)
-        else:
-            num = float(num)
-            if not math.isfinite(num):
-                raise ScenarioError(path, value, f"expected a finite number ({doc})")
-        _check_bounds(num, meta, path)
-        return num
+        return _coerce_number(tp, value, path, meta)
     raise TypeError(f"config: unsupported field type {tp!r} at {path}")  # a programming error
+
+
+def _coerce_union(tp: Any, value: Any, path: str, meta: Mapping[str, Any]) -> Any:
+    """The first of the union's types that takes ``value`` (``None`` for an optional field)."""
+    args = get_args(tp)
+    if value is None and type(None) in args:
+        return None
+    errors = []
+    for arg in args:
+        if arg is type(None):
+            continue
+        try:
+            return _coerce(arg, value, path, meta)
+        except ScenarioError as exc:
+            errors.append(exc)
+    if len(errors) == 1:
+        raise errors[0]
+    raise ScenarioError(path, value, f"expected {_type_name(tp)} ({meta.get('doc', '')})")
+
+
+def _coerce_literal(tp: Any, value: Any, path: str, meta: Mapping[str, Any]) -> Any:
+    """One of the literal's choices (a bool is never taken for a number, nor a number for a bool)."""
+    choices = get_args(tp)
+    if value not in choices or isinstance(value, bool) != isinstance(choices[0], bool):
+        raise ScenarioError(path, value, f"must be one of {', '.join(map(repr, choices))} ({meta.get('doc', '')})")
+    return value
+
+
+def _coerce_tuple(tp: Any, value: Any, path: str, meta: Mapping[str, Any]) -> tuple:
+    """A YAML list as a tuple, each element coerced (``tuple[X, ...]``: any length up to MAX_LIST_ITEMS)."""
+    args = get_args(tp)
+    doc = meta.get("doc", "")
+    if isinstance(value, (str, bytes, Mapping)) or not isinstance(value, (list, tuple)):
+        raise ScenarioError(path, value, f"expected a {_type_name(tp)} ({doc})")
+    if len(value) > MAX_LIST_ITEMS:
+        raise ScenarioError(path, f"<list of {len(value)}>", f"at most {MAX_LIST_ITEMS} entries ({doc})")
+    if len(args) == 2 and args[1] is Ellipsis:
+        elem_types = [args[0]] * len(value)
+    else:
+        if len(value) != len(args):
+            raise ScenarioError(path, value, f"expected a {_type_name(tp)} ({doc})")
+        elem_types = list(args)
+    return tuple(_coerce(et, v, f"{path}[{i}]", meta) for i, (et, v) in enumerate(zip(elem_types, value)))
+
+
+def _coerce_str(value: Any, path: str, meta: Mapping[str, Any]) -> str:
+    """A string of at most MAX_STRING_CHARS characters with no NUL."""
+    doc = meta.get("doc", "")
+    if not isinstance(value, str):
+        raise ScenarioError(path, value, f"expected a string ({doc})")
+    if "\x00" in value or len(value) > MAX_STRING_CHARS:
+        raise ScenarioError(path, value, f"a string of at most {MAX_STRING_CHARS} characters and no NUL ({doc})")
+    return value
+
+
+def _coerce_number(tp: Any, value: Any, path: str, meta: Mapping[str, Any]) -> int | float:
+    """A finite float, or a whole int, from a number or a numeric string; within ``meta``'s bounds."""
+    doc = meta.get("doc", "")
+    num: Any = value
+    if isinstance(value, bool) or value is None:
+        raise ScenarioError(path, value, f"expected a number ({doc})")
+    if isinstance(value, str):
+        if not _NUMBER.match(value.strip()):
+            raise ScenarioError(path, value, f"expected a number ({doc})")
+        num = float(value)
+    if not isinstance(num, (int, float)):
+        raise ScenarioError(path, value, f"expected a number ({doc})")
+    if tp is int:
+        if isinstance(num, float):
+            if not (math.isfinite(num) and num.is_integer()):
+                raise ScenarioError(path, value, f"expected a whole number ({doc})")
+            num = int(num)
+    else:
+        num = float(num)
+        if not math.isfinite(num):
+            raise ScenarioError(path, value, f"expected a finite number ({doc})")
+    _check_bounds(num, meta, path)
+    return num
 
 
 def parse(cls: type[T], data: Any, path: str = "") -> T:

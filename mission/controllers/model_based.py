@@ -433,131 +433,171 @@ class ModelBasedController(Controller):
                 sac_mission's before it hands over): they enter the likelihood like the
                 controller's own, so a takeover does not start from nothing.
         """
-        cfg, st = self.cfg, task.stage
-        model = self.peak_model(task)
-        rho = model.lateral_radius_um
-        r_star, d_star = _design_offsets(model, st.speed_um_per_s, st.settle_s)
-        prior_mean = np.array([0.0, 0.0, task.z0_um, 0.0])
-        prior_sig = np.array([cfg.prior_lateral_sigma_um, cfg.prior_lateral_sigma_um,
-                              cfg.prior_axial_sigma_um, cfg.amplitude_sigma])
-        lat, ax = st.r_max_um + 3 * rho, 3 * model.rayleigh_um
-        bounds = [(-lat, lat), (-lat, lat), (st.z_min_um - ax, st.z_max_um + ax), (-3.0, 1.0)]
-        verify_gate = cfg.verify_counts / max(task.target_rate_hz, 1e-9)
-        pts, counts, gates = [], [], []
-        noise = task.noise_rate_hz
-
-        def record(reading):
-            x, y = cartesian(reading.position[0], reading.position[1])
-            pts.append((x, y, reading.position[2]))
-            counts.append(reading.counts)
-            gates.append(reading.elapsed_s)
-
-        def significant(i0=0):
-            n, s = np.asarray(counts[i0:], float), np.asarray(gates[i0:], float)
-            return n.size > 0 and bool(np.max((n - noise * s) / np.sqrt(noise * s + 1.0)) > cfg.detect_sigma)
-
-        def fit(est):
-            # The last _FIT_WINDOW readings: in a mission the optimum moves while an episode runs,
-            # and an episode that cannot succeed (the optimum out of reach) would refit ever more.
-            n, s = np.asarray(counts[-_FIT_WINDOW:], float), np.asarray(gates[-_FIT_WINDOW:], float)
-            p = np.asarray(pts[-_FIT_WINDOW:])
-            excess = (n - noise * s) / np.maximum(s, 1e-9)
-            best = p[int(np.argmax(excess))]
-            starts = [est, prior_mean, np.array([best[0], best[1], est[2], 0.0])]
-            weights = np.clip(excess, 0, None)
-            if weights.sum() > 0:  # the counts barely tell the side of the axial peak: try the mirror
-                zbar = float(np.average(p[:, 2], weights=weights))
-                starts.append(np.array([est[0], est[1], 2 * zbar - est[2], est[3]]))
-            theta, _ = model.fit(p, n, s, starts[: cfg.fit_starts], prior_mean, prior_sig, bounds)
-            return theta
-
-        def lateral_sigma(theta):
-            f = model.fisher(np.asarray(pts), np.asarray(gates), theta) + np.diag(1.0 / prior_sig**2)
-            cov = np.linalg.inv(f)
-            return float(np.sqrt(np.max(np.linalg.eigvalsh(cov[:2, :2]))))
-
-        def gate_for(point, theta, direction, sigma_um):
-            m, jac = model.rate_and_jacobian([point], theta)
-            info = float((jac[0, :3] @ direction) ** 2 / m[0])  # per second, along the probe's direction
-            return float(np.clip(1.0 / (max(info, 1e-12) * sigma_um**2), cfg.min_gate_s, cfg.max_gate_s))
-
-        def to_stage(p):
-            r, th = cylindrical(p[0], p[1])
-            return MoveTo(r, th, float(p[2]))
-
-        def predicted(theta, point):
-            return float(model.rate([point], theta)[0])
-
+        at = _Attempt(self.cfg, self.peak_model(task), task)
         for reading in history:
-            record(reading)
-        record((yield Measure(verify_gate)))  # where we are: the fibre may already be aligned
-        est = prior_mean.copy()
-        z_cur = float(task.start[2])
-        spiral, spiral_i = spiral_points(cfg.search_spacing_fraction * rho, st.r_max_um), 0
-        rounds = axial_tries = disbelieved = 0
-        searching = not significant()
+            at.record(reading)
+        at.record((yield Measure(at.verify_gate)))  # where we are: the fibre may already be aligned
+        searching = not at.significant()
         while True:
             if searching:  # coarse search: counts are indistinguishable from noise
-                i0 = len(counts)
-                z_search = float(est[2])
-                while not significant(i0):
-                    x, y = spiral[spiral_i % len(spiral)]
-                    spiral_i += 1
-                    z_cur = (yield to_stage((x, y, z_search)))[2]
-                    record((yield Measure(cfg.search_gate_s)))
+                yield from at.search()
                 searching = False
-            est = fit(est)
-            i_round = len(counts)
-            # The check: at the estimate, but along z only when the counts say the current z cannot
-            # reach the target (the axial side of the peak is the weakest-known parameter).
-            settled = lateral_sigma(est) < cfg.lateral_settled_um
-            axial_short = settled and predicted(est, (est[0], est[1], z_cur)) < task.target_rate_hz
-            z_goal = float(est[2]) if axial_short else z_cur
-            here = yield to_stage((est[0], est[1], z_goal))
-            z_cur = here[2]
-            here = (*cartesian(here[0], here[1]), z_cur)
-            for _ in range(1 + cfg.rechecks):
-                record((yield Measure(verify_gate)))
-                est = fit(est)
-                if predicted(est, here) < task.target_rate_hz:
-                    break  # the fit no longer believes this point is aligned: probe
-            settled = lateral_sigma(est) < cfg.lateral_settled_um
-            believes = predicted(est, (est[0], est[1], z_cur)) >= task.target_rate_hz
-            # Checks at a settled lateral estimate that keep failing while the fit still predicts the
-            # target there: the fit has absorbed an axial offset into the amplitude (a defocused peak
-            # looks like a dimmer one laterally), so z is what limits, whatever the fit says.
-            disbelieved = disbelieved + 1 if settled and believes else 0
-            axial_short = settled and (not believes or disbelieved >= _DISBELIEF_ROUNDS)
-            design, dirs = [], []
-            if not axial_short:  # the lateral position is what limits: three flank probes
-                for k in range(3):
-                    phi = rounds * np.pi / 3 + np.pi / 6 + k * 2 * np.pi / 3
-                    design.append((est[0] + r_star * np.cos(phi), est[1] + r_star * np.sin(phi), z_cur))
-                    dirs.append((np.array([np.cos(phi), np.sin(phi), 0.0]), cfg.probe_sigma_um))
-            elif axial_tries == 0:  # z limits: which side? One probe half way towards the estimate
-                step = max(0.5 * abs(est[2] - z_cur), 0.25 * d_star)
-                design.append((est[0], est[1], z_cur + np.copysign(step, est[2] - z_cur)))
-                dirs.append((np.array([0.0, 0.0, 1.0]), cfg.axial_probe_sigma_um))
-            elif axial_tries >= 2:  # checks at the estimated z keep failing: the axial flanks
-                for sign in (1.0, -1.0):
-                    design.append((est[0], est[1], est[2] + sign * d_star))
-                    dirs.append((np.array([0.0, 0.0, 1.0]), cfg.axial_probe_sigma_um))
-            # else: the next check simply goes to the estimated z (the move is due anyway)
-            axial_tries += int(axial_short)
-            for point, (direction, sigma) in zip(design, dirs):
-                reached = yield to_stage(point)
-                z_cur = reached[2]
-                x, y = cartesian(reached[0], reached[1])
-                record((yield Measure(gate_for((x, y, z_cur), est, direction, sigma))))
-            rounds += 1
-            if not significant(i_round):  # a whole round without signal: the earlier one was a fluke
+            at.est = at.fit(at.est)
+            i_round = len(at.counts)
+            yield from at.check()
+            yield from at.probe(*at.probe_design())
+            at.rounds += 1
+            if not at.significant(i_round):  # a whole round without signal: the earlier one was a fluke
                 searching = True
-            elif axial_tries >= _RESTART_AXIAL_ROUNDS:
-                # Round after round of axial probes and no success: the readings no longer describe one
-                # peak (it moved under the fit: a knock mid-attempt, or drift over a long one). Forget all
-                # but the last round and start afresh from the best of them: the lateral flanks first.
-                del pts[:-_RESTART_KEEP], counts[:-_RESTART_KEEP], gates[:-_RESTART_KEEP]
-                n, s = np.asarray(counts, float), np.asarray(gates, float)
-                bx, by, bz = pts[int(np.argmax(n / np.maximum(s, 1e-9)))]
-                est = np.array([bx, by, bz, est[3]])
-                axial_tries = disbelieved = 0
+            elif at.axial_tries >= _RESTART_AXIAL_ROUNDS:
+                at.restart()
+
+
+def _to_stage(p) -> MoveTo:
+    """The stage move to the Cartesian point ``p`` = (x, y, z) [um]."""
+    r, th = cylindrical(p[0], p[1])
+    return MoveTo(r, th, float(p[2]))
+
+
+class _Attempt:
+    """One attempt's readings, fit and search state (:meth:`ModelBasedController.run` steps it).
+
+    The generators (:meth:`search`, :meth:`check`, :meth:`probe`) are delegated to with
+    ``yield from``, so the requests and their order are the controller's own.
+    """
+
+    def __init__(self, cfg: ModelBasedConfig, model: PeakModel, task: AlignTask):
+        st = task.stage
+        self.cfg, self.model, self.task = cfg, model, task
+        rho = model.lateral_radius_um
+        self.r_star, self.d_star = _design_offsets(model, st.speed_um_per_s, st.settle_s)
+        self.prior_mean = np.array([0.0, 0.0, task.z0_um, 0.0])
+        self.prior_sig = np.array([cfg.prior_lateral_sigma_um, cfg.prior_lateral_sigma_um,
+                                   cfg.prior_axial_sigma_um, cfg.amplitude_sigma])
+        lat, ax = st.r_max_um + 3 * rho, 3 * model.rayleigh_um
+        self.bounds = [(-lat, lat), (-lat, lat), (st.z_min_um - ax, st.z_max_um + ax), (-3.0, 1.0)]
+        self.verify_gate = cfg.verify_counts / max(task.target_rate_hz, 1e-9)
+        self.pts: list = []
+        self.counts: list = []
+        self.gates: list = []
+        self.noise = task.noise_rate_hz
+        self.est = self.prior_mean.copy()
+        self.z_cur = float(task.start[2])
+        self.spiral, self.spiral_i = spiral_points(cfg.search_spacing_fraction * rho, st.r_max_um), 0
+        self.rounds = self.axial_tries = self.disbelieved = 0
+
+    def record(self, reading) -> None:
+        x, y = cartesian(reading.position[0], reading.position[1])
+        self.pts.append((x, y, reading.position[2]))
+        self.counts.append(reading.counts)
+        self.gates.append(reading.elapsed_s)
+
+    def significant(self, i0: int = 0) -> bool:
+        """Whether a reading from ``i0`` on rises ``detect_sigma`` above the noise."""
+        n, s = np.asarray(self.counts[i0:], float), np.asarray(self.gates[i0:], float)
+        return n.size > 0 and bool(np.max((n - self.noise * s) / np.sqrt(self.noise * s + 1.0)) > self.cfg.detect_sigma)
+
+    def fit(self, est):
+        """The MAP peak from the last readings, multi-start from ``est``, the prior and the best point."""
+        # The last _FIT_WINDOW readings: in a mission the optimum moves while an episode runs,
+        # and an episode that cannot succeed (the optimum out of reach) would refit ever more.
+        n, s = np.asarray(self.counts[-_FIT_WINDOW:], float), np.asarray(self.gates[-_FIT_WINDOW:], float)
+        p = np.asarray(self.pts[-_FIT_WINDOW:])
+        excess = (n - self.noise * s) / np.maximum(s, 1e-9)
+        best = p[int(np.argmax(excess))]
+        starts = [est, self.prior_mean, np.array([best[0], best[1], est[2], 0.0])]
+        weights = np.clip(excess, 0, None)
+        if weights.sum() > 0:  # the counts barely tell the side of the axial peak: try the mirror
+            zbar = float(np.average(p[:, 2], weights=weights))
+            starts.append(np.array([est[0], est[1], 2 * zbar - est[2], est[3]]))
+        theta, _ = self.model.fit(p, n, s, starts[: self.cfg.fit_starts], self.prior_mean, self.prior_sig, self.bounds)
+        return theta
+
+    def lateral_sigma(self, theta) -> float:
+        f = self.model.fisher(np.asarray(self.pts), np.asarray(self.gates), theta) + np.diag(1.0 / self.prior_sig**2)
+        cov = np.linalg.inv(f)
+        return float(np.sqrt(np.max(np.linalg.eigvalsh(cov[:2, :2]))))
+
+    def gate_for(self, point, theta, direction, sigma_um) -> float:
+        """The gate that measures ``theta`` along ``direction`` to ``sigma_um`` at ``point`` [s]."""
+        m, jac = self.model.rate_and_jacobian([point], theta)
+        info = float((jac[0, :3] @ direction) ** 2 / m[0])  # per second, along the probe's direction
+        return float(np.clip(1.0 / (max(info, 1e-12) * sigma_um**2), self.cfg.min_gate_s, self.cfg.max_gate_s))
+
+    def predicted(self, theta, point) -> float:
+        return float(self.model.rate([point], theta)[0])
+
+    def search(self):
+        """The coarse search: the spiral at the estimated z until counts rise above noise."""
+        i0 = len(self.counts)
+        z_search = float(self.est[2])
+        while not self.significant(i0):
+            x, y = self.spiral[self.spiral_i % len(self.spiral)]
+            self.spiral_i += 1
+            self.z_cur = (yield _to_stage((x, y, z_search)))[2]
+            self.record((yield Measure(self.cfg.search_gate_s)))
+
+    def check(self):
+        """Move to the estimate and count there, again while the refit still predicts the target."""
+        cfg, est, target = self.cfg, self.est, self.task.target_rate_hz
+        # The check: at the estimate, but along z only when the counts say the current z cannot
+        # reach the target (the axial side of the peak is the weakest-known parameter).
+        settled = self.lateral_sigma(est) < cfg.lateral_settled_um
+        axial_short = settled and self.predicted(est, (est[0], est[1], self.z_cur)) < target
+        z_goal = float(est[2]) if axial_short else self.z_cur
+        here = yield _to_stage((est[0], est[1], z_goal))
+        self.z_cur = here[2]
+        here = (*cartesian(here[0], here[1]), self.z_cur)
+        for _ in range(1 + cfg.rechecks):
+            self.record((yield Measure(self.verify_gate)))
+            self.est = est = self.fit(est)
+            if self.predicted(est, here) < target:
+                break  # the fit no longer believes this point is aligned: probe
+
+    def probe_design(self) -> tuple[list, list]:
+        """This round's probe points and, for each, (direction, sigma) of the gate."""
+        cfg, est, z_cur = self.cfg, self.est, self.z_cur
+        settled = self.lateral_sigma(est) < cfg.lateral_settled_um
+        believes = self.predicted(est, (est[0], est[1], z_cur)) >= self.task.target_rate_hz
+        # Checks at a settled lateral estimate that keep failing while the fit still predicts the
+        # target there: the fit has absorbed an axial offset into the amplitude (a defocused peak
+        # looks like a dimmer one laterally), so z is what limits, whatever the fit says.
+        self.disbelieved = self.disbelieved + 1 if settled and believes else 0
+        axial_short = settled and (not believes or self.disbelieved >= _DISBELIEF_ROUNDS)
+        design: list = []
+        dirs: list = []
+        if not axial_short:  # the lateral position is what limits: three flank probes
+            for k in range(3):
+                phi = self.rounds * np.pi / 3 + np.pi / 6 + k * 2 * np.pi / 3
+                design.append((est[0] + self.r_star * np.cos(phi), est[1] + self.r_star * np.sin(phi), z_cur))
+                dirs.append((np.array([np.cos(phi), np.sin(phi), 0.0]), cfg.probe_sigma_um))
+        elif self.axial_tries == 0:  # z limits: which side? One probe half way towards the estimate
+            step = max(0.5 * abs(est[2] - z_cur), 0.25 * self.d_star)
+            design.append((est[0], est[1], z_cur + np.copysign(step, est[2] - z_cur)))
+            dirs.append((np.array([0.0, 0.0, 1.0]), cfg.axial_probe_sigma_um))
+        elif self.axial_tries >= 2:  # checks at the estimated z keep failing: the axial flanks
+            for sign in (1.0, -1.0):
+                design.append((est[0], est[1], est[2] + sign * self.d_star))
+                dirs.append((np.array([0.0, 0.0, 1.0]), cfg.axial_probe_sigma_um))
+        # else: the next check simply goes to the estimated z (the move is due anyway)
+        self.axial_tries += int(axial_short)
+        return design, dirs
+
+    def probe(self, design: list, dirs: list):
+        """Move to each probe point and count for the gate that measures its direction."""
+        for point, (direction, sigma) in zip(design, dirs):
+            reached = yield _to_stage(point)
+            self.z_cur = reached[2]
+            x, y = cartesian(reached[0], reached[1])
+            self.record((yield Measure(self.gate_for((x, y, self.z_cur), self.est, direction, sigma))))
+
+    def restart(self) -> None:
+        """Forget all but the last round's readings and start afresh from the best of them."""
+        # Round after round of axial probes and no success: the readings no longer describe one
+        # peak (it moved under the fit: a knock mid-attempt, or drift over a long one). Forget all
+        # but the last round and start afresh from the best of them: the lateral flanks first.
+        del self.pts[:-_RESTART_KEEP], self.counts[:-_RESTART_KEEP], self.gates[:-_RESTART_KEEP]
+        n, s = np.asarray(self.counts, float), np.asarray(self.gates, float)
+        bx, by, bz = self.pts[int(np.argmax(n / np.maximum(s, 1e-9)))]
+        self.est = np.array([bx, by, bz, self.est[3]])
+        self.axial_tries = self.disbelieved = 0

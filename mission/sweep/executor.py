@@ -335,80 +335,107 @@ def run_tasks(tasks: Iterable[Task], backend: Backend, on_result: Callable[[dict
     Returns:
         How many tasks were submitted again after a lost worker.
     """
-    queue = _Queue(tasks)
-    inflight: dict[cf.Future, tuple[Task, Lane]] = {}
-    sent: dict[cf.Future, float] = {}
-    attempts: dict[str, int] = {}
-    resubmitted = 0
-
-    def lose(task: Task) -> None:
-        nonlocal resubmitted
-        attempts[task.id] = attempts.get(task.id, 0) + 1
-        if attempts[task.id] > retries:
-            raise MissionError(f"task {task.id}: its worker was lost {attempts[task.id]} times; giving up "
-                               "(rerun with --resume to try again)")
-        queue.push_front(task)
-        resubmitted += 1
-
+    run = _Run(_Queue(tasks), backend, on_result, retries)
     try:
-        while queue or inflight:
-            broken: list[Lane] = []
-            for lane in backend.lanes:
-                while queue and lane.inflight < backend.capacity:
-                    busy = {other.group for other in backend.lanes if other is not lane and other.inflight}
-                    task = queue.take(lane.group, busy)
-                    try:
-                        future = lane.executor.submit(run_task, task)
-                    except Exception as exc:  # a pool found broken while submitting
-                        if not backend.lost(exc):
-                            raise
-                        queue.push_front(task)
-                        broken.append(lane)
-                        break
-                    lane.group = task.segment
-                    lane.inflight += 1
-                    inflight[future] = (task, lane)
-                    sent[future] = time.monotonic()
-            done, _ = (cf.wait(list(inflight), timeout=backend.heartbeat_s, return_when=cf.FIRST_COMPLETED)
-                       if inflight else (set(), set()))
-            if inflight and not done:
-                backend.heartbeat()  # nothing finished for a while: is the backend still there?
-                oldest = min(sent[f] for f in inflight)
-                if backend.task_timeout_s is not None and time.monotonic() - oldest > backend.task_timeout_s:
-                    late = next(t for f, (t, _) in inflight.items() if sent[f] == oldest)
-                    raise ClusterError(f"task {late.id} has been out for over {backend.task_timeout_s:g} s on the "
-                                       f"{backend.name} (--task-timeout-s); check its workers")
-            for future in done:
-                task, lane = inflight.pop(future)
-                sent.pop(future, None)
-                lane.inflight -= 1
-                try:
-                    error = future.exception()
-                except cf.CancelledError as exc:
-                    error = exc
-                if error is None:
-                    on_result(future.result())
-                elif (stop := backend.broken(error)) is not None:
-                    raise stop from None
-                elif backend.lost(error):
-                    lose(task)
-                    if lane not in broken:
-                        broken.append(lane)
-                else:
-                    raise MissionError(f"task {task.id} failed: {type(error).__name__}: {error}") from error
-            for lane in broken:
-                # The other futures of a broken lane fail too: take them back before rebuilding it.
-                for future, (task, owner) in list(inflight.items()):
-                    if owner is not lane:
-                        continue
-                    del inflight[future]
-                    if future.done() and future.exception() is None:
-                        on_result(future.result())
-                    else:
-                        lose(task)
-                backend.recover(lane)
+        while run.queue or run.inflight:
+            broken = run.submit()
+            done = run.wait()
+            run.collect(done, broken)
+            run.rebuild(broken)
     except BaseException:
-        for future in inflight:
+        for future in run.inflight:
             future.cancel()
         raise
-    return resubmitted
+    return run.resubmitted
+
+
+class _Run:
+    """The state of one :func:`run_tasks` call: the queue, the futures in flight and the retries."""
+
+    def __init__(self, queue: _Queue, backend: Backend, on_result: Callable[[dict], None], retries: int):
+        self.queue, self.backend, self.on_result, self.retries = queue, backend, on_result, retries
+        self.inflight: dict[cf.Future, tuple[Task, Lane]] = {}
+        self.sent: dict[cf.Future, float] = {}
+        self.attempts: dict[str, int] = {}
+        self.resubmitted = 0
+
+    def lose(self, task: Task) -> None:
+        """Queue a task whose worker was lost again at the front (up to ``retries`` more times)."""
+        self.attempts[task.id] = self.attempts.get(task.id, 0) + 1
+        if self.attempts[task.id] > self.retries:
+            raise MissionError(f"task {task.id}: its worker was lost {self.attempts[task.id]} times; giving up "
+                               "(rerun with --resume to try again)")
+        self.queue.push_front(task)
+        self.resubmitted += 1
+
+    def submit(self) -> list[Lane]:
+        """Fill every lane to ``backend.capacity``; the lanes found broken while submitting."""
+        backend, queue = self.backend, self.queue
+        broken: list[Lane] = []
+        for lane in backend.lanes:
+            while queue and lane.inflight < backend.capacity:
+                busy = {other.group for other in backend.lanes if other is not lane and other.inflight}
+                task = queue.take(lane.group, busy)
+                try:
+                    future = lane.executor.submit(run_task, task)
+                except Exception as exc:  # a pool found broken while submitting
+                    if not backend.lost(exc):
+                        raise
+                    queue.push_front(task)
+                    broken.append(lane)
+                    break
+                lane.group = task.segment
+                lane.inflight += 1
+                self.inflight[future] = (task, lane)
+                self.sent[future] = time.monotonic()
+        return broken
+
+    def wait(self) -> set[cf.Future]:
+        """The futures done within a heartbeat; none done: check the backend and the oldest task's deadline."""
+        backend, inflight = self.backend, self.inflight
+        if not inflight:
+            return set()
+        done, _ = cf.wait(list(inflight), timeout=backend.heartbeat_s, return_when=cf.FIRST_COMPLETED)
+        if not done:
+            backend.heartbeat()  # nothing finished for a while: is the backend still there?
+            oldest = min(self.sent[f] for f in inflight)
+            if backend.task_timeout_s is not None and time.monotonic() - oldest > backend.task_timeout_s:
+                late = next(t for f, (t, _) in inflight.items() if self.sent[f] == oldest)
+                raise ClusterError(f"task {late.id} has been out for over {backend.task_timeout_s:g} s on the "
+                                   f"{backend.name} (--task-timeout-s); check its workers")
+        return done
+
+    def collect(self, done: set[cf.Future], broken: list[Lane]) -> None:
+        """Hand each finished result on; a lost worker's task is queued again and its lane marked broken."""
+        backend = self.backend
+        for future in done:
+            task, lane = self.inflight.pop(future)
+            self.sent.pop(future, None)
+            lane.inflight -= 1
+            try:
+                error = future.exception()
+            except cf.CancelledError as exc:
+                error = exc
+            if error is None:
+                self.on_result(future.result())
+            elif (stop := backend.broken(error)) is not None:
+                raise stop from None
+            elif backend.lost(error):
+                self.lose(task)
+                if lane not in broken:
+                    broken.append(lane)
+            else:
+                raise MissionError(f"task {task.id} failed: {type(error).__name__}: {error}") from error
+
+    def rebuild(self, broken: list[Lane]) -> None:
+        """Rebuild each broken lane, first taking back its other futures (they fail too)."""
+        for lane in broken:
+            for future, (task, owner) in list(self.inflight.items()):
+                if owner is not lane:
+                    continue
+                del self.inflight[future]
+                if future.done() and future.exception() is None:
+                    self.on_result(future.result())
+                else:
+                    self.lose(task)
+            self.backend.recover(lane)
