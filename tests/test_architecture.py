@@ -149,3 +149,41 @@ def test_the_typed_face_lists_every_lazy_export(name):
     assert set(lazy) <= set(dir(pkg))
     for attr in lazy:
         assert getattr(pkg, attr) is not None
+
+
+#: The longest a function of mission/ may be (from its ``def`` to its last line, docstring included).
+MAX_FUNCTION_LINES = 80
+#: The longest a class of mission/engine/ may be: the engine is a thin process layer over small subsystems.
+MAX_ENGINE_CLASS_LINES = 150
+
+
+def _too_long(root: Path) -> list[str]:
+    import ast
+
+    out = []
+    for path in sorted((root / "mission").rglob("*.py")):
+        engine = "engine" in path.relative_to(root / "mission").parts
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            n = (node.end_lineno or node.lineno) - node.lineno + 1 if hasattr(node, "lineno") else 0
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)) and n > MAX_FUNCTION_LINES:
+                out.append(f"{path.relative_to(root)}:{node.lineno} function {node.name}: {n} lines")
+            elif isinstance(node, ast.ClassDef) and engine and n > MAX_ENGINE_CLASS_LINES:
+                out.append(f"{path.relative_to(root)}:{node.lineno} class {node.name}: {n} lines")
+    return out
+
+
+def test_no_long_function_in_mission_and_no_long_class_in_the_engine(root):
+    # Split a longer one into named helpers (issue 19): short units are what a reader can hold.
+    assert _too_long(root) == []
+
+
+def test_the_length_check_finds_a_long_function(tmp_path):
+    # The check itself: a 90-line function in mission/ and a 160-line engine class are both reported.
+    (tmp_path / "mission" / "engine").mkdir(parents=True)
+    body = "\n".join(f"    x{i} = {i}" for i in range(89))
+    (tmp_path / "mission" / "long.py").write_text(f"def f():\n{body}\n")
+    methods = "\n".join(f"    def m{i}(self):\n        return {i}\n" for i in range(60))
+    (tmp_path / "mission" / "engine" / "big.py").write_text(f"class Big:\n{methods}")
+    (tmp_path / "mission" / "big_elsewhere.py").write_text(f"class Big:\n{methods}")
+    assert [line.split(": ")[0] for line in _too_long(tmp_path)] == [
+        "mission/engine/big.py:1 class Big", "mission/long.py:1 function f"]

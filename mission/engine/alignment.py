@@ -3,7 +3,8 @@
 The monitor counts for a short gate every ``monitor.interval_s`` and compares the rate with
 the on-board estimate of the rate at perfect alignment (:class:`~mission.controllers.onboard.OnboardEstimate`:
 a ground calibration scaled by the last confirmed peak; never the simulator's truth); after ``confirmations`` low
-counts in a row it asks for a recalibration. The scheduler grants a window only within the
+counts in a row it asks for a recalibration (both triggers are :class:`~mission.engine.monitor.Monitor`'s
+processes). The scheduler grants a window only within the
 budgets (state of charge, window length, alignment time per orbit, no alignment during or
 just before a ground pass) and closes it early if the charge falls to the floor; inside the window the controller runs as a SimPy process
 (:class:`mission.controllers.drive.Episode`, one request at a time) while the orbit,
@@ -33,6 +34,7 @@ from ..controllers.base import AlignTask
 from ..controllers.drive import Episode, task_for
 from ..controllers.onboard import LocalPeakRule, OnboardEstimate
 from ..streams import stream
+from .monitor import Monitor
 from .satellite import Satellite
 
 #: The named random stream of the shutter's dark counts (the on-board noise measurement).
@@ -58,14 +60,11 @@ class Recalibrator:
         self.env = sat.env
         self.controller = controller
         self.rng = rng
-        self.monitor_rng = rng if monitor_rng is None else monitor_rng
-        self.mon = sat.scenario.monitor
+        monitor_rng = rng if monitor_rng is None else monitor_rng
         self.sched = sat.scenario.schedule
         self.records: list[dict] = []
         self.used_by_orbit: dict[int, float] = {}
-        self.requested = self.env.event()
         self._open: dict | None = None
-        self.prepass_rng = self.monitor_rng if prepass_rng is None else prepass_rng
         # The flight software's knowledge: the estimate starts at (1 + bias) x the true aligned rate.
         ob = sat.scenario.onboard
         self.onboard_cfg = ob
@@ -75,10 +74,12 @@ class Recalibrator:
                                              sat.model.detector.dead_time_s, sat.true_max_rate_hz(),
                                              sat.thermal.state.oven_C, self._shutter_counts(), ob.noise_gate_s)
         self.local_peak = LocalPeakRule.for_source(ob, sat.model.coupling)  # the design's optics: known on board
-        self.env.process(self.monitor())
+        self.triggers = Monitor(sat, self.predicted_max_rate_hz, monitor_rng,
+                                monitor_rng if prepass_rng is None else prepass_rng)
+        self.env.process(self.triggers.monitor())
         self.env.process(self.scheduler())
         if self.sched.prepass_check:
-            self.env.process(self.prepass())
+            self.env.process(self.triggers.prepass())
 
     def _shutter_counts(self) -> int:
         """Dark + background counts of one shutter gate (the detector sees no signal; the truth is only the world's)."""
@@ -90,48 +91,6 @@ class Recalibrator:
 
     def orbit_number(self, t_s: float | None = None) -> int:
         return int((self.env.now if t_s is None else t_s) // self.sat.orbit.period_s)
-
-    # --- the monitor --------------------------------------------------------------------
-
-    def monitor(self):
-        """Count briefly every ``interval_s``; ask for a recalibration after repeated low counts."""
-        low = 0
-        while True:
-            yield self.env.timeout(self.mon.interval_s)
-            if self.sat.mode != "nominal":
-                low = 0
-                continue
-            self.sat.sync()
-            counts, dt = self.sat.bench.measure(self.monitor_rng, self.mon.gate_s)
-            predicted = self.predicted_max_rate_hz()
-            low = low + 1 if counts / dt < self.mon.trigger_fraction * predicted else 0
-            if low >= self.mon.confirmations:
-                low = 0
-                self.sat.mode = "waiting"
-                self.requested.succeed("monitor")
-                self.requested = self.env.event()
-
-    def prepass(self):
-        """Count once ``prepass_lead_s`` before each stretch of passes; ask for a recalibration if low."""
-        s, orbit = self.sched, self.sat.orbit
-        starts, edge = [], -1.0
-        for p in orbit.passes:  # time-sorted; a pass starting inside the stretch before it is no new stretch
-            if p.start_s > edge:
-                starts.append(p.start_s)
-            edge = max(edge, p.end_s)
-        for start in starts:
-            t = start - s.prepass_lead_s
-            if t < self.env.now:
-                continue
-            yield self.env.timeout(t - self.env.now)
-            if self.sat.mode != "nominal":  # already aligning or waiting for a window
-                continue
-            self.sat.sync()
-            counts, dt = self.sat.bench.measure(self.prepass_rng, self.mon.gate_s)
-            if counts / dt < s.prepass_fraction * self.predicted_max_rate_hz():
-                self.sat.mode = "waiting"
-                self.requested.succeed("pre-pass")
-                self.requested = self.env.event()
 
     # --- the scheduler ------------------------------------------------------------------
 
@@ -153,7 +112,7 @@ class Recalibrator:
     def scheduler(self):
         """Wait for a request; run the controller in windows until aligned or out of time."""
         while True:
-            trigger = yield self.requested
+            trigger = yield self.triggers.requested
             yield from self.recalibrate(trigger)
 
     def _task(self) -> AlignTask:
@@ -171,13 +130,8 @@ class Recalibrator:
         self.onboard.measure_noise(self._shutter_counts(), self.onboard_cfg.noise_gate_s)  # while it waits for a window
         estimate_hz = self.predicted_max_rate_hz()
         episode = Episode(self.controller, sat.bench, self._task(), self.rng)
-        self._open = rec = {
-            "controller": self.controller.name, "orbit": self.orbit_number(), "start_s": float(self.env.now),
-            "trigger": trigger, "windows": 0, "energy_Wh": 0.0, "episode": episode,
-            "start_efficiency": sat.bench.efficiency(), "start_oven_C": sat.thermal.state.oven_C,
-            "start_soc": sat.battery.soc, "start_offset_um": float(np.hypot(*sat.bench.optimum_offset_um[:2])),
-            "estimate_hz": estimate_hz, "noise_estimate_hz": self.onboard.noise_rate_hz,
-        }
+        self._open = rec = _opening(sat, self.controller.name, self.orbit_number(), trigger, episode, estimate_hz,
+                                    self.onboard.noise_rate_hz)
         while not episode.done and self.env.now < sat.duration_s:
             allowed = self.window_allowed_s()
             if allowed <= 0:
@@ -228,17 +182,35 @@ class Recalibrator:
         update = ""
         if res.aligned and res.confirmed_rate_hz is not None:
             update = self.onboard.confirm(res.confirmed_rate_hz, oven_C, res.local_peak, res.confirmed_counts)
-        self.records.append({
-            **{k: rec[k] for k in ("controller", "orbit", "start_s")}, "end_s": float(self.env.now),
-            "trigger": rec["trigger"], "aligned": bool(res.aligned),
-            "time_to_align_s": res.time_to_align_s if res.aligned else np.nan, "working_s": episode.clock_s,
-            "windows": rec["windows"], "energy_Wh": rec["energy_Wh"], "moves": res.moves,
-            "measurements": res.measurements, "final_efficiency": self.sat.bench.efficiency(),
-            **{k: rec[k] for k in ("start_efficiency", "start_oven_C", "start_soc", "start_offset_um")},
-            # The on-board knowledge and the local-peak rule (issue 22); true_max_rate_hz is the world's,
-            # recorded for the reader, read by nothing on board.
-            "local_peak": bool(res.local_peak), "estimate_update": update, "estimate_hz": rec["estimate_hz"],
-            "estimate_after_hz": self.onboard.max_rate_hz(oven_C), "true_max_rate_hz": self.sat.true_max_rate_hz(),
-            "noise_estimate_hz": rec["noise_estimate_hz"],
-            **episode.controller_record(),  # e.g. sac_mission's "fallback"
-        })
+        self.records.append(_closing(rec, episode, self.sat, update, self.onboard.max_rate_hz(oven_C)))
+
+
+def _opening(sat: Satellite, controller: str, orbit: int, trigger: str, episode: Episode, estimate_hz: float,
+             noise_estimate_hz: float) -> dict:
+    """What a recalibration records when it is asked for (its episode, popped on closing, included)."""
+    return {
+        "controller": controller, "orbit": orbit, "start_s": float(sat.env.now),
+        "trigger": trigger, "windows": 0, "energy_Wh": 0.0, "episode": episode,
+        "start_efficiency": sat.bench.efficiency(), "start_oven_C": sat.thermal.state.oven_C,
+        "start_soc": sat.battery.soc, "start_offset_um": float(np.hypot(*sat.bench.optimum_offset_um[:2])),
+        "estimate_hz": estimate_hz, "noise_estimate_hz": noise_estimate_hz,
+    }
+
+
+def _closing(rec: dict, episode: Episode, sat: Satellite, update: str, estimate_after_hz: float) -> dict:
+    """The recalibration's row: its opening record, the episode's result and the estimate's update."""
+    res = episode.result
+    return {
+        **{k: rec[k] for k in ("controller", "orbit", "start_s")}, "end_s": float(sat.env.now),
+        "trigger": rec["trigger"], "aligned": bool(res.aligned),
+        "time_to_align_s": res.time_to_align_s if res.aligned else np.nan, "working_s": episode.clock_s,
+        "windows": rec["windows"], "energy_Wh": rec["energy_Wh"], "moves": res.moves,
+        "measurements": res.measurements, "final_efficiency": sat.bench.efficiency(),
+        **{k: rec[k] for k in ("start_efficiency", "start_oven_C", "start_soc", "start_offset_um")},
+        # The on-board knowledge and the local-peak rule (issue 22); true_max_rate_hz is the world's,
+        # recorded for the reader, read by nothing on board.
+        "local_peak": bool(res.local_peak), "estimate_update": update, "estimate_hz": rec["estimate_hz"],
+        "estimate_after_hz": estimate_after_hz, "true_max_rate_hz": sat.true_max_rate_hz(),
+        "noise_estimate_hz": rec["noise_estimate_hz"],
+        **episode.controller_record(),  # e.g. sac_mission's "fallback"
+    }

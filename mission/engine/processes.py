@@ -1,4 +1,4 @@
-"""The satellite's SimPy processes: the orbit's events and one process per vibration kind.
+"""The satellite's SimPy processes: the orbit's events, one process per vibration kind, the reference stepping.
 
 ``orbit_events`` fires the satellite's ``signals[kind]`` at each eclipse and pass crossing of the
 precomputed orbit (then re-arms it), so that other processes can wait on them.
@@ -25,7 +25,7 @@ from .orbitdata import OrbitData
 #: What a vibration does: ``knock(kind_name, dxyz_um)`` (the satellite's ``knock``).
 Knock = Callable[[str, np.ndarray], None]
 
-__all__ = ["orbit_events", "start_vibrations"]
+__all__ = ["orbit_events", "start_vibrations", "reference_steps"]
 
 
 def orbit_events(env: simpy.Environment, orbit: OrbitData, duration_s: float, signals: dict[str, simpy.Event]):
@@ -68,3 +68,16 @@ def eclipse_exit_vibration(event: VibrationEvent, rng: np.random.Generator, knoc
         d = eclipse_exit_knock(event, rng)
         if d is not None:
             knock(event.name, d)
+
+
+def reference_steps(env: simpy.Environment, duration_s: float, step_s: float, step: Callable[[float, float], None]):
+    """The reference stepping: ``step(t, dt)`` as one SimPy event per ``step_s`` (the satellite's ``_step``)."""
+    while env.now < duration_s:
+        dt = min(step_s, duration_s - env.now)  # the last step ends with the run
+        step(float(env.now), dt)
+        # A step is taken before anything else that happens at its start (as a batch reader
+        # at t sees the step starting at t): an urgent event, not a normal timeout.
+        tick = env.event()
+        tick._ok, tick._value = True, None
+        env.schedule(tick, simpy.core.URGENT, dt)
+        yield tick

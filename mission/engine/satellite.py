@@ -47,7 +47,7 @@ from ..thermal.network import ThermalNetwork
 from .orbitdata import OrbitData
 from .payload import Payload
 from .power_system import PowerSystem
-from .processes import orbit_events, start_vibrations
+from .processes import orbit_events, reference_steps, start_vibrations
 from .recorder import Recorder
 
 if TYPE_CHECKING:
@@ -72,6 +72,22 @@ def structure_areas_m2(structure, orbit: OrbitData) -> tuple[np.ndarray | None, 
     radius_m = EARTH_MEAN_RADIUS_M / np.sqrt(orbit.earth_view_factor)  # F = (R/r)^2 of a nadir plate
     return face_areas_towards_m2(structure.face_areas_m2, orbit.sun_body, orbit.nadir_body, radius_m,
                                  EARTH_MEAN_RADIUS_M)
+
+
+def environment_loads(th, orbit: OrbitData) -> EnvironmentLoads:
+    """Sun, albedo (visible sunlit cap) and Earth IR on the structure, at any time t; each face's area
+    towards the Sun and the Earth follows the attitude, the Sun's terms its distance (``th``: the thermal config)."""
+    sun_area, earth_area = structure_areas_m2(th.structure, orbit)
+    return EnvironmentLoads.from_geometry(orbit.t_s, orbit.sunlit_fraction, orbit.albedo_view_factor,
+                                          orbit.earth_view_factor, th, sun_area_m2=sun_area,
+                                          earth_area_view_m2=earth_area, distance_factor=_or_one(orbit.sun_distance_factor))
+
+
+def array_generation_W(power: PowerSystem, array, orbit: OrbitData) -> list[float]:
+    """The array's output at each orbit sample [W]: its cosine of incidence and the Sun's distance included
+    (``array``: the power config's array section)."""
+    cos = 1.0 if orbit.sun_body is None else array_cosine(orbit.sun_body, array.pointing, array.normal_body)
+    return power.array_output_W(orbit.sunlit_fraction, cos, _or_one(orbit.sun_distance_factor))
 
 
 class Satellite:
@@ -103,19 +119,10 @@ class Satellite:
         self.stepping = stepping
         th, sched = scenario.thermal, scenario.schedule
         self.thermal = ThermalNetwork(th)
-        # Sun, albedo (visible sunlit cap) and Earth IR on the structure, at any time t; each face's
-        # area towards the Sun and the Earth follows the attitude, the Sun's terms its distance.
-        sun_area, earth_area = structure_areas_m2(th.structure, orbit)
-        self.loads = EnvironmentLoads.from_geometry(orbit.t_s, orbit.sunlit_fraction, orbit.albedo_view_factor,
-                                                    orbit.earth_view_factor, th, sun_area_m2=sun_area,
-                                                    earth_area_view_m2=earth_area,
-                                                    distance_factor=_or_one(orbit.sun_distance_factor))
+        self.loads = environment_loads(th, orbit)
         floor = sched.min_soc if sched.min_soc is not None else scenario.power.min_soc
         self.power = PowerSystem(scenario.power, th.bench.dissipation_W, floor)
-        # The array's output at each orbit sample: its cosine of incidence and the Sun's distance included.
-        cos = (1.0 if orbit.sun_body is None else
-               array_cosine(orbit.sun_body, scenario.power.array.pointing, scenario.power.array.normal_body))
-        self._generation_W = self.power.array_output_W(orbit.sunlit_fraction, cos, _or_one(orbit.sun_distance_factor))
+        self._generation_W = array_generation_W(self.power, scenario.power.array, orbit)
         nominal_C = scenario.mission.nominal_temperature_C
         self.payload = Payload(model, th.bench, th.oven.setpoint_C if nominal_C is None else nominal_C,
                                self.thermal.state.oven_C)
@@ -132,7 +139,7 @@ class Satellite:
         if timeline:  # the initial state, at t = 0
             self._sample(0.0)
         if stepping == "reference":
-            env.process(self.environment())
+            env.process(reference_steps(env, duration_s, self.step_s, self._step))
         env.process(orbit_events(env, orbit, duration_s, self.signals))
         start_vibrations(env, scenario.disturbances.events, seed, self.knock, self.signals)
 
@@ -191,7 +198,8 @@ class Satellite:
         """One step of every subsystem from ``t``; book ``[t, t + dt)``.
 
         The same code serves both steppings (batches call it in a loop, the reference process
-        once per SimPy event), so they differ only in when a step is taken.
+        :func:`~mission.engine.processes.reference_steps` once per SimPy event), so they differ only
+        in when a step is taken.
         """
         i = self.orbit.index(t)
         self.sunlit = float(self.orbit.sunlit_fraction[i])
@@ -209,18 +217,6 @@ class Satellite:
         self.recorder.book(t, dt, self.payload.relative_pair_rate(bright, eff), rate * eff, self.payload.held)
         if self.recorder.due(t + dt):  # a sample carries the state and the time it holds at: the step's end
             self._sample(t + dt)
-
-    def environment(self):
-        """The reference stepping: one SimPy event per ``step_s`` (:meth:`_step`)."""
-        while self.env.now < self.duration_s:
-            dt = min(self.step_s, self.duration_s - self.env.now)  # the last step ends with the run
-            self._step(float(self.env.now), dt)
-            # A step is taken before anything else that happens at its start (as a batch reader
-            # at t sees the step starting at t): an urgent event, not a normal timeout.
-            tick = self.env.event()
-            tick._ok, tick._value = True, None
-            self.env.schedule(tick, simpy.core.URGENT, dt)
-            yield tick
 
     def flush(self) -> None:
         """At the end of a run: take the last steps; book the alignment energy spent since the last one."""

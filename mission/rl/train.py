@@ -82,7 +82,7 @@ def train(scenario: Scenario, agent: str = "sac", steps: int | None = None, seed
     import gymnasium as gym
 
     from . import register
-    from .callbacks import CheckpointCallback, FingerprintCallback, HeldOutEvalCallback, actor_policy, publish
+    from .callbacks import CheckpointCallback, FingerprintCallback, HeldOutEvalCallback
 
     register()
     cfg = ag.cfg
@@ -100,25 +100,13 @@ def train(scenario: Scenario, agent: str = "sac", steps: int | None = None, seed
     hyper = ag.hyper()
     model: Any = SAC("MlpPolicy", env, seed=seed_, device="cpu", verbose=0,
                      tensorboard_log=str(tensorboard) if tensorboard is not None else None, **ag.sb3_kwargs())
-    rows: list[dict[str, Any]] = []
-    best = None
     fingerprints: dict[str, str] = {}
     scenario_yaml = dump_scenario(scenario)
     if resume:
-        restored = load_checkpoint(model, out_, hyper)  # tensors and arrays only: a crafted folder runs no code
-        seed_, rows = restored.seed, restored.rows
-        fingerprints.update(restored.extra.get("fingerprints", {}))
-        if restored.best_path is not None:
-            from ..controllers.sac import Policy
-
-            best = Policy.load(restored.best_path)
-        publish(restored.folder, out_)  # the reader's copies as of the checkpoint (a kill may have left newer ones)
-        print(f"resuming {out_} at step {model.num_timesteps}", file=sys.stderr)
+        seed_, rows, best = _resume(model, out_, hyper, fingerprints)
     else:
-        from ..reporting.provenance import write_provenance
-
-        write_provenance(out_, scenario_yaml, [*prog.removeprefix("python -m ").split(), *argv], seed_, agent=ag.name)
-        (out_ / EVAL).unlink(missing_ok=True)
+        rows, best = [], None
+        _start(out_, scenario_yaml, [*prog.removeprefix("python -m ").split(), *argv], seed_, ag.name)
     ag.prepare_evaluation(seed_ + EVAL_SEED_OFFSET)
     extra = {"scenario_sha256": hashlib.sha256(scenario_yaml.encode()).hexdigest(), "weights_sha256_at_step": fingerprints,
              **({"resumed": True} if resume else {})}
@@ -130,15 +118,45 @@ def train(scenario: Scenario, agent: str = "sac", steps: int | None = None, seed
     if total > model.num_timesteps:
         model.learn(total_timesteps=total - model.num_timesteps, callback=callbacks, progress_bar=progress,
                     reset_num_timesteps=not resume)
-    best_path = out_ / BEST
+    return _finish(model, evaluation, make_meta, ag, out_, export)
+
+
+def _start(out: Path, scenario_yaml: str, command: list[str], seed: int, agent: str) -> None:
+    """A fresh run: its provenance, and no evaluation table of an earlier run in the folder."""
+    from ..reporting.provenance import write_provenance
+
+    write_provenance(out, scenario_yaml, command, seed, agent=agent)
+    (out / EVAL).unlink(missing_ok=True)
+
+
+def _finish(model, evaluation, make_meta, ag: Agent, out: Path, export: Path | None) -> dict[str, Any]:
+    """The best policy kept (the last one when no evaluation ran) and exported; :func:`train`'s result."""
+    from .callbacks import actor_policy
+
+    best_path = out / BEST
     if evaluation.best is None and not best_path.is_file():  # no evaluation ran (nothing left to train)
         with write_errors(best_path, "the policy"):
             actor_policy(model, make_meta(model.num_timesteps)).save(best_path)
     if export:
-        _export(out_, Path(export))
+        _export(out, Path(export))
     return {"agent": ag.name, "steps": int(model.num_timesteps), "best_score": round(float(evaluation.best_score), 4),
             "best_steps": int((evaluation.best or _load(best_path)).meta.get("steps", model.num_timesteps)),
-            "score": ag.score_is, "out": str(out_), "export": str(export) if export else None}
+            "score": ag.score_is, "out": str(out), "export": str(export) if export else None}
+
+
+def _resume(model, out: Path, hyper: dict, fingerprints: dict[str, str]) -> tuple[int, list[dict[str, Any]], Any]:
+    """Restore ``model`` from the run folder's last checkpoint: the seed, the evaluation rows, the best policy so far.
+
+    ``fingerprints`` takes the checkpoint's weight fingerprints; the reader's copies are published again.
+    """
+    from .callbacks import publish
+
+    restored = load_checkpoint(model, out, hyper)  # tensors and arrays only: a crafted folder runs no code
+    fingerprints.update(restored.extra.get("fingerprints", {}))
+    best = _load(restored.best_path) if restored.best_path is not None else None
+    publish(restored.folder, out)  # the reader's copies as of the checkpoint (a kill may have left newer ones)
+    print(f"resuming {out} at step {model.num_timesteps}", file=sys.stderr)
+    return restored.seed, restored.rows, best
 
 
 def _load(path: Path):
