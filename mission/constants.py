@@ -29,6 +29,8 @@ ZERO_CELSIUS_K = 273.15
 EARTH_MU_M3_S2 = 3.986004418e14
 #: Earth's equatorial radius [m] (WGS84 semi-major axis), used as the radius of the shadowing sphere.
 EARTH_RADIUS_M = 6_378_137.0
+#: WGS84 inverse flattening 1/f (NIMA TR8350.2 Table 3.1): the ellipsoid of geodetic latitude and height.
+WGS84_INVERSE_FLATTENING = 298.257223563
 #: Earth's mean radius R1 [m] (IUGG; Moritz, *Geodetic Reference System 1980*): the sphere of the
 #: view-factor and albedo integrals (thermal loads).
 EARTH_MEAN_RADIUS_M = 6_371_008.8

@@ -40,6 +40,8 @@ class OrbitData:
         nadir_body: unit vector to the Earth's centre in the body frame, (N, 3): the faces' view
             factors to the Earth.
         sun_distance_factor: ``(1 AU / r)^2`` at each sample, r the Sun's distance from the satellite.
+        fixed_position_m: the satellite's Earth-fixed (ITRS) position at each sample, (N, 3) [m]: the
+            reports' ground track and CZML read it (they propagate nothing).
     """
 
     t_s: np.ndarray
@@ -55,6 +57,7 @@ class OrbitData:
     sun_body: np.ndarray | None = None
     nadir_body: np.ndarray | None = None
     sun_distance_factor: np.ndarray | None = None
+    fixed_position_m: np.ndarray | None = None
 
     def index(self, t_s: float) -> int:
         """The sample at or just before ``t_s``."""
@@ -130,7 +133,7 @@ def _check_propagation(radius_m: np.ndarray, t_s: np.ndarray, orbit_cfg) -> None
 def orbit_data(orbit_cfg, stations, duration_s: float, step_s: float) -> OrbitData:
     """Propagate the orbit over ``[0, duration_s]`` in day-long chunks and keep the essentials."""
     t, sun, beta, all_passes, ecl, evs, alb, vf = [], [], [], [], [], [], [], []
-    sun_body, nadir_body, dist = [], [], []
+    sun_body, nadir_body, dist, fixed = [], [], [], []
     attitude = getattr(orbit_cfg, "attitude", "nadir")
     period = float("nan")
     for k, track in enumerate(iter_tracks(orbit_cfg, stations, duration_s, step_s)):
@@ -147,6 +150,8 @@ def orbit_data(orbit_cfg, stations, duration_s: float, step_s: float) -> OrbitDa
         sun_body.append(sun_in_body(axes, r, s_m))
         nadir_body.append(nadir_in_body(axes, r))
         dist.append(sun_distance_factor(r, s_m))
+        if track.fixed_position_m is not None:
+            fixed.append(track.fixed_position_m[sl])
         period = track.period_s
         chunk_passes, chunk_ecl, chunk_evs = _crossings(track, stations)
         all_passes.extend(chunk_passes)
@@ -157,7 +162,7 @@ def orbit_data(orbit_cfg, stations, duration_s: float, step_s: float) -> OrbitDa
                      tuple(_merge_intervals(sorted(ecl))), tuple(sorted(evs)), period, step_s,
                      albedo_view_factor=np.concatenate(alb), earth_view_factor=np.concatenate(vf),
                      sun_body=np.concatenate(sun_body), nadir_body=np.concatenate(nadir_body),
-                     sun_distance_factor=np.concatenate(dist))
+                     sun_distance_factor=np.concatenate(dist), fixed_position_m=np.concatenate(fixed) if fixed else None)
 
 
 def _crossings(track, stations) -> tuple[list[Pass], list[tuple[float, float]], list[OrbitEvent]]:
@@ -195,7 +200,9 @@ def _merge_chunks(ps: list[Pass]) -> list[Pass]:
     for p in ps:
         prev = next((q for q in reversed(out[-4:]) if q.station_index == p.station_index), None)
         if prev is not None and abs(prev.end_s - p.start_s) < 1e-6:
-            out[out.index(prev)] = prev._replace(end_s=p.end_s, max_elevation_deg=max(prev.max_elevation_deg, p.max_elevation_deg))
+            top = p if p.max_elevation_deg > prev.max_elevation_deg else prev  # the culmination is the higher half's
+            out[out.index(prev)] = prev._replace(end_s=p.end_s, max_elevation_deg=top.max_elevation_deg,
+                                                 culmination_s=top.culmination_s)
         else:
             out.append(p)
     return out

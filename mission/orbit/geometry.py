@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from ..constants import EARTH_RADIUS_M, SUN_RADIUS_M
+from ..constants import EARTH_RADIUS_M, SUN_RADIUS_M, WGS84_INVERSE_FLATTENING
 
 __all__ = [
     "shadow_angles_rad",
@@ -25,6 +25,7 @@ __all__ = [
     "enu_basis",
     "geodetic_up",
     "topocentric_enu_m",
+    "geodetic_from_fixed",
 ]
 
 
@@ -279,3 +280,29 @@ def elevation_deg(sat_ecef_m: np.ndarray, station_ecef_m: np.ndarray, station_up
     vertical = d @ up
     horizontal = _norm(d - vertical[..., None] * up)
     return np.degrees(np.arctan2(vertical, horizontal))
+
+
+def geodetic_from_fixed(xyz_m: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Geodetic latitude, longitude [deg] and height above the WGS84 ellipsoid [m] of Earth-fixed points.
+
+    ``xyz_m``: ITRS (Earth-fixed) positions, shape (N, 3) [m]. The latitude is the fixed point of
+    ``tan(phi) = (z + N(phi) e^2 sin(phi)) / p``, with ``p = hypot(x, y)``, the prime-vertical radius
+    ``N = a / sqrt(1 - e^2 sin^2 phi)`` and ``e^2 = 2f - f^2``, iterated three times from the
+    geocentric latitude (Hofmann-Wellenhof, Lichtenegger & Wasle, *GNSS*, 2008, Sec. 10.2.1; skyfield's
+    ``wgs84.geographic_position_of`` does the same three steps); the height is ``hypot(p, z + N e^2 sin phi) - N``.
+    Below a metre's error in height and 1e-9 deg in latitude for a LEO satellite.
+    """
+    xyz = np.asarray(xyz_m, dtype=float)
+    x, y, z = xyz[..., 0], xyz[..., 1], xyz[..., 2]
+    a = EARTH_RADIUS_M
+    f = 1.0 / WGS84_INVERSE_FLATTENING
+    e2 = 2.0 * f - f * f
+    p = np.hypot(x, y)
+    lat = np.arctan2(z, p)
+    for _ in range(3):
+        e2_sin = e2 * np.sin(lat)
+        n = a / np.sqrt(1.0 - e2_sin * np.sin(lat))
+        hyp = z + n * e2_sin
+        lat = np.arctan2(hyp, p)
+    height = np.sqrt(hyp * hyp + p * p) - n
+    return np.degrees(lat), np.degrees(np.arctan2(y, x)), height

@@ -80,6 +80,8 @@ class OrbitTrack:
         station_names: the stations' names, in the order of ``elevation_deg``.
         min_elevation_deg: each station's minimum usable elevation [deg].
         start_utc: the UTC instant of ``t_s = 0``, ISO 8601.
+        fixed_position_m: geocentric satellite position in the Earth-fixed frame (ITRS), shape (N, 3) [m]:
+            the ground track and the CZML.
     """
 
     t_s: np.ndarray
@@ -95,6 +97,7 @@ class OrbitTrack:
     station_names: tuple[str, ...] = ()
     min_elevation_deg: tuple[float, ...] = ()
     start_utc: str = ""
+    fixed_position_m: np.ndarray | None = None
 
     def __len__(self) -> int:
         return len(self.t_s)
@@ -118,6 +121,7 @@ class Pass(NamedTuple):
     max_elevation_deg: float  #: culmination elevation [deg]
     in_eclipse: bool  #: the satellite is in shadow (sunlit fraction < 0.5) for most of the pass
     station_index: int = 0  #: row of ``OrbitTrack.elevation_deg``
+    culmination_s: float = math.nan  #: time of the highest elevation [s] (refined between samples as the elevation is)
 
     @property
     def duration_s(self) -> float:
@@ -162,6 +166,7 @@ class _Propagator:
         blocks = [self._block(t_s[i:i + _BLOCK_SAMPLES]) for i in range(0, len(t_s), _BLOCK_SAMPLES)]
         pos, vel, sun, alt = (np.concatenate(col, axis=-1) for col in list(zip(*blocks))[:4])
         enu = np.concatenate([b[4] for b in blocks], axis=1)
+        fixed_m = np.concatenate([b[5] for b in blocks], axis=0)
         pos_m, vel_m_s, sun_m = pos.T.copy(), vel.T.copy(), sun.T.copy()
         return OrbitTrack(
             t_s=t_s,
@@ -177,6 +182,7 @@ class _Propagator:
             station_names=tuple(s.name for s in self.stations),
             min_elevation_deg=tuple(s.min_elevation_deg for s in self.stations),
             start_utc=self.start_utc,
+            fixed_position_m=fixed_m,
         )
 
     def _block(self, t_s: np.ndarray):
@@ -202,7 +208,7 @@ class _Propagator:
         for k, (r, basis) in enumerate(zip(self.station_ecef_m, self.station_enu)):
             enu[k] = topocentric_enu_m(ecef_m, r, basis)
         return (pos, geo.velocity.m_per_s, self.sun.at(t).position.m,
-                np.atleast_1d(wgs84.height_of(geo).m), enu)
+                np.atleast_1d(wgs84.height_of(geo).m), enu, ecef_m)
 
 
 def _grid(start_s: float, end_s: float, step_s: float) -> np.ndarray:
@@ -390,18 +396,19 @@ def _enu_interpolant(t: np.ndarray, enu: np.ndarray, i: int) -> Callable[[float]
     return elevation
 
 
-def _peak_deg(t: np.ndarray, enu: np.ndarray, el_deg: np.ndarray, j: int) -> float:
-    """The culmination elevation near the highest sample ``j`` [deg]."""
+def _peak(t: np.ndarray, enu: np.ndarray, el_deg: np.ndarray, j: int) -> tuple[float, float]:
+    """The culmination near the highest sample ``j``: its time [s] and elevation [deg]."""
     from scipy.optimize import minimize_scalar
 
-    best = float(el_deg[j])
+    best, when = float(el_deg[j]), float(t[j])
     for i in (j - 1, j):  # the peak lies in one of the two steps beside sample j
         if 0 <= i < len(t) - 1:
             elev = _enu_interpolant(t, enu, i)
             res = minimize_scalar(lambda tau, f=elev: -f(tau), bounds=(0.0, t[i + 1] - t[i]),
                                   method="bounded", options={"xatol": 1e-2})
-            best = max(best, -float(res.fun))
-    return best
+            if -float(res.fun) > best:
+                best, when = -float(res.fun), float(t[i] + res.x)
+    return when, best
 
 
 def _pass_spans(track: OrbitTrack, station_index: int, min_elevation_deg: float | None, eclipses=None):
@@ -422,9 +429,9 @@ def _pass_spans(track: OrbitTrack, station_index: int, min_elevation_deg: float 
     for span in spans:
         k = np.flatnonzero((t >= span.start_s) & (t <= span.end_s))
         j = int(k[np.argmax(el[k])])
-        peak = _peak_deg(t, enu, el, j)
+        when, peak = _peak(t, enu, el, j)
         dark = _overlap_s((span.start_s, span.end_s), eclipses) >= 0.5 * (span.end_s - span.start_s)
-        out.append((Pass(span.start_s, span.end_s, peak, bool(dark), station_index), span))
+        out.append((Pass(span.start_s, span.end_s, peak, bool(dark), station_index, when), span))
     return out
 
 

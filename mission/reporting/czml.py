@@ -5,7 +5,9 @@ whole run if shorter: a file one can watch, written in the same time for a day o
 
 * ``satellite``: the SGP4 position in the Earth-fixed frame (ITRS, Cesium's ``FIXED``) every
   ``step_s`` (60 s, ~95 samples an orbit), Lagrange-interpolated, with its path half an orbit
-  ahead and behind;
+  ahead and behind: the run's own orbit samples
+  (:attr:`~mission.engine.orbitdata.OrbitData.fixed_position_m`, every ``mission.step_s``; every
+  k-th of them when ``step_s`` is k of those steps), so the export propagates nothing;
 * ``eclipse``: a dark marker on the satellite, shown only while it is in the Earth's shadow
   (the eclipse intervals of the run, sunlit fraction < 0.5);
 * one packet per station (a labelled point), and one per pass: the line of sight from the
@@ -47,18 +49,15 @@ def czml_available() -> bool:
     return True
 
 
-def fixed_positions_m(scenario: Scenario, t_s: np.ndarray) -> np.ndarray:
-    """The satellite's Earth-fixed (ITRS) position at mission times ``t_s``, shape (N, 3) [m]."""
-    from skyfield.framelib import itrs
-    from skyfield.nutationlib import iau2000b_radians
-
-    from ..orbit.ephemeris import load_timescale, satellite_from_config, start_time
-
-    sat = satellite_from_config(scenario.orbit)
-    t0 = start_time(scenario.orbit, sat)
-    t = load_timescale().tt_jd(t0.whole, t0.tt_fraction + np.asarray(t_s, float) / SECONDS_PER_DAY)
-    t._nutation_angles_radians = iau2000b_radians(t)  # 1 mas (~1 cm here), 10x faster than 2000A (as orbit.track)
-    return sat.at(t).frame_xyz(itrs).m.T
+def fixed_positions_m(orbit: OrbitData, span_s: float, step_s: float) -> tuple[np.ndarray, np.ndarray]:
+    """The orbit's Earth-fixed (ITRS) samples over ``[0, span_s]``, about ``step_s`` apart (every k-th sample of
+    the orbit's grid, the last one kept): times [s], shape (N,), and positions, shape (N, 3) [m]."""
+    if orbit.fixed_position_m is None:
+        raise ValueError("the orbit holds no Earth-fixed positions (an OrbitData built without fixed_position_m)")
+    n = int(np.searchsorted(orbit.t_s, span_s, side="right"))
+    stride = max(1, int(round(step_s / orbit.step_s)))
+    idx = np.unique(np.append(np.arange(0, n, stride), n - 1))
+    return orbit.t_s[idx], orbit.fixed_position_m[idx]
 
 
 def _iso(start: datetime, t_s: float) -> str:
@@ -80,9 +79,8 @@ def write_czml(out: Path, scenario: Scenario, orbit: OrbitData, duration_s: floa
 
     start = start_datetime(scenario)
     duration_s = min(duration_s, max_span_s)
-    step = step_s
-    t = np.append(np.arange(0.0, duration_s, step), duration_s)
-    xyz = fixed_positions_m(scenario, t)
+    t, xyz = fixed_positions_m(orbit, duration_s, step_s)
+    step = float(t[1] - t[0]) if len(t) > 1 else step_s
     samples = np.column_stack([t, xyz]).ravel().tolist()
     whole = TimeInterval(start=_iso(start, 0.0), end=_iso(start, duration_s))
 

@@ -1,7 +1,9 @@
 """The ground track: the sub-satellite point over the run, the stations and their visibility circles.
 
-The sub-satellite point is the geodetic latitude and longitude (WGS84) of the SGP4 position
-(skyfield ``wgs84.latlon_of``); a station's visibility circle is the set of sub-satellite
+The sub-satellite point is the geodetic latitude and longitude (WGS84) of the run's own orbit
+samples (:attr:`~mission.engine.orbitdata.OrbitData.fixed_position_m`, the SGP4 position in the
+Earth-fixed frame every ``mission.step_s``, converted by
+:func:`~mission.orbit.geometry.geodetic_from_fixed`): the report propagates nothing. A station's visibility circle is the set of sub-satellite
 points from which the satellite stands above the station's minimum elevation ε at altitude
 h: Earth central angle ψ = arccos(R cos ε / (R + h)) − ε (spherical Earth; e.g. Wertz &
 Larson, *Space Mission Analysis and Design*, 3rd ed., Eq. 5-17 with 5-18), drawn as a small
@@ -27,19 +29,15 @@ if TYPE_CHECKING:
 __all__ = ["subsatellite_points", "visibility_radius_deg", "small_circle", "plot_ground_track"]
 
 
-def subsatellite_points(scenario: Scenario, t_s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Geodetic latitude, longitude [deg] and height [m] of the satellite at mission times ``t_s``."""
-    from skyfield.api import wgs84
+def subsatellite_points(orbit: OrbitData, span_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The orbit's samples over ``[0, span_s]``: times [s], geodetic latitude, longitude [deg] and height [m]."""
+    from ..orbit.geometry import geodetic_from_fixed
 
-    from ..orbit.ephemeris import load_timescale, satellite_from_config, start_time
-
-    sat = satellite_from_config(scenario.orbit)
-    t0 = start_time(scenario.orbit, sat)
-    ts = load_timescale()
-    t = ts.tt_jd(t0.whole, t0.tt_fraction + np.asarray(t_s, float) / SECONDS_PER_DAY)
-    geo = sat.at(t)
-    lat, lon = wgs84.latlon_of(geo)
-    return lat.degrees, lon.degrees, wgs84.height_of(geo).m
+    if orbit.fixed_position_m is None:
+        raise ValueError("the orbit holds no Earth-fixed positions (an OrbitData built without fixed_position_m)")
+    n = int(np.searchsorted(orbit.t_s, span_s, side="right"))
+    lat, lon, height = geodetic_from_fixed(orbit.fixed_position_m[:n])
+    return orbit.t_s[:n], lat, lon, height
 
 
 def visibility_radius_deg(altitude_m: float, min_elevation_deg: float) -> float:
@@ -75,8 +73,8 @@ def _in_intervals(t: np.ndarray, intervals) -> np.ndarray:
 
 
 def plot_ground_track(scenario: Scenario, orbit: OrbitData, duration_s: float, out: Path,
-                      max_span_s: float = SECONDS_PER_DAY, step_s: float = 30.0) -> tuple[Path, str]:
-    """Draw the track (first ``max_span_s`` of the run), eclipses dashed, passes bold per station.
+                      max_span_s: float = SECONDS_PER_DAY) -> tuple[Path, str]:
+    """Draw the track (first ``max_span_s`` of the run, at the orbit's samples), eclipses dashed, passes bold per station.
 
     Returns:
         The PNG's path and a caption that says what it shows.
@@ -87,8 +85,7 @@ def plot_ground_track(scenario: Scenario, orbit: OrbitData, duration_s: float, o
     import matplotlib.pyplot as plt
 
     span = min(duration_s, max_span_s)
-    t = np.arange(0.0, span + step_s / 2, step_s)
-    lat, lon, height = subsatellite_points(scenario, t)
+    t, lat, lon, height = subsatellite_points(orbit, span)
     fig, ax = plt.subplots(figsize=(11, 5.6))
     dark = _in_intervals(t, orbit.eclipses)
     sun_lon, sun_lat = _break_wraps(lon, np.where(dark, np.nan, lat))

@@ -43,8 +43,8 @@ TABLE_ROWS = 200
 
 PASS_CAPTION = (
     "Every ground pass of the run, in time order. Rise and set are where the elevation crosses the station's "
-    "minimum (refined between orbit samples); culmination is the time of highest elevation (from the elevation "
-    "every 5 s). Pairs delivered and uptime per pass are approximate: they are integrated from the {step:g} s "
+    "minimum (refined between orbit samples); culmination is the time of highest elevation (refined "
+    "between orbit samples as well). Pairs delivered and uptime per pass are approximate: they are integrated from the {step:g} s "
     "timeline samples (each held until the next), so each end of a pass is uncertain by up to one sample; the "
     "summary's totals are integrated on the engine's {engine:g} s step. Passes of neighbouring stations overlap, so "
     "the per-pass figures add up to more than the time in passes; counting each second once, the timeline gives "

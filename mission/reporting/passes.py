@@ -1,11 +1,10 @@
 """The pass table: every ground pass with its station, rise/culmination/set in UTC and what it delivered.
 
-The passes (rise and set refined between samples, culmination elevation) come from the
-orbit (:class:`mission.engine.orbitdata.OrbitData`). The culmination *time* is not stored
-there: it is found here from the station's elevation sampled every 5 s across the pass,
-refined by the parabola through the highest sample and its neighbours (the elevation is
-smooth near its peak except for a pass through the zenith, where the cusp is sharper than
-the parabola and the time is still right to a sample).
+The passes (rise, set and culmination, each refined between samples) come from the orbit
+(:class:`mission.engine.orbitdata.OrbitData`): the culmination is the maximum of the
+elevation interpolated from cubics through the station-to-satellite vector
+(:class:`mission.orbit.track.Pass` ``culmination_s``), found when the pass was; the report
+propagates nothing.
 
 Pairs delivered and uptime per pass are integrated from the run's timeline, which is
 sampled every ``mission.timeline_step_s`` (60 s by default): each sample holds for the
@@ -41,50 +40,16 @@ def start_datetime(scenario: Scenario) -> datetime:
     return start_time(scenario.orbit).utc_datetime()
 
 
-def culmination_times_s(scenario: Scenario, passes, step_s: float = 5.0, coarse: int = 6) -> np.ndarray:
-    """The time of highest elevation of each pass [s from the start] (see the module notes).
-
-    The maximum of the elevation on the pass's ``step_s`` grid, refined by a parabola through it
-    and its neighbours. The grid is searched in two rounds, so that a year's ~2 000 passes cost
-    ~30 propagations each, not ~100: every ``coarse``-th point first, then every point within
-    ``coarse`` steps of the best (the elevation has one maximum in a pass, so this finds the
-    grid's own maximum: the same times as a search of the whole grid).
-    """
-    from ..orbit.track import track_at_times
-
-    if not passes:
-        return np.array([])
-    grids = [np.arange(p.start_s, p.end_s + step_s, step_s).clip(max=p.end_s) for p in passes]
-    picks = [np.unique(np.append(np.arange(0, len(g), coarse), len(g) - 1)) for g in grids]
-    first = track_at_times(scenario.orbit, scenario.stations, np.concatenate([g[k] for g, k in zip(grids, picks, strict=True)]))
-    near, k = [], 0
-    for p, g, pick in zip(passes, grids, picks, strict=True):
-        el = first.elevation_deg[p.station_index, k:k + len(pick)]
-        k += len(pick)
-        best = int(pick[int(np.argmax(el))])
-        near.append(np.arange(max(best - coarse, 0), min(best + coarse, len(g) - 1) + 1))
-    second = track_at_times(scenario.orbit, scenario.stations, np.concatenate([g[n] for g, n in zip(grids, near, strict=True)]))
-    out, k = [], 0
-    for p, g, n in zip(passes, grids, near, strict=True):
-        el = second.elevation_deg[p.station_index, k:k + len(n)]
-        k += len(n)
-        i = int(np.argmax(el))
-        j = int(n[i])
-        t = float(g[j])
-        if 0 < j < len(g) - 1 and 0 < i < len(n) - 1:
-            y0, y1, y2 = el[i - 1], el[i], el[i + 1]
-            den = y0 - 2 * y1 + y2
-            if den < 0:
-                t += 0.5 * step_s * (y0 - y2) / den
-        out.append(t)
-    return np.array(out)
+def culmination_times_s(passes) -> np.ndarray:
+    """The time of highest elevation of each pass [s from the start] (the orbit's, see the module notes)."""
+    return np.array([p.culmination_s for p in passes], dtype=float)
 
 
 def pass_frame(scenario: Scenario, orbit: OrbitData, duration_s: float | None = None) -> pd.DataFrame:
     """One row per pass (within ``duration_s``): station, rise/culmination/set [s], max elevation, eclipse."""
     ps = [p for p in orbit.passes if duration_s is None or p.start_s < duration_s]
     names = [s.name for s in scenario.stations]
-    culm = culmination_times_s(scenario, ps)
+    culm = culmination_times_s(ps)
     return pd.DataFrame({
         "station": [names[p.station_index] if p.station_index < len(names) else str(p.station_index) for p in ps],
         "rise_s": [p.start_s for p in ps],

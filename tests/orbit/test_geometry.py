@@ -155,3 +155,39 @@ def test_elevation_of_a_satellite_overhead_and_on_the_horizon():
     assert math.isclose(float(elevation_deg((station + 500e3 * up)[None, :], station, up)[0]), 90.0)
     east = np.array([-math.sin(math.radians(lon)), math.cos(math.radians(lon)), 0.0])
     assert abs(float(elevation_deg((station + 1e6 * east)[None, :], station, up)[0])) < 1e-9
+
+
+def test_geodetic_from_fixed_matches_skyfield_on_sgp4_positions():
+    # Independent library: skyfield's wgs84.geographic_position_of on the same SGP4 positions (a day of a
+    # polar LEO: every latitude), against our conversion of their ITRS coordinates.
+    from skyfield.api import wgs84
+    from skyfield.framelib import itrs
+
+    from mission.orbit.ephemeris import load_timescale, satellite_from_config, start_time
+    from mission.orbit.geometry import geodetic_from_fixed
+    from mission.scenario import load_scenario
+
+    cfg = load_scenario("scenarios/smoke.yaml").orbit
+    sat = satellite_from_config(cfg)
+    t0 = start_time(cfg, sat)
+    t = load_timescale().tt_jd(t0.whole, t0.tt_fraction + np.linspace(0.0, 1.0, 500))
+    geo = sat.at(t)
+    lat, lon, height = geodetic_from_fixed(geo.frame_xyz(itrs).m.T)
+    ref = wgs84.geographic_position_of(geo)
+    np.testing.assert_allclose(lat, ref.latitude.degrees, rtol=0, atol=1e-9)  # deg (~0.1 mm on the ground)
+    np.testing.assert_allclose(lon, ref.longitude.degrees, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(height, ref.elevation.m, rtol=0, atol=1e-3)  # m
+    assert lat.min() < -80 and lat.max() > 80  # the test covers high latitudes, where the iteration matters
+
+
+def test_geodetic_from_fixed_of_points_on_the_ellipsoid():
+    # Analytic: the equator at height h is (a + h, 0, 0); a pole at height h is (0, 0, b + h), b = a (1 - f).
+    from mission.constants import WGS84_INVERSE_FLATTENING
+    from mission.orbit.geometry import geodetic_from_fixed
+
+    b = EARTH_RADIUS_M * (1.0 - 1.0 / WGS84_INVERSE_FLATTENING)
+    lat, lon, h = geodetic_from_fixed(np.array([[EARTH_RADIUS_M + 5e5, 0.0, 0.0], [0.0, 0.0, b + 5e5],
+                                                [0.0, -(EARTH_RADIUS_M + 1e3), 0.0]]))
+    np.testing.assert_allclose(lat, [0.0, 90.0, 0.0], atol=1e-12)
+    np.testing.assert_allclose(lon[[0, 2]], [0.0, -90.0], atol=1e-12)
+    np.testing.assert_allclose(h, [5e5, 5e5, 1e3], atol=1e-6)

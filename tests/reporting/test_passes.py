@@ -45,13 +45,14 @@ def test_culmination_is_the_highest_point_of_each_pass(smoke):
     orbit = orbit_for(smoke, 15.0)  # about a day: a dozen passes over the three stations
     table = pass_frame(smoke, orbit)
     assert len(table) >= 4
-    # Independent of the 5 s search: elevations at the culmination and 20 s either side.
-    t = np.concatenate([[c - 20.0, c, c + 20.0] for c in table.culmination_s])
+    # Independent of the orbit's refinement (cubics between 30 s samples): SGP4's own elevations at the
+    # culmination and 2 s and 20 s either side.
+    t = np.concatenate([[c - 20.0, c - 2.0, c, c + 2.0, c + 20.0] for c in table.culmination_s])
     el = track_at_times(smoke.orbit, smoke.stations, t).elevation_deg
     for k, p in enumerate(orbit.passes[:len(table)]):
-        before, peak, after = el[p.station_index, 3 * k:3 * k + 3]
+        far_before, before, peak, after, far_after = el[p.station_index, 5 * k:5 * k + 5]
         assert peak == pytest.approx(p.max_elevation_deg, abs=0.02)  # the orbit's own refined peak [deg]
-        assert peak > before and peak > after
+        assert peak > before > far_before and peak > after > far_after  # the peak to better than 2 s
         # A LEO pass is nearly symmetric about culmination: within 20 s of the rise/set midpoint.
         assert abs(table.culmination_s[k] - 0.5 * (p.start_s + p.end_s)) < 20.0
 
