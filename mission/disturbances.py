@@ -55,8 +55,8 @@ import numpy as np
 from .errors import ScenarioError
 from .schema import spec
 
-__all__ = ["DEFAULT_EVENTS", "DisturbanceConfig", "Mount", "VibrationEvent", "advance", "clamp_to_travel",
-           "creep_sigma_um", "displacement", "eclipse_exit_knock", "poisson_gap_s", "poisson_knocks", "relax",
+__all__ = ["DEFAULT_EVENTS", "DisturbanceConfig", "Mount", "VibrationEvent", "clamp_to_travel",
+           "creep_sigma_um", "displacement", "eclipse_exit_knock", "poisson_gap_s", "relax",
            "stationary_sigma_um", "transition"]
 
 
@@ -134,20 +134,6 @@ def eclipse_exit_knock(event: VibrationEvent, rng: np.random.Generator) -> np.nd
     return d if fires else None
 
 
-def poisson_knocks(event: VibrationEvent, rng: np.random.Generator, duration_s: float) -> list[tuple[float, np.ndarray]]:
-    """Every knock ``(t_s, dxyz)`` of a Poisson kind in ``[0, duration_s)``.
-
-    Draws in the order the mission's process does (gap, knock, gap, ...), so a fresh stream
-    gives the mission's vibration table.
-    """
-    out: list[tuple[float, np.ndarray]] = []
-    t = poisson_gap_s(event, rng)
-    while t < duration_s:
-        out.append((t, displacement(event, rng)))
-        t += poisson_gap_s(event, rng)
-    return out
-
-
 # --- the mount: an Ornstein-Uhlenbeck offset ---------------------------------------------------
 
 
@@ -165,19 +151,6 @@ def transition(dt_s: float, tau_s: float) -> tuple[float, float]:
 def relax(offset_um: np.ndarray, dt_s: float, cfg: DisturbanceConfig) -> np.ndarray:
     """The mean of the offset after ``dt_s``: it decays towards 0 as ``exp(-dt / tau)`` [um]."""
     return np.asarray(offset_um, dtype=float) * np.exp(-dt_s / cfg.tau_s)
-
-
-def advance(offset_um: np.ndarray, dt_s: float, cfg: DisturbanceConfig, rng: np.random.Generator) -> np.ndarray:
-    """The mount's offset ``dt_s`` later: one exact OU step over any ``dt_s >= 0`` [um].
-
-    Knocks already in ``offset_um`` relax with it (the process is linear), so an event-driven
-    caller keeps one state: ``x = advance(x, t_next - t, cfg, rng)``, then ``x = x + knock``.
-    Always draws one normal per component (``rng``: the ``creep`` stream); ``offset_um`` may
-    hold many states, shape ``(..., 3)``.
-    """
-    x = np.asarray(offset_um, dtype=float)
-    a, b = transition(dt_s, cfg.tau_s)
-    return x * a + b * creep_sigma_um(cfg) * rng.standard_normal(x.shape)
 
 
 def stationary_sigma_um(cfg: DisturbanceConfig, eclipse_exits_per_day: float = 0.0) -> np.ndarray:

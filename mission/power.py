@@ -20,7 +20,6 @@ life; Wertz & Larson, *Space Mission Analysis and Design*, 3rd ed. 1999, sec. 11
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 from typing import Literal
 
@@ -184,8 +183,8 @@ class Battery:
     """A battery as an energy store with charge and discharge efficiencies.
 
     The state of charge stays in [0, 1]: a full battery shunts the array's surplus, an empty
-    one leaves the load unserved (the deficit). ``min_soc`` is only reported
-    (:attr:`below_min_soc`, :meth:`headroom_W`); enforcing it is the scheduler's job.
+    one leaves the load unserved (the deficit). ``min_soc`` is only carried; enforcing it is
+    the scheduler's job (:class:`~mission.engine.power_system.PowerSystem` ``min_soc``).
 
     Args:
         capacity_Wh: energy capacity [Wh], > 0.
@@ -220,24 +219,6 @@ class Battery:
     def soc(self) -> float:
         """State of charge, in [0, 1]."""
         return self.energy_Wh / self.capacity_Wh
-
-    @property
-    def below_min_soc(self) -> bool:
-        """Whether the state of charge is at or below the scheduler's floor."""
-        return self.soc <= self.min_soc
-
-    def headroom_W(self, dt_s: float, generation_W: float, floor_soc: float | None = None) -> float:
-        """The largest constant load over ``dt_s`` that leaves the battery at or above a floor [W].
-
-        Args:
-            dt_s: the span [s], > 0.
-            generation_W: array output over the span [W].
-            floor_soc: the floor; ``min_soc`` when omitted.
-        """
-        floor = self.min_soc if floor_soc is None else floor_soc
-        spare_Wh = max(0.0, self.energy_Wh - floor * self.capacity_Wh)
-        return max(0.0, generation_W) + spare_Wh * self.discharge_efficiency * (
-            SECONDS_PER_HOUR / dt_s)
 
     def step(self, dt_s: float, generation_W: float, load_W: float) -> tuple[float, float]:
         """Advance by ``dt_s`` with constant generation and load.
@@ -284,25 +265,3 @@ class Battery:
         led.discharge_loss_Wh += drawn - from_battery
         led.shunted_Wh += shunted
         return self.soc, deficit_Wh
-
-    def run(self, dt_s, generation_W, load_W) -> dict[str, np.ndarray]:
-        """Step through arrays of step lengths, generation and load (scalars broadcast).
-
-        Returns:
-            Arrays, one value per step: ``soc`` after the step and ``deficit_Wh``.
-        """
-        dts, gens, loads = (a.tolist() for a in np.broadcast_arrays(
-            np.asarray(dt_s, dtype=float), np.asarray(generation_W, dtype=float),
-            np.asarray(load_W, dtype=float)))
-        if isinstance(dts, float):
-            dts, gens, loads = [dts], [gens], [loads]
-        socs, deficits = [], []
-        for dt, g, ld in zip(dts, gens, loads):
-            soc, deficit = self.step(dt, g, ld)
-            socs.append(soc)
-            deficits.append(deficit)
-        return {"soc": np.array(socs), "deficit_Wh": np.array(deficits)}
-
-    def snapshot(self) -> dict[str, float]:
-        """The state and the ledger as a plain record (for the engine's records)."""
-        return {"soc": self.soc, **dataclasses.asdict(self.ledger)}

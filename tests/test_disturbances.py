@@ -10,10 +10,10 @@ from mission.disturbances import (
     DisturbanceConfig,
     Mount,
     VibrationEvent,
-    advance,
     clamp_to_travel,
+    displacement,
     eclipse_exit_knock,
-    poisson_knocks,
+    poisson_gap_s,
     stationary_sigma_um,
 )
 from mission.engine import orbit_for, run_mission
@@ -28,33 +28,49 @@ PERIOD_S = 5668.75  # leo's orbital period (SGP4 mean motion of the Micius TLE) 
 # --- the exact Ornstein-Uhlenbeck step ----------------------------------------------------------
 
 
-@pytest.mark.parametrize("dt_over_tau", [1e-4, 0.3, 1.0, 8.0])
-def test_one_step_has_the_exact_ou_moments(dt_over_tau):
-    """Mean x0 exp(-dt/tau), variance sigma^2 (1 - exp(-2 dt/tau)) (Gardiner, Stochastic Methods, eq. 3.8.90)."""
+def _creep_path(cfg: DisturbanceConfig, grid_s: float, n: int, seed: int = 1) -> np.ndarray:
+    """The mount's creep (no knocks) at its own grid points 0, grid_s, ..., (n - 1) grid_s [um]."""
+    mount = Mount(cfg, np.random.default_rng(seed), grid_s)
+    return np.array([mount.creep_at(k * grid_s) for k in range(n)])
+
+
+@pytest.mark.parametrize("dt_over_tau", [1e-3, 0.3, 1.0, 3.0])
+def test_one_step_of_the_mount_has_the_exact_ou_moments(dt_over_tau):
+    """Given x, the next grid sample has mean x exp(-dt/tau) and variance sigma^2 (1 - exp(-2 dt/tau))
+    (Gardiner, Stochastic Methods, eq. 3.8.90): the regression of each sample on the one before."""
     cfg = DisturbanceConfig(relaxation_time_h=10.0, creep_lateral_sigma_um=3.0, creep_axial_sigma_um=40.0)
-    x0 = np.array([12.0, -7.0, 500.0])
-    n = 200_000
     dt = dt_over_tau * cfg.tau_s
-    x = advance(np.tile(x0, (n, 1)), dt, cfg, np.random.default_rng(1))
-    mean = x0 * np.exp(-dt_over_tau)
-    var = np.array([3.0, 3.0, 40.0]) ** 2 * -np.expm1(-2 * dt_over_tau)
-    # Five standard errors of the sample mean and of the sample variance (normal: var * sqrt(2 / n)).
-    assert np.all(np.abs(x.mean(axis=0) - mean) < 5 * np.sqrt(var / n))
-    assert np.all(np.abs(x.var(axis=0) - var) < 5 * var * np.sqrt(2 / n))
+    n = 60_000
+    x = _creep_path(cfg, dt, n)
+    a = np.exp(-dt_over_tau)
+    sigma = np.array([3.0, 3.0, 40.0])
+    for j in range(3):
+        prev, nxt = x[:-1, j], x[1:, j]
+        slope = float(np.dot(prev, nxt) / np.dot(prev, prev))  # the OU mean is a x (through the origin)
+        resid = nxt - a * prev
+        var = sigma[j] ** 2 * -np.expm1(-2 * dt_over_tau)
+        # Five standard errors of the slope and of the residual variance (normal: var * sqrt(2 / n)).
+        assert abs(slope - a) < 5 * np.sqrt(var / np.dot(prev, prev)) + 1e-12
+        assert abs(resid.var() - var) < 5 * var * np.sqrt(2 / n)
 
 
-def test_steps_compose_and_a_zero_step_changes_nothing():
-    """Chapman-Kolmogorov: ten steps of dt/10 and one of dt give the same distribution (not the same draws)."""
+def test_the_creep_starts_aligned_and_is_linear_between_its_samples():
     cfg = DisturbanceConfig(relaxation_time_h=1.0, creep_lateral_sigma_um=5.0, creep_axial_sigma_um=5.0)
-    x0 = np.array([30.0, 0.0, -30.0])
-    rng = np.random.default_rng(2)
-    many = np.tile(x0, (100_000, 1))
-    for _ in range(10):
-        many = advance(many, 360.0, cfg, rng)
-    a = np.exp(-1.0)
-    assert np.all(np.abs(many.mean(axis=0) - x0 * a) < 5 * 5.0 * np.sqrt((1 - a * a) / 1e5))
-    assert many.var(axis=0) == pytest.approx(25.0 * (1 - a * a), rel=5 * np.sqrt(2 / 1e5))
-    assert np.array_equal(advance(x0, 0.0, cfg, rng), x0)
+    mount = Mount(cfg, np.random.default_rng(2), 30.0)
+    assert np.array_equal(mount.creep_at(0.0), np.zeros(3))
+    x30, x60 = mount.creep_at(30.0), mount.creep_at(60.0)
+    np.testing.assert_allclose(mount.creep_at(40.0), x30 + (x60 - x30) / 3.0, rtol=0, atol=1e-12)
+
+
+def poisson_knocks(event: VibrationEvent, rng: np.random.Generator, duration_s: float) -> list[tuple[float, np.ndarray]]:
+    """Every knock ``(t_s, dxyz)`` of a Poisson kind in ``[0, duration_s)``, drawn in the order the mission's process
+    draws them (:func:`mission.engine.processes.poisson_vibration`: gap, knock, gap, ...)."""
+    out: list[tuple[float, np.ndarray]] = []
+    t = poisson_gap_s(event, rng)
+    while t < duration_s:
+        out.append((t, displacement(event, rng)))
+        t += poisson_gap_s(event, rng)
+    return out
 
 
 # --- bounded: the stationary spread -------------------------------------------------------------

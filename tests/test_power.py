@@ -43,6 +43,12 @@ def test_soc_stays_in_bounds_and_the_ledger_closes(capacity_Wh, soc, eta_c, eta_
     assert led.served_Wh + led.deficit_Wh == pytest.approx(led.demanded_Wh, abs=1e-9 * scale)
 
 
+def _run(battery: Battery, dt_s: np.ndarray, generation_W: np.ndarray, load: float) -> dict[str, np.ndarray]:
+    """Step the battery as the engine does, one (dt, generation, load) at a time: the soc and deficit after each."""
+    steps = [battery.step(float(dt), float(g), load) for dt, g in zip(dt_s, generation_W, strict=True)]
+    return {"soc": np.array([s for s, _ in steps]), "deficit_Wh": np.array([d for _, d in steps])}
+
+
 def test_power_starved_battery_hits_min_soc_on_time():
     # No array: the 65-W platform + payload drains 0.9 -> 0.3 of 200 Wh through a 0.95
     # discharge efficiency in (0.6 * 200 * 0.95 / 65) h = 1.7538 h = 6314 s.
@@ -51,14 +57,14 @@ def test_power_starved_battery_hits_min_soc_on_time():
     gen = solar_power_W(1.0, cfg)
     assert gen == 0.0
     t_s = 0.0
-    while not battery.below_min_soc:
+    while battery.soc > cfg.min_soc:
         battery.step(one_step_s, gen, load_W(cfg))
         t_s += one_step_s
     expected_s = (0.9 - 0.3) * 200.0 * 0.95 / 65.0 * 3600.0
     assert expected_s == pytest.approx(6313.85, abs=0.01)
     assert abs(t_s - expected_s) <= one_step_s
     # The floor is a budget, not a wall: the load keeps draining, down to empty, then a deficit.
-    out = battery.run(np.full(400, one_step_s), 0.0, load_W(cfg))
+    out = _run(battery, np.full(400, one_step_s), np.zeros(400), load_W(cfg))
     assert out["soc"][-1] == 0.0
     assert out["deficit_Wh"][-1] == pytest.approx(65.0 * one_step_s / 3600.0, abs=1e-12)
 
@@ -80,20 +86,12 @@ def test_full_battery_shunts_the_surplus():
     assert battery.ledger.residual_Wh() == pytest.approx(0.0, abs=1e-9)
 
 
-def test_headroom_leaves_the_battery_at_the_floor():
-    battery = Battery(200.0, 0.5, min_soc=0.3, discharge_efficiency=0.9)
-    room_W = battery.headroom_W(600.0, generation_W=20.0)
-    battery.step(600.0, 20.0, room_W)
-    assert battery.soc == pytest.approx(0.3, abs=1e-12)
-    assert Battery(200.0, 0.2, min_soc=0.3).headroom_W(600.0, 20.0) == 20.0
-
-
 def test_default_budget_is_positive_over_an_orbit():
     cfg = config()
     battery = Battery.from_config(cfg)
     t = np.arange(0.0, 5 * PERIOD_S, one_step_s)
     sunlit = (np.mod(t, PERIOD_S) < PERIOD_S - ECLIPSE_S).astype(float)
-    out = battery.run(one_step_s, solar_power_W(sunlit, cfg), load_W(cfg, heater_W=0.7))
+    out = _run(battery, np.full(t.size, one_step_s), solar_power_W(sunlit, cfg), load_W(cfg, heater_W=0.7))
     assert out["soc"].min() > cfg.min_soc
     assert np.all(out["deficit_Wh"] == 0.0)
     # The 117-W surplus fills the battery before the first eclipse, which then takes
@@ -132,7 +130,7 @@ def test_initial_soc_above_one_is_rejected():
 def test_min_soc_at_or_above_initial_soc_is_accepted():
     # A run may start depleted; the scheduler then waits for the array (PowerConfig docstring).
     cfg = config(initial_soc=0.2, min_soc=0.3)
-    assert Battery.from_config(cfg).below_min_soc
+    assert Battery.from_config(cfg).soc < cfg.min_soc
 
 
 def test_battery_rejects_bad_arguments():

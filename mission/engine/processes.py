@@ -5,8 +5,8 @@ precomputed orbit (then re-arms it), so that other processes can wait on them.
 
 Each kind draws from its own named random stream of the run's seed (:mod:`mission.streams`), so
 the knocks are the same whatever the controller does. A Poisson kind waits exponential gaps
-(:func:`~mission.disturbances.poisson_gap_s`, the same draws as
-:func:`~mission.disturbances.poisson_knocks`); an eclipse-exit kind (the structure's thermal snap)
+(:func:`~mission.disturbances.poisson_gap_s`, then draws the knock's
+:func:`~mission.disturbances.displacement`); an eclipse-exit kind (the structure's thermal snap)
 waits for the satellite's ``eclipse_end`` signal and fires with its probability
 (:func:`~mission.disturbances.eclipse_exit_knock`). A knock goes to the ``knock`` callable (the satellite's).
 """

@@ -20,7 +20,6 @@ if TYPE_CHECKING:  # the names as mypy and editors see them (typed); at run time
     from .ephemeris import start_time as start_time
     from .ephemeris import sun_ra_dec_deg as sun_ra_dec_deg
     from .geometry import beta_angle_deg as beta_angle_deg
-    from .geometry import critical_beta_deg as critical_beta_deg
     from .geometry import cylindrical_eclipse_fraction as cylindrical_eclipse_fraction
     from .geometry import raan_for_beta_deg as raan_for_beta_deg
     from .geometry import sunlit_fraction as sunlit_fraction
@@ -46,7 +45,6 @@ _EXPORTS = {
     "StationConfig": "config",
     "beta_angle_deg": "geometry",
     "compute_track": "track",
-    "critical_beta_deg": "geometry",
     "cylindrical_eclipse_fraction": "geometry",
     "eclipse_intervals": "track",
     "events": "track",

@@ -17,13 +17,10 @@ __all__ = [
     "visible_disc_fraction",
     "sunlit_fraction",
     "beta_angle_deg",
-    "critical_beta_deg",
     "cylindrical_eclipse_fraction",
     "raan_for_beta_deg",
-    "elevation_deg",
     "enu_elevation_deg",
     "enu_basis",
-    "geodetic_up",
     "topocentric_enu_m",
     "geodetic_from_fixed",
 ]
@@ -167,11 +164,6 @@ def beta_angle_deg(r_m: np.ndarray, v_m_s: np.ndarray, sun_pos_m: np.ndarray) ->
     return out if np.ndim(out) else float(out)
 
 
-def critical_beta_deg(altitude_m: np.ndarray, earth_radius_m: float = EARTH_RADIUS_M) -> np.ndarray:
-    """The beta angle above which a circular orbit sees no eclipse: ``asin(R / (R + h))`` [deg]."""
-    return np.degrees(np.arcsin(earth_radius_m / (earth_radius_m + np.asarray(altitude_m, dtype=float))))
-
-
 def cylindrical_eclipse_fraction(
     altitude_m: np.ndarray, beta_deg: np.ndarray, earth_radius_m: float = EARTH_RADIUS_M
 ) -> np.ndarray | float:
@@ -242,11 +234,6 @@ def enu_basis(latitude_deg: float, longitude_deg: float) -> np.ndarray:
     ])
 
 
-def geodetic_up(latitude_deg: float, longitude_deg: float) -> np.ndarray:
-    """The local vertical (ellipsoid normal) at a geodetic point, in Earth-fixed axes, shape (3,)."""
-    return enu_basis(latitude_deg, longitude_deg)[2]
-
-
 def topocentric_enu_m(sat_ecef_m: np.ndarray, station_ecef_m: np.ndarray, basis: np.ndarray) -> np.ndarray:
     """The station-to-satellite vector in the station's east/north/up axes, shape (N, 3) [m].
 
@@ -265,21 +252,6 @@ def enu_elevation_deg(enu_m: np.ndarray) -> np.ndarray:
     """
     enu = np.asarray(enu_m, dtype=float)
     return np.degrees(np.arctan2(enu[..., 2], np.hypot(enu[..., 0], enu[..., 1])))
-
-
-def elevation_deg(sat_ecef_m: np.ndarray, station_ecef_m: np.ndarray, station_up: np.ndarray) -> np.ndarray:
-    """Geometric elevation of the satellite above a station's horizon plane [deg] (no refraction).
-
-    Args:
-        sat_ecef_m: satellite position(s) in Earth-fixed axes (ITRS), shape (N, 3) [m].
-        station_ecef_m: station position, shape (3,) [m].
-        station_up: unit ellipsoid normal at the station, shape (3,) (:func:`geodetic_up`).
-    """
-    up = np.asarray(station_up, dtype=float)
-    d = np.asarray(sat_ecef_m, dtype=float) - np.asarray(station_ecef_m, dtype=float)
-    vertical = d @ up
-    horizontal = _norm(d - vertical[..., None] * up)
-    return np.degrees(np.arctan2(vertical, horizontal))
 
 
 def geodetic_from_fixed(xyz_m: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

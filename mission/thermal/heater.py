@@ -14,19 +14,16 @@ with conditional integration as anti-windup (Astrom & Murray sec. 10.4: the inte
 frozen while the output is saturated), so that the controller recovers at once when the
 heater comes back instead of overshooting by the integral it piled up in eclipse.
 
-Two discretisations are offered:
-
-* :meth:`OvenHeater.command` -- the sampled controller of a flight computer: it reads the
-  temperature at the start of a step and holds its output for ``dt_s`` (zero-order hold).
-  For a first-order oven of heat capacity ``C`` and leak ``G`` the sampled proportional loop
-  is stable only while ``dt_s < 2 C / (G + Kp)`` (beyond it the closed-loop pole
-  ``1 - dt (G + Kp) / C`` of the sampled loop leaves the unit circle): about 29 s for the
-  default 30-J/K oven and 2-W/K gain. Use it with steps of a few seconds at most.
-* the implicit form that :class:`~mission.thermal.network.ThermalNetwork` solves: the command
-  is evaluated at the *end* of the step (``P = I + (Kp + Ki dt) e'``), together with the node
-  temperatures, which is backward Euler applied to plant and controller at once. It is
-  unconditionally stable and models a controller much faster than the 30-s mission step
-  (real oven controllers run at 1-10 Hz), which is the case in flight.
+The mission solves the implicit form (:class:`~mission.thermal.network.ThermalNetwork`): the
+command is evaluated at the *end* of the step (``P = I + (Kp + Ki dt) e'``), together with the
+node temperatures, which is backward Euler applied to plant and controller at once. It is
+unconditionally stable and models a controller much faster than the 30-s mission step (real
+oven controllers run at 1-10 Hz), which is the case in flight. A sampled controller that reads
+the temperature at the start of a step and holds its output (zero-order hold,
+``settle(T_set - T, dt, limit)``) would be stable on a first-order oven of heat capacity ``C``
+and leak ``G`` only while ``dt_s < 2 C / (G + Kp)`` (the closed-loop pole ``1 - dt (G + Kp) / C``
+leaves the unit circle beyond it): about 29 s for the default 30-J/K oven and 2-W/K gain, too
+close to the mission step (the tests show both).
 """
 
 from __future__ import annotations
@@ -74,24 +71,6 @@ class OvenHeater:
     def _clamp_integral(self, integral_W: float) -> float:
         return min(self.max_power_W, max(0.0, float(integral_W)))
 
-    def limit_W(self, available_W: float | None = None) -> float:
-        """The power ceiling for this step [W] (see :func:`heater_limit_W`)."""
-        return heater_limit_W(self.max_power_W, available_W)
-
-    def command(self, temperature_C: float, dt_s: float, available_W: float | None = None) -> float:
-        """Sampled PI: the heater power to hold for the next ``dt_s`` [W].
-
-        Args:
-            temperature_C: the oven temperature measured now [degC].
-            dt_s: the sample period [s]; keep it below ``2 C / (G + Kp)`` (module docstring).
-            available_W: power granted by the power system [W], ``None`` for no cap.
-
-        Returns:
-            Power in ``[0, min(max_power_W, available_W)]`` [W].
-        """
-        error_K = self.setpoint_C - temperature_C
-        return self.settle(error_K, dt_s, self.limit_W(available_W))
-
     def implicit_gain_W_per_K(self, dt_s: float) -> float:
         """Slope of the unsaturated command against the end-of-step error, ``Kp + Ki dt`` [W/K]."""
         return self.kp_W_per_K + self.ki_W_per_K_s * dt_s
@@ -102,7 +81,7 @@ class OvenHeater:
         Args:
             error_K: set point minus oven temperature [K].
             dt_s: the step over which the error is integrated [s].
-            limit_W: the ceiling for this step, from :meth:`limit_W` [W].
+            limit_W: the ceiling for this step, from :func:`heater_limit_W` [W].
 
         Returns:
             The heater power [W].

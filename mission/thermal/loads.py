@@ -102,10 +102,6 @@ class EnvironmentLoads:
         out = np.interp(t_s, self.t_s, total)
         return float(out) if np.ndim(out) == 0 else out
 
-    def components_W(self, t_s) -> dict[str, np.ndarray]:
-        """``solar_W``, ``albedo_W`` and ``earth_ir_W`` at time(s) ``t_s`` [W]."""
-        return {k: np.interp(t_s, self.t_s, getattr(self, k)) for k in ("solar_W", "albedo_W", "earth_ir_W")}
-
     def mean_W(self) -> dict[str, float]:
         """Time means over the grid (trapezoid) of each load [W]."""
         span = self.t_s[-1] - self.t_s[0]

@@ -36,7 +36,7 @@ import numpy as np
 
 from ..constants import STEFAN_BOLTZMANN_W_PER_M2_K4, ZERO_CELSIUS_K
 from .config import ThermalConfig
-from .heater import OvenHeater
+from .heater import OvenHeater, heater_limit_W
 from .loads import structure_load_W, sun_tracking_terms_W
 
 __all__ = ["NODES", "ThermalState", "ThermalNetwork", "fibre_offset_um", "heat_balance_W",
@@ -53,10 +53,6 @@ class ThermalState:
     structure_C: float
     bench_C: float
     oven_C: float
-
-    def as_dict(self) -> dict[str, float]:
-        """The temperatures keyed by node name (``structure``, ``bench``, ``oven``) [degC]."""
-        return {"structure": self.structure_C, "bench": self.bench_C, "oven": self.oven_C}
 
 
 def heat_balance_W(cfg: ThermalConfig, temperatures_K, absorbed_W: float, structure_W: float,
@@ -286,7 +282,7 @@ class ThermalNetwork:
         if record:
             r_s, r_b, r_o, r_p, r_sat, r_in, r_rad = [], [], [], [], [], [], []
         for dt, q_s, q_bench, avail in zip(dts, q_structure, q_bench_list, caps):
-            limit = max_W if avail is None else min(max_W, max(0.0, avail))
+            limit = heater_limit_W(max_W, avail)
             ts3 = ts * ts * ts
             lin = 4.0 * esa * ts3
             rad0 = esa * (ts3 * ts - space4)

@@ -12,13 +12,13 @@ from hypothesis import strategies as st
 from mission.constants import EARTH_RADIUS_M, SUN_RADIUS_M
 from mission.orbit.geometry import (
     beta_angle_deg,
-    critical_beta_deg,
     cylindrical_eclipse_fraction,
-    elevation_deg,
-    geodetic_up,
+    enu_basis,
+    enu_elevation_deg,
     raan_for_beta_deg,
     shadow_angles_rad,
     sunlit_fraction,
+    topocentric_enu_m,
     visible_disc_fraction,
 )
 
@@ -127,7 +127,7 @@ def test_cylindrical_eclipse_fraction_textbook_values():
     # ISS-like 420 km: 38.7 % of a 92.6 min orbit, 35.9 min (the classic "~36 min" maximum).
     assert math.isclose(cylindrical_eclipse_fraction(420e3, 0.0), 0.3875, abs_tol=5e-4)
     # No eclipse beyond beta* = asin(R / (R + h)) = 68.02 deg at 500 km.
-    beta_star = critical_beta_deg(h)
+    beta_star = math.degrees(math.asin(EARTH_RADIUS_M / (EARTH_RADIUS_M + h)))
     assert math.isclose(beta_star, 68.02, abs_tol=0.01)
     assert cylindrical_eclipse_fraction(h, beta_star + 0.01) == 0.0
     assert cylindrical_eclipse_fraction(h, -(beta_star + 0.01)) == 0.0
@@ -149,12 +149,21 @@ def test_raan_for_beta_reaches_the_requested_beta():
 
 
 def test_elevation_of_a_satellite_overhead_and_on_the_horizon():
+    # The track's path: the station's east/north/up axes, the topocentric vector, its elevation.
     lat, lon = 40.0, 117.0
-    up = geodetic_up(lat, lon)
+    basis = enu_basis(lat, lon)
+    up = basis[2]
     station = 6.37e6 * up
-    assert math.isclose(float(elevation_deg((station + 500e3 * up)[None, :], station, up)[0]), 90.0)
+    overhead = topocentric_enu_m((station + 500e3 * up)[None, :], station, basis)
+    assert math.isclose(float(enu_elevation_deg(overhead)[0]), 90.0)
     east = np.array([-math.sin(math.radians(lon)), math.cos(math.radians(lon)), 0.0])
-    assert abs(float(elevation_deg((station + 1e6 * east)[None, :], station, up)[0])) < 1e-9
+    np.testing.assert_allclose(basis[0], east, atol=1e-15)
+    horizon = topocentric_enu_m((station + 1e6 * east)[None, :], station, basis)
+    assert abs(float(enu_elevation_deg(horizon)[0])) < 1e-9
+    # 30 degrees up, towards the north: atan2(sin 30, cos 30).
+    north = basis[1]
+    slant = topocentric_enu_m((station + 1e6 * (math.cos(math.radians(30)) * north + 0.5 * up))[None, :], station, basis)
+    assert math.isclose(float(enu_elevation_deg(slant)[0]), 30.0, abs_tol=1e-9)
 
 
 def test_geodetic_from_fixed_matches_skyfield_on_sgp4_positions():

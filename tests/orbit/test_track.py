@@ -157,7 +157,8 @@ def test_dawn_dusk_orbit_in_summer_has_no_eclipse():
     ra, _ = ephemeris.sun_ra_dec_deg(datetime(2017, 6, 21, tzinfo=timezone.utc))
     cfg = OrbitConfig(altitude_km=500.0, inclination_deg=97.4, raan_deg=(ra - 90.0) % 360, start_utc=start)
     tr = track.compute_track(cfg, (), DAY_S, 30.0)
-    assert np.all(np.abs(tr.beta_deg) > geometry.critical_beta_deg(500e3))
+    beta_star = np.degrees(np.arcsin(EARTH_RADIUS_M / (EARTH_RADIUS_M + 500e3)))  # no eclipse beyond it [deg]
+    assert np.all(np.abs(tr.beta_deg) > beta_star)
     assert track.eclipse_intervals(tr) == [] and track.penumbra_intervals(tr) == []
     assert np.all(tr.sunlit_fraction == 1.0)
 

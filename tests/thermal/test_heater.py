@@ -15,6 +15,12 @@ temperatures_C = st.floats(-100.0, 150.0)
 grants_W = st.one_of(st.none(), st.floats(-5.0, 20.0))
 
 
+def sampled_command(heater: OvenHeater, temperature_C: float, dt_s: float, available_W: float | None = None) -> float:
+    """A flight computer's sampled PI (zero-order hold) built from the heater's own law: read the oven now,
+    hold the output for ``dt_s`` (the network solves the implicit form instead; the module docstring)."""
+    return heater.settle(heater.setpoint_C - temperature_C, dt_s, heater_limit_W(heater.max_power_W, available_W))
+
+
 @given(
     max_power_W=st.floats(0.01, 20.0),
     kp=st.floats(0.0, 100.0),
@@ -26,7 +32,7 @@ def test_sampled_command_stays_within_limits(max_power_W, kp, ki, steps):
     heater = OvenHeater(OvenConfig(max_power_W=max_power_W, proportional_gain_W_per_K=kp,
                                    integral_gain_W_per_K_s=ki))
     for temperature_C, dt_s, available_W in steps:
-        p = heater.command(temperature_C, dt_s, available_W)
+        p = sampled_command(heater, temperature_C, dt_s, available_W)
         assert 0.0 <= p <= max_power_W
         if available_W is not None:
             assert p <= max(0.0, available_W)
@@ -66,10 +72,10 @@ def test_heater_limit():
 def test_anti_windup_freezes_the_integral_while_saturated():
     heater = OvenHeater(OvenConfig(max_power_W=1.0), integral_W=0.5)
     for _ in range(1000):  # a long cold spell, far below the set point
-        assert heater.command(-20.0, 1.0) == 1.0
+        assert sampled_command(heater, -20.0, 1.0) == 1.0
     assert heater.integral_W == 0.5
     # Back at the set point the command is the integral, not a wound-up 1000 s of error.
-    assert heater.command(28.0, 1.0) == 0.5
+    assert sampled_command(heater, 28.0, 1.0) == 0.5
 
 
 def _sampled_oven(dt_s, cfg=None, bench_C=14.0, span_s=3600.0):
@@ -81,7 +87,7 @@ def _sampled_oven(dt_s, cfg=None, bench_C=14.0, span_s=3600.0):
     a = math.exp(-dt_s * cfg.conductance_to_bench_W_per_K / cfg.heat_capacity_J_per_K)
     temp_C, temps = cfg.setpoint_C - 2.0, []
     for _ in range(int(span_s / dt_s)):
-        p = heater.command(temp_C, dt_s)
+        p = sampled_command(heater, temp_C, dt_s)
         temp_C = a * temp_C + (1 - a) * (bench_C + p / cfg.conductance_to_bench_W_per_K)
         temps.append(temp_C)
     return np.array(temps[3 * len(temps) // 4:])
