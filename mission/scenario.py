@@ -103,7 +103,7 @@ class Scenario:
     sweep: SweepConfig = spec(doc="variants, seeds and chunks of a sweep (mission run with --seeds/--workers)",
                               factory=SweepConfig)
 
-    def replace(self, _where: str = "scenario.replace", **changes: Any) -> Scenario:
+    def replace(self, _where: str = "scenario.replace", /, **changes: Any) -> Scenario:
         """A new scenario with fields changed by dotted path, validated like a file.
 
         Example: ``scenario.replace(**{"thermal.oven.setpoint_C": 30, "stations[0].min_elevation_deg": 15})``.

@@ -139,6 +139,7 @@ def test_the_typed_face_lists_every_lazy_export(name):
     import importlib
 
     pkg = importlib.import_module(name)
+    assert pkg.__file__ is not None
     tree = ast.parse(Path(pkg.__file__).read_text())
     typed = {alias.asname or alias.name for node in ast.walk(tree) if isinstance(node, ast.If)
              and getattr(node.test, "id", "") == "TYPE_CHECKING" for imp in node.body if isinstance(imp, ast.ImportFrom)
@@ -164,8 +165,10 @@ def _too_long(root: Path) -> list[str]:
     for path in sorted((root / "mission").rglob("*.py")):
         engine = "engine" in path.relative_to(root / "mission").parts
         for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
-            n = (node.end_lineno or node.lineno) - node.lineno + 1 if hasattr(node, "lineno") else 0
-            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)) and n > MAX_FUNCTION_LINES:
+            if not isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+                continue
+            n = (node.end_lineno or node.lineno) - node.lineno + 1
+            if not isinstance(node, ast.ClassDef) and n > MAX_FUNCTION_LINES:
                 out.append(f"{path.relative_to(root)}:{node.lineno} function {node.name}: {n} lines")
             elif isinstance(node, ast.ClassDef) and engine and n > MAX_ENGINE_CLASS_LINES:
                 out.append(f"{path.relative_to(root)}:{node.lineno} class {node.name}: {n} lines")

@@ -10,6 +10,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 _spec = importlib.util.spec_from_file_location("publish", ROOT / "benchmarks" / "publish.py")
+assert _spec is not None and _spec.loader is not None, "benchmarks/publish.py is missing"
 publish = importlib.util.module_from_spec(_spec)
 sys.modules["publish"] = publish
 _spec.loader.exec_module(publish)

@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..constants import EARTH_RADIUS_M, SUN_RADIUS_M, WGS84_INVERSE_FLATTENING
 
@@ -165,7 +166,7 @@ def beta_angle_deg(r_m: np.ndarray, v_m_s: np.ndarray, sun_pos_m: np.ndarray) ->
 
 
 def cylindrical_eclipse_fraction(
-    altitude_m: np.ndarray, beta_deg: np.ndarray, earth_radius_m: float = EARTH_RADIUS_M
+    altitude_m: ArrayLike, beta_deg: ArrayLike, earth_radius_m: float = EARTH_RADIUS_M
 ) -> np.ndarray | float:
     """The fraction of a circular orbit spent in a cylindrical Earth shadow.
 

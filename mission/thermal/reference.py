@@ -29,9 +29,10 @@ engine's implicit law is the backward-Euler discretisation.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..constants import STEFAN_BOLTZMANN_W_PER_M2_K4, ZERO_CELSIUS_K
 from .config import ThermalConfig
@@ -56,8 +57,8 @@ class IntegrationStats:
 
 
 def integrate(rhs: Callable[[float, np.ndarray], np.ndarray], jac: Callable[[float, np.ndarray], np.ndarray],
-              t0: float, y0: Sequence[float], t_out: Sequence[float], breakpoints: Sequence[float] = (),
-              rtol: float = 1e-6, atol: float | Sequence[float] = 1e-6, first_step_s: float = 1.0,
+              t0: float, y0: ArrayLike, t_out: ArrayLike, breakpoints: ArrayLike = (),
+              rtol: float = 1e-6, atol: ArrayLike = 1e-6, first_step_s: float = 1.0,
               max_step_s: float = math.inf, stats: IntegrationStats | None = None) -> np.ndarray:
     """Integrate ``y' = rhs(t, y)`` from ``(t0, y0)`` and return ``y`` at each of ``t_out``.
 
@@ -89,7 +90,7 @@ def integrate(rhs: Callable[[float, np.ndarray], np.ndarray], jac: Callable[[flo
     st = stats if stats is not None else IntegrationStats()
     tol_abs = np.broadcast_to(np.asarray(atol, dtype=float), y.shape)
     t_end = float(times[-1])
-    stops = sorted({float(b) for b in breakpoints if t0 < b < t_end} | {t_end})
+    stops = sorted({float(b) for b in np.asarray(breakpoints, dtype=float).ravel().tolist() if t0 < b < t_end} | {t_end})
     eye = np.eye(y.size)
     t, j_out = float(t0), 0
     while j_out < times.size and times[j_out] <= t:  # outputs at the start

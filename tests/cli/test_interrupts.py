@@ -75,6 +75,7 @@ def _peek(proc: subprocess.Popen) -> bytes:
     """What the command has written to stderr so far (without blocking), kept for later reads."""
     import fcntl
 
+    assert proc.stderr is not None
     fd = proc.stderr.fileno()
     fcntl.fcntl(fd, fcntl.F_SETFL, fcntl.fcntl(fd, fcntl.F_GETFL) | os.O_NONBLOCK)
     try:

@@ -79,6 +79,7 @@ def test_a_long_plan_is_announced_within_two_seconds(tmp_path):
                             cwd=root, stderr=subprocess.PIPE, text=True, env=os.environ.copy())
     try:
         t0 = time.monotonic()
+        assert proc.stderr is not None
         first = proc.stderr.readline()
         took = time.monotonic() - t0
     finally:

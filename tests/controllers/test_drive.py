@@ -81,7 +81,7 @@ def test_simpy_process_takes_the_same_time_on_the_clock():
     proc = env.process(align_process(env, Oracle(), bench, task, np.random.default_rng(1)))
     env.run()
     res = proc.value
-    assert res.aligned and env.now == pytest.approx(res.time_to_align_s)
+    assert res is not None and res.aligned and env.now == pytest.approx(res.time_to_align_s)
     bench2, task2 = _setup()
     assert _episode(Oracle(), bench2, task2, np.random.default_rng(1)).time_to_align_s == pytest.approx(env.now)
 

@@ -221,7 +221,7 @@ def test_axial_improvement_is_accepted_and_the_search_goes_on():
     _drive(ha, bench, task, until=lambda ev: sum(e[0] == "accept_axial" for e in ev) >= 2)
     accepted = [e[1] for e in ha.events if e[0] == "accept_axial"]
     assert accepted == pytest.approx([task.z0_um + 400.0, task.z0_um + 800.0])
-    assert ha.state.good.z_um == pytest.approx(task.z0_um + 800.0)
+    assert ha.state.good is not None and ha.state.good.z_um == pytest.approx(task.z0_um + 800.0)
 
 
 def test_overshoot_reverses_and_shrinks_the_step_to_two_thirds():
@@ -231,7 +231,8 @@ def test_overshoot_reverses_and_shrinks_the_step_to_two_thirds():
     log = _drive(ha, bench, task, until=lambda ev: any(e[0] == "overshoot" for e in ev))
     assert ha.events[-1] == ("overshoot", pytest.approx(1000.0))
     assert ha.state.axial_dir == -1
-    log = _drive(HeuristicController(HAConfig(axial_step_um=1500.0)), *_setup(success_fraction=2.0), max_requests=8)
+    fresh_bench, fresh_task = _setup(success_fraction=2.0)
+    log = _drive(HeuristicController(HAConfig(axial_step_um=1500.0)), fresh_bench, fresh_task, max_requests=8)
     z = [m.z_um - task.z0_um for m in _moves(log)]
     assert z[:3] == pytest.approx([0.0, 1500.0, -1000.0])  # jump, overshoot, back across Z0 at 2/3
 
@@ -287,7 +288,7 @@ def test_radial_square_shrinks_when_the_peak_is_inside_it():
     ha = HeuristicController(HAConfig(radial_step_um=15.0))
     _drive(ha, bench, task, until=lambda ev: any(e[0] == "radial_shrink" for e in ev))
     assert ha.events[-1] == ("radial_shrink", pytest.approx(10.0))
-    assert ha.state.good.xyz[:2] == pytest.approx((0.0, 0.0), abs=1e-9)
+    assert ha.state.good is not None and ha.state.good.xyz[:2] == pytest.approx((0.0, 0.0), abs=1e-9)
 
 
 # --- count floors, time limits, worse vs inconclusive ----------------------------------------
@@ -356,8 +357,8 @@ def test_an_inconclusive_axial_probe_gathers_counts_then_keeps_the_step():
     assert ha.state.axial_step_um == HAConfig().axial_step_um and ha.state.axial_dir == 1  # no reversal, no shrink
     # ...and without the extra time (limit = minimum gate) it does not count on.
     ha2 = HeuristicController(HAConfig(axial_gate_s=31.0))
-    _drive(ha2, *_setup(offset=(0.0, 0.0, 300.0), success_fraction=2.0),
-           until=lambda ev: any(e[0] == "inconclusive_axial" for e in ev))
+    bench2, task2 = _setup(offset=(0.0, 0.0, 300.0), success_fraction=2.0)
+    _drive(ha2, bench2, task2, until=lambda ev: any(e[0] == "inconclusive_axial" for e in ev))
     assert [e[0] for e in ha2.events][:3] == ["jump", "verify", "inconclusive_axial"]
 
 
@@ -438,11 +439,11 @@ def _trials(n, seed=11):
 
 
 def test_moderate_misalignment_aligns_within_the_hour_in_most_trials():
-    times = []
+    times: list[float] = []
     for k, offset, xy, dz in _trials(20):
         bench, task = _setup(offset=offset, start_xy=xy, start_dz=dz)
         res = run_trial(HeuristicController(), bench, task, np.random.default_rng(100 + k))
-        times.append(res.time_to_align_s if res.aligned else math.inf)
+        times.append(res.time_to_align_s if res.aligned and res.time_to_align_s is not None else math.inf)
     aligned = np.isfinite(times)
     assert aligned.sum() >= 17, times
     assert max(t for t in times if math.isfinite(t)) <= 3600.0

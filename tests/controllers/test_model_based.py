@@ -1,9 +1,11 @@
 """The model-based controller: its likelihood fit, its probe design, and the controller on a bench."""
 
+from typing import cast
+
 import numpy as np
 import pytest
 
-from mission.controllers.base import Measure, MoveTo, Reading
+from mission.controllers.base import AlignTask, Measure, MoveTo, Reading
 from mission.controllers.config import ModelBasedConfig
 from mission.controllers.drive import Episode, run_trial
 from mission.controllers.model_based import ModelBasedController, spiral_points
@@ -55,9 +57,9 @@ def test_mle_recovers_the_peak_within_its_cramer_rao_bound(source, model):
     r_star, d_star = model.design_radius_um(), model.axial_design_um(50.0, 0.5)
     guess = truth[:3] + np.array([4.0, -3.0, 0.0])  # the design sits around a wrong estimate
     phi = np.arange(3) * 2 * np.pi / 3
-    pts = [tuple(guess)] + [(guess[0] + r_star * np.cos(p), guess[1] + r_star * np.sin(p), guess[2]) for p in phi]
-    pts += [(guess[0], guess[1], guess[2] + d_star), (guess[0], guess[1], guess[2] - d_star)]
-    pts = np.array(pts)
+    design = [tuple(guess)] + [(guess[0] + r_star * np.cos(p), guess[1] + r_star * np.sin(p), guess[2]) for p in phi]
+    design += [(guess[0], guess[1], guess[2] + d_star), (guess[0], guess[1], guess[2] - d_star)]
+    pts = np.array(design)
     gates = np.array([0.02, 0.1, 0.1, 0.1, 1.0, 1.0])
     crb = np.sqrt(np.diag(np.linalg.inv(model.fisher(pts, gates, truth))))
     # One flank probe of 0.1 s pins the lateral position to ~0.4 um; three do better than 0.5 um,
@@ -66,13 +68,13 @@ def test_mle_recovers_the_peak_within_its_cramer_rao_bound(source, model):
     rng = np.random.default_rng(11)
     mean_rate = model.rate(pts, truth)
     flat = [1e6, 1e6, 1e6, 1e6]  # priors this wide leave the maximum-likelihood estimate
-    errors = []
+    fits = []
     for _ in range(40):
         counts = rng.poisson(mean_rate * gates)
         starts = [np.r_[guess, 0.0], np.r_[guess[:2], guess[2] + 400.0, 0.0], np.r_[guess[:2], guess[2] - 400.0, 0.0]]
         theta, _ = model.fit(pts, counts, gates, starts, np.r_[guess, 0.0], flat)
-        errors.append(theta - truth)
-    errors = np.array(errors)
+        fits.append(theta - truth)
+    errors = np.array(fits)
     # Every fit within 4 sigma of the bound (a 6e-5 chance per coordinate for an efficient estimator) ...
     assert np.all(np.abs(errors[:, :3]) < 4 * crb[:3])
     # ... and the spread is the bound's: 40 samples give the rms to ~11 %, so 0.65-1.5 is > 3 SE.
@@ -123,27 +125,28 @@ class _NoTruth:
 def test_aligns_from_moderate_misalignments_without_the_truth(scenario, source):
     ctrl = ModelBasedController(ModelBasedConfig(), source)
     rng = np.random.default_rng(5)
-    times = []
+    times: list[float] = []
     for seed in range(20):
         r, th = 20.0 * np.sqrt(rng.random()), rng.uniform(-np.pi, np.pi)
         offset = (r * np.cos(th), r * np.sin(th), rng.uniform(-300.0, 300.0))
         start = (40.0 * np.sqrt(rng.random()), rng.uniform(-np.pi, np.pi), source.coupling.optimum_z_um + rng.uniform(-500, 500))
         bench = _bench(source, offset, start)
         task = _task(bench)
-        res = run_trial(ctrl, bench, _NoTruth(task) if seed == 0 else task, np.random.default_rng(seed))
-        times.append(res.time_to_align_s if res.aligned else np.inf)
+        # (a proxy that raises on .truth stands in for the task: duck-typed, hence the cast)
+        res = run_trial(ctrl, bench, cast(AlignTask, _NoTruth(task)) if seed == 0 else task, np.random.default_rng(seed))
+        times.append(res.time_to_align_s if res.aligned and res.time_to_align_s is not None else np.inf)
         if res.aligned:  # (the 300-count check can pass at 0.85 of the peak by a 1-sigma fluctuation)
             assert res.final_efficiency > 0.8
-    times = np.array(times)
-    assert np.mean(np.isfinite(times)) >= 0.9
+    took = np.array(times)
+    assert np.mean(np.isfinite(took)) >= 0.9
     # The axial move to the optimum alone takes up to ~16 s at 50 um/s; the probes add a few s.
-    assert np.median(times) < 30.0
+    assert np.median(took) < 30.0
 
 
 def test_coarse_search_finds_a_peak_far_off_axis(scenario, source):
     bench = _bench(source, offset=(90.0, -60.0, 0.0), start=(250.0, 1.0, source.coupling.optimum_z_um + 300.0))
     res = run_trial(ModelBasedController(ModelBasedConfig(), source), bench, _task(bench), np.random.default_rng(3))
-    assert res.aligned and res.time_to_align_s < 300.0 and res.measurements > 20
+    assert res.aligned and res.time_to_align_s is not None and res.time_to_align_s < 300.0 and res.measurements > 20
 
 
 def test_same_seed_same_trace(scenario, source):
@@ -181,10 +184,18 @@ def test_readings_handed_over_enter_the_fit(source):
         history.append(Reading(int(counts), dt, bench.position))
     start = (60.0, 2.0, z)  # (-25, 55): ~190 um from the peak
 
+    class Helped(ModelBasedController):
+        """Handed ``hist`` as another controller's readings (as sac_mission hands over)."""
+
+        def __init__(self, hist):
+            super().__init__(source=source)
+            self.hist = hist
+
+        def run(self, task, rng, history=()):
+            return super().run(task, rng, history=self.hist)
+
     def attempt(hist):
-        ctrl = ModelBasedController(source=source)
-        run = ctrl.run
-        ctrl.run = lambda task, rng: run(task, rng, history=hist)
+        ctrl = Helped(hist)
         bench.position = bench.stage.clip(*start)
         return run_trial(ctrl, bench, make_task(bench, success_min_counts=10_000), np.random.default_rng(3))
 

@@ -74,10 +74,11 @@ def test_a_ten_percent_bias_is_recovered_in_one_alignment_by_the_local_peak_rule
     model, bench = _bench()
     truth = bench.max_rate_hz
     rule = LocalPeakRule.for_source(OnboardConfig(), model.coupling)
+    assert rule is not None  # the default settings keep the rule on
     mission_rule = dataclasses.replace(LEO.benchmark, success_fraction=LEO.schedule.alignment_target)
     task = task_for(bench, mission_rule, 1.1 * truth, local_peak=rule, controller=_Stay())
     res = run_trial(_Stay(), bench, task, np.random.default_rng(1))
-    assert res.aligned and res.local_peak
+    assert res.aligned and res.local_peak and res.time_to_align_s is not None and res.confirmed_rate_hz is not None
     assert rule.stall_s <= res.time_to_align_s <= rule.stall_s + 120  # the stall, then the referee's checks
     est = OnboardEstimate(_flat, 5e-6, 1.1 * truth, 28.4, float(bench.detector.rate(0.0)))
     est.confirm(res.confirmed_rate_hz, 28.4, res.local_peak, res.confirmed_counts)
@@ -101,7 +102,9 @@ def test_the_local_peak_rule_refuses_a_point_off_the_peak(theta):
         def run(self, task, rng):
             yield Measure(2.0)
 
-    rule = dataclasses.replace(LocalPeakRule.for_source(OnboardConfig(), model.coupling), floor_fraction=0.5)
+    default_rule = LocalPeakRule.for_source(OnboardConfig(), model.coupling)
+    assert default_rule is not None
+    rule = dataclasses.replace(default_rule, floor_fraction=0.5)
     task = task_for(bench, LEO.benchmark, 1.2 * truth, local_peak=rule, controller=GiveUp())  # target out of reach
     res = run_trial(GiveUp(), bench, task, np.random.default_rng(2))
     assert not res.aligned and not res.local_peak

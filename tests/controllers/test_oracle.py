@@ -102,7 +102,8 @@ def test_the_oracle_trial_is_the_bound_and_the_running_oracle_is_slower():
     episode = Episode(Oracle(), bench, task, np.random.default_rng(0))
     while not episode.done:
         episode.step()
-    assert episode.result.aligned and episode.result.time_to_align_s > b.time_s
+    done = episode.result
+    assert done.aligned and done.time_to_align_s is not None and done.time_to_align_s > b.time_s
 
 
 @pytest.mark.parametrize("case", ["drifting", "fixed"])

@@ -38,7 +38,8 @@ def _steps(controller, bench, n, seed=5):
     """Drive ``controller`` for ``n`` moves on ``bench``; return each move's Cartesian displacement [um]."""
     gen = controller.run(make_task(bench), np.random.default_rng(seed))
     rng = np.random.default_rng(seed + 1)
-    reply, moves = None, []
+    reply = None
+    moves: list[tuple[float, float, float]] = []
     while len(moves) < n:
         req = gen.send(reply)
         if isinstance(req, MoveTo):

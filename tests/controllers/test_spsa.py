@@ -49,7 +49,9 @@ def test_the_controller_steps_by_spalls_formula(source):
     scale = np.array([cfg.lateral_scale_um, cfg.lateral_scale_um, cfg.axial_scale_um])
     gen = SPSAController(cfg).run(task, np.random.default_rng(1))
     counts = iter([4000, 3000, 2500, 2600])  # rate = counts / gate; the loss is -ln(rate - noise)
-    req, moves, losses = next(gen), [], []
+    req = next(gen)
+    moves: list[np.ndarray] = []
+    losses: list[float] = []
     while len(losses) < 4:
         if isinstance(req, MoveTo):
             pos = bench.stage.clip(req.r_um, req.theta_rad, req.z_um)
@@ -96,7 +98,8 @@ def test_travel_limits_hold(source):
 
 def test_improves_the_count_rate_from_a_moderate_misalignment(source):
     rng = np.random.default_rng(8)
-    before, after = [], []
+    before: list[float] = []
+    after: list[float] = []
     for seed in range(20):
         th = rng.uniform(-np.pi, np.pi)
         offset = (18.0 * np.cos(th), 18.0 * np.sin(th), rng.uniform(-300.0, 300.0))
@@ -105,9 +108,9 @@ def test_improves_the_count_rate_from_a_moderate_misalignment(source):
         task = _task(bench, success_fraction=1.0, time_limit_s=600.0)  # run on: the target is the peak
         res = run_trial(SPSAController(), bench, task, np.random.default_rng(seed))
         after.append(res.final_efficiency)
-    before, after = np.array(before), np.array(after)
-    assert np.mean(after) > np.mean(before) + 0.3
-    assert np.mean(after > before) >= 0.8
+    before_eff, after_eff = np.array(before), np.array(after)
+    assert np.mean(after_eff) > np.mean(before_eff) + 0.3
+    assert np.mean(after_eff > before_eff) >= 0.8
 
 
 def test_same_seed_same_trace(source):

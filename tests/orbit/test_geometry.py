@@ -55,6 +55,7 @@ def _across_the_shadow_edge(n: int = 4001) -> np.ndarray:
 
 def test_monotone_across_the_penumbra():
     nu = sunlit_fraction(_across_the_shadow_edge(), SUN_M)
+    assert isinstance(nu, np.ndarray)  # positions in, one fraction each out
     assert nu[0] == 1.0 and nu[-1] == 0.0
     assert np.all(np.diff(nu) <= 0.0)
     partial = (nu > 0) & (nu < 1)
@@ -95,6 +96,7 @@ def test_sunlit_fraction_is_always_in_unit_interval(sat, sun):
 def test_visible_fraction_grows_with_separation(a, b, c):
     c = np.sort(np.array(c))
     nu = visible_disc_fraction(a, b, c)
+    assert isinstance(nu, np.ndarray)
     assert np.all((nu >= 0) & (nu <= 1))
     assert np.all(np.diff(nu) >= -1e-12)
     # The scalar fast path (used by the root finders) agrees with the array path.
@@ -103,7 +105,8 @@ def test_visible_fraction_grows_with_separation(a, b, c):
 
 def test_visible_fraction_handles_arrays_of_positions():
     r = np.array([[LEO_RADIUS_M, 0, 0], [-LEO_RADIUS_M, 0, 0], [0, LEO_RADIUS_M, 0]])
-    assert sunlit_fraction(r, SUN_M).tolist() == [1.0, 0.0, 1.0]
+    nu = sunlit_fraction(r, SUN_M)
+    assert isinstance(nu, np.ndarray) and nu.tolist() == [1.0, 0.0, 1.0]
     a, b, c = shadow_angles_rad(r, SUN_M)
     assert a.shape == b.shape == c.shape == (3,)
     # The Earth's apparent radius from 500 km: asin(6378 / 6878) = 68.0 deg.
@@ -134,7 +137,7 @@ def test_cylindrical_eclipse_fraction_textbook_values():
     assert cylindrical_eclipse_fraction(h, 90.0) == 0.0
     assert 0 < cylindrical_eclipse_fraction(h, beta_star - 0.5) < 0.1
     f = cylindrical_eclipse_fraction(h, np.array([0.0, 30.0, 60.0]))
-    assert f.shape == (3,) and np.all(np.diff(f) < 0)
+    assert isinstance(f, np.ndarray) and f.shape == (3,) and np.all(np.diff(f) < 0)
 
 
 def test_raan_for_beta_reaches_the_requested_beta():

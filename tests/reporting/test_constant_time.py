@@ -94,7 +94,9 @@ def test_the_zoomable_view_of_a_year_is_bounded_and_keeps_every_dip(tmp_path):
     page = write_zoom_page(tmp_path / "timeline.html", "a year", timeline, recal, eclipses, ["c0", "c1"],
                            {"c0": "C0", "c1": "C1"}, end)
     assert page.stat().st_size < 2_000_000  # the same size for a year as for a week: bounded by LEVELS
-    data = json.loads(re.search(r"id='data'>(.*?)</script>", page.read_text(), re.S).group(1))
+    found = re.search(r"id='data'>(.*?)</script>", page.read_text(), re.S)
+    assert found is not None, "the page embeds no data"
+    data = json.loads(found.group(1))
     for series in data["series"]:
         assert [len(level["t"]) for level in series["levels"]] == [min(n, 365 * 1440) for n in LEVELS]
         assert all(min(level["v"]) == 0 for level in series["levels"])  # the one-sample loss shows at every zoom

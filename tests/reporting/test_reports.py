@@ -10,10 +10,15 @@ import pytest
 class _Page(HTMLParser):
     """Tables by id (rows of cell texts), figure captions, image alts, all visible text."""
 
-    def __init__(self):
+    def __init__(self) -> None:
         super().__init__()
-        self.tables, self.captions, self.text = {}, [], []
-        self._table = self._row = self._cell = None
+        self.tables: dict[str, list[list[str]]] = {}
+        self.captions: list[str] = []
+        self.text: list[str] = []
+        self.all_text = ""
+        self._table: list[list[str]] | None = None
+        self._row: list[str] | None = None
+        self._cell: list[str] | None = None
         self._in_caption = self._in_style = False
 
     def handle_starttag(self, tag, attrs):
@@ -33,10 +38,10 @@ class _Page(HTMLParser):
         self._in_style = False
         if tag == "table":
             self._table = None
-        elif tag == "tr" and self._row is not None:
+        elif tag == "tr" and self._row is not None and self._table is not None:
             self._table.append(self._row)
             self._row = None
-        elif tag in ("td", "th") and self._cell is not None:
+        elif tag in ("td", "th") and self._cell is not None and self._row is not None:
             self._row.append("".join(self._cell))
             self._cell = None
         elif tag == "figcaption":

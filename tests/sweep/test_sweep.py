@@ -7,6 +7,7 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -30,7 +31,7 @@ sweep:
     - path: disturbances.events[0].rate_per_day
       values: [4, 60]
 """
-OPTS = dict(controllers=["ha", "oracle"], seeds=3, orbits=1.5, chunk_orbits=0.5)
+OPTS: dict[str, Any] = dict(controllers=["ha", "oracle"], seeds=3, orbits=1.5, chunk_orbits=0.5)
 CLI_OPTS = ["--controllers", "ha,oracle", "--seeds", "3", "--orbits", "1.5", "--chunk-orbits", "0.5", "--quiet"]
 N_TASKS = 2 * 3 * 3 * 2  # variants x seeds x segments x controllers
 N_ROWS = N_TASKS
@@ -187,7 +188,7 @@ def test_resume_needs_a_sweep_folder(tmp_path):
 
 def test_a_task_is_run_mission_on_its_segment(scenario, reference):
     tasks = pd.read_csv(reference / "tasks.csv")
-    p = plan(scenario, **{k: OPTS[k] for k in ("controllers", "seeds", "orbits", "chunk_orbits")}, base_seed=scenario.seed)
+    p = plan(scenario, OPTS["controllers"], OPTS["seeds"], OPTS["orbits"], OPTS["chunk_orbits"], base_seed=scenario.seed)
     task = next(t for t in p.tasks if t.variant == 1 and t.segment == 2)
     seg = segment_scenario(task.scenario, task.start_orbit)
     assert seg.orbit.start_utc.startswith("2017-05-22T01:34") and seg.disturbances.events[0].rate_per_day == 60

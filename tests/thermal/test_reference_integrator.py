@@ -73,11 +73,11 @@ def test_a_day_of_every_scenario_against_lsoda_and_the_30s_euler(name):
     always += cfg.structure.dissipation_W  # the network's default structure heat in its sunlit-fraction mode
     euler = ThermalNetwork(cfg)
     y0 = [euler.state.structure_C + K0, euler.state.bench_C + K0, euler.state.oven_C + K0, euler.heater.integral_W]
-    ref = [[euler.state.structure_C, euler.state.bench_C, euler.state.oven_C]]
+    rows = [[euler.state.structure_C, euler.state.bench_C, euler.state.oven_C]]
     for k in range(n):
         s = euler.step(dt, float(sun[k]))
-        ref.append([s.structure_C, s.bench_C, s.oven_C])
-    ref = np.array(ref)
+        rows.append([s.structure_C, s.bench_C, s.oven_C])
+    ref = np.array(rows)
 
     def sun_at(t):
         return float(sun[min(int(math.floor(t / dt)), n)])
@@ -89,14 +89,14 @@ def test_a_day_of_every_scenario_against_lsoda_and_the_30s_euler(name):
     fast = integrate(rhs, jac, 0.0, y0, grid, breaks, rtol=1e-6, atol=1e-4)[:, :3] - K0
     # LSODA, interval by interval between the load changes.
     edges = [0.0, *breaks.tolist(), grid[-1]]
-    y, lsoda = np.array(y0), [np.array(y0)]
+    y, path = np.array(y0), [np.array(y0)]
     for a, b in zip(edges[:-1], edges[1:]):
         mid = 0.5 * (a + b)
         sol = solve_ivp(lambda t, yy: rhs(mid, yy), (a, b), y, method="LSODA", rtol=1e-10, atol=1e-8,
                         t_eval=grid[(grid > a) & (grid <= b)])
-        lsoda.extend(sol.y.T)
+        path.extend(sol.y.T)
         y = sol.y[:, -1]
-    lsoda = np.array(lsoda)[:, :3] - K0
+    lsoda = np.array(path)[:, :3] - K0
     assert np.max(np.abs(fast - lsoda)) < 0.005  # K: the integrator's own error
     # Against the 30-s Euler: within the 0.05 K of the issue on the bench and, once the oven's
     # start-up transient (its closed loop is 15 s, half a step) is over, the oven. The structure
