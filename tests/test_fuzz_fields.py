@@ -57,20 +57,7 @@ def _cases() -> list[tuple[str, float]]:
     return out
 
 
-#: Cases that do not hold yet (found by this test after issue 20's focused source and thermal geometry landed),
-#: each with where it fails; they are reported as expected failures (not run: each would cost its deadline)
-#: and listed in docs/reliability.md. Remove an entry when its physics refuses or runs.
-KNOWN_BROKEN = {
-    ("source.crystal.length_mm", 100.0): "the focused |G|^2 brightness of a 100 mm crystal takes minutes (crystal.py)",
-    ("source.crystal.expansion_alpha_per_K", 0.000999): "the brightness table takes minutes (crystal.py)",
-    ("thermal.environment.earth_view_factor", 0.0): "NaN oven temperature reaches crystal.focused_amplitude: "
-                                                     "ValueError: cannot convert float NaN to integer",
-    ("thermal.environment.deep_space_K", 1e6): "the thermal integrator does not finish (no upper bound in the schema)",
-    ("thermal.initial.structure_C", 1e6): "the thermal integrator does not finish (no upper bound in the schema)",
-    ("thermal.initial.bench_C", 1e6): "the thermal integrator does not finish (no upper bound in the schema)",
-    ("thermal.initial.oven_C", 1e6): "MemoryError: a 190352 x 190352 array (no upper bound in the schema)",
-}
-CASES = [c for c in _cases() if c not in KNOWN_BROKEN]
+CASES = _cases()
 _BENCH_SECTIONS = ("source", "bench", "controllers", "benchmark")
 
 
@@ -98,10 +85,22 @@ def _probe(scenario) -> None:
     assert math.isfinite(model.coupling.optimum_z_um)
 
 
-@pytest.mark.parametrize("case", sorted(KNOWN_BROKEN), ids=[f"{p}={v:g}" for p, v in sorted(KNOWN_BROKEN)])
-def test_known_broken_extremes(case):
-    assert case in _cases(), f"{case} is no longer a generated case: drop it from KNOWN_BROKEN"
-    pytest.xfail(f"does not hold yet: {KNOWN_BROKEN[case]}")
+#: The extremes that once crashed or ran for minutes (issue 24, after issue 20's focused source and thermal geometry):
+#: each now runs (the sweep below holds them) or is refused by a physical bound of the schema.
+FORMERLY_BROKEN_RUN = [("source.crystal.length_mm", 100.0), ("source.crystal.expansion_alpha_per_K", 0.000999),
+                       ("thermal.environment.earth_view_factor", 0.0)]
+FORMERLY_BROKEN_REFUSED = ["thermal.environment.deep_space_K", "thermal.initial.structure_C", "thermal.initial.bench_C",
+                           "thermal.initial.oven_C"]
+
+
+def test_the_formerly_broken_extremes_are_swept_or_refused_by_a_physical_bound():
+    for case in FORMERLY_BROKEN_RUN:
+        assert case in CASES, case
+    base = load_scenario("scenarios/smoke.yaml")
+    for path in FORMERLY_BROKEN_REFUSED:  # 1e6 K or degC is no satellite: one line naming the field and its bound
+        with pytest.raises(MissionError) as err:
+            base.replace(**{path: 1e6})
+        assert "\n" not in str(err.value) and path in str(err.value) and "<= " in str(err.value)
 
 
 def test_the_cases_cover_every_numeric_field():

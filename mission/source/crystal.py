@@ -199,23 +199,78 @@ class Crystal:
         return (ap + as_ + ai) / p
 
     def focused_amplitude(self, x: ArrayLike) -> NDArray:
-        """``G(x) = (1/2) int_{-1}^{1} exp(i x u) S / P(u) du`` by Gauss-Legendre quadrature (complex).
+        """``G(x) = (1/2) int_{-1}^{1} exp(i x u) S / P(u) du`` (complex). Plane wave: ``sinc(x)``.
 
-        ``x = Delta k L / 2``. The node count resolves the oscillation: ``max|x| + 64`` nodes
-        integrate ``exp(i x u)`` times the smooth weight to rounding. Plane wave: ``sinc(x)``.
+        ``x = Delta k L / 2``. Bounded work at any ``x``:
+
+        * ``|x| <= _ASYMPTOTIC_X`` or closer than :meth:`_asymptotic_from_x` (the pole of ``S / P`` is
+          near the real axis): Gauss-Legendre quadrature. ``max|x| + 64`` nodes resolve the oscillation
+          to rounding; one rule up to :data:`_SINGLE_RULE_NODES` nodes, beyond that panels of 32 nodes,
+          each spanning < 12 rad of ``x u`` (memory and time linear in ``|x|``; a single rule of
+          ``n`` nodes costs ``n^2`` memory in numpy's ``leggauss``: 270 GB at ``|x| = 2e5``);
+        * far from phase matching: the endpoint asymptotic series (repeated integration by
+          parts; Bleistein & Handelsman, *Asymptotic Expansions of Integrals*, 1986, Sec. 3.1),
+          ``G ~ (1/2) sum_k (-1)^k [exp(i x u) f^(k)(u)]_{-1}^{1} / (i x)^(k+1)`` with
+          ``f = S / P``, :data:`_ASYMPTOTIC_TERMS` terms. ``f`` is analytic on the segment (``P`` has
+          no real zero: the transverse overlap of three Gaussian modes never vanishes), so what the
+          series leaves out is ``O(exp(-|x| d))``, ``d`` the distance of the nearest pole of ``f``
+          from the segment; the switch keeps ``|x| d >= 40`` (< 1e-13 of ``|G|``; tested against
+          the quadrature).
         """
         xa = np.asarray(x, dtype=float)
         if not self.focused:
             return _sinc(xa).astype(complex)
-        n = int(np.max(np.abs(xa), initial=0.0)) + 64
-        u, w = _gauss_legendre(n)
-        weight = self._overlap_weight(u) * w * 0.5
         flat = xa.reshape(-1)
         out = np.empty(flat.shape, dtype=complex)
-        chunk = max(1, 4_000_000 // n)
-        for s0 in range(0, flat.size, chunk):
-            out[s0:s0 + chunk] = np.exp(1j * np.outer(flat[s0:s0 + chunk], u)) @ weight
+        far = np.abs(flat) > self._asymptotic_from_x()
+        if np.any(far):
+            out[far] = self._asymptotic_amplitude(flat[far])
+        near = flat[~far]
+        if near.size:
+            n = int(np.max(np.abs(near), initial=0.0)) + 64
+            u, w = _quadrature_nodes(n)
+            weight = self._overlap_weight(u) * w * 0.5
+            chunk = max(1, 4_000_000 // u.size)
+            vals = np.empty(near.shape, dtype=complex)
+            for s0 in range(0, near.size, chunk):
+                vals[s0:s0 + chunk] = np.exp(1j * np.outer(near[s0:s0 + chunk], u)) @ weight
+            out[~far] = vals
         return out.reshape(xa.shape)
+
+    def _overlap_polynomial(self) -> tuple[complex, complex, complex]:
+        """``P(u) = c0 + c1 u + c2 u^2`` (the module docstring's ``P`` multiplied out): ``(c0, c1, c2)``."""
+        xp, xs, xi = self.focusing_parameters()
+        wp, ws, wi = (float(v) for v in (self.pump_waist_um, self.signal_waist_um, self.idler_waist_um))  # type: ignore[arg-type]
+        ap, as_, ai = 1 / wp**2, 1 / ws**2, 1 / wi**2
+        c1 = -1j * ap * (xs + xi) + 1j * as_ * (xp - xi) + 1j * ai * (xp - xs)
+        c2 = -ap * xs * xi + as_ * xp * xi + ai * xp * xs
+        return complex(ap + as_ + ai), complex(c1), complex(c2)
+
+    def _asymptotic_from_x(self) -> float:
+        """``|x|`` beyond which :meth:`focused_amplitude` uses the endpoint series: ``max(_ASYMPTOTIC_X, 40 / d)``."""
+        c0, c1, c2 = self._overlap_polynomial()
+        poles = np.roots([c2, c1, c0]) if abs(c2) > 1e-12 * abs(c0) else np.array([-c0 / c1]) if c1 else np.array([])
+        d = min((abs(p.imag) if -1 <= p.real <= 1 else min(abs(p - 1), abs(p + 1)) for p in poles), default=np.inf)
+        return max(_ASYMPTOTIC_X, 40.0 / d) if d > 0 else np.inf
+
+    def _asymptotic_amplitude(self, x: NDArray) -> NDArray:
+        """The endpoint series of :meth:`focused_amplitude` at ``x`` (``|x|`` beyond :meth:`_asymptotic_from_x`)."""
+        c0, c1, c2 = self._overlap_polynomial()
+        y = 1.0 / (1j * x)
+        total = np.zeros(x.shape, dtype=complex)
+        for u0, sign in ((1.0, 1.0), (-1.0, -1.0)):
+            # Taylor coefficients of 1/P about u0: P(u0 + h) = p0 + p1 h + c2 h^2, b_k = -(p1 b_{k-1} + c2 b_{k-2}) / p0.
+            p0, p1 = c0 + c1 * u0 + c2 * u0 * u0, c1 + 2 * c2 * u0
+            b = [1 / p0, -p1 / p0**2]
+            for _ in range(2, _ASYMPTOTIC_TERMS):
+                b.append(-(p1 * b[-1] + c2 * b[-2]) / p0)
+            # (-1)^k f^(k)(u0) = (-1)^k S k! b_k; the series in y = 1/(i x) by Horner's rule.
+            coef = [(-1) ** k * c0 * math.factorial(k) * bk for k, bk in enumerate(b)]
+            poly = np.zeros(x.shape, dtype=complex)
+            for ck in reversed(coef):
+                poly = poly * y + ck
+            total += sign * np.exp(1j * x * u0) * poly * y
+        return 0.5 * total
 
     def fibre_rate_scale(self) -> float:
         """Pairs into the two fibres at peak brightness, up to a constant that is the same for every geometry.
@@ -253,8 +308,10 @@ class Crystal:
         inside = np.abs(x) <= x_max
         if np.all(inside):
             return spline(x)
-        out = np.abs(self.focused_amplitude(np.where(inside, 0.0, x))) ** 2
-        return np.where(inside, spline(np.clip(x, -x_max, x_max)), out)
+        x = np.broadcast_to(x, inside.shape)
+        out = spline(np.clip(x, -x_max, x_max))
+        out[~inside] = np.abs(self.focused_amplitude(x[~inside])) ** 2  # only the points off the table
+        return out
 
     # ----------------------------------------------------------------- phase matching
     def delta_k_per_m(self, signal_nm: ArrayLike, temperature_C: ArrayLike) -> NDArray:
@@ -524,10 +581,41 @@ def _gauss_legendre(n: int) -> tuple[NDArray, NDArray]:
     return np.polynomial.legendre.leggauss(n)
 
 
+#: Beyond this many nodes :func:`_quadrature_nodes` uses panels (``leggauss(n)`` costs ``n^2`` memory
+#: and ~``n^3`` time: 0.05 s at 500 nodes, 1.3 s at 1000, 27 s at 4000).
+_SINGLE_RULE_NODES = 512
+#: Nodes per panel of the composite rule; a panel spans at most 12 rad of ``x u``.
+_PANEL_NODES = 32
+#: ``|x|`` from which the endpoint series may replace the quadrature; its number of terms.
+_ASYMPTOTIC_X = 400.0
+_ASYMPTOTIC_TERMS = 20
+
+
+@functools.lru_cache(maxsize=16)
+def _quadrature_nodes(n: int) -> tuple[NDArray, NDArray]:
+    """Nodes and weights on [-1, 1] that integrate ``exp(i x u)`` x a smooth weight for ``|x| <= n - 64``.
+
+    One Gauss-Legendre rule of ``n`` nodes up to :data:`_SINGLE_RULE_NODES`; beyond, ``m`` panels of
+    :data:`_PANEL_NODES` nodes with ``2 (n - 64) / m <= 12`` rad of phase each (a 32-node rule is exact
+    to degree 63: its error on ``exp(i 6 t)`` is ~6^64/64! ~ 1e-39).
+    """
+    if n <= _SINGLE_RULE_NODES:
+        return _gauss_legendre(n)
+    m = math.ceil(2 * (n - 64) / 12.0)
+    t, wt = _gauss_legendre(_PANEL_NODES)
+    edges = np.linspace(-1.0, 1.0, m + 1)
+    half = 0.5 * (edges[1:] - edges[:-1])
+    mid = 0.5 * (edges[1:] + edges[:-1])
+    return (mid[:, None] + half[:, None] * t[None, :]).reshape(-1), (half[:, None] * wt[None, :]).reshape(-1)
+
+
 #: Half-width of the |G|^2 table in x = Delta k L / 2 (the default crystal's window spans
 #: -69..+31 over the brightness table's -20..120 degC); step of the table.
 _FOCUS_TABLE_X = 160.0
 _FOCUS_TABLE_STEP = 0.01
+#: The widest table (``2 x 2000 / 0.01`` nodes, ~2 s to build); beyond it, and beyond the series'
+#: start, :meth:`Crystal.focused_amplitude` is called directly.
+_FOCUS_TABLE_MAX_X = 2000.0
 
 
 @functools.lru_cache(maxsize=32)
@@ -536,9 +624,18 @@ def _focus_table(crystal: Crystal):
     0.01 step interpolates it to ~1e-9 (tested against the direct quadrature)."""
     from scipy.interpolate import CubicSpline
 
-    n = int(round(2 * _FOCUS_TABLE_X / _FOCUS_TABLE_STEP))
-    x = np.linspace(-_FOCUS_TABLE_X, _FOCUS_TABLE_X, n + 1)
-    return CubicSpline(x, np.abs(crystal.focused_amplitude(x)) ** 2), _FOCUS_TABLE_X
+    half = _FOCUS_TABLE_X
+    if _focus_range_x(crystal) > half:  # a long crystal (or fast expansion) sweeps more lobes: up to the series' start
+        half = math.ceil(min(_focus_range_x(crystal), crystal._asymptotic_from_x(), _FOCUS_TABLE_MAX_X))
+    n = int(round(2 * half / _FOCUS_TABLE_STEP))
+    x = np.linspace(-half, half, n + 1)
+    return CubicSpline(x, np.abs(crystal.focused_amplitude(x)) ** 2), half
+
+
+def _focus_range_x(crystal: Crystal) -> float:
+    """``max |x|`` over the spectral window at the brightness table's two end temperatures."""
+    om = crystal.detuning_grid_rad_s()
+    return float(max(np.max(np.abs(crystal.delta_k_detuning_per_m(om, t))) for t in TABLE_RANGE_C) * crystal.length_m / 2)
 
 
 def _simpson_uniform(y: NDArray, h: float) -> NDArray:

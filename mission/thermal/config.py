@@ -199,7 +199,15 @@ class EnvironmentConfig:
         "orbit's altitude, (R_E/(R_E+h))^2 (0.86 at 500 km, 0.81 at 700 km; Gilmore 2002, ch. 2)",
         ge=0, le=1)
     deep_space_K: float = spec(
-        2.725, doc="sink temperature of deep space, the CMB (Fixsen 2009) [K]", ge=0)
+        2.725, doc="sink temperature of deep space, the CMB (Fixsen 2009) [K]; at most 300 K, an effective "
+        "sink for a radiator that also sees a warm Earth (~255 K, Gilmore 2002, ch. 2); a hotter sink is not "
+        "deep space", ge=0, le=300)
+
+
+#: The hottest start [degC]: the top of the crystal's Sellmeier fit (Gayer et al. 2008: 20-200 degC; commercial
+#: PPLN ovens also stop at 200 degC), far above a spacecraft's component limits (Gilmore 2002, ch. 1).
+_MAX_START_C = 200.0
+_HOTTEST_START = "at most 200 degC, the top of the crystal's Sellmeier fit (Gayer et al. 2008) and far above any spacecraft part"
 
 
 @dataclass(frozen=True)
@@ -207,9 +215,9 @@ class InitialTemperaturesConfig:
     """Node temperatures at the start of the run (by default the orbit-mean state of the
     default ~500 km orbit: the last day of a 60-orbit leo run, design/attitude_pointing.md)."""
 
-    structure_C: float = spec(-7.9, doc="structure [degC]", gt=_ABSOLUTE_ZERO_C)
-    bench_C: float = spec(0.8, doc="optical bench [degC]", gt=_ABSOLUTE_ZERO_C)
-    oven_C: float = spec(28.0, doc="crystal oven [degC]", gt=_ABSOLUTE_ZERO_C)
+    structure_C: float = spec(-7.9, doc=f"structure [degC]; {_HOTTEST_START}", gt=_ABSOLUTE_ZERO_C, le=_MAX_START_C)
+    bench_C: float = spec(0.8, doc=f"optical bench [degC]; {_HOTTEST_START}", gt=_ABSOLUTE_ZERO_C, le=_MAX_START_C)
+    oven_C: float = spec(28.0, doc=f"crystal oven [degC]; {_HOTTEST_START}", gt=_ABSOLUTE_ZERO_C, le=_MAX_START_C)
 
 
 @dataclass(frozen=True)

@@ -370,6 +370,44 @@ def test_focused_table_matches_direct_quadrature():
     np.testing.assert_allclose(cr._phase_matching_density(far), np.abs(cr.focused_amplitude(far)) ** 2, rtol=1e-12)
 
 
+def _mp_amplitude(cr: Crystal, x: float) -> complex:
+    """G(x) by mpmath at 17 digits, one tanh-sinh panel per 6 rad of x u (an independent library)."""
+    import mpmath
+
+    c0, c1, c2 = (complex(v) for v in cr._overlap_polynomial())
+    with mpmath.workdps(17):
+        f = lambda u: c0 / (c0 + c1 * u + c2 * u * u) * mpmath.exp(1j * x * u)  # noqa: E731
+        return complex(0.5 * mpmath.quad(f, mpmath.linspace(-1, 1, int(abs(x) / 6) + 3)))
+
+
+@pytest.mark.parametrize("waists", [(14.3, 20.2, 20.2), (15.0, 40.0, 25.0)], ids=["boyd-kleinman", "unequal"])
+def test_far_from_phase_matching_the_amplitude_is_exact_and_cheap(waists):
+    """Issue 24: a 100 mm crystal or a fast-expanding poling period needed |x| up to 2e5, where one
+    Gauss-Legendre rule of |x| + 64 nodes took minutes (numpy's leggauss is n^2 in memory: 270 GB).
+    Panels beyond 512 nodes and the endpoint series beyond |x| ~ 400 agree with mpmath to 1e-10."""
+    cr = Crystal(pump_waist_um=waists[0], signal_waist_um=waists[1], idler_waist_um=waists[2])
+    xs = np.array([300.0, -450.0, 401.0, -700.0])  # one rule, panels, and the series on both sides of its start
+    ref = np.array([_mp_amplitude(cr, x) for x in xs])
+    assert np.all(np.abs(cr.focused_amplitude(xs) - ref) < 1e-10 * np.abs(ref))
+    t0 = time.process_time()
+    g = cr.focused_amplitude(np.array([-2e5, 1e7, 3e4]))
+    assert time.process_time() - t0 < 1.0
+    # Far out, |G| ~ |f(1) e^{ix} - f(-1) e^{-ix}| / (2|x|) <= 1/|x| (the first term of the series).
+    assert np.all(np.abs(g) <= 1.0 / np.abs([-2e5, 1e7, 3e4]))
+
+
+def test_a_long_crystal_builds_its_tables_in_seconds():
+    """The fuzz test's 100 mm crystal (the schema's longest): the brightness curve within a few seconds; its
+    temperature acceptance scales ~1/L (Boyd, Nonlinear Optics, Sec. 2.9: 10x the length, ~1/10 the FWHM)."""
+    t0 = time.process_time()
+    long = Crystal(length_m=0.1, pump_waist_um=30.5 * 10**0.5, signal_waist_um=50.0 * 10**0.5,
+                   idler_waist_um=50.0 * 10**0.5)  # the same focusing xi = L / (k w^2) as the default
+    base = Crystal(pump_waist_um=30.5, signal_waist_um=50.0, idler_waist_um=50.0)
+    ratio = long.temperature_acceptance_K() / base.temperature_acceptance_K()
+    assert time.process_time() - t0 < 30.0
+    assert 0.07 < ratio < 0.13
+
+
 def test_waists_all_or_none():
     with pytest.raises(ValueError, match="all three or none"):
         Crystal(pump_waist_um=30.0)

@@ -139,6 +139,18 @@ def test_fixed_view_factor_scales_albedo_and_ir_together():
     assert a.absorbed_W(30.0) == pytest.approx(0.5 * (a.absorbed_W(0.0) + a.absorbed_W(60.0)))
 
 
+def test_no_earth_in_view_gives_no_albedo_and_no_ir_not_nan():
+    # environment.earth_view_factor = 0 (issue 24's fuzz: NaN reached the crystal): Q_albedo and Q_IR are
+    # both proportional to sum_i A_i F_i (Gilmore 2002, ch. 2), so F = 0 is 0 W of each, and the sun stays.
+    none = parse(ThermalConfig, {"environment": {"earth_view_factor": 0.0}}, "thermal")
+    free = parse(ThermalConfig, {}, "thermal")
+    t = np.array([0.0, 60.0])
+    a = EnvironmentLoads.from_geometry(t, [1.0, 0.0], [0.6, 0.2], [0.86, 0.86], free)
+    b = EnvironmentLoads.from_geometry(t, [1.0, 0.0], [0.6, 0.2], [0.86, 0.86], none)
+    assert list(b.albedo_W) == [0.0, 0.0] and list(b.earth_ir_W) == [0.0, 0.0]
+    assert b.solar_W == pytest.approx(a.solar_W) and a.solar_W[0] > 1.0
+
+
 def test_tabulated_albedo_view_factor_matches_the_direct_quadrature():
     # The tabulated K against the direct cap quadrature at random geometries: < 1e-4.
     rng = np.random.default_rng(3)
