@@ -7,6 +7,9 @@ experiment). The physics lives in :mod:`mission.source`, :mod:`mission.orbit` an
 :mod:`mission.engine`; the command line in :mod:`mission.cli` (``mission --help``).
 """
 
+from . import _startup  # noqa: F401 - first of all: the command's start-up Ctrl-C handler (mission/_startup.py)
+
+# isort: split
 from typing import TYPE_CHECKING
 
 from ._lazy import lazy_exports

@@ -29,7 +29,8 @@ if TYPE_CHECKING:
     from ..scenario import Scenario
 
 __all__ = ["guarded", "EXIT_USAGE", "EXIT_INTERRUPTED", "add_set_option", "scenario_with_sets", "Formatter", "Parser", "apply_flags",
-           "check_workers", "add_force_option", "stamp", "claim_out", "add_limits_option", "Interrupts", "out_dir"]
+           "check_workers", "add_force_option", "stamp", "claim_out", "add_limits_option", "Interrupts", "out_dir",
+           "interrupted_by_signal"]
 
 EXIT_USAGE = 2
 EXIT_INTERRUPTED = 130
@@ -38,15 +39,43 @@ STOP_WITHIN_S = 2.0
 INTERRUPTED = "interrupted: finished outputs are kept, nothing half-written was left"
 
 
-def _exit_now(why: str) -> None:
+def _exit_now(why: str) -> NoReturn:
     """Leave at once (no clean-up can hang): remove half-written temporary files, one line, status 130."""
     try:
-        from ..files import discard_partial_files
-
-        discard_partial_files()
-        os.write(2, f"\ninterrupted: {why}; finished outputs are kept, nothing half-written was left\n".encode())
+        # Only a loaded module can have files in flight (and an import here, from a signal handler that
+        # may have landed inside the import system, could find it half-initialised).
+        files = sys.modules.get("mission.files")
+        if files is not None:
+            files.discard_partial_files()
     finally:
-        os._exit(EXIT_INTERRUPTED)
+        try:
+            os.write(2, f"\ninterrupted: {why}; finished outputs are kept, nothing half-written was left\n".encode())
+        finally:
+            os._exit(EXIT_INTERRUPTED)
+
+
+def _in_import(frame) -> bool:
+    """Whether ``frame`` (where a signal landed) runs inside the import system (a module loading)."""
+    while frame is not None:
+        if frame.f_code.co_filename.startswith("<frozen importlib"):
+            return True
+        frame = frame.f_back
+    return False
+
+
+def interrupted_by_signal(exc: BaseException) -> bool:
+    """Whether ``exc`` is, or was caused by, the KeyboardInterrupt of :class:`Interrupts`.
+
+    CPython re-raises an exception from ``__set_name__`` (or a codec, ...) as another type whose
+    ``__cause__`` is the original: a Ctrl-C in a class body at start-up came out as ``RuntimeError``.
+    """
+    seen = 0
+    while exc is not None and seen < 32:
+        if isinstance(exc, KeyboardInterrupt):
+            return True
+        exc = exc.__cause__ or exc.__context__  # type: ignore[assignment]
+        seen += 1
+    return False
 
 
 class Interrupts:
@@ -72,16 +101,30 @@ class Interrupts:
         cls.count += 1
         if cls.count > 1:
             _exit_now("stopped at once (second signal)")
+        if _in_import(frame):
+            # A module is loading: nothing is half-done that a clean-up would finish, and an exception raised
+            # here can be wrapped (__set_name__) or swallowed (the module locks' weakref callbacks).
+            _exit_now("stopped while loading")
         cls._watchdog = threading.Timer(STOP_WITHIN_S, _exit_now, args=(f"clean-up took over {STOP_WITHIN_S:g} s",))
         cls._watchdog.daemon = True
         cls._watchdog.start()
         raise KeyboardInterrupt
+
+    @staticmethod
+    def _unraisable(hook, args) -> None:
+        """``sys.unraisablehook``: our KeyboardInterrupt raised in a ``__del__`` or a weakref callback,
+        where Python can only print it and drop it, stops the command at once; anything else as before."""
+        if isinstance(args.exc_value, KeyboardInterrupt) and Interrupts.count:
+            _exit_now("stopped at once")
+        hook(args)
 
     def __enter__(self) -> Interrupts:
         cls = type(self)
         if threading.current_thread() is threading.main_thread():
             if cls._depth == 0:
                 cls._saved = {sig: signal.signal(sig, cls._handler) for sig in cls.SIGNALS}
+                if not isinstance(sys.unraisablehook, functools.partial):
+                    sys.unraisablehook = functools.partial(cls._unraisable, sys.unraisablehook)
             cls._depth += 1
         return self
 
@@ -159,6 +202,11 @@ def guarded(main: Callable[..., int]) -> Callable[..., int]:
                   f"({type(exc).__name__}: {_printable(str(exc))[:80]}); use ASCII names or a UTF-8 locale (LANG=C.UTF-8)",
                   file=sys.stderr)
             return EXIT_USAGE
+        except Exception as exc:
+            if not interrupted_by_signal(exc):
+                raise
+            print(INTERRUPTED, file=sys.stderr)  # the Ctrl-C, re-raised by CPython as another type
+            return EXIT_INTERRUPTED
 
     return wrapper
 

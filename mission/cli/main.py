@@ -47,12 +47,17 @@ def _usage() -> str:
 
 def main(argv: list[str] | None = None) -> int:
     """Dispatch to the subcommand's ``main`` with the rest of the arguments (Ctrl-C while loading it: one line)."""
-    from . import EXIT_INTERRUPTED, INTERRUPTED, Interrupts
+    from . import EXIT_INTERRUPTED, INTERRUPTED, Interrupts, interrupted_by_signal
 
     try:
         with Interrupts():
             return _dispatch(argv)
     except KeyboardInterrupt:
+        print(INTERRUPTED, file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except Exception as exc:  # the Ctrl-C re-raised by CPython as another type (a class body's __set_name__)
+        if not interrupted_by_signal(exc):
+            raise
         print(INTERRUPTED, file=sys.stderr)
         return EXIT_INTERRUPTED
 

@@ -105,10 +105,33 @@ def test_a_second_ctrl_c_exits_at_once(tmp_path):
     assert took < 1.5
 
 
-# Known race (docs/reliability.md): in about 1 run in 8 on a loaded machine a multiprocessing helper
-# that starts at the instant of the signal prints its own traceback. Not strict, so that a CI run is
-# not decided by the race; every case still runs and a pass is recorded as XPASS.
-@pytest.mark.xfail(strict=False, reason="a multiprocessing helper started at the signal's instant may print a traceback (~1 in 8 under load)")
+#: Where an asynchronous KeyboardInterrupt cannot simply unwind (the start-up race's three ways out, issue 24):
+#: CPython wraps one raised in ``__set_name__`` in a RuntimeError, and one raised in a ``__del__`` or a
+#: weakref callback (the import system's module-lock callbacks) is printed as "Exception ignored" and lost.
+_ODD_PLACES = {
+    "set_name": "class D:\n    def __set_name__(self, owner, name):\n        os.kill(os.getpid(), signal.SIGINT)\n"
+                "class C:\n    d = D()\n",
+    "del": "class A:\n    def __del__(self):\n        os.kill(os.getpid(), signal.SIGINT)\na = A()\ndel a\n",
+    "import": "sys.path.insert(0, sys.argv[1])\nimport selfkill\n",
+}
+
+
+@pytest.mark.parametrize("where", sorted(_ODD_PLACES))
+def test_a_signal_where_python_cannot_raise_is_still_one_line_at_once(tmp_path, where):
+    (tmp_path / "selfkill.py").write_text("import os, signal\nclass D:\n    def __set_name__(self, o, n):\n"
+                                          "        os.kill(os.getpid(), signal.SIGINT)\nclass C:\n    d = D()\n")
+    body = "".join("        " + line + "\n" for line in _ODD_PLACES[where].splitlines())
+    code = ("import os, signal, sys, time\nfrom mission.cli import guarded\n@guarded\ndef main(argv, prog=None):\n"
+            "    if True:\n" + body + "        time.sleep(10)\n    return 0\nsys.exit(main([]))\n")
+    t0 = time.monotonic()
+    proc = subprocess.run([sys.executable, "-c", code, str(tmp_path)], cwd=ROOT, capture_output=True, text=True, timeout=60)
+    took = time.monotonic() - t0
+    assert proc.returncode == 130, proc.stderr
+    assert "Traceback" not in proc.stderr and "Exception ignored" not in proc.stderr, proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1 and proc.stderr.strip().startswith("interrupted"), proc.stderr
+    assert took < 1.9, f"{took:.1f} s: the interrupt was lost and only the {2.0:g} s watchdog stopped it"
+
+
 @pytest.mark.parametrize("delay_s", [0.15, 0.3, 0.5, 0.8, 1.2])
 def test_ctrl_c_during_start_up_is_one_line(tmp_path, delay_s):
     """Ctrl-C while mission's modules load, the fork server preloads or the first workers start.
