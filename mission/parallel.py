@@ -136,9 +136,12 @@ def process_context(preload: Sequence[str] = ()) -> Any:
         ctx = multiprocessing.get_context("forkserver")
         ctx.set_forkserver_preload(["mission._forkserver", *preload])  # the server dies with this process
         import signal
-        from multiprocessing import forkserver
+        from multiprocessing import forkserver, resource_tracker
 
-        # SIGINT stays blocked in the server until its first preload ignores it (ignore_interrupts).
+        # SIGINT stays blocked in the server until its first preload ignores it (ignore_interrupts). The resource
+        # tracker goes first: starting it (forkserver.ensure_running does, if it is not running) ends with
+        # pthread_sigmask(SIG_UNBLOCK, {SIGINT, SIGTERM}), which would undo the block before the server is spawned.
+        resource_tracker.ensure_running()
         blocked = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
         try:
             with _one_blas_thread():

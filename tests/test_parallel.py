@@ -30,3 +30,27 @@ def test_workers_start_with_one_blas_thread_and_the_parent_is_untouched(tmp_path
     chosen = run({"OPENBLAS_NUM_THREADS": "3"})
     assert chosen.stdout.strip() == "('3', '1') 3", chosen.stderr
 
+
+
+def test_the_fork_server_starts_with_ctrl_c_blocked_even_when_it_is_the_first_helper():
+    """The start-up Ctrl-C race's root (issue 24): CPython's resource tracker, started on the way to the
+    fork server, ends its own spawn with ``pthread_sigmask(SIG_UNBLOCK, {SIGINT, SIGTERM})``; that undid
+    :func:`mission.parallel.process_context`'s block, so the server imported its preloads (~0.6 s) with
+    Ctrl-C live and printed a KeyboardInterrupt traceback. Each helper's mask is recorded as it is spawned."""
+    code = textwrap.dedent("""
+        import signal
+        import multiprocessing.util as util
+        seen = []
+        real = util.spawnv_passfds
+        def spy(path, args, passfds):
+            role = "forkserver" if "forkserver" in " ".join(map(str, args)) else "resource_tracker"
+            seen.append((role, signal.SIGINT in signal.pthread_sigmask(signal.SIG_BLOCK, [])))
+            return real(path, args, passfds)
+        util.spawnv_passfds = spy
+        from mission.parallel import process_context
+        process_context()
+        print(seen, signal.SIGINT in signal.pthread_sigmask(signal.SIG_BLOCK, []))
+    """)
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60, check=True).stdout
+    assert "('forkserver', True)" in out, out  # the server's preloads cannot be interrupted ...
+    assert out.strip().endswith("False"), out  # ... and this process's own Ctrl-C is live again

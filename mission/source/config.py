@@ -141,7 +141,8 @@ class TiltConfig:
                         "bench bending (bimetal-like) with temperature [urad/K]", ge=-1e4, le=1e4)
     knock_lever_arm_mm: float | None = spec(
         None, doc="a displacement d of the mount (creep and knocks) also tilts the fibre by d / this lever arm "
-                  "[mm]; null = knocks do not tilt", gt=0, le=1e4)
+                  "[mm]; null = knocks do not tilt; at least 1 mm (the small-angle law d / arm; a fibre ferrule alone "
+                  "is 2.5 mm across)", ge=1, le=1e4)
 
 
 @dataclass(frozen=True)

@@ -18,9 +18,16 @@ import pytest
 ROOT = Path(__file__).resolve().parents[2]
 
 
+def _as_from_a_terminal() -> None:
+    """SIGINT at its default, as in a terminal's foreground command (a shell's background job, e.g. a CI
+    step or ``nohup pytest &``, starts its children with SIGINT ignored: a Ctrl-C test would test nothing)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _start(*args: str, env: dict | None = None) -> subprocess.Popen:
     return subprocess.Popen([sys.executable, "-m", "mission", *args], cwd=ROOT, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, start_new_session=True, env={**os.environ, **(env or {})})
+                            stderr=subprocess.PIPE, text=True, start_new_session=True, env={**os.environ, **(env or {})},
+                            preexec_fn=_as_from_a_terminal)
 
 
 def _wait_for(proc: subprocess.Popen, test, limit_s: float = 120.0) -> None:
@@ -124,7 +131,8 @@ def test_a_signal_where_python_cannot_raise_is_still_one_line_at_once(tmp_path, 
     code = ("import os, signal, sys, time\nfrom mission.cli import guarded\n@guarded\ndef main(argv, prog=None):\n"
             "    if True:\n" + body + "        time.sleep(10)\n    return 0\nsys.exit(main([]))\n")
     t0 = time.monotonic()
-    proc = subprocess.run([sys.executable, "-c", code, str(tmp_path)], cwd=ROOT, capture_output=True, text=True, timeout=60)
+    proc = subprocess.run([sys.executable, "-c", code, str(tmp_path)], cwd=ROOT, capture_output=True, text=True, timeout=60,
+                          preexec_fn=_as_from_a_terminal)
     took = time.monotonic() - t0
     assert proc.returncode == 130, proc.stderr
     assert "Traceback" not in proc.stderr and "Exception ignored" not in proc.stderr, proc.stderr

@@ -115,3 +115,18 @@ def test_the_payloads_fast_tilt_law_is_the_models():
         assert payload.tilt_rad(bench_C, shock) == pytest.approx(model.tilt_rad(bench_C, sc.thermal.bench.reference_C, shock),
                                                                  abs=1e-15)
     assert payload.tilt_rad(9.5, (0.0, 0.0, 0.0))[0] == pytest.approx(3e-3 + 150e-6 * 10.5)
+
+
+def test_a_lever_arm_shorter_than_any_mount_is_refused_in_one_line():
+    """Issue 24's hostile pass: ``knock_lever_arm_mm=1e-320`` passed validation, then a knock's d / arm
+    overflowed to inf and the mission died in numpy (``lam < 0 or lam is NaN``). The law is the small-angle
+    tilt d / arm; below 1 mm (a fibre ferrule is 2.5 mm across) it is no mount, so the schema stops there."""
+    from mission.errors import MissionError
+    from mission.scenario import load_scenario
+
+    base = load_scenario("scenarios/mismatch_strong.yaml")
+    for arm in (1e-320, 0.5):
+        with pytest.raises(MissionError, match=r"bench\.tilt\.knock_lever_arm_mm") as err:
+            base.replace(**{"bench.tilt.knock_lever_arm_mm": arm})
+        assert "\n" not in str(err.value) and ">= 1" in str(err.value)
+    assert base.replace(**{"bench.tilt.knock_lever_arm_mm": 1.0}).bench.tilt.knock_lever_arm_mm == 1.0
