@@ -50,7 +50,10 @@ def default_sky_radiance(wavelength_nm: float) -> tuple[float, float]:
 def sky_radiance(sun_elevation_deg, night: float, day: float, night_sun_elevation_deg: float = -18.0):
     """The sky radiance for the Sun's elevation at the station: night, day, log-interpolated through twilight."""
     s = np.asarray(sun_elevation_deg, float)
-    frac = np.clip((s - night_sun_elevation_deg) / (0.0 - night_sun_elevation_deg), 0.0, 1.0)
+    if night_sun_elevation_deg >= 0.0:  # no twilight band (night_sun_elevation_deg = 0): night below the horizon, day from it
+        frac = (s >= 0.0).astype(float)
+    else:
+        frac = np.clip((s - night_sun_elevation_deg) / (0.0 - night_sun_elevation_deg), 0.0, 1.0)
     lo, hi = np.log(max(night, 1e-300)), np.log(max(day, 1e-300))
     out = np.exp(lo + frac * (hi - lo))
     return np.where(frac <= 0.0, night, out)

@@ -23,10 +23,12 @@ __all__ = ["TransmitterConfig", "AtmosphereConfig", "ReceiverConfig", "StationLi
 class TransmitterConfig:
     """The satellite's transmit telescope (one per downlinked photon; both alike in dual downlink)."""
 
-    aperture_m: float = spec(0.3, doc="clear aperture diameter [m] (Micius: 300 mm, Yin et al. Science 2017)", gt=0, le=5)
+    aperture_m: float = spec(0.3, doc="clear aperture diameter [m] (Micius: 300 mm, Yin et al. Science 2017); at least "
+                                      "1 mm (the Gaussian far-field law needs w >> lambda)", ge=1e-3, le=5)
     waist_m: float | None = spec(
         None, doc="1/e^2 intensity radius of the Gaussian beam at the aperture [m]; null = aperture radius / 1.12, the "
-                  "most on-axis far-field intensity (Klein & Degnan, Appl. Opt. 13, 2134 (1974))", gt=0, le=5)
+                  "most on-axis far-field intensity (Klein & Degnan, Appl. Opt. 13, 2134 (1974)); at least 1 mm",
+        ge=1e-3, le=5)
     optics_efficiency: float = spec(0.8, doc="transmit optics and fibre-to-telescope transmission (assumed)", gt=0, le=1)
     pointing_jitter_urad: float = spec(1.0, doc="rms pointing jitter per axis [urad] (assumed)", ge=0, le=1000)
     pointing_bias_urad: float = spec(0.0, doc="constant pointing error [urad]", ge=0, le=1000)

@@ -130,9 +130,10 @@ def finite_key_bits(sifted_bits, error_rate, ec_efficiency: float = 1.0, eps_sec
     k = np.maximum(np.floor(_TEST_SHARES * N[..., None]), 1.0)
     n = N[..., None] - k
     with np.errstate(divide="ignore", invalid="ignore"):
-        mu = np.sqrt((n + k) / (n * k) * (k + 1.0) / k * log(2.0 / eps_sec))
+        # In logs: 2 / (eps_sec^2 eps_cor) underflows for eps below ~1e-103 (the schema accepts any eps in (0, 1)).
+        mu = np.sqrt((n + k) / (n * k) * (k + 1.0) / k * (log(2.0) - log(eps_sec)))
         ell = n * (1.0 - binary_entropy(np.minimum(E[..., None] + np.nan_to_num(mu, nan=1.0), 0.5))) \
-            - ec_efficiency * n * binary_entropy(E)[..., None] - log2(2.0 / (eps_sec ** 2 * eps_cor))
+            - ec_efficiency * n * binary_entropy(E)[..., None] - (1.0 - 2.0 * log2(eps_sec) - log2(eps_cor))
     ell = np.where((n >= 1.0) & (E[..., None] < 0.5), ell, 0.0)
     out = np.maximum(ell.max(axis=-1), 0.0)
     return float(out) if out.ndim == 0 else out

@@ -120,3 +120,27 @@ def test_slant_transmittance_is_a_share_and_falls_toward_the_horizon(el, t_z):
     t = float(slant_transmittance(el, t_z))
     assert 0.0 <= t <= 1.0
     assert t <= float(slant_transmittance(min(el + 5.0, 90.0), t_z)) + 1e-12
+
+
+@pytest.mark.parametrize("night_deg", [0.0, -0.0])
+def test_no_twilight_band_is_a_step_from_night_to_day(night_deg):
+    """``link.night_sun_elevation_deg = 0`` (the schema's top end): twilight has no width, so the sky is
+    night below the horizon and day from it; it was 0/0 there (NaN radiance with the Sun on the horizon)."""
+    night, day = default_sky_radiance(1550.0)
+    with np.errstate(all="raise"):
+        r = sky_radiance(np.array([-5.0, -0.0, 0.0, 5.0]), night, day, night_deg)
+    assert list(r) == [night, day, day, day]
+
+
+def test_a_transmitter_narrower_than_a_millimetre_is_refused_in_one_line():
+    """A 1e-320 m transmit aperture or waist passed validation and ended the mission in ZeroDivisionError
+    (its Rayleigh range pi w^2 / lambda underflows). The Gaussian far-field law (Siegman, Lasers, ch. 17)
+    needs w >> lambda; the schema starts at 1 mm, already a fibre collimator rather than a telescope."""
+    from mission.errors import MissionError
+    from mission.scenario import load_scenario
+
+    base = load_scenario("scenarios/smoke.yaml")
+    for path in ("link.transmitter.aperture_m", "link.transmitter.waist_m"):
+        with pytest.raises(MissionError, match=path.replace(".", r"\.")) as err:
+            base.replace(**{path: 1e-320})
+        assert "\n" not in str(err.value) and ">= 0.001" in str(err.value)

@@ -91,3 +91,15 @@ def test_finite_key_is_never_above_the_asymptotic(n, e, f):
     # the finite key of N sifted bits is at most N [1 - (1 + f) h(E)], the asymptotic key of 2N coincidences
     finite = finite_key_bits(n, e, f)
     assert 0.0 <= finite <= float(asymptotic_key_bits(2 * n, e, f)) + 1e-6
+
+
+def test_the_finite_key_takes_any_security_parameter_the_schema_accepts():
+    """Issue 24's hostile pass: eps_sec = eps_cor = 1e-320 (inside their (0, 1) range) made eps_sec^2 eps_cor
+    underflow to 0 and the mission died in ZeroDivisionError. The penalty log2(2 / (eps_sec^2 eps_cor)) is
+    1 - 2 log2(eps_sec) - log2(eps_cor) (Tomamichel et al., Nat. Commun. 3, 634 (2012), Eq. 2): 3186.6 bits here."""
+    n, e = 1e7, 0.02
+    tiny = finite_key_bits(n, e, 1.1, eps_sec=1e-320, eps_cor=1e-320)
+    default = finite_key_bits(n, e, 1.1)
+    assert np.isfinite(tiny) and 0 < tiny < default
+    # Each factor 10 less in eps_cor costs log2(10) = 3.32 bits of key, whatever the block.
+    assert finite_key_bits(n, e, 1.1, eps_cor=1e-16) == pytest.approx(default - np.log2(10.0), abs=1e-6)
