@@ -84,15 +84,15 @@ class EnvironmentLoads:
                   else np.broadcast_to(np.asarray(earth_area_view_m2, dtype=float), t.shape))
         # The albedo per unit sum_i A_i F_i is K / F of the nadir plate, a ratio of the orbit's own geometry
         # (F > 0 at any altitude). A fixed environment.earth_view_factor scales K and F alike, so the ratio
-        # stays, and only sum_i A_i F_i scales: F = 0 (no Earth in view) gives no albedo and no IR, not 0/0.
-        k_per_f = k / f
+        # stays (K and F below are the orbit's), and only sum_i A_i F_i scales: F = 0 (no Earth in view)
+        # gives no albedo and no IR, not 0/0.
         if env.earth_view_factor is not None:  # a fixed F for a nadir plate: the faces scale with it
             a_view = a_view * (env.earth_view_factor / f)
         a_sun = (np.full(t.shape, st.sun_facing_area_m2) if sun_area_m2 is None
                  else np.broadcast_to(np.asarray(sun_area_m2, dtype=float), t.shape))
         sun_W = st.absorptivity * env.solar_constant_W_per_m2 * d
         return cls(t, sun_W * a_sun * f_sun,
-                   sun_W * env.albedo_fraction * a_view * k_per_f,
+                   sun_W * env.albedo_fraction * a_view * k / f,
                    st.emissivity * env.earth_ir_W_per_m2 * a_view)
 
     def absorbed_W(self, t_s):
