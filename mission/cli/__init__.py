@@ -39,8 +39,11 @@ STOP_WITHIN_S = 2.0
 INTERRUPTED = "interrupted: finished outputs are kept, nothing half-written was left"
 
 
-def _exit_now(why: str) -> NoReturn:
-    """Leave at once (no clean-up can hang): remove half-written temporary files, one line, status 130."""
+def _exit_now(why: str, after_a_bar: bool = True) -> NoReturn:
+    """Leave at once (no clean-up can hang): remove half-written temporary files, one line, status 130.
+
+    ``after_a_bar``: start on a fresh line (a progress bar may hold the cursor mid-line).
+    """
     try:
         # Only a loaded module can have files in flight (and an import here, from a signal handler that
         # may have landed inside the import system, could find it half-initialised).
@@ -49,7 +52,8 @@ def _exit_now(why: str) -> NoReturn:
             files.discard_partial_files()
     finally:
         try:
-            os.write(2, f"\ninterrupted: {why}; finished outputs are kept, nothing half-written was left\n".encode())
+            lead = "\n" if after_a_bar else ""
+            os.write(2, f"{lead}interrupted: {why}; finished outputs are kept, nothing half-written was left\n".encode())
         finally:
             os._exit(EXIT_INTERRUPTED)
 
@@ -104,7 +108,7 @@ class Interrupts:
         if _in_import(frame):
             # A module is loading: nothing is half-done that a clean-up would finish, and an exception raised
             # here can be wrapped (__set_name__) or swallowed (the module locks' weakref callbacks).
-            _exit_now("stopped while loading")
+            _exit_now("stopped while loading", after_a_bar=False)
         cls._watchdog = threading.Timer(STOP_WITHIN_S, _exit_now, args=(f"clean-up took over {STOP_WITHIN_S:g} s",))
         cls._watchdog.daemon = True
         cls._watchdog.start()

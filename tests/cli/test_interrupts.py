@@ -156,7 +156,8 @@ def test_ctrl_c_during_start_up_is_one_line(tmp_path, delay_s):
         _reap(proc)
     assert "Traceback" not in err, err
     assert proc.returncode in (130, -signal.SIGINT), err
-    assert len(err.strip().splitlines()) <= 2, err  # the "interrupted" line (and the sweep's plan line)
+    lines = [line for line in err.splitlines() if line.strip()]  # (a stop at once starts on a fresh line, after a bar)
+    assert len(lines) <= 2, err  # the "interrupted" line (and the sweep's plan line)
 
 
 def test_ctrl_c_mid_sweep_is_one_line_that_says_how_to_resume(tmp_path):
