@@ -122,6 +122,20 @@ def _one_blas_thread():
                 os.environ.pop(k, None)
 
 
+#: Passed to the resource tracker (``-W``): after a stop at once (``os._exit``: a second Ctrl-C, a stop while
+#: loading) it unlinks the pool's semaphores, as it must, without the two-line "leaked semaphore objects" warning.
+_TRACKER_WARNINGS = "ignore::UserWarning:multiprocessing.resource_tracker"
+
+
+def _start_resource_tracker_quiet(resource_tracker) -> None:
+    """Start CPython's resource tracker (if it is not running) with its leak warning off; it still cleans up."""
+    sys.warnoptions.append(_TRACKER_WARNINGS)  # the tracker's command line copies sys.warnoptions as -W flags
+    try:
+        resource_tracker.ensure_running()
+    finally:
+        sys.warnoptions.remove(_TRACKER_WARNINGS)
+
+
 def process_context(preload: Sequence[str] = ()) -> Any:
     """The multiprocessing context for workers: forkserver (preloading ``preload``) or spawn.
 
@@ -141,7 +155,7 @@ def process_context(preload: Sequence[str] = ()) -> Any:
         # SIGINT stays blocked in the server until its first preload ignores it (ignore_interrupts). The resource
         # tracker goes first: starting it (forkserver.ensure_running does, if it is not running) ends with
         # pthread_sigmask(SIG_UNBLOCK, {SIGINT, SIGTERM}), which would undo the block before the server is spawned.
-        resource_tracker.ensure_running()
+        _start_resource_tracker_quiet(resource_tracker)
         blocked = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
         try:
             with _one_blas_thread():

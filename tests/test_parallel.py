@@ -54,3 +54,20 @@ def test_the_fork_server_starts_with_ctrl_c_blocked_even_when_it_is_the_first_he
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60, check=True).stdout
     assert "('forkserver', True)" in out, out  # the server's preloads cannot be interrupted ...
     assert out.strip().endswith("False"), out  # ... and this process's own Ctrl-C is live again
+
+
+def test_a_stop_at_once_leaves_the_resource_trackers_clean_up_silent():
+    """After ``os._exit`` (a second Ctrl-C, a stop while loading) CPython's resource tracker unlinks the pool's
+    semaphores, as it should, and printed "UserWarning: resource_tracker: There appear to be 10 leaked
+    semaphore objects" (two more lines after the one "interrupted" line; seen in the start-up test)."""
+    code = textwrap.dedent("""
+        from mission.parallel import make_executor
+        from mission.cli import _exit_now
+        pool = make_executor(2)
+        pool.submit(abs, -1).result()
+        _exit_now("stopped at once", after_a_bar=False)
+    """)
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 130
+    assert proc.stderr.strip().splitlines() == [
+        "interrupted: stopped at once; finished outputs are kept, nothing half-written was left"], proc.stderr
