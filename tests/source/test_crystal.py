@@ -372,7 +372,7 @@ def test_focused_table_matches_direct_quadrature():
 
 def _mp_amplitude(cr: Crystal, x: float) -> complex:
     """G(x) by mpmath at 17 digits, one tanh-sinh panel per 6 rad of x u (an independent library)."""
-    import mpmath
+    import mpmath  # type: ignore[import-untyped]
 
     c0, c1, c2 = (complex(v) for v in cr._overlap_polynomial())
     with mpmath.workdps(17):
