@@ -127,11 +127,14 @@ class SACMissionConfig:
     model_path: str = spec("models/sac_mission_leo.safetensors", doc="trained policy (weights only, + .json) of sac_mission")
     t_step_s: float = spec(5.0, doc="counting time of one MDP step [s]: 5 s holds ~1e5 counts at the peak (0.3 % shot "
                                      "noise; Table S1's 31 s is the paper's, kept by controllers.sac)", gt=0)
-    step_min_counts: int = spec(10_000, doc="a step's count ends once it holds this many counts, at most t_step_s (0: "
-                                "always t_step_s): near the peak a ~0.5 s gate at 1 % shot noise", ge=0)
+    step_min_counts: int = spec(30_000, doc="a step's count ends once it holds this many counts, at most t_step_s (0: "
+                                "always t_step_s): near the peak a ~1.6 s gate at 0.6 % shot noise, below the ~1 % "
+                                "steps the last few per cent to the mission's 95 % are made of", ge=0)
     xy_step_max_um: float = spec(40.0, doc="largest step along x and along y [um] (Cartesian, so no axis is special)", gt=0)
     z_step_max_um: float = spec(563.0, doc="largest axial step [um] (Table S1: 563)", gt=0)
     observations: int = spec(5, doc="readings in the state (6 numbers each, + 2 summary numbers)", ge=2, le=64)
+    travel_limits: bool = spec(True, doc="the state also holds the stage's distances to its travel limits (lateral edge, "
+                               "near and far axial end; known on board), 3 more summary numbers")
     xy_scale_um: float = spec(50.0, doc="lateral normalisation of positions relative to the best point [um]", gt=0)
     z_scale_um: float = spec(1000.0, doc="axial normalisation of positions relative to the best point [um]", gt=0)
     log_floor: float = spec(1e-4, doc="floor of the log-count feature: excess rate over noise as a share of c_max", gt=0, lt=1)
@@ -140,7 +143,7 @@ class SACMissionConfig:
     step_penalty: float = spec(0.01, doc="penalty p per step (as controllers.sac)", ge=0)
     record_bonus: float = spec(0.1, doc="reward per e-fold by which a reading beats the best excess rate so far (shaping "
                                "where the paper's bonus is silent: far from the peak)", ge=0)
-    peak_bonus: float = spec(0.0, doc="reward per e-fold by which a reading's shortfall from c_max beats the best one's "
+    peak_bonus: float = spec(0.5, doc="reward per e-fold by which a reading's shortfall from c_max beats the best one's "
                              "(floored at 1 % of c_max): a signal near the peak, where the paper's bonus is silent", ge=0)
     stall_steps: int = spec(20, doc="fallback: steps without progress after which the window is handed on", ge=1, le=10_000)
     progress_fraction: float = spec(0.01, doc="progress = the best rate seen rises by this share of c_max", gt=0, lt=1)
@@ -176,8 +179,19 @@ class SACMissionConfig:
                                           "temperature off its optimum)", gt=0, le=1)
     train_drift_lateral_um: float = spec(0.5, doc="mission set: random-walk drift of the optimum per step, per lateral axis [um]", ge=0)
     train_drift_axial_um: float = spec(5.0, doc="mission set: random-walk drift of the optimum per step, axially [um]", ge=0)
-    train_success_fraction: float = spec(0.9, doc="training episodes end at a reading of this share of c_max (the "
-                                         "benchmark's 90 %; the mission asks for schedule.alignment_target)", gt=0, le=1)
+    train_success_fraction: float = spec(0.95, doc="training episodes end at a reading of this share of the true peak rate "
+                                         "(the mission's schedule.alignment_target; the benchmark's is 90 %)", gt=0, le=1)
+    train_limit_share: float = spec(0.15, doc="mission set: share of episodes whose optimum lies within one axial step of a "
+                                    "travel limit (the lateral edge or either axial end), the start knocked from it", ge=0, le=1)
+    train_tilt_max_mrad: float = spec(3.0, doc="mission set (domain randomisation): a static beam-to-fibre tilt drawn uniformly "
+                                      "over a disc of this radius per episode [mrad] (mismatch_strong: 3.4)", ge=0, le=50)
+    train_aberration_max_waves: float = spec(0.08, doc="mission set: spherical aberration drawn in [0, this] and astigmatism "
+                                             "in [-this, this] [waves], from a pool of train_worlds lenses (mismatch_strong: "
+                                             "0.08 / 0.06)", ge=0, le=0.5)
+    train_worlds: int = spec(6, doc="mission set: the pool of aberrated lenses drawn once per run (each costs a few "
+                             "seconds to tabulate); episodes pick one", ge=1, le=64)
+    train_bias_max: float = spec(0.10, doc="mission set: the c_max the state is scaled by is the true one x (1 + b), b uniform "
+                                 "in [-this, this] (the on-board estimate's error; issue 22's +10 %)", ge=0, lt=1)
     eval_every_steps: int = spec(10_000, doc="evaluate the AUC on held-out start points every N steps", ge=1)
     eval_trials: int = spec(60, doc="held-out start points of each evaluation (each set: benchmark and mission)", ge=1)
 

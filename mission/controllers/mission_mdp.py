@@ -18,6 +18,13 @@ nothing absolute enters the state:
 * **History**: the last ``observations`` readings (6 numbers each, oldest first), then two
   summary numbers: the best rate seen ``c_best / c_max`` and the steps since the last
   progress over the fallback budget (clipped to 1).
+* **Travel limits** (``travel_limits``, the default): three more summary numbers, the stage's
+  distances from where it is now to the edge of its lateral travel ``(r_max - r) / xy_step_max``
+  and to the near and far axial ends ``(z - z_min) / z_step_max``, ``(z_max - z) / z_step_max``,
+  each clipped to [0, 1]: 1 reads "more than one full step away", so away from the limits the
+  state stays translation-invariant, and near one the policy can see that its travel ends
+  (issue 22: a policy that could not drove the stage into the end stop). The limits are the
+  stage's own, known on board.
 * **Action**: ``(dx, dy, dz)`` in [-1, 1]^3 scaled by ``xy_step_max_um`` and ``z_step_max_um``,
   Cartesian, so no axis of the stage is special (the paper's ``(dr, dtheta)`` turns about the
   stage axis, which is an absolute position).
@@ -39,24 +46,25 @@ from collections import deque
 
 import numpy as np
 
-from ..source.bench import cartesian, cylindrical
+from ..source.bench import Stage, cartesian, cylindrical
 from .config import SACMissionConfig
 
-__all__ = ["MissionObservation", "apply_mission_action", "mission_reward", "READING_SIZE", "SUMMARY_SIZE",
+__all__ = ["MissionObservation", "apply_mission_action", "mission_reward", "READING_SIZE", "SUMMARY_SIZE", "LIMITS_SIZE",
            "MISSION_MDP_KEYS", "observation_size"]
 
 READING_SIZE = 6
 SUMMARY_SIZE = 2
+LIMITS_SIZE = 3
 #: The settings a sac_mission policy must have been trained with.
 MISSION_MDP_KEYS = ("t_step_s", "xy_step_max_um", "z_step_max_um", "observations", "xy_scale_um", "z_scale_um",
-                    "log_floor", "stall_steps")
+                    "log_floor", "stall_steps", "travel_limits")
 #: Relative positions are clipped to +/- this many scale units (the observation space's bounds).
 POSITION_CLIP = 10.0
 
 
 def observation_size(cfg: SACMissionConfig) -> int:
     """Length of the flattened state."""
-    return READING_SIZE * cfg.observations + SUMMARY_SIZE
+    return READING_SIZE * cfg.observations + SUMMARY_SIZE + (LIMITS_SIZE if cfg.travel_limits else 0)
 
 
 class MissionObservation:
@@ -66,14 +74,20 @@ class MissionObservation:
         cfg: the MDP settings.
         max_rate_hz: ``c_max`` predicted from the crystal temperature [1/s].
         noise_rate_hz: the expected dark + background rate [1/s].
+        stage: the stage's travel limits (:class:`~mission.source.bench.Stage`); needed with
+            ``cfg.travel_limits``.
 
     Attributes:
         best_xyz, best_rate_hz: the best reading so far (Cartesian position [um], rate [1/s]).
         steps_since_progress: steps since the best rate last rose by ``progress_fraction`` c_max.
     """
 
-    def __init__(self, cfg: SACMissionConfig, max_rate_hz: float, noise_rate_hz: float):
+    def __init__(self, cfg: SACMissionConfig, max_rate_hz: float, noise_rate_hz: float, stage: Stage | None = None):
+        if cfg.travel_limits and stage is None:
+            raise ValueError("travel_limits: the observation needs the stage's travel limits")
         self.cfg = cfg
+        self.stage = stage
+        self._here = (0.0, 0.0, 0.0)
         self.max_rate_hz = float(max_rate_hz)
         self.noise_rate_hz = float(noise_rate_hz)
         self._readings: deque[tuple[float, float, float, float]] = deque(maxlen=cfg.observations)
@@ -99,6 +113,7 @@ class MissionObservation:
         self._progress_rate_hz = -math.inf
         self.steps_since_progress = 0
         xyz = self._xyz(position)
+        self._here = (float(position[0]), float(position[1]), float(position[2]))
         self._update_best(xyz, rate_hz)
         for _ in range(self.cfg.observations):
             self._readings.append((*xyz, rate_hz))
@@ -107,6 +122,7 @@ class MissionObservation:
     def push(self, position: tuple[float, float, float], rate_hz: float) -> np.ndarray:
         """Add a reading; return the state."""
         xyz = self._xyz(position)
+        self._here = (float(position[0]), float(position[1]), float(position[2]))
         self.steps_since_progress += 1
         self._update_best(xyz, rate_hz)
         self._readings.append((*xyz, rate_hz))
@@ -133,8 +149,19 @@ class MissionObservation:
                     rate / self.max_rate_hz, self.log_level(rate)]
             out.append(self.log_level(rate) - self.log_level(self.best_rate_hz))
         out += [self.best_rate_hz / self.max_rate_hz, min(self.steps_since_progress / c.stall_steps, 1.0)]
+        if c.travel_limits:
+            out += self.limit_distances()
         s = np.asarray(out, dtype=np.float32)
         return np.clip(s, -POSITION_CLIP, POSITION_CLIP)
+
+    def limit_distances(self) -> list[float]:
+        """The stage's distances to its lateral edge and its two axial ends, in full steps, clipped to [0, 1]."""
+        st, c = self.stage, self.cfg
+        assert st is not None
+        r, _, z = self._here
+        return [min(max((st.r_max_um - r) / c.xy_step_max_um, 0.0), 1.0),
+                min(max((z - st.z_min_um) / c.z_step_max_um, 0.0), 1.0),
+                min(max((st.z_max_um - z) / c.z_step_max_um, 0.0), 1.0)]
 
     @property
     def stalled(self) -> bool:

@@ -132,7 +132,7 @@ class SACMissionController(Controller):
     def run(self, task: AlignTask, rng: np.random.Generator):
         self.fallback, self.fallback_step, self.fallback_reason, self.steps = False, None, None, 0
         cfg = self.cfg
-        obs = MissionObservation(cfg, task.max_rate_hz, task.noise_rate_hz)
+        obs = MissionObservation(cfg, task.max_rate_hz, task.noise_rate_hz, task.stage)
         gate = Measure(cfg.t_step_s, cfg.step_min_counts or None)
         reading = yield gate
         readings = [reading]

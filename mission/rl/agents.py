@@ -21,6 +21,7 @@ the same for both.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Sequence
 from typing import Any, ClassVar
 
@@ -163,10 +164,16 @@ def held_out_sets(scenario: Scenario, trials: int, seed: int) -> dict[str, list[
     return {"benchmark": bench_rows, "mission": mission_rows}
 
 
-def evaluate_mission_policy(scenario: Scenario, controller, rows: list[dict], seed: int) -> dict[str, float]:
-    """AUC, aligned share and fallback share of a controller on trial rows (with their source-rate factors)."""
+def evaluate_mission_policy(scenario: Scenario, controller, rows: list[dict], seed: int,
+                            success_fraction: float | None = None) -> dict[str, float]:
+    """AUC, aligned share and fallback share of a controller on trial rows (with their source-rate factors).
+
+    ``success_fraction``: the share of the peak rate that counts as aligned (default: the benchmark's).
+    """
     model = SourceModel.from_config(scenario.source, scenario.bench)
     cfg = scenario.benchmark
+    if success_fraction is not None:
+        cfg = dataclasses.replace(cfg, success_fraction=success_fraction)
     temp = model.benchmark_temperature_C(cfg)
     times, fallbacks = [], []
     for row in rows:
@@ -184,14 +191,15 @@ def evaluate_mission_policy(scenario: Scenario, controller, rows: list[dict], se
 class SACMissionAgent(Agent):
     """The mission-grade agent: ``mission/FiberAlignMission-v0`` with its curriculum, scored on two held-out sets.
 
-    The whole controller (policy + fallback, deterministic) is scored on the benchmark's start
-    points and on the mission set at difficulty 1; the score is the mean of the two AUCs.
+    The policy alone (``on_stall: stop``, deterministic: no fallback does its work) is scored on
+    the benchmark's start points (to the benchmark's 90 %) and on the mission set at difficulty 1
+    (to ``train_success_fraction``, the mission's 95 %); the score is the mean of the two AUCs.
     """
 
     name = "sac_mission"
     env_id = MISSION_ENV_ID
     mdp_keys = MISSION_MDP_KEYS
-    score_is = "mean of the held-out AUCs (benchmark and mission sets)"
+    score_is = "mean of the policy-alone held-out AUCs (benchmark set to 90 %, mission set to train_success_fraction)"
 
     def observation_size(self) -> int:
         return observation_size(self.cfg)
@@ -206,8 +214,10 @@ class SACMissionAgent(Agent):
         self.sets = held_out_sets(self.scenario, self.cfg.eval_trials, seed)
 
     def evaluate(self, policy: Policy, env: Any) -> tuple[dict[str, float], float]:
-        ctrl = SACMissionController(policy, self.cfg, self.scenario.controllers.ha)
-        res = {k: evaluate_mission_policy(self.scenario, ctrl, rows, self.eval_seed) for k, rows in self.sets.items()}
+        ctrl = SACMissionController(policy, dataclasses.replace(self.cfg, on_stall="stop"), self.scenario.controllers.ha)
+        fractions = {"benchmark": None, "mission": self.cfg.train_success_fraction}
+        res = {k: evaluate_mission_policy(self.scenario, ctrl, rows, self.eval_seed, fractions[k])
+               for k, rows in self.sets.items()}
         row = {"difficulty": round(env.unwrapped.difficulty, 3), **{f"{k}_{m}": v for k, r in res.items() for m, v in r.items()}}
         return row, 0.5 * (res["benchmark"]["auc"] + res["mission"]["auc"])
 

@@ -20,7 +20,16 @@ benchmark's distribution outwards). At difficulty ``d``:
   and ``train_kick_axial_sigma_um`` axially. Otherwise the benchmark's start offsets;
 * the source rate is ``U(1 - d (1 - train_rate_min_fraction), 1)`` x its peak (the crystal
   off its best temperature), and ``c_max`` in the state is that rate's prediction;
-* the optimum drifts by a random walk of ``d x train_drift_*_um`` per step.
+* the optimum drifts by a random walk of ``d x train_drift_*_um`` per step;
+* with probability ``d x train_limit_share`` the optimum lies within one full step of a travel
+  limit (the lateral edge, the near or the far axial end, equally often) and the start is a
+  kick from it, so that the policy meets the end stops it can see in its state;
+* **domain randomisation** over the world the on-board models do not know (issue 22): with
+  probability ``d`` the lens is one of ``train_worlds`` aberrated lenses (spherical in
+  ``[0, train_aberration_max_waves]``, astigmatism in ``[-max, max]``, drawn once per run), the
+  beam meets the fibre at a static tilt uniform over a disc of ``d x train_tilt_max_mrad``,
+  and the ``c_max`` of the state is the true aligned rate x ``(1 + b)``, ``b`` uniform in
+  ``+/- d x train_bias_max`` (the on-board estimate's error).
 
 ## Action space
 ``Box(-1, 1, (3,))``: ``(dx, dy, dz)`` scaled by ``xy_step_max_um`` and ``z_step_max_um``.
@@ -34,15 +43,17 @@ rate so far) and the peak bonus (``peak_bonus`` per e-fold by which the shortfal
 shrinks against the best reading's; 0 by default).
 
 ## Episode end
-*Terminated* when a reading reaches ``train_success_fraction`` of ``c_max`` (0.90, the
-benchmark's rule; the mission's recalibrations go on to ``schedule.alignment_target``, 0.95,
-where the controller's hand-over near the peak finishes what the policy does not: ending
-training episodes at 0.95 was tried, see ``design/sac_mission.md``); *truncated* at
-``benchmark.time_limit_s`` of simulated time, or after ``stall_steps`` steps without progress
-(where the controller would hand over to its fallback).
+*Terminated* when a reading reaches ``train_success_fraction`` (0.95, the mission's
+``schedule.alignment_target``) of the episode's *true* aligned rate: the referee of training
+knows the world, the state does not (with a biased ``c_max`` the target in the state's units
+is ``fraction / (1 + b)``); *truncated* at ``benchmark.time_limit_s`` of simulated time, or
+after ``stall_steps`` steps without progress (where the controller would hand over to its
+fallback).
 
 ## Version history
 * v0: first version (issue 10).
+* v0 (issue 22): travel-limit starts, domain randomisation over tilt, aberration and the
+  estimate's bias, episodes to the mission's 95 % of the true peak.
 """
 
 from __future__ import annotations
@@ -56,10 +67,12 @@ from ..disturbances import DisturbanceConfig
 from ..experiment.trials import draw_start
 from ..orbit.config import orbit_period_estimate_s
 from ..scenario import Scenario
-from ..source.bench import cartesian, cylindrical
+from ..source.bench import Stage, cartesian, cylindrical
+from ..source.coupling import WorldCoupling
+from ..source.model import SourceModel
 from .base import AlignmentEnv
 
-__all__ = ["FiberAlignMissionEnv", "KickModel", "draw_mission_start"]
+__all__ = ["FiberAlignMissionEnv", "KickModel", "draw_mission_start", "draw_limit_start"]
 
 
 class KickModel:
@@ -120,6 +133,24 @@ def draw_mission_start(scenario: Scenario, difficulty: float, z0_um: float, rng:
     return (float(r), float(th), float(z)), (float(ox), float(oy), float(oz)), rate
 
 
+def draw_limit_start(stage: Stage, cfg: SACMissionConfig, z0_um: float, rng: np.random.Generator, kicks: KickModel
+                     ) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+    """A start by a travel limit: the optimum within one full step of the lateral edge, the near or the far
+    axial end (equally likely), the fibre a kick from it; returns the start ``(r, theta, z)`` and the offset."""
+    kind = int(rng.integers(3))
+    u = float(rng.random())
+    if kind == 0:  # the lateral edge
+        ox, oy = cartesian(stage.r_max_um - u * cfg.xy_step_max_um, float(rng.uniform(-np.pi, np.pi)))
+        oz = 0.0
+    else:
+        ox = oy = 0.0
+        z = stage.z_min_um + u * cfg.z_step_max_um if kind == 1 else stage.z_max_um - u * cfg.z_step_max_um
+        oz = z - z0_um
+    kx, ky, kz = (float(v) for v in kicks.draw(rng))
+    r, th = cylindrical(float(ox) + kx, float(oy) + ky)
+    return (float(r), float(th), z0_um + oz + kz), (float(ox), float(oy), float(oz))
+
+
 class FiberAlignMissionEnv(AlignmentEnv):
     """The mission-grade fibre-alignment MDP (see the module docstring)."""
 
@@ -129,18 +160,21 @@ class FiberAlignMissionEnv(AlignmentEnv):
         super().__init__(scenario)
         self.peak_source_rate_hz = self.bench.source_rate_hz
         self.noise_rate_hz = float(self.bench.detector.rate(0.0))
-        self.success_fraction = self.cfg.train_success_fraction  # (the benchmark's 90 % by default)
+        self.success_fraction = self.cfg.train_success_fraction  # (the mission's 95 % by default)
         self.difficulty = float(difficulty)
         self.kicks = KickModel.of(self.scenario)
-        self.obs = MissionObservation(self.cfg, self.bench.max_rate_hz, self.noise_rate_hz)
+        self.model = SourceModel.from_config(self.scenario.source, self.scenario.bench)
+        self._worlds: list[WorldCoupling] | None = None  # drawn at the first reset (from its seed)
+        self.true_max_rate_hz = self.bench.max_rate_hz
+        self.obs = MissionObservation(self.cfg, self.bench.max_rate_hz, self.noise_rate_hz, self.bench.stage)
         n = self.obs.size
         self.observation_space = spaces.Box(-POSITION_CLIP, POSITION_CLIP, shape=(n,), dtype=np.float32)
         self.action_space = spaces.Box(-1.0, 1.0, shape=(3,), dtype=np.float32)
 
     @property
     def target_rate_hz(self) -> float:
-        """``train_success_fraction`` of this episode's predicted ``c_max``."""
-        return self.success_fraction * self.obs.max_rate_hz
+        """``train_success_fraction`` of this episode's true aligned rate (not of the state's biased ``c_max``)."""
+        return self.success_fraction * self.true_max_rate_hz
 
     def _min_counts(self) -> int | None:
         return self.cfg.step_min_counts or None  # as the controller counts
@@ -149,11 +183,32 @@ class FiberAlignMissionEnv(AlignmentEnv):
         """A start point, an optimum and a source rate at the current difficulty (``options["difficulty"]``)."""
         if "difficulty" in options:
             self.difficulty = float(options["difficulty"])
-        start, offset, rate = draw_mission_start(self.scenario, self.difficulty, self.z0_um, self.np_random, self.kicks)
+        rng, d, c = self.np_random, self.difficulty, self.cfg
+        start, offset, rate = draw_mission_start(self.scenario, d, self.z0_um, rng, self.kicks)
+        if rng.random() < d * c.train_limit_share:
+            start, offset = draw_limit_start(self.bench.stage, c, self.z0_um, rng, self.kicks)
         self.bench.source_rate_hz = self.peak_source_rate_hz * rate
         self.bench.optimum_offset_um = offset
+        # The world the state does not know: a lens, a tilt, the estimate's bias.
+        self.bench.world, self.bench.tilt_rad = None, (0.0, 0.0)
+        if d > 0 and rng.random() < d:
+            self.bench.world = self._lenses()[int(rng.integers(len(self._lenses())))]
+            tx, ty = cartesian(d * c.train_tilt_max_mrad * 1e-3 * float(np.sqrt(rng.random())),
+                               float(rng.uniform(-np.pi, np.pi)))
+            self.bench.tilt_rad = (float(tx), float(ty))
+        bias = d * c.train_bias_max * float(rng.uniform(-1.0, 1.0))
         self.bench.position = self.bench.stage.clip(*start)
-        self.obs = MissionObservation(self.cfg, self.bench.max_rate_hz, self.noise_rate_hz)
+        self.true_max_rate_hz = self.bench.max_rate_hz
+        self.obs = MissionObservation(c, self.true_max_rate_hz * (1.0 + bias), self.noise_rate_hz, self.bench.stage)
+
+    def _lenses(self) -> list[WorldCoupling]:
+        """The run's pool of aberrated lenses (drawn once, from the first episode's random stream)."""
+        if self._worlds is None:
+            c, rng = self.cfg, self.np_random
+            m = c.train_aberration_max_waves
+            self._worlds = [WorldCoupling(self.model.coupling, float(rng.uniform(0.0, m)), float(rng.uniform(-m, m)))
+                            for _ in range(c.train_worlds)]
+        return self._worlds
 
     def _first_state(self) -> np.ndarray:
         return self.obs.reset(self.bench.position, self._rate)
