@@ -279,6 +279,11 @@ class OnboardConfig:
     local_peak_confirm_counts: int = spec(100_000, doc="the local-peak rule: counts of the referee's confirmation at the "
                                                        "best point, which becomes the estimate (0.3 % shot noise: ~5 s "
                                                        "at the leo peak)", ge=1)
+    local_peak_neighbour_counts: int = spec(
+        100_000, doc="the local-peak rule: counts at each of the ten neighbours of the best point. A point at 90 % of the "
+                     "peak, off it obliquely (lateral and axial at once), has a best neighbour only ~4.4 % better on "
+                     "leo; 10^5 counts here and at the best point resolve 1.3 % at 3 sigma (10^4 resolved 3.5 % and "
+                     "accepted such points as peaks)", ge=1)
     local_peak_floor: float = spec(0.8, doc="the local-peak rule: a confirmed best below this share of the estimate is "
                                             "not accepted (the fibre is more likely lost than the estimate 20 % wrong)",
                                    gt=0, le=1)

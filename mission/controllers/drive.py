@@ -230,7 +230,7 @@ class Episode:
         (its own "I cannot do better" is the evidence a stall is); returns the time that took [s]."""
         dt = 0.0
         if self.task.local_peak is not None and self._best_at is not None:
-            accepted, dt = self._confirm_best(self.clock_s)
+            accepted, dt = self._confirm_best(self.clock_s, stay=True)
             self.clock_s += dt
             if accepted:
                 self.result.aligned = self.result.local_peak = True
@@ -262,16 +262,20 @@ class Episode:
         self._progress_s = now  # one confirmation per stall
         return self._confirm_best(now)
 
-    def _confirm_best(self, now: float) -> tuple[bool, float]:
+    def _confirm_best(self, now: float, stay: bool = False) -> tuple[bool, float]:
         """The referee at the best point: ``(accepted, time it took)`` (see :meth:`_local_peak`).
 
         A *confirmed local peak*: ``confirm_counts`` at the best point reach ``floor_fraction`` of the
         estimate, and none of its ten neighbours (eight at ``lateral_step_um`` around it, 45 deg apart,
         and ``+/- axial_step_um`` along z; ``neighbour_counts`` each) is better by three standard
-        deviations of the two rates' Poisson difference. A point off the peak by 7 % of the coupling
-        has a neighbour >= 5 % better, in any direction (within 22.5 deg of one); at the peak every
-        neighbour is ~10 % worse (the steps are a quarter of the design coupling's 1/e^2 radius and
-        half its Rayleigh range). A rejected point sends the stage back to where the controller left it.
+        deviations of the two rates' Poisson difference. The steps are a quarter of the design
+        coupling's 1/e^2 radius and half its Rayleigh range: at the peak every neighbour is ~10 %
+        worse; off it, the best neighbour's gain depends on the direction, and is smallest for an
+        oblique offset (lateral and axial at once): on leo's bench, over 400 random directions, at
+        least 7.4 % at 85 % of the peak, 4.4 % at 90 %, 2.1 % at 93 % (``neighbour_counts`` = 10^5
+        resolves 1.3 % at 3 sigma). A rejected point sends the stage back to where the controller
+        left it while it works (``stay=False``), or, once it has given up, to its best point
+        (``stay=True``: a flight engineer does not leave the fibre where a lost search ended).
         """
         rule, task, res = self.task.local_peak, self.task, self.result
         assert rule is not None and self._best_at is not None
@@ -315,7 +319,7 @@ class Episode:
             self._confirmed_rate, self._confirmed_counts = rate, n0
             return True, spent + dt
         self._best_rate = rate  # the confirmed value replaces the (noise-selected) best reading
-        back = self.bench.move_to(*here)
+        back = self.bench.move_to(*(self._best_at if stay else here))
         res.moves += 1
         res.move_s += back
         return False, spent + back

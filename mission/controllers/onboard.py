@@ -78,7 +78,7 @@ class LocalPeakRule:
             return None
         lat, ax = cls.steps_for(lateral_radius_um, rayleigh_um)
         return cls(cfg.local_peak_stall_s, cfg.local_peak_progress, cfg.local_peak_min_counts,
-                   cfg.local_peak_confirm_counts, cfg.local_peak_floor, lat, ax)
+                   cfg.local_peak_confirm_counts, cfg.local_peak_floor, lat, ax, cfg.local_peak_neighbour_counts)
 
     @classmethod
     def for_source(cls, cfg: OnboardConfig, coupling) -> LocalPeakRule | None:

@@ -111,6 +111,36 @@ def test_the_local_peak_rule_refuses_a_point_off_the_peak(theta):
     assert res.aligned and res.local_peak
 
 
+class _GiveUp(Controller):
+    name = "give_up"
+
+    def run(self, task, rng):
+        yield Measure(2.0)
+
+
+def test_the_local_peak_rule_refuses_an_oblique_point_at_ninety_percent_and_leaves_the_fibre_at_the_best():
+    """The hardest case for the neighbour test: off the peak laterally and axially at once (5.5 um and 340 um, the
+    point that leo's mission accepted as a peak with 10^4 counts per neighbour): at 90 % of the peak its best
+    neighbour is only ~4 % better. With the default 10^5 counts it is refused on every seed; with 10^4 it is not."""
+    model, bench = _bench()
+    truth = bench.max_rate_hz
+    start = (5.5, -1.2, bench.z0_um + 340.0)
+    bench.position = start
+    assert 0.88 < bench.efficiency() / bench.peak_efficiency() < 0.92
+    rule = dataclasses.replace(LocalPeakRule.for_source(OnboardConfig(), model.coupling), floor_fraction=0.5)
+    weak = dataclasses.replace(rule, neighbour_counts=10_000)
+
+    def accepted(r, seed):
+        bench.position = start
+        res = run_trial(_GiveUp(), bench, task_for(bench, LEO.benchmark, 1.2 * truth, local_peak=r, controller=_GiveUp()),
+                        np.random.default_rng(seed))
+        assert bench.position == start  # refused or not, the fibre ends at the controller's best point
+        return res.local_peak
+
+    assert not any(accepted(rule, seed) for seed in range(12))
+    assert any(accepted(weak, seed) for seed in range(12))  # the control: 10^4 counts let it through
+
+
 @pytest.mark.parametrize("name", [n for n in CONTROLLER_NAMES])
 def test_only_the_oracle_is_handed_the_truth(name):
     """By construction of the task: the mission's and the benchmark's tasks carry the optimum for the oracle alone,

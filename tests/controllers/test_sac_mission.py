@@ -2,6 +2,7 @@
 
 import dataclasses
 import json
+import re
 import subprocess
 import sys
 
@@ -69,7 +70,9 @@ def _translated(shift):
 
 
 def test_state_is_invariant_to_a_common_shift_of_start_and_optimum():
-    cfg = SACMissionConfig()
+    # Without the travel-limit features (these runs come within a step of the far axial end, where the
+    # features must differ; far from every limit they read 1: test_observation_sees_the_travel_limits_only_near_them).
+    cfg = SACMissionConfig(travel_limits=False)
     ctrl = SACMissionController(_policy(observation_size(cfg), np.random.default_rng(3)), cfg)
     a = _steps(ctrl, _translated((0.0, 0.0, 0.0)), 8)
     b = _steps(ctrl, _translated(SHIFT), 8)
@@ -88,12 +91,31 @@ def test_the_papers_state_is_not_invariant():
 
 
 def test_observation_has_no_absolute_position():
-    cfg = SACMissionConfig()
+    cfg = SACMissionConfig(travel_limits=False)
     obs = MissionObservation(cfg, max_rate_hz=1.0e4, noise_rate_hz=600.0)
     s = obs.reset((100.0, 1.0, 3000.0), 5000.0)
     assert s.shape == (observation_size(cfg),) and np.all(s[[0, 1, 2]] == 0)  # at the best point
     s = obs.push((100.0, 1.0, 3500.0), 2000.0)
     assert s[-6] == pytest.approx(500.0 / cfg.z_scale_um)  # the last reading is 500 um above the best
+
+
+def test_observation_sees_the_travel_limits_only_near_them():
+    """The three limit features: distances to the lateral edge and both axial ends, in full steps, clipped to 1."""
+    cfg = SACMissionConfig()
+    stage = SOURCE.stage
+    obs = MissionObservation(cfg, max_rate_hz=1.0e4, noise_rate_hz=600.0, stage=stage)
+    assert observation_size(cfg) == observation_size(SACMissionConfig(travel_limits=False)) + 3
+    # Far from every limit: all three read 1, whatever the position (the state stays translation-invariant).
+    far_a = obs.reset((10.0, 0.3, 2000.0), 5000.0)[-3:]
+    far_b = obs.reset((120.0, -2.0, 2600.0), 5000.0)[-3:]
+    assert np.all(far_a == 1.0) and np.all(far_b == 1.0)
+    # 100 um below the far end: (z_max - z) / z_step_max; 10 um inside the lateral edge: 10 / xy_step_max.
+    s = obs.push((stage.r_max_um - 10.0, 0.0, stage.z_max_um - 100.0), 3000.0)[-3:]
+    assert s == pytest.approx([10.0 / cfg.xy_step_max_um, 1.0, 100.0 / cfg.z_step_max_um])
+    s = obs.push((0.0, 0.0, stage.z_min_um), 3000.0)[-3:]  # at the near end
+    assert s == pytest.approx([1.0, 0.0, 1.0])
+    with pytest.raises(ValueError, match="travel limits"):
+        MissionObservation(cfg, 1.0e4, 600.0)  # the features need the stage
     # The log feature: 0 at the floor, 1 at c_max over the noise.
     assert obs.log_level(600.0) == pytest.approx(0.0, abs=1e-12) and obs.log_level(1.0e4 + 600.0) == pytest.approx(1.0)
 
@@ -165,15 +187,16 @@ def test_near_the_peak_the_ha_is_not_called():
 
 
 def test_a_step_counts_until_step_min_counts():
-    # Near the peak (~2e4 /s) 10 000 counts take ~0.5 s, not t_step_s = 5 s; far off the gate is t_step_s.
+    # Near the peak (~2e4 /s) 30 000 counts take ~1.6 s, not t_step_s = 5 s; far off the gate is t_step_s.
     cfg = SACMissionConfig()
     ctrl = SACMissionController(_policy(observation_size(cfg)), cfg)
     gen = ctrl.run(make_task(make_bench(SOURCE)), np.random.default_rng(0))
     first = next(gen)
-    assert first == Measure(cfg.t_step_s, cfg.step_min_counts) and cfg.step_min_counts == 10_000
+    assert first == Measure(cfg.t_step_s, cfg.step_min_counts)
     near = make_bench(SOURCE, start=(3.0, 0.0, SOURCE.coupling.optimum_z_um))
     counts, dt = near.measure(np.random.default_rng(0), first.integration_s, first.min_counts)
-    assert counts == 10_000 and dt == pytest.approx(10_000 / near.expected_rate_hz(), rel=0.05) and dt < 1.0
+    n = cfg.step_min_counts
+    assert counts == n and dt == pytest.approx(n / near.expected_rate_hz(), rel=0.05) and dt < cfg.t_step_s
 
 
 def test_stop_on_stall_gives_the_window_back():
@@ -237,5 +260,33 @@ def test_shipped_policy_records_its_training():
 
     meta = json.loads((SHIPPED_POLICIES / "sac_mission_leo.safetensors.json").read_text())
     assert meta["agent"] == "sac_mission" and meta["steps"] <= 500_000  # issue 10: within 500 k steps
-    assert meta["command"].startswith("mission train scenarios/leo.yaml --agent sac_mission")  # issue 22: as written
+    # issue 22: a command that runs as written (benchmarks/policy_reproduce.py runs it), as the trainer was invoked
+    assert re.match(r"(python -m )?mission train scenarios/leo\.yaml --agent sac_mission ", meta["command"])
+    assert meta["mdp"]["travel_limits"] is True and meta["observation_size"] == observation_size(LEO.controllers.sac_mission)
     assert (SHIPPED_POLICIES / "sac_mission_leo.train.csv").is_file()
+
+
+def _limit_case(kind: str):
+    """An optimum within one step of a travel limit and the fibre knocked against that limit: (offset, start)."""
+    st, z0 = SOURCE.stage, SOURCE.coupling.optimum_z_um
+    if kind == "z_max":
+        return (0.0, 0.0, st.z_max_um - 250.0 - z0), (4.0, 0.5, st.z_max_um)
+    if kind == "z_min":
+        return (0.0, 0.0, st.z_min_um + 250.0 - z0), (4.0, 0.5, st.z_min_um)
+    return (st.r_max_um - 15.0, 0.0, 0.0), (st.r_max_um, 0.15, z0 + 300.0)  # the lateral edge
+
+
+@pytest.mark.parametrize("kind", ["z_max", "z_min", "lateral"])
+def test_the_shipped_policy_is_not_trapped_at_a_travel_limit(kind):
+    """The policy alone (``on_stall: stop``, no fallback), started against each end stop with the optimum just inside:
+    it sees where its travel ends and aligns (to the mission's 95 %) from most starts, instead of pushing into the stop."""
+    cfg = dataclasses.replace(LEO.controllers.sac_mission, on_stall="stop")
+    ctrl = SACMissionController.from_config(cfg)
+    offset, start = _limit_case(kind)
+    aligned = 0
+    for seed in range(6):
+        bench = make_bench(SOURCE, offset=offset, start=start)
+        res = run_trial(ctrl, bench, make_task(bench, success_fraction=LEO.schedule.alignment_target, time_limit_s=900.0),
+                        np.random.default_rng(seed))
+        aligned += res.aligned
+    assert aligned >= 4, f"{kind}: aligned from {aligned} of 6 starts"

@@ -9,10 +9,12 @@ gym = pytest.importorskip("gymnasium")
 
 import mission.rl  # noqa: E402,F401
 from mission.experiment.trials import draw_start  # noqa: E402
-from mission.rl.mission_env import draw_mission_start  # noqa: E402
+from mission.rl.mission_env import KickModel, draw_mission_start  # noqa: E402
 from mission.scenario import load_scenario  # noqa: E402
+from mission.source.model import SourceModel  # noqa: E402
 
 LEO = load_scenario("scenarios/leo.yaml")
+LEO_STAGE = SourceModel.from_config(LEO.source, LEO.bench).stage
 
 
 def test_check_env_passes_without_warnings():
@@ -96,7 +98,7 @@ def test_peak_bonus_counts_e_folds_of_the_shortfall_from_c_max():
 
     cfg = dataclasses.replace(LEO.controllers.sac_mission, peak_bonus=0.5)
     base = dataclasses.replace(cfg, peak_bonus=0.0)
-    obs = MissionObservation(cfg, max_rate_hz=2.0e4, noise_rate_hz=600.0)
+    obs = MissionObservation(cfg, max_rate_hz=2.0e4, noise_rate_hz=600.0, stage=LEO_STAGE)
     obs.reset((0.0, 0.0, 1500.0), 1.8e4)  # best so far: 0.90 c_max
     extra = lambda rate, best: mission_reward(cfg, obs, rate, best, best) - mission_reward(base, obs, rate, best, best)  # noqa: E731
     # 0.90 -> 0.95: the shortfall halves, one e-fold's ln 2.
@@ -104,3 +106,39 @@ def test_peak_bonus_counts_e_folds_of_the_shortfall_from_c_max():
     assert extra(1.7e4, 1.8e4) == 0.0  # worse than the best: nothing
     # Above the floor (1 % of c_max) nothing more is paid: a lucky reading over c_max is worth 0.99 c_max.
     assert extra(2.1e4, 1.8e4) == pytest.approx(0.5 * math.log(0.1 / 0.01))
+
+
+def test_limit_starts_put_the_optimum_within_one_step_of_a_travel_limit():
+    from mission.rl.mission_env import draw_limit_start
+
+    cfg, stage = LEO.controllers.sac_mission, LEO_STAGE
+    z0 = 2000.0
+    kinds = set()
+    for seed in range(300):
+        rng = np.random.default_rng(seed)
+        _, (ox, oy, oz) = draw_limit_start(stage, cfg, z0, rng, KickModel.of(LEO))
+        r, z = float(np.hypot(ox, oy)), z0 + oz
+        near = [stage.r_max_um - r <= cfg.xy_step_max_um + 1e-9, z - stage.z_min_um <= cfg.z_step_max_um + 1e-9,
+                stage.z_max_um - z <= cfg.z_step_max_um + 1e-9]
+        assert any(near) and r <= stage.r_max_um and stage.z_min_um <= z <= stage.z_max_um  # reachable, by a limit
+        kinds.add(near.index(True))
+    assert kinds == {0, 1, 2}  # all three limits
+
+
+def test_domain_randomisation_hides_the_world_from_the_state():
+    """At difficulty 1: aberrated lenses and tilts lower the true peak, the state's c_max is biased by at most
+    train_bias_max, and an episode ends at train_success_fraction of the *true* aligned rate."""
+    env = gym.make("mission/FiberAlignMission-v0", scenario=LEO).unwrapped
+    cfg = LEO.controllers.sac_mission
+    ratios, worlds, tilts = [], 0, []
+    for seed in range(40):
+        env.reset(seed=seed, options={"difficulty": 1.0})
+        ratios.append(env.obs.max_rate_hz / env.true_max_rate_hz)
+        worlds += env.bench.world is not None
+        tilts.append(float(np.hypot(*env.bench.tilt_rad)))
+        assert env.target_rate_hz == pytest.approx(cfg.train_success_fraction * env.bench.max_rate_hz)
+    ratios = np.array(ratios)
+    assert np.all(np.abs(ratios - 1.0) <= cfg.train_bias_max + 1e-12) and ratios.std() > 0.02  # a spread, inside the bound
+    assert worlds == 40 and max(tilts) <= cfg.train_tilt_max_mrad * 1e-3 and max(tilts) > 0.5 * cfg.train_tilt_max_mrad * 1e-3
+    env.reset(seed=1, options={"difficulty": 0.0})  # the benchmark's world: ideal lens, no tilt, no bias
+    assert env.bench.world is None and env.obs.max_rate_hz == env.true_max_rate_hz
