@@ -147,8 +147,8 @@ class SACMissionConfig:
                              "(floored at 1 % of c_max): a signal near the peak, where the paper's bonus is silent", ge=0)
     stall_steps: int = spec(20, doc="fallback: steps without progress after which the window is handed on", ge=1, le=10_000)
     progress_fraction: float = spec(0.01, doc="progress = the best rate seen rises by this share of c_max", gt=0, lt=1)
-    peak_fraction: float = spec(0.85, doc="near the peak: the best rate seen has reached this share of c_max (the policy "
-                                "is trained up to the benchmark's 90 %, not to the mission's target)", gt=0, le=1)
+    peak_fraction: float = spec(0.85, doc="near the peak: the best rate seen has reached this share of c_max (the "
+                                "hybrid's hand-over to the model; on_stall: model only)", gt=0, le=1)
     peak_stall_steps: int = spec(3, doc="near the peak, steps without progress after which the model takes over "
                                  "(on_stall: model only; the HA would restart from Z0)", ge=1, le=10_000)
     on_stall: Literal["ha", "model", "stop"] = spec(

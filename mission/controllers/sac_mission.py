@@ -9,8 +9,8 @@ The policy hands the window on when
 * it is lost: ``stall_steps`` steps in which the best rate has not risen by
   ``progress_fraction`` of ``c_max``; or
 * it is stuck near the peak: the best rate is over ``peak_fraction`` of ``c_max`` and
-  ``peak_stall_steps`` steps brought no progress (the policy is trained up to the
-  benchmark's 90 %; the mission asks for 95 %). Only with ``on_stall: model``.
+  ``peak_stall_steps`` steps brought no progress (the hybrid's shortcut: the model finishes
+  what the policy would also finish, more slowly). Only with ``on_stall: model``.
 
 Then, from the best point seen,
 
