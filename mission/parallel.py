@@ -17,7 +17,7 @@ from collections.abc import Callable, Iterator, Sequence
 from typing import Any, TypeVar
 
 __all__ = ["InProcessExecutor", "process_context", "make_executor", "map_unordered", "die_with_parent", "init_worker",
-           "stop_executor", "ignore_interrupts"]
+           "stop_executor", "ignore_interrupts", "fork_map", "fork_cores"]
 
 T = TypeVar("T")
 R = TypeVar("R")
@@ -204,3 +204,100 @@ def map_unordered(fn: Callable[[T], R], items: Sequence[T], workers: int = 1,
     finally:
         if bar is not None:
             bar.close()
+
+
+def _forked_worker_setup() -> None:
+    """A forked worker: die with the command; Ctrl-C is the command's; SIGTERM ends it at once."""
+    import signal
+
+    die_with_parent()
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)  # (not the command's handler, inherited by the fork)
+
+
+def _portable(exc: BaseException) -> BaseException:
+    """``exc`` if it survives pickling (the parent re-raises it as it was), else a RuntimeError with its text."""
+    import pickle
+
+    try:
+        pickle.loads(pickle.dumps(exc))
+        return exc
+    except Exception:  # noqa: BLE001 - an exception whose arguments do not pickle
+        return RuntimeError(f"{type(exc).__name__}: {exc}")
+
+
+def fork_cores() -> int:
+    """The cores this process may run on (its CPU affinity)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover - not Linux
+        return os.cpu_count() or 1
+
+
+def fork_map(fn: Callable[[T, Callable[[Any], None]], R], items: Sequence[T], workers: int,
+             on_message: Callable[[int, Any], object] | None = None) -> Iterator[tuple[int, R]]:
+    """Yield ``(index, fn(item, send))`` as each finishes, from ``workers`` processes forked from this one.
+
+    For work inside one command that should start from this process's state: a forked worker
+    has every module, table and cache this process built (a mission's orbit, the crystal's
+    tables), which a fork server's or spawned worker would build again. Each worker takes the
+    next item as it becomes free; ``send(message)`` in ``fn`` reaches ``on_message(index,
+    message)`` here (a progress bar). ``fn`` and ``items`` are not pickled (the fork inherits
+    them); the results and any exception are. A task's result does not depend on which worker
+    ran it or in which order, so ``workers`` changes no number.
+
+    Fork only from a process whose other threads hold no lock a worker needs (the command's
+    main thread: numpy's BLAS pool re-initialises at fork). Ctrl-C stays with this process: it
+    ends the workers and raises here; a worker dies with it.
+    """
+    import multiprocessing.connection as mpc
+
+    ctx = multiprocessing.get_context("fork")
+    tasks, results = ctx.SimpleQueue(), ctx.SimpleQueue()
+    for i in range(len(items)):
+        tasks.put(i)
+    for _ in range(workers):
+        tasks.put(None)
+
+    def work() -> None:
+        _forked_worker_setup()
+        while (i := tasks.get()) is not None:
+            try:
+                value = fn(items[i], lambda message, i=i: results.put(("message", i, message)))
+            except BaseException as exc:  # noqa: BLE001 - handed to the parent
+                results.put(("error", i, _portable(exc)))
+                return
+            results.put(("done", i, value))
+
+    procs = [ctx.Process(target=work, daemon=True) for _ in range(min(workers, len(items)))]
+    for p in procs:
+        p.start()
+    left, running = len(items), {p.sentinel: p for p in procs}
+    reader = results._reader  # type: ignore[attr-defined]
+    try:
+        while left:
+            ready = mpc.wait([reader, *running])
+            for sentinel in [s for s in ready if s in running]:  # a worker ended (its last messages may follow)
+                del running[sentinel]
+            if reader not in ready:
+                if not running and results.empty():
+                    codes = ", ".join(str(p.exitcode) for p in procs)
+                    raise RuntimeError(f"a worker process ended before its task (exit codes {codes})")
+                continue
+            kind, i, payload = results.get()
+            if kind == "message":
+                if on_message is not None:
+                    on_message(i, payload)
+            elif kind == "error":
+                raise payload
+            else:
+                left -= 1
+                yield i, payload
+    finally:  # done, an error, Ctrl-C or a consumer that stopped: no worker outlives the call
+        for p in procs:
+            if p.is_alive():
+                with contextlib.suppress(Exception):
+                    p.terminate()
+        for p in procs:
+            with contextlib.suppress(Exception):
+                p.join(timeout=2.0)

@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from ..parallel import fork_cores, fork_map
 from .run import MissionResult, orbit_for, run_mission
 
 if TYPE_CHECKING:
@@ -30,7 +31,7 @@ class MissionRun:
 
 def mission_job(scenario: Scenario, controllers: Sequence[str], seed: int, orbits: float, out: Path,
                 argv: Sequence[str] = (), progress: Callable[[float], object] | None = None,
-                on_start: Callable[[str], object] | None = None) -> MissionRun:
+                on_start: Callable[[str], object] | None = None, workers: int | None = None) -> MissionRun:
     """Fly ``orbits`` orbits with each controller, writing the tables after each and the report at the end.
 
     Args:
@@ -41,7 +42,10 @@ def mission_job(scenario: Scenario, controllers: Sequence[str], seed: int, orbit
         out: the run folder.
         argv: the command line, for provenance.
         progress: called with the orbits done since the last call.
-        on_start: called with each controller's name as it starts.
+        on_start: called with each controller's name as it starts (the names flying, when several fly at once).
+        workers: processes flying the controllers at once (default: one per core, at most one per
+            controller; 1: one after the other in this process). Every number is the same whatever
+            the workers: each controller's run depends only on the scenario, the seed and the orbit.
     """
     from ..reporting.mission_page import write_mission_outputs
     from ..reporting.provenance import write_provenance
@@ -52,7 +56,10 @@ def mission_job(scenario: Scenario, controllers: Sequence[str], seed: int, orbit
     write_provenance(out, dump_scenario(scenario), ["mission.run", *argv], seed, controllers=list(controllers),
                      orbits=orbits)
     run = MissionRun([], orbit, out)
-    for name in controllers:
+    workers = min(len(controllers), fork_cores()) if workers is None else max(1, min(workers, len(controllers)))
+    if workers > 1:
+        _fly_forked(run, scenario, list(controllers), seed, orbits, workers, progress, on_start)
+    for name in controllers if workers <= 1 else ():
         if on_start is not None:
             on_start(name)
         t1 = time.perf_counter()
@@ -64,3 +71,41 @@ def mission_job(scenario: Scenario, controllers: Sequence[str], seed: int, orbit
     write_mission_outputs(out, scenario, run.results, orbit, figures_too=True)
     run.total_s = time.perf_counter() - t0
     return run
+
+
+def _fly_forked(run: MissionRun, scenario: Scenario, controllers: list[str], seed: int, orbits: float, workers: int,
+                progress: Callable[[float], object] | None, on_start: Callable[[str], object] | None) -> None:
+    """Fly the controllers in ``workers`` processes forked from this one (:func:`~mission.parallel.fork_map`).
+
+    A short run first builds here what every run builds the same way (the crystal's tables, the
+    coupling's aberration table and optimum, the modules), so that each worker inherits it instead
+    of building it again; the tables are written after each controller, in the scenario's order.
+    """
+    from ..reporting.mission_page import write_mission_outputs
+
+    run_mission(scenario, controllers[0], seed, min(orbits, 0.01), run.orbit)  # warms this process's caches
+    flying: list[str] = []
+
+    def fly(name: str, send: Callable[[object], None]) -> tuple[MissionResult, float]:
+        send(("start", name))
+        t1 = time.perf_counter()
+        result = run_mission(scenario, name, seed, orbits, run.orbit, progress=lambda step: send(("progress", step)))
+        return result, time.perf_counter() - t1
+
+    def message(i: int, msg: object) -> None:
+        kind, value = msg  # type: ignore[misc]
+        if kind == "progress" and progress is not None:
+            progress(value)
+        elif kind == "start" and on_start is not None:
+            flying.append(value)
+            on_start(", ".join(flying))
+
+    done: dict[int, MissionResult] = {}
+    for i, (result, wall) in fork_map(fly, controllers, workers, message):
+        done[i] = result
+        run.wall_s[controllers[i]] = wall
+        if controllers[i] in flying:
+            flying.remove(controllers[i])
+        run.results = [done[k] for k in sorted(done)]
+        write_mission_outputs(run.out, scenario, run.results, run.orbit, figures_too=False)  # keep what is finished
+    run.wall_s = {name: run.wall_s[name] for name in controllers}

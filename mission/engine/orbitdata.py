@@ -7,6 +7,7 @@ the orbit does not depend on the controller.
 from __future__ import annotations
 
 import bisect
+import os
 from dataclasses import dataclass
 
 import numpy as np
@@ -130,8 +131,54 @@ def _check_propagation(radius_m: np.ndarray, t_s: np.ndarray, orbit_cfg) -> None
                             f"{MIN_ALTITUDE_KM:g} km after {when:.2f} days; shorten --orbits or use a higher orbit")
 
 
+#: The modules whose code computes an orbit (their source is part of its cache key, :mod:`mission.cache`).
+_ORBIT_CODE = ("mission.engine.orbitdata", "mission.orbit.track", "mission.orbit.attitude", "mission.orbit.geometry",
+               "mission.orbit.ephemeris", "mission.orbit.elements", "mission.orbit.config", "mission.thermal.earth_loads",
+               "mission.constants")
+_ARRAYS = ("t_s", "sunlit_fraction", "beta_deg", "albedo_view_factor", "earth_view_factor", "sun_body", "nadir_body",
+           "sun_distance_factor")
+
+
 def orbit_data(orbit_cfg, stations, duration_s: float, step_s: float) -> OrbitData:
-    """Propagate the orbit over ``[0, duration_s]`` in day-long chunks and keep the essentials."""
+    """Propagate the orbit over ``[0, duration_s]`` in day-long chunks and keep the essentials.
+
+    The result is kept in the disk cache (:mod:`mission.cache`), keyed by the orbit and station
+    sections, the span, the step, the ephemeris file and the code that computes it: the same
+    scenario's next run reads it back to the bit instead of propagating again.
+    """
+    from ..cache import cached_arrays
+    from ..orbit.ephemeris import ephemeris_path
+
+    eph = ephemeris_path()
+    inputs = repr((orbit_cfg, tuple(stations), float(duration_s), float(step_s), eph, os.path.getsize(eph)))
+    return _from_arrays(cached_arrays("orbit", inputs, _ORBIT_CODE,
+                                      lambda: _to_arrays(_propagate(orbit_cfg, stations, duration_s, step_s))))
+
+
+def _to_arrays(o: OrbitData) -> dict[str, np.ndarray]:
+    """An :class:`OrbitData` as numpy arrays (for the cache; :func:`_from_arrays` is its inverse, to the bit)."""
+    out = {k: getattr(o, k) for k in _ARRAYS if getattr(o, k) is not None}
+    out["passes"] = np.array([tuple(float(v) for v in p) for p in o.passes], dtype=float).reshape(-1, 5)
+    out["eclipses"] = np.array(o.eclipses, dtype=float).reshape(-1, 2)
+    out["event_t_s"] = np.array([e.t_s for e in o.events], dtype=float)
+    out["event_kind"] = np.array([e.kind for e in o.events], dtype=str)
+    out["event_detail"] = np.array([e.detail for e in o.events], dtype=str)
+    out["period_step_s"] = np.array([o.period_s, o.step_s], dtype=float)
+    return out
+
+
+def _from_arrays(a: dict[str, np.ndarray]) -> OrbitData:
+    passes = tuple(Pass(s, e, m, bool(ecl), int(k)) for s, e, m, ecl, k in a["passes"].tolist())
+    events = tuple(OrbitEvent(t, str(k), str(d)) for t, k, d in
+                   zip(a["event_t_s"].tolist(), a["event_kind"].tolist(), a["event_detail"].tolist(), strict=True))
+    eclipses = tuple((s, e) for s, e in a["eclipses"].tolist())
+    period, step = a["period_step_s"].tolist()
+    return OrbitData(a["t_s"], a["sunlit_fraction"], a["beta_deg"], passes, eclipses, events, period, step,
+                     **{k: a.get(k) for k in _ARRAYS[3:]})
+
+
+def _propagate(orbit_cfg, stations, duration_s: float, step_s: float) -> OrbitData:
+    """:func:`orbit_data` without the cache."""
     t, sun, beta, all_passes, ecl, evs, alb, vf = [], [], [], [], [], [], [], []
     sun_body, nadir_body, dist, fixed = [], [], [], []
     attitude = getattr(orbit_cfg, "attitude", "nadir")

@@ -30,6 +30,8 @@ from functools import cached_property
 
 import numpy as np
 
+from ..cache import cached_arrays
+
 __all__ = ["FocusedMode", "Coupling", "WorldCoupling", "AberrationTable", "aberrated_overlap", "aberration_phase",
            "aberration_table", "image_waist", "mode_overlap", "tilt_overlap"]
 
@@ -384,8 +386,16 @@ class AberrationTable:
 @functools.lru_cache(maxsize=8)
 def aberration_table(waist1_um: float, waist2_um: float, wavelength_um: float, spherical_waves: float,
                      astigmatism_waves: float) -> AberrationTable:
-    """:meth:`AberrationTable.build`, once per process and optics (about 1 s)."""
-    return AberrationTable.build(waist1_um, waist2_um, wavelength_um, spherical_waves, astigmatism_waves)
+    """:meth:`AberrationTable.build`, once per process and optics (~0.1 s; kept in the disk cache, :mod:`mission.cache`)."""
+    args = (waist1_um, waist2_um, wavelength_um, spherical_waves, astigmatism_waves)
+
+    def build() -> dict[str, np.ndarray]:
+        t = AberrationTable.build(*args)
+        return {"d": np.array(t.d_um), "xy": np.array(t.xy_um), "values": np.array(t.values)}
+
+    z = cached_arrays("aberration", repr(args), (__name__,), build)
+    (d0, dd, nd), (x0, dx, nx) = z["d"].tolist(), z["xy"].tolist()
+    return AberrationTable((d0, dd, int(nd)), (x0, dx, int(nx)), tuple(z["values"].tolist()))
 
 
 @dataclass(frozen=True)

@@ -47,6 +47,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ..cache import cached_arrays
 from ..constants import SPEED_OF_LIGHT_M_PER_S
 
 # Gayer et al. 2008, Table 1, 5 % MgO:CLN, extraordinary index.
@@ -629,7 +630,10 @@ def _focus_table(crystal: Crystal):
         half = math.ceil(min(_focus_range_x(crystal), crystal._asymptotic_from_x(), _FOCUS_TABLE_MAX_X))
     n = int(round(2 * half / _FOCUS_TABLE_STEP))
     x = np.linspace(-half, half, n + 1)
-    return CubicSpline(x, np.abs(crystal.focused_amplitude(x)) ** 2), half
+    # The quadrature (~0.3 s) is kept in the disk cache, keyed by the crystal, the grid and this module's code.
+    g2 = cached_arrays("focus", repr((crystal, half, _FOCUS_TABLE_STEP)), (__name__,),
+                       lambda: {"g2": np.abs(crystal.focused_amplitude(x)) ** 2})["g2"]
+    return CubicSpline(x, g2), half
 
 
 def _focus_range_x(crystal: Crystal) -> float:
@@ -686,7 +690,10 @@ def _brightness_grid(crystal: Crystal) -> tuple[NDArray, NDArray]:
     """B(T) by direct quadrature on the table grid (the expensive step, done once)."""
     n = int(round((TABLE_RANGE_C[1] - TABLE_RANGE_C[0]) / TABLE_STEP_K))
     t_grid = np.linspace(*TABLE_RANGE_C, n + 1)
-    return t_grid, crystal.brightness_raw(t_grid)
+    # ~0.2 s of quadrature, kept in the disk cache (the crystal and this module's code are its key).
+    b = cached_arrays("brightness", repr((crystal, TABLE_RANGE_C, TABLE_STEP_K)), (__name__,),
+                      lambda: {"b": crystal.brightness_raw(t_grid)})["b"]
+    return t_grid, b
 
 
 @functools.lru_cache(maxsize=32)
