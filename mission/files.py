@@ -143,6 +143,8 @@ def save_figure(path: Path, fig, tight: bool = True) -> Path:
     import matplotlib.pyplot as plt
 
     try:
-        return atomic_write(path, lambda p: fig.savefig(p, dpi=120, bbox_inches="tight" if tight else None, format="png"))
+        # zlib level 1: a third of the default's encoding time for a file ~1.3x as large (figures are flat colours)
+        return atomic_write(path, lambda p: fig.savefig(p, dpi=120, bbox_inches="tight" if tight else None, format="png",
+                                                        pil_kwargs={"compress_level": 1}))
     finally:
         plt.close(fig)

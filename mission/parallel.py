@@ -227,7 +227,11 @@ def _portable(exc: BaseException) -> BaseException:
 
 
 def fork_cores() -> int:
-    """The cores this process may run on (its CPU affinity)."""
+    """How many forked workers a command may use: ``$MISSION_WORKERS`` if set (1: none), else the cores
+    this process may run on (its CPU affinity)."""
+    env = os.environ.get("MISSION_WORKERS", "").strip()
+    if env.isdigit():
+        return max(1, int(env))
     try:
         return len(os.sched_getaffinity(0))
     except AttributeError:  # pragma: no cover - not Linux

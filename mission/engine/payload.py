@@ -63,6 +63,7 @@ class Payload:
         self.t_s = 0.0  # the time of the last step's state (the world's slow drifts)
         self.brightness = float(model.crystal.brightness_rel(oven_C))
         self.held = False  # whether the optimum rests on an end of the stage's travel
+        self._last: tuple | None = None  # the last step's inputs and state (state_now)
 
     def relative_pair_rate(self, brightness: float, efficiency: float) -> float:
         """Pairs delivered into the fibre relative to nominal (the nominal temperature, perfect alignment)."""
@@ -122,4 +123,15 @@ class Payload:
         self.bench.optimum_offset_um, self.brightness, self.bench.source_rate_hz = state[0], state[1], state[2]
         if self.world is not None:
             self.bench.tilt_rad = self._tilt
+        self._last = (bench_C, oven_C, shock_um, self.t_s, self.bench.position, self.held, state)
         return state
+
+    def state_now(self, bench_C: float, oven_C: float, shock_um) -> BenchState:
+        """:meth:`state` at the last step's time: that step's own state when its inputs are these and the fibre
+        has not moved since (a timeline sample taken right after its step: the same numbers, computed once)."""
+        last = self._last
+        if (last is not None and last[2] is shock_um and last[4] is self.bench.position and last[0] == bench_C
+                and last[1] == oven_C and last[3] == self.t_s):
+            self.held = last[5]
+            return last[6]
+        return self.state(bench_C, oven_C, shock_um)

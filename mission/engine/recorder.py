@@ -80,7 +80,7 @@ class Recorder:
     def sample(self, t: float, sunlit: float, in_pass: bool, thermal: ThermalState, heater_W: float, soc: float,
                payload: Payload, shock_um, mode: str) -> None:
         """Append a timeline row for the state at ``t`` (the time it holds at) and schedule the next one."""
-        _, bright, _, eff = payload.state(thermal.bench_C, thermal.oven_C, shock_um)
+        _, bright, _, eff = payload.state_now(thermal.bench_C, thermal.oven_C, shock_um)
         dx, dy, dz = payload.bench.optimum_offset_um
         r, th, z = payload.bench.position
         self.timeline.append({

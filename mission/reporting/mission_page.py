@@ -8,12 +8,14 @@ keeps what it finished) and, at the end, the page: :func:`write_mission_page`, w
 from __future__ import annotations
 
 import weakref
+from collections.abc import Callable
 from datetime import datetime
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, TypeVar
 
 import pandas as pd
 
+from ..parallel import fork_cores, fork_map
 from . import fmt
 from .files import write_csv
 from .groundtrack import plot_ground_track
@@ -37,6 +39,8 @@ if TYPE_CHECKING:
     from ..scenario import Scenario
 
 __all__ = ["write_mission_page", "write_mission_outputs", "mission_frames", "PASS_CAPTION", "recalibration_caption"]
+
+T = TypeVar("T")
 
 #: The most rows a table of the page lists (the CSV files hold them all): the page costs the same for a year.
 TABLE_ROWS = 200
@@ -75,7 +79,10 @@ def write_mission_page(out: Path, scenario: Scenario, results: list[MissionResul
     write_csv(out / "passes.csv", passes.assign(rise_utc=[_iso(start, t) for t in passes.rise_s],
                                                 culmination_utc=[_iso(start, t) for t in passes.culmination_s],
                                                 set_utc=[_iso(start, t) for t in passes.set_s]))
-    figs = _figures(out, scenario, orbit, results, recal, timeline, passes, start)
+    jobs: list[Callable[[], object]] = [*_figures(out, scenario, orbit, results, recal, timeline, passes, start),
+                                         lambda: _write_czml(out, scenario, orbit, duration)]
+    *drawn, czml_written = draw_all(jobs)  # the figures and the CZML at once, on every core
+    figs: list[tuple[Path, str]] = drawn  # type: ignore[assignment]
     in_view = sum(b - a for a, b in merge_intervals(list(zip(passes.rise_s, passes.set_s, strict=True))))
     name, period = scenario.name, orbit.period_s
     page = Page(f"Mission report — {name}", scenario.description.strip())
@@ -95,22 +102,23 @@ def write_mission_page(out: Path, scenario: Scenario, results: list[MissionResul
     _zoom(page, out, scenario, recal, timeline, orbit, controllers, duration)
     for path, caption in figs:
         page.figure(path, caption)
-    _files(page, out, scenario, orbit, duration)
+    _files(page, bool(czml_written), duration)
     page.write(out / "report.html")
     return [p for p, _ in figs]
 
 
 
 def _figures(out: Path, scenario: Scenario, orbit: OrbitData, results: list[MissionResult], recal: pd.DataFrame,
-             timeline: pd.DataFrame, passes: pd.DataFrame, start: datetime) -> list[tuple[Path, str]]:
-    """The page's figures and their captions: the whole run, its busiest orbit, the ground track, the ROC, the key."""
+             timeline: pd.DataFrame, passes: pd.DataFrame, start: datetime) -> list[Callable[[], tuple[Path, str]]]:
+    """The page's figures, each a job that draws it and returns its path and caption (:func:`draw_all` runs them):
+    the whole run, its busiest orbit, the ground track, the ROC, the key."""
     controllers = [r.controller for r in results]
     duration = max((r.duration_s for r in results), default=0.0)
     orbits = max((r.orbits for r in results), default=0.0)
     stations = [s.name for s in scenario.stations]
     name = scenario.name
-    figs: list[tuple[Path, str]] = []
-    figs.append((plot_mission_timeline(timeline, recal, orbit, controllers, stations, out / "timeline.png",
+    jobs: list[Callable[[], tuple[Path, str]]] = []
+    jobs.append(lambda: (plot_mission_timeline(timeline, recal, orbit, controllers, stations, out / "timeline.png",
                                        (0.0, duration), f"{name}: {fmt.plain(orbits)} orbits, every controller", start),
                  f"The whole run ({fmt.duration(duration)}), every controller on the same axes. Top: eclipses, ground "
                  "passes (coloured by station) and each controller's recalibration windows. Below: the delivered pair "
@@ -121,14 +129,14 @@ def _figures(out: Path, scenario: Scenario, orbit: OrbitData, results: list[Miss
     k = busiest_orbit(recal, orbits)
     period = orbit.period_s
     span = (k * period, min((k + 1) * period, duration))
-    figs.append((plot_mission_timeline(timeline, recal, orbit, controllers, stations, out / "timeline_orbit.png",
+    jobs.append(lambda: (plot_mission_timeline(timeline, recal, orbit, controllers, stations, out / "timeline_orbit.png",
                                        span, f"{name}: orbit {k}, every controller", start),
                  f"Zoom on orbit {k} (mission time {fmt.mission_time(span[0])} to {fmt.mission_time(span[1])}, "
                  f"from {fmt.utc(start, span[0])} UTC), the orbit with the most recalibrations: the same panels as "
                  "the whole-run figure."))
-    figs.append(plot_ground_track(scenario, orbit, duration, out / "ground_track.png"))
+    jobs.append(lambda: plot_ground_track(scenario, orbit, duration, out / "ground_track.png"))
     if len(recal):
-        figs.append((plot_mission_roc(recal, out / "roc.png", scenario.benchmark.time_limit_s,
+        jobs.append(lambda: (plot_mission_roc(recal, out / "roc.png", scenario.benchmark.time_limit_s,
                                       title=f"Modified ROC of {name}'s recalibrations"),
                      "The modified ROC of the mission's recalibrations: A(t), the share of recalibrations aligned "
                      "within t minutes of controller working time, each controller on the same axes with its AUC and "
@@ -136,7 +144,7 @@ def _figures(out: Path, scenario: Scenario, orbit: OrbitData, results: list[Miss
                      "only for the move and one verification count: a reference for the others, not a controller "
                      "that could fly."))
     if len(passes) and any(f"secure_bits_{c}" in passes for c in controllers):
-        figs.append((plot_key(scenario, orbit, passes, controllers, out / "key.png"),
+        jobs.append(lambda: (plot_key(scenario, orbit, passes, controllers, out / "key.png"),
                      f"Left: each station's downlink loss (one arm: transmit optics, diffraction and pointing, "
                      f"atmosphere, receiver optics and detector) at every {scenario.link.qkd.sample_s:g} s sample of "
                      f"its passes, against elevation. Right: the finite-size secure key of each pass as one block "
@@ -144,7 +152,30 @@ def _figures(out: Path, scenario: Scenario, orbit: OrbitData, results: list[Miss
                      "key (daylight, too short, or booked on the partner station) sit at 0.5 on the log axis. The "
                      "key is computed after the run from the pass geometry and each controller's pair rate "
                      "(docs/key.md)."))
-    return figs
+    return jobs
+
+
+def draw_all(jobs: list[Callable[[], T]]) -> list[T]:
+    """Run ``jobs`` (figures: each draws and saves one) and return their results in order.
+
+    With several cores they run in processes forked from this one (:func:`~mission.parallel.fork_map`),
+    which inherit the run's frames and matplotlib already imported: a figure is drawn by the same
+    code, the files are the same.
+    """
+    workers = min(len(jobs), fork_cores())
+    if workers <= 1:
+        return [job() for job in jobs]
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot  # noqa: F401 - imported once here, not in each worker
+
+    out: dict[int, T] = {}
+    for i, value in fork_map(lambda job, send: job(), jobs, workers):
+        out[i] = value
+    return [out[i] for i in range(len(jobs))]
+
+
 
 
 def _tables(page: Page, scenario: Scenario, summary: pd.DataFrame, recal: pd.DataFrame, timeline: pd.DataFrame,
@@ -184,16 +215,24 @@ def _zoom(page: Page, out: Path, scenario: Scenario, recal: pd.DataFrame, timeli
                  "is a zoomable view of the pair rate, eclipses and windows (mouse wheel to zoom, drag to pan).</p>")
 
 
-def _files(page: Page, out: Path, scenario: Scenario, orbit: OrbitData, duration: float) -> None:
-    """The files section, and the CZML of the orbit where czml3 is installed."""
+def _write_czml(out: Path, scenario: Scenario, orbit: OrbitData, duration: float) -> bool:
+    """Write ``orbit.czml`` where czml3 is installed; whether it did."""
+    from .czml import czml_available, write_czml
+
+    if not czml_available():
+        return False
+    write_czml(out / "orbit.czml", scenario, orbit, duration)
+    return True
+
+
+def _files(page: Page, czml_written: bool, duration: float) -> None:
+    """The files section (and the CZML of the orbit, where it was written)."""
     page.heading("Files")
     page.paragraph("summary.csv, recalibrations.csv, passes.csv, vibrations.csv and timeline.parquet hold every number "
                    "shown here; scenario.resolved.yaml and provenance.json say how to repeat the run.")
     from .czml import MAX_SPAN_S as CZML_SPAN_S
-    from .czml import czml_available, write_czml
 
-    if czml_available():
-        write_czml(out / "orbit.czml", scenario, orbit, duration)
+    if czml_written:
         shown = "" if duration <= CZML_SPAN_S else f" over the first {fmt.duration(CZML_SPAN_S)} of the run"
         page.paragraph(f"orbit.czml: the orbit, eclipses, stations and passes on the run's UTC clock{shown}, for Cesium "
                        "(drop it on https://sandcastle.cesium.com).")
