@@ -239,7 +239,8 @@ def fork_cores() -> int:
 
 
 def fork_map(fn: Callable[[T, Callable[[Any], None]], R], items: Sequence[T], workers: int,
-             on_message: Callable[[int, Any], object] | None = None) -> Iterator[tuple[int, R]]:
+             on_message: Callable[[int, Any], object] | None = None,
+             meanwhile: Callable[[], object] | None = None) -> Iterator[tuple[int, R]]:
     """Yield ``(index, fn(item, send))`` as each finishes, from ``workers`` processes forked from this one.
 
     For work inside one command that should start from this process's state: a forked worker
@@ -248,7 +249,8 @@ def fork_map(fn: Callable[[T, Callable[[Any], None]], R], items: Sequence[T], wo
     next item as it becomes free; ``send(message)`` in ``fn`` reaches ``on_message(index,
     message)`` here (a progress bar). ``fn`` and ``items`` are not pickled (the fork inherits
     them); the results and any exception are. A task's result does not depend on which worker
-    ran it or in which order, so ``workers`` changes no number.
+    ran it or in which order, so ``workers`` changes no number. ``meanwhile()`` runs here once the
+    workers have started (work this process needs later, e.g. imports).
 
     Fork only from a process whose other threads hold no lock a worker needs (the command's
     main thread: numpy's BLAS pool re-initialises at fork). Ctrl-C stays with this process: it
@@ -276,6 +278,8 @@ def fork_map(fn: Callable[[T, Callable[[Any], None]], R], items: Sequence[T], wo
     procs = [ctx.Process(target=work, daemon=True) for _ in range(min(workers, len(items)))]
     for p in procs:
         p.start()
+    if meanwhile is not None:
+        meanwhile()
     left, running = len(items), {p.sentinel: p for p in procs}
     reader = results._reader  # type: ignore[attr-defined]
     try:

@@ -27,6 +27,8 @@ class MissionRun:
     out: Path
     wall_s: dict[str, float] = field(default_factory=dict)
     total_s: float = 0.0
+    #: the report's orbit-only outputs made while the controllers flew (:func:`~mission.reporting.mission_page.orbit_outputs`)
+    made: dict[str, object] = field(default_factory=dict)
 
 
 def mission_job(scenario: Scenario, controllers: Sequence[str], seed: int, orbits: float, out: Path,
@@ -68,7 +70,7 @@ def mission_job(scenario: Scenario, controllers: Sequence[str], seed: int, orbit
         write_mission_outputs(out, scenario, run.results, orbit, figures_too=False)  # keep what is finished
     if on_start is not None:
         on_start("writing the report")
-    write_mission_outputs(out, scenario, run.results, orbit, figures_too=True)
+    write_mission_outputs(out, scenario, run.results, orbit, figures_too=True, made=run.made)
     run.total_s = time.perf_counter() - t0
     return run
 
@@ -79,17 +81,23 @@ def _fly_forked(run: MissionRun, scenario: Scenario, controllers: list[str], see
 
     A short run first builds here what every run builds the same way (the crystal's tables, the
     coupling's aberration table and optimum, the modules), so that each worker inherits it instead
-    of building it again; the tables are written after each controller, in the scenario's order.
+    of building it again. The report's orbit-only outputs (the ground track, the CZML) are made by
+    the first worker free, and this process imports the report's libraries while it waits. The
+    tables are written after each controller, in the scenario's order.
     """
-    from ..reporting.mission_page import write_mission_outputs
+    from ..reporting.mission_page import orbit_outputs, write_mission_outputs
 
     run_mission(scenario, controllers[0], seed, min(orbits, 0.01), run.orbit)  # warms this process's caches
+    extra = orbit_outputs(run.out, scenario, run.orbit, orbits * run.orbit.period_s)
+    tasks: list[str] = [*controllers, *extra]
     flying: list[str] = []
 
-    def fly(name: str, send: Callable[[object], None]) -> tuple[MissionResult, float]:
-        send(("start", name))
+    def fly(task: str, send: Callable[[object], None]) -> tuple[object, float]:
+        if task in extra:
+            return extra[task](), 0.0
+        send(("start", task))
         t1 = time.perf_counter()
-        result = run_mission(scenario, name, seed, orbits, run.orbit, progress=lambda step: send(("progress", step)))
+        result = run_mission(scenario, task, seed, orbits, run.orbit, progress=lambda step: send(("progress", step)))
         return result, time.perf_counter() - t1
 
     def message(i: int, msg: object) -> None:
@@ -100,12 +108,21 @@ def _fly_forked(run: MissionRun, scenario: Scenario, controllers: list[str], see
             flying.append(value)
             on_start(", ".join(flying))
 
+    def meanwhile() -> None:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot  # noqa: F401 - the report's figures need it; the workers are busy
+
     done: dict[int, MissionResult] = {}
-    for i, (result, wall) in fork_map(fly, controllers, workers, message):
-        done[i] = result
-        run.wall_s[controllers[i]] = wall
-        if controllers[i] in flying:
-            flying.remove(controllers[i])
+    for i, (value, wall) in fork_map(fly, tasks, workers, message, meanwhile):
+        if tasks[i] in extra:
+            run.made[tasks[i]] = value
+            continue
+        done[i] = value  # type: ignore[assignment]
+        run.wall_s[tasks[i]] = wall
+        if tasks[i] in flying:
+            flying.remove(tasks[i])
         run.results = [done[k] for k in sorted(done)]
         write_mission_outputs(run.out, scenario, run.results, run.orbit, figures_too=False)  # keep what is finished
     run.wall_s = {name: run.wall_s[name] for name in controllers}

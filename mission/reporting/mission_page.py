@@ -68,9 +68,23 @@ def _iso(start: datetime | None, t_s: float) -> str:
     return text.replace(" ", "T") + "Z" if text != fmt.MISSING else ""
 
 
+def orbit_outputs(out: Path, scenario: Scenario, orbit: OrbitData, duration: float) -> dict[str, Callable[[], object]]:
+    """The page's outputs that depend on the orbit alone, as jobs: the ground track and the CZML.
+
+    A mission job may run them while the controllers fly and hand their results to
+    :func:`write_mission_outputs` (``made``); the page is the same.
+    """
+    return {"ground_track": lambda: plot_ground_track(scenario, orbit, duration, out / "ground_track.png"),
+            "czml": lambda: _write_czml(out, scenario, orbit, duration)}
+
+
 def write_mission_page(out: Path, scenario: Scenario, results: list[MissionResult], orbit: OrbitData,
-                       summary: pd.DataFrame, recal: pd.DataFrame, timeline: pd.DataFrame) -> list[Path]:
-    """Draw the figures, write ``passes.csv`` and ``report.html``; return the figures."""
+                       summary: pd.DataFrame, recal: pd.DataFrame, timeline: pd.DataFrame,
+                       made: dict[str, object] | None = None) -> list[Path]:
+    """Draw the figures, write ``passes.csv`` and ``report.html``; return the figures.
+
+    ``made``: the results of :func:`orbit_outputs`' jobs already run (those are not run again).
+    """
     controllers = [r.controller for r in results]
     duration = max((r.duration_s for r in results), default=0.0)
     orbits = max((r.orbits for r in results), default=0.0)
@@ -79,8 +93,11 @@ def write_mission_page(out: Path, scenario: Scenario, results: list[MissionResul
     write_csv(out / "passes.csv", passes.assign(rise_utc=[_iso(start, t) for t in passes.rise_s],
                                                 culmination_utc=[_iso(start, t) for t in passes.culmination_s],
                                                 set_utc=[_iso(start, t) for t in passes.set_s]))
-    jobs: list[Callable[[], object]] = [*_figures(out, scenario, orbit, results, recal, timeline, passes, start),
-                                         lambda: _write_czml(out, scenario, orbit, duration)]
+    early = orbit_outputs(out, scenario, orbit, duration)
+    for key, value in (made or {}).items():
+        early[key] = lambda value=value: value  # made while the controllers flew
+    jobs: list[Callable[[], object]] = [*_figures(out, scenario, orbit, results, recal, timeline, passes, start,
+                                                  early["ground_track"]), early["czml"]]
     *drawn, czml_written = draw_all(jobs)  # the figures and the CZML at once, on every core
     figs: list[tuple[Path, str]] = drawn  # type: ignore[assignment]
     in_view = sum(b - a for a, b in merge_intervals(list(zip(passes.rise_s, passes.set_s, strict=True))))
@@ -109,7 +126,8 @@ def write_mission_page(out: Path, scenario: Scenario, results: list[MissionResul
 
 
 def _figures(out: Path, scenario: Scenario, orbit: OrbitData, results: list[MissionResult], recal: pd.DataFrame,
-             timeline: pd.DataFrame, passes: pd.DataFrame, start: datetime) -> list[Callable[[], tuple[Path, str]]]:
+             timeline: pd.DataFrame, passes: pd.DataFrame, start: datetime,
+             ground_track: Callable[[], object]) -> list[Callable[[], tuple[Path, str]]]:
     """The page's figures, each a job that draws it and returns its path and caption (:func:`draw_all` runs them):
     the whole run, its busiest orbit, the ground track, the ROC, the key."""
     controllers = [r.controller for r in results]
@@ -134,7 +152,7 @@ def _figures(out: Path, scenario: Scenario, orbit: OrbitData, results: list[Miss
                  f"Zoom on orbit {k} (mission time {fmt.mission_time(span[0])} to {fmt.mission_time(span[1])}, "
                  f"from {fmt.utc(start, span[0])} UTC), the orbit with the most recalibrations: the same panels as "
                  "the whole-run figure."))
-    jobs.append(lambda: plot_ground_track(scenario, orbit, duration, out / "ground_track.png"))
+    jobs.append(ground_track)  # type: ignore[arg-type]
     if len(recal):
         jobs.append(lambda: (plot_mission_roc(recal, out / "roc.png", scenario.benchmark.time_limit_s,
                                       title=f"Modified ROC of {name}'s recalibrations"),
@@ -276,7 +294,7 @@ def _timeline_frame(result: MissionResult) -> pd.DataFrame:
 
 
 def write_mission_outputs(out: Path, scenario: Scenario, results: list[MissionResult], orbit: OrbitData,
-                          figures_too: bool) -> list[Path]:
+                          figures_too: bool, made: dict[str, object] | None = None) -> list[Path]:
     """Write a mission run's tables (and, at the end, its figures, ``passes.csv`` and ``report.html``) into ``out``.
 
     Called after each controller finishes with ``figures_too=False`` (so an interrupted run keeps
@@ -296,4 +314,4 @@ def write_mission_outputs(out: Path, scenario: Scenario, results: list[MissionRe
         _WRITTEN[Path(out)] = [(weakref.ref(r), len(r.timeline), len(r.recalibrations)) for r in results]
     if not figures_too:
         return []
-    return write_mission_page(out, scenario, results, orbit, summary, recal, timeline)
+    return write_mission_page(out, scenario, results, orbit, summary, recal, timeline, made)

@@ -24,6 +24,11 @@ import numpy as np
 from .config import ThermalConfig
 from .earth_loads import nadir_view_factor
 
+try:  # the compiled routine np.interp calls (the same numbers; ~3 us less per call)
+    from numpy._core.multiarray import interp as _interp
+except ImportError:  # pragma: no cover - another numpy layout
+    _interp = np.interp
+
 __all__ = ["EnvironmentLoads", "structure_load_W", "SUN_TRACKING_VIEW_FACTOR"]
 
 #: View factor of the sun-tracking approximation when the scenario leaves it to the altitude:
@@ -101,6 +106,8 @@ class EnvironmentLoads:
         if total is None:
             total = self.solar_W + self.albedo_W + self.earth_ir_W
             object.__setattr__(self, "_total", total)
+        if isinstance(t_s, float):  # the engine's hot path: numpy's own interpolation, without its checks
+            return float(_interp(t_s, self.t_s, total, None, None))
         out = np.interp(t_s, self.t_s, total)
         return float(out) if np.ndim(out) == 0 else out
 
