@@ -2,6 +2,7 @@
 
     python benchmarks/engine_speed.py [--scenarios leo,iss_like,...] [--controllers oracle,ha,sac,sac_mission,model]
                                       [--sweep-tasks 16,4] [--year] [--skip-sweep] [--baseline DIR]
+    python benchmarks/engine_speed.py --compare DIR [--rounds 3] [--scenarios leo] [--controllers ...]
 
 Prints, in one run (issue 14):
 
@@ -20,6 +21,9 @@ Prints, in one run (issue 14):
 4. With ``--year``: a continuous simulated year of leo (5,560 orbits) per controller, the
    controllers spread over 2 processes (the orbit propagated once, before the pool forks),
    wall time and each process's peak memory.
+
+``--compare DIR`` prints only HEAD / DIR per scenario and controller, from fresh processes of each
+checkout interleaved round by round (issue 22's engine-speed ratio against an older commit).
 
 Timings on a shared machine are noisy: read the ratios measured in the same run.
 """
@@ -103,6 +107,37 @@ def baseline(path, scenarios, controllers, orbits):
     for line in proc.stdout.splitlines():
         name, c, v = line.split()
         print(f"   {name:16s} {c:10s} {float(v):8.3f}")
+
+
+def compare(path, scenarios, controllers, orbits, rounds):
+    """HEAD against another checkout, interleaved: ``rounds`` times, a fresh process of each in turn, CPU s/day.
+
+    Each process runs :data:`_BASELINE_SNIPPET` (its own checkout's engine and scenarios, after a
+    warm-up); the fastest of the rounds counts for each side, and the ratio HEAD / baseline per
+    (scenario, controller) is what to read on a shared machine (both sides saw the same load).
+    """
+    import subprocess
+
+    print(f"\n1c. HEAD / {path}: CPU s/day, fastest of {rounds} interleaved rounds of one fresh process each "
+          f"({orbits:g} orbits)")
+    best: dict[tuple[str, str, str], float] = {}
+    for _ in range(rounds):
+        for label, root in (("HEAD", ROOT), ("baseline", path)):
+            proc = subprocess.run([sys.executable, "-c", _BASELINE_SNIPPET, ",".join(scenarios), ",".join(controllers),
+                                   str(orbits)], cwd=root, env={**os.environ, "PYTHONPATH": str(root)},
+                                  capture_output=True, text=True)
+            if proc.returncode != 0:
+                print(proc.stderr[-2000:])
+                return
+            for line in proc.stdout.splitlines():
+                name, c, v = line.split()
+                key = (label, name, c)
+                best[key] = min(best.get(key, float("inf")), float(v))
+    print(f"   {'scenario':16s} {'controller':12s} {'HEAD':>8s} {'baseline':>9s} {'ratio':>6s}")
+    for name in scenarios:
+        for c in controllers:
+            h, b = best[("HEAD", name, c)], best[("baseline", name, c)]
+            print(f"   {name:16s} {c:12s} {h:8.4f} {b:9.4f} {h / b:6.2f}")
 
 
 def thermal_accuracy(scenarios):
@@ -260,12 +295,19 @@ def main() -> int:
     ap.add_argument("--sweep-controllers", default="ha,oracle")
     ap.add_argument("--skip-sweep", action="store_true")
     ap.add_argument("--baseline", default=None, help="a checkout of an earlier version to time in the same run")
+    ap.add_argument("--compare", default=None, help="a checkout to compare with, interleaved (section 1c only: "
+                                                    "the other sections are skipped)")
+    ap.add_argument("--rounds", type=int, default=3, help="--compare: interleaved rounds (the fastest counts)")
     ap.add_argument("--year", action="store_true", help="also run the continuous year (minutes)")
     ap.add_argument("--year-controllers", default="ha,sac,model,spsa,oracle")
     ap.add_argument("--year-orbits", type=float, default=5560.0)
     a = ap.parse_args()
     t0 = time.perf_counter()
     scenarios = a.scenarios.split(",")
+    if a.compare:
+        compare(Path(a.compare).resolve(), scenarios, a.controllers.split(","), a.orbits, a.rounds)
+        print(f"\n(total {time.perf_counter() - t0:.0f} s; load average {os.getloadavg()[0]:.2f})")
+        return 0
     per_day(scenarios, a.controllers.split(","), a.orbits)
     if a.baseline:
         baseline(Path(a.baseline), scenarios, a.controllers.split(","), a.orbits)

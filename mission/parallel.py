@@ -212,7 +212,9 @@ def _forked_worker_setup() -> None:
 
     die_with_parent()
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)  # (not the command's handler, inherited by the fork)
+    # SIGTERM (the command stopping its workers, or its death): exit now, through the file writers' clean-up
+    # (a figure half-written is removed), not through the command's own handler, inherited by the fork.
+    signal.signal(signal.SIGTERM, lambda signum, frame: sys.exit(128 + signum))
 
 
 def _portable(exc: BaseException) -> BaseException:
@@ -270,6 +272,8 @@ def fork_map(fn: Callable[[T, Callable[[Any], None]], R], items: Sequence[T], wo
         while (i := tasks.get()) is not None:
             try:
                 value = fn(items[i], lambda message, i=i: results.put(("message", i, message)))
+            except SystemExit:  # stopped by the command (SIGTERM): nobody waits for a result
+                raise
             except BaseException as exc:  # noqa: BLE001 - handed to the parent
                 results.put(("error", i, _portable(exc)))
                 return

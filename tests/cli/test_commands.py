@@ -139,7 +139,10 @@ def test_ctrl_c_keeps_what_was_finished(tmp_path):
         pytest.skip("the run finished before the interrupt arrived")
     assert proc.returncode == 130 and "Traceback" not in err
     summary = pd.read_csv(out / "summary.csv")
-    assert list(summary.controller) == ["oracle"]  # the finished controller is kept whole
+    # The controllers that finished are kept whole, in the scenario's order (with two cores both fly at once, so
+    # either may finish first: mission.engine.job flies them in forked workers).
+    kept = list(summary.controller)
+    assert kept and kept == [c for c in ("oracle", "ha") if c in kept] and (summary.orbits == 40).all()
     from mission.files import OUTPUTS_LOG
     from mission.reporting.outdir import LOCK, MARKER
 
