@@ -71,3 +71,65 @@ def test_a_stop_at_once_leaves_the_resource_trackers_clean_up_silent():
     assert proc.returncode == 130
     assert proc.stderr.strip().splitlines() == [
         "interrupted: stopped at once; finished outputs are kept, nothing half-written was left"], proc.stderr
+
+# --- fork_map: the forked workers of one command (mission run's controllers and figures) ---------------------------
+
+def test_fork_map_returns_each_items_result_and_its_messages_whatever_the_workers():
+    from mission.parallel import fork_map
+
+    state = {"offset": 1000}  # set before the fork: the workers inherit it, nothing is pickled on the way in
+
+    def square(x, send):
+        send(x)
+        return x * x + state["offset"] + os.getpid() * 0
+
+    items = list(range(7))
+    for workers in (1, 2, 3):
+        seen = []
+        out = dict(fork_map(square, items, workers, on_message=lambda i, m: seen.append((i, m))))
+        assert out == {x: x * x + 1000 for x in items}
+        assert sorted(seen) == [(x, x) for x in items]
+
+
+def test_fork_map_runs_in_other_processes_and_meanwhile_here():
+    from mission.parallel import fork_map
+
+    here = os.getpid()
+    ran = []
+    pids = dict(fork_map(lambda x, send: os.getpid(), [0, 1, 2], 2, meanwhile=lambda: ran.append(os.getpid())))
+    assert here not in pids.values() and ran == [here]
+
+
+def test_fork_map_raises_a_workers_error_here_as_it_was():
+    import pytest
+
+    from mission.errors import MissionError
+    from mission.parallel import fork_map
+
+    def fail(x, send):
+        if x == 2:
+            raise MissionError("mission.orbits=2: too few")
+        return x
+
+    with pytest.raises(MissionError, match=r"^mission.orbits=2: too few$"):
+        list(fork_map(fail, [0, 1, 2, 3], 2))
+
+
+def test_fork_map_reports_a_worker_that_died():
+    import pytest
+
+    from mission.parallel import fork_map
+
+    with pytest.raises(RuntimeError, match="a worker process ended before its task"):
+        list(fork_map(lambda x, send: os._exit(3), [0, 1], 2))
+
+
+def test_fork_cores_follows_mission_workers(monkeypatch):
+    from mission.parallel import fork_cores
+
+    monkeypatch.setenv("MISSION_WORKERS", "1")
+    assert fork_cores() == 1
+    monkeypatch.setenv("MISSION_WORKERS", "3")
+    assert fork_cores() == 3
+    monkeypatch.delenv("MISSION_WORKERS")
+    assert fork_cores() == len(os.sched_getaffinity(0))
