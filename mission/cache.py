@@ -90,7 +90,7 @@ def cached_arrays(name: str, inputs: str, modules: Sequence[str],
         fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".npz", dir=folder)
         try:
             with os.fdopen(fd, "wb") as f:
-                np.savez(f, **value)
+                np.savez(f, **value)  # type: ignore[arg-type]
             os.replace(tmp, path)
         finally:
             with contextlib.suppress(OSError):

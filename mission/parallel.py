@@ -270,8 +270,11 @@ def fork_map(fn: Callable[[T, Callable[[Any], None]], R], items: Sequence[T], wo
     def work() -> None:
         _forked_worker_setup()
         while (i := tasks.get()) is not None:
+            def send(message: Any, i: int = i) -> None:
+                results.put(("message", i, message))
+
             try:
-                value = fn(items[i], lambda message, i=i: results.put(("message", i, message)))
+                value = fn(items[i], send)
             except SystemExit:  # stopped by the command (SIGTERM): nobody waits for a result
                 raise
             except BaseException as exc:  # noqa: BLE001 - handed to the parent

@@ -6,7 +6,7 @@ import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from ..parallel import fork_cores, fork_map
 from .run import MissionResult, orbit_for, run_mission
@@ -100,8 +100,8 @@ def _fly_forked(run: MissionRun, scenario: Scenario, controllers: list[str], see
         result = run_mission(scenario, task, seed, orbits, run.orbit, progress=lambda step: send(("progress", step)))
         return result, time.perf_counter() - t1
 
-    def message(i: int, msg: object) -> None:
-        kind, value = msg  # type: ignore[misc]
+    def message(i: int, msg: Any) -> None:
+        kind, value = msg
         if kind == "progress" and progress is not None:
             progress(value)
         elif kind == "start" and on_start is not None:

@@ -7,6 +7,7 @@ keeps what it finished) and, at the end, the page: :func:`write_mission_page`, w
 
 from __future__ import annotations
 
+import functools
 import weakref
 from collections.abc import Callable
 from datetime import datetime
@@ -78,6 +79,10 @@ def orbit_outputs(out: Path, scenario: Scenario, orbit: OrbitData, duration: flo
             "czml": lambda: _write_czml(out, scenario, orbit, duration)}
 
 
+def _given(value: object) -> object:
+    return value
+
+
 def write_mission_page(out: Path, scenario: Scenario, results: list[MissionResult], orbit: OrbitData,
                        summary: pd.DataFrame, recal: pd.DataFrame, timeline: pd.DataFrame,
                        made: dict[str, object] | None = None) -> list[Path]:
@@ -95,7 +100,7 @@ def write_mission_page(out: Path, scenario: Scenario, results: list[MissionResul
                                                 set_utc=[_iso(start, t) for t in passes.set_s]))
     early = orbit_outputs(out, scenario, orbit, duration)
     for key, value in (made or {}).items():
-        early[key] = lambda value=value: value  # made while the controllers flew
+        early[key] = functools.partial(_given, value)  # made while the controllers flew
     jobs: list[Callable[[], object]] = [*_figures(out, scenario, orbit, results, recal, timeline, passes, start,
                                                   early["ground_track"]), early["czml"]]
     *drawn, czml_written = draw_all(jobs)  # the figures and the CZML at once, on every core
