@@ -135,7 +135,7 @@ def main(argv: list[str] | None = None, prog: str | None = None) -> int:
 def _single(args, argv: list[str], scenario) -> int:
     """One run per controller of the same mission (the command without sweep options)."""
     import pandas as pd
-    from tqdm.auto import tqdm
+    from tqdm import tqdm  # (tqdm.auto's notebook check costs ~0.1 s; a command runs in a terminal)
 
     from ..engine.job import mission_job
 

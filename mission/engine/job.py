@@ -46,7 +46,7 @@ def mission_job(scenario: Scenario, controllers: Sequence[str], seed: int, orbit
         progress: called with the orbits done since the last call.
         on_start: called with each controller's name as it starts (the names flying, when several fly at once).
         workers: processes flying the controllers at once (default: one per core, at most one per
-            controller; 1: one after the other in this process). Every number is the same whatever
+            controller and one for the report's orbit-only outputs; 1: one after the other in this process). Every number is the same whatever
             the workers: each controller's run depends only on the scenario, the seed and the orbit.
     """
     from ..reporting.mission_page import write_mission_outputs
@@ -58,7 +58,8 @@ def mission_job(scenario: Scenario, controllers: Sequence[str], seed: int, orbit
     write_provenance(out, dump_scenario(scenario), ["mission.run", *argv], seed, controllers=list(controllers),
                      orbits=orbits)
     run = MissionRun([], orbit, out)
-    workers = min(len(controllers), fork_cores()) if workers is None else max(1, min(workers, len(controllers)))
+    # One worker more than the controllers: the report's ground track and CZML are made beside them.
+    workers = min(len(controllers) + 1, fork_cores()) if workers is None else max(1, min(workers, len(controllers) + 1))
     if workers > 1:
         _fly_forked(run, scenario, list(controllers), seed, orbits, workers, progress, on_start)
     for name in controllers if workers <= 1 else ():
@@ -87,7 +88,8 @@ def _fly_forked(run: MissionRun, scenario: Scenario, controllers: list[str], see
     """
     from ..reporting.mission_page import orbit_outputs, write_mission_outputs
 
-    run_mission(scenario, controllers[0], seed, min(orbits, 0.01), run.orbit)  # warms this process's caches
+    if len(controllers) > 1:  # warms this process's caches (one controller: its worker builds them, once)
+        run_mission(scenario, controllers[0], seed, min(orbits, 0.01), run.orbit)
     extra = orbit_outputs(run.out, scenario, run.orbit, orbits * run.orbit.period_s)
     tasks: list[str] = [*controllers, *extra]
     flying: list[str] = []
