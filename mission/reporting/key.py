@@ -327,16 +327,21 @@ def link_loss_samples(scenario: Scenario, orbit: OrbitData, passes: pd.DataFrame
     geo = pass_geometry(scenario, orbit, passes)
     arms = _arms(scenario, geo)
     names = [s.name for s in scenario.stations]
-    parts = []
+    cols = ["station", "elevation_deg", "range_km", "loss_dB", "sun_elevation_deg"]
+    if not len(passes):
+        return pd.DataFrame(columns=cols)
+    # One frame from the passes' samples end to end (a year has ~3 000 passes: a frame each cost ~5 s).
+    station_of, pick = [], []
     for station, (lo, hi) in zip(passes.station, geo.bounds, strict=True):
         k = names.index(station)
-        eta = arms[k].efficiency[lo:hi]
-        ok = eta > 0
-        parts.append(pd.DataFrame({"station": station, "elevation_deg": geo.elevation_deg[k, lo:hi][ok],
-                                   "range_km": geo.range_m[k, lo:hi][ok] / 1e3, "loss_dB": loss_dB(eta[ok]),
-                                   "sun_elevation_deg": geo.sun_elevation_deg[k, lo:hi][ok]}))
-    cols = ["station", "elevation_deg", "range_km", "loss_dB", "sun_elevation_deg"]
-    return pd.concat(parts, ignore_index=True) if parts else pd.DataFrame(columns=cols)
+        idx = np.arange(lo, hi)[arms[k].efficiency[lo:hi] > 0]
+        station_of.append(np.full(len(idx), k))
+        pick.append(idx)
+    rows, at = np.concatenate(station_of), np.concatenate(pick)
+    eta = np.stack([a.efficiency for a in arms])[rows, at]
+    return pd.DataFrame({"station": np.array(names, dtype=object)[rows] if len(rows) else np.array([], dtype=object),
+                         "elevation_deg": geo.elevation_deg[rows, at], "range_km": geo.range_m[rows, at] / 1e3,
+                         "loss_dB": loss_dB(eta), "sun_elevation_deg": geo.sun_elevation_deg[rows, at]})
 
 
 def plot_key(scenario: Scenario, orbit: OrbitData, table: pd.DataFrame, controllers: Sequence[str], out: Path) -> Path:

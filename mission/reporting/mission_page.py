@@ -21,7 +21,7 @@ from . import fmt
 from .files import write_csv
 from .groundtrack import plot_ground_track
 from .html import Page
-from .key import pass_table_with_key, plot_key
+from .key import pass_geometry, pass_table_with_key, plot_key
 from .mission_report import (
     SUMMARY_COLUMNS,
     SUMMARY_NOTES,
@@ -30,7 +30,7 @@ from .mission_report import (
     summary_display,
     write_timeline,
 )
-from .passes import display_passes, merge_intervals, pairs_in_any_pass, start_datetime
+from .passes import display_passes, merge_intervals, pairs_in_any_pass, pass_frame, start_datetime
 from .timeline import busiest_orbit, plot_mission_timeline
 from .zoom import ZOOM_AFTER_S
 
@@ -76,7 +76,26 @@ def orbit_outputs(out: Path, scenario: Scenario, orbit: OrbitData, duration: flo
     :func:`write_mission_outputs` (``made``); the page is the same.
     """
     return {"ground_track": lambda: plot_ground_track(scenario, orbit, duration, out / "ground_track.png"),
-            "czml": lambda: _write_czml(out, scenario, orbit, duration)}
+            "czml": lambda: _write_czml(out, scenario, orbit, duration),
+            "passes": lambda: _pass_inputs(scenario, orbit, duration)}
+
+
+def _pass_inputs(scenario: Scenario, orbit: OrbitData, duration: float) -> tuple[dict, dict]:
+    """The pass frame and the passes' link geometry (SGP4 at every pass sample: ~10 s for a year), as the caches
+    of :func:`~.passes.pass_frame` and :func:`~.key.pass_geometry` hold them."""
+    from . import key, passes
+
+    pass_geometry(scenario, orbit, pass_frame(scenario, orbit, duration))
+    return dict(passes._FRAMES.get(orbit, {})), dict(key._CACHE.get(orbit, {}))
+
+
+def _seed_pass_inputs(orbit: OrbitData, made: tuple[dict, dict]) -> None:
+    """Put what :func:`_pass_inputs` computed (in a worker) into this process's caches."""
+    from . import key, passes
+
+    frames, geometry = made
+    passes._FRAMES.setdefault(orbit, {}).update(frames)
+    key._CACHE.setdefault(orbit, {}).update(geometry)
 
 
 def _given(value: object) -> object:
@@ -94,13 +113,17 @@ def write_mission_page(out: Path, scenario: Scenario, results: list[MissionResul
     duration = max((r.duration_s for r in results), default=0.0)
     orbits = max((r.orbits for r in results), default=0.0)
     start = start_datetime(scenario)
+    if made and "passes" in made:
+        _seed_pass_inputs(orbit, made["passes"])  # type: ignore[arg-type]
     passes = pass_table_with_key(scenario, orbit, timeline, results, duration)
     write_csv(out / "passes.csv", passes.assign(rise_utc=[_iso(start, t) for t in passes.rise_s],
                                                 culmination_utc=[_iso(start, t) for t in passes.culmination_s],
                                                 set_utc=[_iso(start, t) for t in passes.set_s]))
     early = orbit_outputs(out, scenario, orbit, duration)
+    del early["passes"]  # (a table, not a file: used above)
     for key, value in (made or {}).items():
-        early[key] = functools.partial(_given, value)  # made while the controllers flew
+        if key in early:
+            early[key] = functools.partial(_given, value)  # made while the controllers flew
     jobs: list[Callable[[], object]] = [*_figures(out, scenario, orbit, results, recal, timeline, passes, start,
                                                   early["ground_track"]), early["czml"]]
     *drawn, czml_written = draw_all(jobs)  # the figures and the CZML at once, on every core

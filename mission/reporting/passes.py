@@ -15,6 +15,7 @@ timeline sample at each end of a pass, and the report's caption says so.
 
 from __future__ import annotations
 
+import weakref
 from collections.abc import Sequence
 from datetime import datetime
 from typing import TYPE_CHECKING
@@ -45,8 +46,25 @@ def culmination_times_s(passes) -> np.ndarray:
     return np.array([p.culmination_s for p in passes], dtype=float)
 
 
+#: orbit -> {(stations, duration_s): its pass frame} (the culminations cost one SGP4 search per pass: once per orbit)
+_FRAMES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
 def pass_frame(scenario: Scenario, orbit: OrbitData, duration_s: float | None = None) -> pd.DataFrame:
-    """One row per pass (within ``duration_s``): station, rise/culmination/set [s], max elevation, eclipse."""
+    """One row per pass (within ``duration_s``): station, rise/culmination/set [s], max elevation, eclipse.
+
+    Kept per orbit (a copy is returned: callers add columns), so the run's report and its key figure, or a
+    worker that made it while the controllers flew (:func:`mission.reporting.mission_page.orbit_outputs`),
+    search the culminations once.
+    """
+    key = (repr(scenario.stations), duration_s)
+    store = _FRAMES.setdefault(orbit, {})
+    if key not in store:
+        store[key] = _pass_frame(scenario, orbit, duration_s)
+    return store[key].copy()
+
+
+def _pass_frame(scenario: Scenario, orbit: OrbitData, duration_s: float | None) -> pd.DataFrame:
     ps = [p for p in orbit.passes if duration_s is None or p.start_s < duration_s]
     names = [s.name for s in scenario.stations]
     culm = culmination_times_s(ps)

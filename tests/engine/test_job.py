@@ -23,5 +23,5 @@ def test_workers_change_no_output(tmp_path, smoke_path, workers):
         if name == "report.html":
             a, b = a.replace(b"/one/", b"/X/"), b.replace(b"/many/", b"/X/")
         assert a == b, name
-    assert set(many.made) == {"ground_track", "czml"}
+    assert set(many.made) == {"ground_track", "czml", "passes"}
     assert repr([r.summary for r in one.results]) == repr([r.summary for r in many.results])  # (NaN != NaN)
