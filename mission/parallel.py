@@ -230,7 +230,10 @@ def _portable(exc: BaseException) -> BaseException:
 
 def fork_cores() -> int:
     """How many forked workers a command may use: ``$MISSION_WORKERS`` if set (1: none), else the cores
-    this process may run on (its CPU affinity)."""
+    this process may run on (its CPU affinity); 1 where processes are not forked (only Linux forks here:
+    macOS's system libraries are not fork-safe, Windows cannot)."""
+    if not sys.platform.startswith("linux"):
+        return 1
     env = os.environ.get("MISSION_WORKERS", "").strip()
     if env.isdigit():
         return max(1, int(env))
