@@ -133,3 +133,20 @@ def test_fork_cores_follows_mission_workers(monkeypatch):
     assert fork_cores() == 3
     monkeypatch.delenv("MISSION_WORKERS")
     assert fork_cores() == len(os.sched_getaffinity(0))
+
+
+def test_a_forked_worker_holds_none_of_the_commands_folder_locks(tmp_path):
+    # A killed command's folder must read "unfinished" at once, not "running" while a worker lives on: the
+    # worker's copy of the lock's descriptor no longer refers to the lock file (flock belongs to the open file).
+    from mission.parallel import fork_map
+    from mission.reporting import outdir
+
+    held = outdir.claim(tmp_path / "run", "run")
+    try:
+        (fd,) = outdir._HELD
+        here = os.readlink(f"/proc/self/fd/{fd}")
+        there = dict(fork_map(lambda _, send: os.readlink(f"/proc/self/fd/{fd}"), [0], 2))[0]
+        assert here == str(tmp_path / "run" / outdir.LOCK) and there == os.devnull
+    finally:
+        held.release()
+    assert not outdir._HELD

@@ -17,6 +17,7 @@ The claim writes the marker and holds the lock until :meth:`Claim.release` (or p
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import shutil
@@ -70,6 +71,31 @@ class Claim:
         self.release()
 
 
+#: The descriptors of the folder locks this process holds (a forked worker lets go of them: _drop_locks_in_child).
+_HELD: set[int] = set()
+
+
+def _drop_locks_in_child() -> None:
+    """In a process forked from a command (its workers, :func:`mission.parallel.fork_map`): hold none of its folder
+    locks, so that a folder whose command was killed reads as unfinished at once, not while a worker lives on.
+
+    The descriptor is pointed at /dev/null (not closed: the inherited file object may close it later)."""
+    if not _HELD:
+        return
+    null = os.open(os.devnull, os.O_RDONLY)
+    try:
+        for fd in _HELD:
+            with contextlib.suppress(OSError):
+                os.dup2(null, fd)
+    finally:
+        os.close(null)
+    _HELD.clear()
+
+
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_drop_locks_in_child)
+
+
 def _lock(path: Path) -> IO[Any] | None:
     try:
         import fcntl
@@ -82,6 +108,7 @@ def _lock(path: Path) -> IO[Any] | None:
         handle.close()
         raise MissionError(f"{path}: another mission command is writing there right now; wait for it or choose "
                            "another --out") from None
+    _HELD.add(handle.fileno())
     return handle
 
 
@@ -95,6 +122,7 @@ def _unlock(handle: IO[Any], path: Path) -> None:
         (path / LOCK).unlink(missing_ok=True)
     except OSError:
         pass  # a folder gone read-only: the empty lock file stays, harmless
+    _HELD.discard(handle.fileno())
     handle.close()
 
 
