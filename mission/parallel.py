@@ -261,61 +261,74 @@ def fork_map(fn: Callable[[T, Callable[[Any], None]], R], items: Sequence[T], wo
     main thread: numpy's BLAS pool re-initialises at fork). Ctrl-C stays with this process: it
     ends the workers and raises here; a worker dies with it.
     """
-    import multiprocessing.connection as mpc
-
     ctx = multiprocessing.get_context("fork")
     tasks, results = ctx.SimpleQueue(), ctx.SimpleQueue()
     for i in range(len(items)):
         tasks.put(i)
     for _ in range(workers):
         tasks.put(None)
-
-    def work() -> None:
-        _forked_worker_setup()
-        while (i := tasks.get()) is not None:
-            def send(message: Any, i: int = i) -> None:
-                results.put(("message", i, message))
-
-            try:
-                value = fn(items[i], send)
-            except SystemExit:  # stopped by the command (SIGTERM): nobody waits for a result
-                raise
-            except BaseException as exc:  # noqa: BLE001 - handed to the parent
-                results.put(("error", i, _portable(exc)))
-                return
-            results.put(("done", i, value))
-
-    procs = [ctx.Process(target=work, daemon=True) for _ in range(min(workers, len(items)))]
+    procs = [ctx.Process(target=_fork_worker, args=(fn, items, tasks, results), daemon=True)
+             for _ in range(min(workers, len(items)))]
     for p in procs:
         p.start()
     if meanwhile is not None:
         meanwhile()
-    left, running = len(items), {p.sentinel: p for p in procs}
-    reader = results._reader  # type: ignore[attr-defined]
     try:
-        while left:
-            ready = mpc.wait([reader, *running])
-            for sentinel in [s for s in ready if s in running]:  # a worker ended (its last messages may follow)
-                del running[sentinel]
-            if reader not in ready:
-                if not running and results.empty():
-                    codes = ", ".join(str(p.exitcode) for p in procs)
-                    raise RuntimeError(f"a worker process ended before its task (exit codes {codes})")
-                continue
-            kind, i, payload = results.get()
-            if kind == "message":
-                if on_message is not None:
-                    on_message(i, payload)
-            elif kind == "error":
-                raise payload
-            else:
-                left -= 1
-                yield i, payload
+        yield from _collect(procs, results, len(items), on_message)
     finally:  # done, an error, Ctrl-C or a consumer that stopped: no worker outlives the call
-        for p in procs:
-            if p.is_alive():
-                with contextlib.suppress(Exception):
-                    p.terminate()
-        for p in procs:
+        _stop(procs)
+
+
+def _fork_worker(fn: Callable[[Any, Callable[[Any], None]], Any], items: Sequence[Any], tasks: Any, results: Any) -> None:
+    """A :func:`fork_map` worker: take the next index, run its item, hand back the result (or the error)."""
+    _forked_worker_setup()
+    while (i := tasks.get()) is not None:
+        def send(message: Any, i: int = i) -> None:
+            results.put(("message", i, message))
+
+        try:
+            value = fn(items[i], send)
+        except SystemExit:  # stopped by the command (SIGTERM): nobody waits for a result
+            raise
+        except BaseException as exc:  # noqa: BLE001 - handed to the parent
+            results.put(("error", i, _portable(exc)))
+            return
+        results.put(("done", i, value))
+
+
+def _collect(procs: list[Any], results: Any, left: int,
+             on_message: Callable[[int, Any], object] | None) -> Iterator[tuple[int, Any]]:
+    """The workers' results as they arrive; their messages to ``on_message``; a worker's error raised here."""
+    import multiprocessing.connection as mpc
+
+    running = {p.sentinel: p for p in procs}
+    reader = results._reader
+    while left:
+        ready = mpc.wait([reader, *running])
+        for sentinel in [s for s in ready if s in running]:  # a worker ended (its last messages may follow)
+            del running[sentinel]
+        if reader not in ready:
+            if not running and results.empty():
+                codes = ", ".join(str(p.exitcode) for p in procs)
+                raise RuntimeError(f"a worker process ended before its task (exit codes {codes})")
+            continue
+        kind, i, payload = results.get()
+        if kind == "message":
+            if on_message is not None:
+                on_message(i, payload)
+        elif kind == "error":
+            raise payload
+        else:
+            left -= 1
+            yield i, payload
+
+
+def _stop(procs: list[Any]) -> None:
+    """End the workers still running (SIGTERM: each exits through its writers' clean-up) and reap them all."""
+    for p in procs:
+        if p.is_alive():
             with contextlib.suppress(Exception):
-                p.join(timeout=2.0)
+                p.terminate()
+    for p in procs:
+        with contextlib.suppress(Exception):
+            p.join(timeout=2.0)

@@ -88,8 +88,11 @@ def test_an_orbit_read_from_the_cache_is_the_propagated_one(cache_dir, smoke_pat
     orbit_data(sc.orbit, sc.stations, duration, step)  # computes and stores
     cached = orbit_data(sc.orbit, sc.stations, duration, step)  # reads
     assert list(cache_dir.glob("orbit-*.npz"))
-    for name in ("t_s", "sunlit_fraction", "beta_deg", "albedo_view_factor", "earth_view_factor", "sun_body",
-                 "nadir_body", "sun_distance_factor"):
+    import dataclasses
+
+    arrays = [f.name for f in dataclasses.fields(fresh) if isinstance(getattr(fresh, f.name), np.ndarray)]
+    assert "fixed_position_m" in arrays and len(arrays) >= 9  # every array field, present and future
+    for name in arrays:
         assert getattr(cached, name).tobytes() == getattr(fresh, name).tobytes(), name
     # the records keep their Python types (a repr, hence a fingerprint, sees them)
     assert repr(cached.passes) == repr(fresh.passes) and repr(cached.events) == repr(fresh.events)

@@ -7,6 +7,7 @@ the orbit does not depend on the controller.
 from __future__ import annotations
 
 import bisect
+import dataclasses
 import os
 from dataclasses import dataclass
 
@@ -135,8 +136,8 @@ def _check_propagation(radius_m: np.ndarray, t_s: np.ndarray, orbit_cfg) -> None
 _ORBIT_CODE = ("mission.engine.orbitdata", "mission.orbit.track", "mission.orbit.attitude", "mission.orbit.geometry",
                "mission.orbit.ephemeris", "mission.orbit.elements", "mission.orbit.config", "mission.thermal.earth_loads",
                "mission.constants")
-_ARRAYS = ("t_s", "sunlit_fraction", "beta_deg", "albedo_view_factor", "earth_view_factor", "sun_body", "nadir_body",
-           "sun_distance_factor")
+#: The fields that are not arrays (every other field is a numpy array, or None): how the cache stores them.
+_RECORDS = ("passes", "eclipses", "events", "period_s", "step_s")
 
 
 def orbit_data(orbit_cfg, stations, duration_s: float, step_s: float) -> OrbitData:
@@ -157,8 +158,9 @@ def orbit_data(orbit_cfg, stations, duration_s: float, step_s: float) -> OrbitDa
 
 def _to_arrays(o: OrbitData) -> dict[str, np.ndarray]:
     """An :class:`OrbitData` as numpy arrays (for the cache; :func:`_from_arrays` is its inverse, to the bit)."""
-    out = {k: getattr(o, k) for k in _ARRAYS if getattr(o, k) is not None}
-    out["passes"] = np.array([tuple(float(v) for v in p) for p in o.passes], dtype=float).reshape(-1, 5)
+    out = {f.name: getattr(o, f.name) for f in dataclasses.fields(o)
+           if f.name not in _RECORDS and getattr(o, f.name) is not None}
+    out["passes"] = np.array([tuple(float(v) for v in p) for p in o.passes], dtype=float).reshape(-1, len(Pass._fields))
     out["eclipses"] = np.array(o.eclipses, dtype=float).reshape(-1, 2)
     out["event_t_s"] = np.array([e.t_s for e in o.events], dtype=float)
     out["event_kind"] = np.array([e.kind for e in o.events], dtype=str)
@@ -168,13 +170,14 @@ def _to_arrays(o: OrbitData) -> dict[str, np.ndarray]:
 
 
 def _from_arrays(a: dict[str, np.ndarray]) -> OrbitData:
-    passes = tuple(Pass(s, e, m, bool(ecl), int(k)) for s, e, m, ecl, k in a["passes"].tolist())
+    types = [type(v) for v in Pass(0.0, 0.0, 0.0, False)]  # each field's type (bool and int fields back as such)
+    passes = tuple(Pass(*(t(v) for t, v in zip(types, row, strict=True))) for row in a["passes"].tolist())
     events = tuple(OrbitEvent(t, str(k), str(d)) for t, k, d in
                    zip(a["event_t_s"].tolist(), a["event_kind"].tolist(), a["event_detail"].tolist(), strict=True))
     eclipses = tuple((s, e) for s, e in a["eclipses"].tolist())
     period, step = a["period_step_s"].tolist()
-    return OrbitData(a["t_s"], a["sunlit_fraction"], a["beta_deg"], passes, eclipses, events, period, step,
-                     **{k: a.get(k) for k in _ARRAYS[3:]})
+    arrays = {f.name: a.get(f.name) for f in dataclasses.fields(OrbitData) if f.name not in _RECORDS}
+    return OrbitData(passes=passes, eclipses=eclipses, events=events, period_s=period, step_s=step, **arrays)
 
 
 def _propagate(orbit_cfg, stations, duration_s: float, step_s: float) -> OrbitData:
