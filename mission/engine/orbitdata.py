@@ -10,6 +10,7 @@ import bisect
 import dataclasses
 import os
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -171,12 +172,12 @@ def _to_arrays(o: OrbitData) -> dict[str, np.ndarray]:
 
 def _from_arrays(a: dict[str, np.ndarray]) -> OrbitData:
     types = [type(v) for v in Pass(0.0, 0.0, 0.0, False)]  # each field's type (bool and int fields back as such)
-    passes = tuple(Pass(*(t(v) for t, v in zip(types, row, strict=True))) for row in a["passes"].tolist())
+    passes = tuple(Pass._make(t(v) for t, v in zip(types, row, strict=True)) for row in a["passes"].tolist())
     events = tuple(OrbitEvent(t, str(k), str(d)) for t, k, d in
                    zip(a["event_t_s"].tolist(), a["event_kind"].tolist(), a["event_detail"].tolist(), strict=True))
     eclipses = tuple((s, e) for s, e in a["eclipses"].tolist())
     period, step = a["period_step_s"].tolist()
-    arrays = {f.name: a.get(f.name) for f in dataclasses.fields(OrbitData) if f.name not in _RECORDS}
+    arrays: dict[str, Any] = {f.name: a.get(f.name) for f in dataclasses.fields(OrbitData) if f.name not in _RECORDS}
     return OrbitData(passes=passes, eclipses=eclipses, events=events, period_s=period, step_s=step, **arrays)
 
 
