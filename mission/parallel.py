@@ -269,8 +269,14 @@ def fork_map(fn: Callable[[T, Callable[[Any], None]], R], items: Sequence[T], wo
         tasks.put(None)
     procs = [ctx.Process(target=_fork_worker, args=(fn, items, tasks, results), daemon=True)
              for _ in range(min(workers, len(items)))]
-    for p in procs:
-        p.start()
+    import gc
+
+    gc.freeze()  # the workers' collector leaves the inherited objects alone: fewer copied pages, no rescans
+    try:
+        for p in procs:
+            p.start()
+    finally:
+        gc.unfreeze()
     if meanwhile is not None:
         meanwhile()
     try:
