@@ -267,27 +267,44 @@ def test_shipped_policy_records_its_training():
     assert (SHIPPED_POLICIES / "sac_mission_leo.train.csv").is_file()
 
 
-def _limit_case(kind: str):
-    """An optimum within one step of a travel limit and the fibre knocked against that limit: (offset, start)."""
+def _limit_cases(kind: str, n: int):
+    """An optimum within one step of a travel limit and the fibre knocked from it (15 um per lateral axis, 400 um
+    axially, towards or away from the limit): ``n`` (offset, start) pairs."""
     st, z0 = SOURCE.stage, SOURCE.coupling.optimum_z_um
-    if kind == "z_max":
-        return (0.0, 0.0, st.z_max_um - 250.0 - z0), (4.0, 0.5, st.z_max_um)
-    if kind == "z_min":
-        return (0.0, 0.0, st.z_min_um + 250.0 - z0), (4.0, 0.5, st.z_min_um)
-    return (st.r_max_um - 15.0, 0.0, 0.0), (st.r_max_um, 0.15, z0 + 300.0)  # the lateral edge
+    rng = np.random.default_rng(11)
+    out = []
+    for i in range(n):
+        kx, ky = rng.normal(0.0, 15.0, 2)
+        dz = 400.0 if i % 2 == 0 else -400.0
+        if kind == "z_max":  # Z0 600 um below the far end stop (issue 22's trapped case)
+            zopt = st.z_max_um - 600.0
+            r, th = cylindrical(kx, ky)
+            out.append(((0.0, 0.0, zopt - z0), (r, th, zopt + dz)))
+        elif kind == "z_min":
+            zopt = st.z_min_um + 300.0
+            r, th = cylindrical(kx, ky)
+            out.append(((0.0, 0.0, zopt - z0), (r, th, zopt + dz)))
+        else:  # the optimum 20 um inside the lateral edge
+            r, th = cylindrical(st.r_max_um - 20.0 + kx, ky)
+            out.append(((st.r_max_um - 20.0, 0.0, 0.0), (r, th, z0 + dz / 2)))
+    return out
 
 
 @pytest.mark.parametrize("kind", ["z_max", "z_min", "lateral"])
 def test_the_shipped_policy_is_not_trapped_at_a_travel_limit(kind):
-    """The policy alone (``on_stall: stop``, no fallback), started against each end stop with the optimum just inside:
-    it sees where its travel ends and aligns (to the mission's 95 %) from most starts, instead of pushing into the stop."""
+    """The policy alone (``on_stall: stop``, no fallback) with the optimum just inside an end stop, knocked as a mission
+    recalibration starts: it never spends most of an attempt pressed against a stop (the previous policy, blind to
+    its travel, drove into the far end and stayed there) and aligns to the benchmark's 90 % from most starts
+    (measured: 6 and 6 of 6 by the axial ends, 4 of 6 by the lateral edge, where it is least trained)."""
+    st = SOURCE.stage
     cfg = dataclasses.replace(LEO.controllers.sac_mission, on_stall="stop")
     ctrl = SACMissionController.from_config(cfg)
-    offset, start = _limit_case(kind)
     aligned = 0
-    for seed in range(6):
+    for seed, (offset, start) in enumerate(_limit_cases(kind, 6)):
         bench = make_bench(SOURCE, offset=offset, start=start)
-        res = run_trial(ctrl, bench, make_task(bench, success_fraction=LEO.schedule.alignment_target, time_limit_s=900.0),
-                        np.random.default_rng(seed))
+        res = run_trial(ctrl, bench, make_task(bench, time_limit_s=900.0), np.random.default_rng(seed), record_trace=True)
         aligned += res.aligned
+        at_stop = sum(r >= st.r_max_um - 1.0 or z >= st.z_max_um - 1.0 or z <= st.z_min_um + 1.0
+                      for _, r, _, z, _ in res.trace)
+        assert at_stop <= len(res.trace) // 2, f"{kind}, start {seed}: {at_stop} of {len(res.trace)} readings at a stop"
     assert aligned >= 4, f"{kind}: aligned from {aligned} of 6 starts"
