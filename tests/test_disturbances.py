@@ -146,7 +146,7 @@ def test_the_mount_gives_the_same_offset_however_it_is_asked():
     # A knock relaxes as exp(-t/tau) on top of the creep.
     k, calm = Mount(cfg, stream(5, CREEP), 30.0), Mount(cfg, stream(5, CREEP), 30.0)
     k.knock(600.0, np.array([0.0, 0.0, 100.0]))
-    assert (k.offset_at(600.0 + cfg.tau_s) - calm.offset_at(600.0 + cfg.tau_s))[2] == pytest.approx(100 / np.e, rel=1e-9)
+    assert (k.offset_at(600.0 + cfg.tau_s) - calm.offset_at(600.0 + cfg.tau_s))[2] == pytest.approx(100 * np.exp(-1.0), rel=1e-9)
 
 
 def test_the_creep_is_the_first_order_recursion_that_lfilter_runs():

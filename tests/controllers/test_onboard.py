@@ -130,7 +130,9 @@ def test_the_local_peak_rule_refuses_an_oblique_point_at_ninety_percent_and_leav
     start = (5.5, -1.2, bench.z0_um + 340.0)
     bench.position = start
     assert 0.88 < bench.efficiency() / bench.peak_efficiency() < 0.92
-    rule = dataclasses.replace(LocalPeakRule.for_source(OnboardConfig(), model.coupling), floor_fraction=0.5)
+    base = LocalPeakRule.for_source(OnboardConfig(), model.coupling)
+    assert base is not None
+    rule = dataclasses.replace(base, floor_fraction=0.5)
     weak = dataclasses.replace(rule, neighbour_counts=10_000)
 
     def accepted(r, seed):

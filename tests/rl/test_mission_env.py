@@ -130,14 +130,15 @@ def test_domain_randomisation_hides_the_world_from_the_state():
     train_bias_max, and an episode ends at train_success_fraction of the *true* aligned rate."""
     env = gym.make("mission/FiberAlignMission-v0", scenario=LEO).unwrapped
     cfg = LEO.controllers.sac_mission
-    ratios, worlds, tilts = [], 0, []
+    ratio_list: list[float] = []
+    worlds, tilts = 0, []
     for seed in range(40):
         env.reset(seed=seed, options={"difficulty": 1.0})
-        ratios.append(env.obs.max_rate_hz / env.true_max_rate_hz)
+        ratio_list.append(env.obs.max_rate_hz / env.true_max_rate_hz)
         worlds += env.bench.world is not None
         tilts.append(float(np.hypot(*env.bench.tilt_rad)))
         assert env.target_rate_hz == pytest.approx(cfg.train_success_fraction * env.bench.max_rate_hz)
-    ratios = np.array(ratios)
+    ratios = np.array(ratio_list)
     assert np.all(np.abs(ratios - 1.0) <= cfg.train_bias_max + 1e-12) and ratios.std() > 0.02  # a spread, inside the bound
     assert worlds == 40 and max(tilts) <= cfg.train_tilt_max_mrad * 1e-3 and max(tilts) > 0.5 * cfg.train_tilt_max_mrad * 1e-3
     env.reset(seed=1, options={"difficulty": 0.0})  # the benchmark's world: ideal lens, no tilt, no bias
