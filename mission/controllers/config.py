@@ -127,9 +127,9 @@ class SACMissionConfig:
     model_path: str = spec("models/sac_mission_leo.safetensors", doc="trained policy (weights only, + .json) of sac_mission")
     t_step_s: float = spec(5.0, doc="counting time of one MDP step [s]: 5 s holds ~1e5 counts at the peak (0.3 % shot "
                                      "noise; Table S1's 31 s is the paper's, kept by controllers.sac)", gt=0)
+    # 30 000: 0.6 % shot noise, below the ~1 % steps the last few per cent to the mission's 95 % are made of.
     step_min_counts: int = spec(30_000, doc="a step's count ends once it holds this many counts, at most t_step_s (0: "
-                                "always t_step_s): near the peak a ~1.6 s gate at 0.6 % shot noise, below the ~1 % "
-                                "steps the last few per cent to the mission's 95 % are made of", ge=0)
+                                "always t_step_s): near the peak a ~1.6 s gate at 0.6 % shot noise", ge=0)
     xy_step_max_um: float = spec(40.0, doc="largest step along x and along y [um] (Cartesian, so no axis is special)", gt=0)
     z_step_max_um: float = spec(563.0, doc="largest axial step [um] (Table S1: 563)", gt=0)
     observations: int = spec(5, doc="readings in the state (6 numbers each, + 2 summary numbers)", ge=2, le=64)
@@ -279,11 +279,12 @@ class OnboardConfig:
     local_peak_confirm_counts: int = spec(100_000, doc="the local-peak rule: counts of the referee's confirmation at the "
                                                        "best point, which becomes the estimate (0.3 % shot noise: ~5 s "
                                                        "at the leo peak)", ge=1)
+    # A point at 90 % of the peak, off it obliquely (lateral and axial at once), has a best neighbour only ~4.4 %
+    # better on leo (Episode._confirm_best); 10^5 counts here and at the best point resolve 1.3 % at 3 sigma, 10^4
+    # resolved 3.5 % and accepted such points as peaks (tests/controllers/test_onboard.py).
     local_peak_neighbour_counts: int = spec(
-        100_000, doc="the local-peak rule: counts at each of the ten neighbours of the best point. A point at 90 % of the "
-                     "peak, off it obliquely (lateral and axial at once), has a best neighbour only ~4.4 % better on "
-                     "leo; 10^5 counts here and at the best point resolve 1.3 % at 3 sigma (10^4 resolved 3.5 % and "
-                     "accepted such points as peaks)", ge=1)
+        100_000, doc="the local-peak rule: counts at each of the ten neighbours of the best point (10^5: a 1.3 % gain "
+                     "at 3 sigma)", ge=1)
     local_peak_floor: float = spec(0.8, doc="the local-peak rule: a confirmed best below this share of the estimate is "
                                             "not accepted (the fibre is more likely lost than the estimate 20 % wrong)",
                                    gt=0, le=1)
