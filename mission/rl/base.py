@@ -45,6 +45,7 @@ class AlignmentEnv(gym.Env):
 
     Attributes:
         scenario: the scenario; ``cfg`` its agent section (``controllers.<section>``).
+        model: the scenario's source model (the bench's optics, crystal and detector).
         bench: the bench the episodes run on (the benchmark's crystal temperature).
         z0_um: the nominal axial optimum [um].
         time_limit_s: an episode's simulated-time budget [s].
@@ -61,7 +62,7 @@ class AlignmentEnv(gym.Env):
         else:
             self.scenario = scenario if isinstance(scenario, Scenario) else load_scenario(scenario)
         self.cfg: Any = getattr(self.scenario.controllers, self.section)
-        model = SourceModel.from_config(self.scenario.source, self.scenario.bench)
+        self.model = model = SourceModel.from_config(self.scenario.source, self.scenario.bench)
         b = self.scenario.benchmark
         self.bench = model.bench(model.benchmark_temperature_C(b))
         self.z0_um = self.bench.z0_um

@@ -69,7 +69,6 @@ from ..orbit.config import orbit_period_estimate_s
 from ..scenario import Scenario
 from ..source.bench import Stage, cartesian, cylindrical
 from ..source.coupling import WorldCoupling
-from ..source.model import SourceModel
 from .base import AlignmentEnv
 
 __all__ = ["FiberAlignMissionEnv", "KickModel", "draw_mission_start", "draw_limit_start"]
@@ -163,7 +162,6 @@ class FiberAlignMissionEnv(AlignmentEnv):
         self.success_fraction = self.cfg.train_success_fraction  # (the mission's 95 % by default)
         self.difficulty = float(difficulty)
         self.kicks = KickModel.of(self.scenario)
-        self.model = SourceModel.from_config(self.scenario.source, self.scenario.bench)
         self._worlds: list[WorldCoupling] | None = None  # drawn at the first reset (from its seed)
         self.true_max_rate_hz = self.bench.max_rate_hz
         self.obs = MissionObservation(self.cfg, self.bench.max_rate_hz, self.noise_rate_hz, self.bench.stage)
@@ -192,7 +190,8 @@ class FiberAlignMissionEnv(AlignmentEnv):
         # The world the state does not know: a lens, a tilt, the estimate's bias.
         self.bench.world, self.bench.tilt_rad = None, (0.0, 0.0)
         if d > 0 and rng.random() < d:
-            self.bench.world = self._lenses()[int(rng.integers(len(self._lenses())))]
+            lenses = self._lenses()
+            self.bench.world = lenses[int(rng.integers(len(lenses)))]
             tx, ty = cartesian(d * c.train_tilt_max_mrad * 1e-3 * float(np.sqrt(rng.random())),
                                float(rng.uniform(-np.pi, np.pi)))
             self.bench.tilt_rad = (float(tx), float(ty))
