@@ -17,7 +17,6 @@ wall time (issue target: 500 trials of every controller in <= 2 minutes on 2 cor
 """
 
 import argparse
-import dataclasses
 import time
 from pathlib import Path
 
@@ -26,17 +25,12 @@ import numpy as np
 from mission.controllers.drive import task_for
 from mission.controllers.oracle import alignment_bound
 from mission.experiment import auc_table, run_benchmark
+from mission.experiment.trials import fixed_source
 from mission.reporting.benchmark_report import plot_roc
 from mission.scenario import load_scenario
 from mission.source.model import SourceModel
 
 PAPER = {"ha": 0.7042, "sac": 0.9119}
-
-
-def fixed_source(scenario):
-    """The scenario with the paper's fixed source: no displacement of the optimum."""
-    start = dataclasses.replace(scenario.benchmark.start, optimum_lateral_max_um=0.0, optimum_axial_max_um=0.0)
-    return dataclasses.replace(scenario, benchmark=dataclasses.replace(scenario.benchmark, start=start))
 
 
 def case_scenario(scenario, case):

@@ -7,6 +7,7 @@ so results do not depend on the order or the number of workers.
 
 from __future__ import annotations
 
+import dataclasses
 import zlib
 from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING, Any
@@ -25,11 +26,17 @@ from .config import BenchmarkConfig, StartDistribution
 if TYPE_CHECKING:
     from ..scenario import Scenario
 
-__all__ = ["TRIAL_COLUMNS", "draw_start", "draw_trials", "trial_rng", "run_trials_with", "run_benchmark"]
+__all__ = ["TRIAL_COLUMNS", "fixed_source", "draw_start", "draw_trials", "trial_rng", "run_trials_with", "run_benchmark"]
 
 TRIAL_COLUMNS = ["controller", "trial", "start_r_um", "start_theta_rad", "start_z_um", "optimum_dx_um",
                  "optimum_dy_um", "optimum_dz_um", "aligned", "time_to_align_s", "final_efficiency",
                  "measurements", "moves", "measure_s", "move_s", "elapsed_s", "handed_over", "local_peak"]
+
+
+def fixed_source(scenario: Scenario) -> Scenario:
+    """The scenario with the paper's fixed source: the optimum at (0, 0, Z0) in every trial, only the fibre's start varies."""
+    start = dataclasses.replace(scenario.benchmark.start, optimum_lateral_max_um=0.0, optimum_axial_max_um=0.0)
+    return dataclasses.replace(scenario, benchmark=dataclasses.replace(scenario.benchmark, start=start))
 
 
 def _disc(rng: np.random.Generator, radius: float) -> tuple[float, float]:

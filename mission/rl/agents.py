@@ -9,8 +9,9 @@ training driver is written once and asks an :class:`Agent` only for what is its 
 settings                 ``controllers.sac`` (Table S1)         ``controllers.sac_mission``
 environment              ``mission/FiberAlign-v0``              ``mission/FiberAlignMission-v0``
 extra callbacks          none                                   the curriculum (difficulty 0 -> 1)
-held-out evaluation      the benchmark's start points (AUC)     the benchmark's and the mission set's
-score (best policy)      the AUC                                the mean of the two AUCs
+held-out evaluation      the benchmark's starts, drifting and   the benchmark's and the mission set's
+                         the paper's fixed case (AUC)
+score (best policy)      the mean of the two AUCs               the mean of the two AUCs
 policy file's ``mdp``    :data:`~mission.controllers.sac.MDP_KEYS`  :data:`~mission.controllers.mission_mdp.MISSION_MDP_KEYS`
 =======================  =====================================  ===========================================
 
@@ -32,7 +33,7 @@ from ..controllers.drive import run_trial, task_for
 from ..controllers.mission_mdp import MISSION_MDP_KEYS, observation_size
 from ..controllers.sac import MDP_KEYS, Policy, SACController
 from ..controllers.sac_mission import SACMissionController
-from ..experiment.trials import draw_trials, run_trials_with, trial_rng
+from ..experiment.trials import draw_trials, fixed_source, run_trials_with, trial_rng
 from ..metrics import alignment_stats
 from ..scenario import Scenario
 from ..schema import to_plain
@@ -134,7 +135,7 @@ class SACAgent(Agent):
     name = "sac"
     env_id = ENV_ID
     mdp_keys = MDP_KEYS
-    score_is = "held-out AUC (benchmark start points)"
+    score_is = "mean of the held-out AUCs on the benchmark start points, drifting and fixed (the paper's case)"
 
     def _extra_kwargs(self) -> dict[str, Any]:
         return dict(train_freq=self.cfg.train_freq, gradient_steps=self.cfg.gradient_steps)
@@ -143,12 +144,19 @@ class SACAgent(Agent):
         return 4 * self.cfg.observations
 
     def evaluate(self, policy: Policy, env: Any) -> tuple[dict[str, float], float]:
+        """The held-out AUC on the scenario's own starts (the optimum drifting) and on the paper's fixed case.
+
+        The score is the mean of the two: a policy that learned only where the drifting optimum
+        usually is, and lost the paper's own case, is not the best one.
+        """
         res = evaluate_policy(self.scenario, policy, self.cfg, self.cfg.eval_trials, self.eval_seed)
-        return res, float(res["auc"])
+        fixed = evaluate_policy(fixed_source(self.scenario), policy, self.cfg, self.cfg.eval_trials, self.eval_seed)
+        res.update({f"fixed_{k}": v for k, v in fixed.items()})
+        return res, 0.5 * (float(res["auc"]) + float(fixed["auc"]))
 
     def report(self, row: dict[str, Any], best: float) -> str:
-        return (f"step {row['steps']}: eval AUC {row['auc']:.4f} (best {best:.4f}), "
-                f"aligned {row['aligned_fraction']:.2f}")
+        return (f"step {row['steps']}: eval AUC {row['auc']:.4f} drifting, {row['fixed_auc']:.4f} fixed "
+                f"(best score {best:.4f}), aligned {row['aligned_fraction']:.2f}/{row['fixed_aligned_fraction']:.2f}")
 
 
 def held_out_sets(scenario: Scenario, trials: int, seed: int) -> dict[str, list[dict]]:
