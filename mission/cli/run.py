@@ -170,14 +170,8 @@ def _single(args, argv: list[str], scenario) -> int:
     return 0
 
 
-def _sweep(args, argv: list[str], scenario=None) -> int:
-    """A sweep: variants x controllers x seeds (x segments) as independent tasks (mission.sweep)."""
-    import pandas as pd
-
-    from ..sweep import run_sweep
-    from ..sweep.executor import scheduler_address
-    from ..sweep.report import display_comparison
-    from ..sweep.stats import value_columns
+def _sweep_target(args, scenario):
+    """The sweep's scenario, folder and manifest: a new run's, or the resumed run's (``--resume``)."""
     from ..sweep.store import RunStore
 
     manifest = None
@@ -195,6 +189,32 @@ def _sweep(args, argv: list[str], scenario=None) -> int:
             scenario = scenario_from_dict(manifest["scenario"])
     else:
         out = out_dir(args.out, Path("reports") / scenario.folder / stamp())
+    return scenario, out, manifest
+
+
+def _print_sweep(out: Path, info: dict) -> None:
+    """The comparison table and the one-line summary of a finished sweep."""
+    import pandas as pd
+
+    from ..sweep.report import display_comparison
+    from ..sweep.stats import value_columns
+    from ..sweep.store import RunStore
+
+    comp = pd.read_csv(out / "comparison.csv")
+    if len(comp):
+        values = value_columns(RunStore(out).read_manifest())
+        with pd.option_context("display.width", 200, "display.max_columns", 30, "display.max_colwidth", 40):
+            print(display_comparison(comp, values).drop(columns=["segments"]).to_string(index=False))
+    ran = f"{info['ran']} run now" + (f", {info['already_done']} already done" if info["already_done"] else "")
+    print(f"{info['tasks']} tasks ({ran}) in {info['wall_s']:.1f} s; report: {out}/report.html")
+
+
+def _sweep(args, argv: list[str], scenario=None) -> int:
+    """A sweep: variants x controllers x seeds (x segments) as independent tasks (mission.sweep)."""
+    from ..sweep import run_sweep
+    from ..sweep.executor import scheduler_address
+
+    scenario, out, manifest = _sweep_target(args, scenario)
     # Without a scenario file, --resume repeats the manifest's options; given ones must match it.
     recorded = manifest if (manifest is not None and args.scenario is None) else {}
     orbits = args.orbits if args.orbits is not None else recorded.get("orbits", scenario.mission.orbits)
@@ -228,11 +248,5 @@ def _sweep(args, argv: list[str], scenario=None) -> int:
         claim.finish()
     finally:
         claim.release()
-    comp = pd.read_csv(out / "comparison.csv")
-    if len(comp):
-        values = value_columns(RunStore(out).read_manifest())
-        with pd.option_context("display.width", 200, "display.max_columns", 30, "display.max_colwidth", 40):
-            print(display_comparison(comp, values).drop(columns=["segments"]).to_string(index=False))
-    ran = f"{info['ran']} run now" + (f", {info['already_done']} already done" if info["already_done"] else "")
-    print(f"{info['tasks']} tasks ({ran}) in {info['wall_s']:.1f} s; report: {out}/report.html")
+    _print_sweep(out, info)
     return 0

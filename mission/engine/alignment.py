@@ -98,7 +98,7 @@ class Recalibrator:
         """How long a window may run if it started now [s] (0: not now)."""
         sat, s, now = self.sat, self.sched, self.env.now
         sat.sync()
-        if sat.battery.soc < sat.min_soc:
+        if sat.power.battery.soc < sat.power.min_soc:
             return 0.0
         in_pass = sat.in_pass
         if in_pass and not s.align_during_passes:
@@ -149,7 +149,7 @@ class Recalibrator:
             # The window closes early if the charge falls to the floor while it runs.
             while not episode.done and self.env.now - t_open < allowed:
                 sat.sync()
-                if not sat.battery.soc >= sat.min_soc:
+                if not sat.power.battery.soc >= sat.power.min_soc:
                     break
                 # A count that would overrun the window waits for the next one (unless it is this window's
                 # first request: a window always makes progress, even when one count exceeds it).
@@ -192,7 +192,7 @@ def _opening(sat: Satellite, controller: str, orbit: int, trigger: str, episode:
         "controller": controller, "orbit": orbit, "start_s": float(sat.env.now),
         "trigger": trigger, "windows": 0, "energy_Wh": 0.0, "episode": episode,
         "start_efficiency": sat.bench.efficiency(), "start_oven_C": sat.thermal.state.oven_C,
-        "start_soc": sat.battery.soc, "start_offset_um": float(np.hypot(*sat.bench.optimum_offset_um[:2])),
+        "start_soc": sat.power.battery.soc, "start_offset_um": float(np.hypot(*sat.bench.optimum_offset_um[:2])),
         "estimate_hz": estimate_hz, "noise_estimate_hz": noise_estimate_hz,
     }
 

@@ -159,16 +159,6 @@ class Satellite:
         self.sync()  # the steps before now were taken in the old mode
         self._mode = value
 
-    @property
-    def battery(self):
-        """The power system's battery."""
-        return self.power.battery
-
-    @property
-    def min_soc(self) -> float:
-        """The charge the scheduler keeps the battery above."""
-        return self.power.min_soc
-
     def add_alignment_s(self, dt_s: float) -> None:
         """Alignment that starts now and lasts ``dt_s``: charged to the battery at the next steps."""
         self.sync()

@@ -145,15 +145,6 @@ def plot_mission_timeline(timeline: pd.DataFrame, recal: pd.DataFrame, orbit, co
 
     eclipses = _event_rows(ev, orbit, recal, names, stations, colors, bars, title, start)
 
-    def shade(ax):
-        """Eclipses shaded over the whole height, one collection (not one artist per eclipse)."""
-        from matplotlib.collections import PolyCollection
-
-        verts = [[(a, 0.0), (a, 1.0), (a + w, 1.0), (a + w, 0.0)] for a, w in eclipses]
-        if verts:
-            ax.add_collection(PolyCollection(verts, facecolor="#445", alpha=0.10, lw=0,
-                                             transform=ax.get_xaxis_transform()), autolim=False)
-
     def plot(ax, f, y, **kw):
         x, v = envelope(f.time_s.to_numpy(float) / 3600, np.asarray(y, float))
         ax.plot(x, v, **kw)
@@ -185,15 +176,26 @@ def plot_mission_timeline(timeline: pd.DataFrame, recal: pd.DataFrame, orbit, co
     ax = axes[5]
     lines(ax, "state_of_charge", "state of charge", shared_tol=1e-4, lw=1.1)
     ax.set_xlabel("mission time [h]")
+    _finish_panels(fig, axes, eclipses, t0, t1)
+    return save_figure(out, fig, tight=False)
+
+
+def _finish_panels(fig, axes, eclipses: list[tuple[float, float]], t0: float, t1: float) -> None:
+    """Every panel below the events: eclipses shaded, a grid, its legend at the right; the span and the margins."""
+    from matplotlib.collections import PolyCollection
+
+    # Eclipses shaded over the whole height, one collection a panel (not one artist per eclipse).
+    verts = [[(a, 0.0), (a, 1.0), (a + w, 1.0), (a + w, 0.0)] for a, w in eclipses]
     for i, ax in enumerate(axes[1:], start=1):
-        shade(ax)
+        if verts:
+            ax.add_collection(PolyCollection(verts, facecolor="#445", alpha=0.10, lw=0,
+                                             transform=ax.get_xaxis_transform()), autolim=False)
         ax.grid(alpha=0.25)
         if i != 4 and ax.get_legend_handles_labels()[0]:
             ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False)
     axes[-1].set_xlim(t0 / 3600, t1 / 3600)
     # Fixed margins (the legends take the right fifth): laid out without measuring every text, drawn once.
     fig.subplots_adjust(left=0.085, right=0.765, bottom=0.045, top=0.935, hspace=0.12)
-    return save_figure(out, fig, tight=False)
 
 
 def _event_rows(ev, orbit, recal: pd.DataFrame, names: Sequence[str], stations: Sequence[str], colors: dict, bars,

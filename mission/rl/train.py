@@ -73,18 +73,7 @@ def train(scenario: Scenario, agent: str = "sac", steps: int | None = None, seed
     out_ = Path(out or Path("reports") / scenario.name / "train")
     if resume:  # a torn, foreign or crafted checkpoint is refused before the RL stack is even loaded
         verify_checkpoint(out_, ag.hyper())
-    try:
-        import torch
-        from stable_baselines3 import SAC
-        from stable_baselines3.common.callbacks import CallbackList
-    except ImportError:
-        raise MissionError(RL_EXTRA) from None
-    import gymnasium as gym
-
-    from . import register
-    from .callbacks import CheckpointCallback, FingerprintCallback, HeldOutEvalCallback
-
-    register()
+    SAC, gym = _rl_stack()
     cfg = ag.cfg
     argv = list(argv)
     seed_: int = scenario.seed if seed is None else seed
@@ -94,8 +83,6 @@ def train(scenario: Scenario, agent: str = "sac", steps: int | None = None, seed
     _check_tensorboard(tensorboard)
     with write_errors(out_, "the run folder"):
         out_.mkdir(parents=True, exist_ok=True)
-    torch.set_num_threads(1)  # small networks: threads cost more than they give on 2 cores
-
     env = gym.make(ag.env_id, scenario=scenario)
     hyper = ag.hyper()
     model: Any = SAC("MlpPolicy", env, seed=seed_, device="cpu", verbose=0,
@@ -111,14 +98,40 @@ def train(scenario: Scenario, agent: str = "sac", steps: int | None = None, seed
     extra = {"scenario_sha256": hashlib.sha256(scenario_yaml.encode()).hexdigest(), "weights_sha256_at_step": fingerprints,
              **({"resumed": True} if resume else {})}
     make_meta = lambda n: ag.meta(argv, prog, seed_, n, extra)  # noqa: E731
-    evaluation = HeldOutEvalCallback(
-        lambda policy: ag.evaluate(policy, env), make_meta, ag.report, cfg.eval_every_steps, total, rows, best,
-        CheckpointCallback(out_, hyper, seed_, lambda: {"fingerprints": fingerprints}), quiet=not progress)
-    callbacks = CallbackList([FingerprintCallback(fingerprints), *ag.callbacks(env), evaluation])
+    evaluation, callbacks = _callbacks(ag, env, make_meta, total, rows, best, out_, seed_, fingerprints, progress)
     if total > model.num_timesteps:
         model.learn(total_timesteps=total - model.num_timesteps, callback=callbacks, progress_bar=progress,
                     reset_num_timesteps=not resume)
     return _finish(model, evaluation, make_meta, ag, out_, export)
+
+
+def _rl_stack():
+    """stable-baselines3's ``SAC`` and gymnasium, the environments registered (the ``rl`` extra; one line when missing)."""
+    try:
+        import torch
+        from stable_baselines3 import SAC
+    except ImportError:
+        raise MissionError(RL_EXTRA) from None
+    import gymnasium as gym
+
+    from . import register
+
+    register()
+    torch.set_num_threads(1)  # small networks: threads cost more than they give on 2 cores
+    return SAC, gym
+
+
+def _callbacks(ag: Agent, env, make_meta, total: int, rows: list, best, out: Path, seed: int,
+               fingerprints: dict[str, str], progress: bool):
+    """The held-out evaluation (with its checkpoint) and the run's :class:`CallbackList`."""
+    from stable_baselines3.common.callbacks import CallbackList
+
+    from .callbacks import CheckpointCallback, FingerprintCallback, HeldOutEvalCallback
+
+    evaluation = HeldOutEvalCallback(
+        lambda policy: ag.evaluate(policy, env), make_meta, ag.report, ag.cfg.eval_every_steps, total, rows, best,
+        CheckpointCallback(out, ag.hyper(), seed, lambda: {"fingerprints": fingerprints}), quiet=not progress)
+    return evaluation, CallbackList([FingerprintCallback(fingerprints), *ag.callbacks(env), evaluation])
 
 
 def _start(out: Path, scenario_yaml: str, command: list[str], seed: int, agent: str) -> None:

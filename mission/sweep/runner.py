@@ -33,6 +33,7 @@ from ..reporting.provenance import command_line
 from .executor import ClusterError, make_backend, run_tasks
 from .stats import comparison, per_seed, sort_recalibrations, sort_tasks, value_columns
 from .store import RunStore
+from .tasks import Plan
 from .tasks import plan as make_plan
 
 __all__ = ["run_sweep", "finalize", "PLAN_NOTICE_TASKS"]
@@ -59,12 +60,7 @@ def run_sweep(scenario, controllers: list[str], seeds: int, orbits: float, chunk
 
     t0 = time.perf_counter()
     out = Path(out)
-    variants = math.prod(len(a.values) for a in scenario.sweep.grid)
-    planned = variants * seeds * len(controllers) * (math.ceil(orbits / chunk_orbits - 1e-9) if chunk_orbits else 1)
-    if (planned >= PLAN_NOTICE_TASKS or variants >= PLAN_NOTICE_VARIANTS) and not quiet:
-        # planning takes ~0.15 ms a task and ~20 ms a variant (each is validated as a whole scenario): say so first
-        print(f"{scenario.name}: planning {planned} tasks of {variants} variants ...", file=sys.stderr, flush=True)
-    plan = make_plan(scenario, controllers, seeds, orbits, chunk_orbits, base_seed)
+    plan = _plan(scenario, controllers, seeds, orbits, chunk_orbits, base_seed, quiet)
     store = RunStore(out)
     command = ["mission.run"] + list(argv or [])
     ids = {t.id for t in plan.tasks}
@@ -77,8 +73,7 @@ def run_sweep(scenario, controllers: list[str], seeds: int, orbits: float, chunk
             store.check_new()
         done = store.done() & ids if resume else set()
         todo = [t for t in plan.tasks if t.id not in done]
-        stats = {"tasks": len(plan.tasks), "already_done": len(done), "ran": 0, "resubmitted": 0, "tasks_phase_s": 0.0,
-                 "task_wall_s": 0.0, "task_cpu_s": 0.0, "worker_peak_rss_MB": 0.0, "backend": None, "workers": None}
+        stats = _new_stats(len(plan.tasks), len(done))
         # The folder is a sweep (its manifest written) before the workers are reached, so a cluster that
         # cannot be reached, or is lost later, leaves a folder that --resume continues (issue 24).
         if not resume:
@@ -87,14 +82,7 @@ def run_sweep(scenario, controllers: list[str], seeds: int, orbits: float, chunk
             write_provenance(out, dump_scenario(scenario), command, base_seed, controllers=controllers,
                              orbits=orbits, seeds=seeds, chunk_orbits=chunk_orbits, tasks=len(plan.tasks))
         timeouts = {k: v for k, v in (("timeout_s", cluster_timeout_s), ("task_timeout_s", task_timeout_s)) if v is not None}
-        try:
-            with make_backend(workers, scheduler, **timeouts) if todo else contextlib.nullcontext() as backend:
-                if backend is not None:
-                    _run(backend, todo, plan, store, stats, out, quiet, retries)
-        except ClusterError as exc:
-            stored = len(store.done() & ids)
-            raise MissionError(f"{exc}; {stored}/{len(ids)} tasks stored: continue with --resume {out} (any cluster, or "
-                               "--scheduler local)") from None
+        _execute(todo, plan, store, stats, out, quiet, retries, (lambda: make_backend(workers, scheduler, **timeouts)) if todo else None)
         t2 = time.perf_counter()
         stats["parent_peak_rss_before_tables_MB"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
         files = finalize(out, plan, store)
@@ -103,6 +91,37 @@ def run_sweep(scenario, controllers: list[str], seeds: int, orbits: float, chunk
     stats["parent_peak_rss_MB"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     write_text(out / "run_stats.json", json.dumps(stats, indent=1) + "\n")
     return {"out": out, "files": files, **stats}
+
+
+def _plan(scenario, controllers: list[str], seeds: int, orbits: float, chunk_orbits: float | None, base_seed: int,
+          quiet: bool) -> Plan:
+    """The sweep's tasks; a line first when planning them takes a while."""
+    variants = math.prod(len(a.values) for a in scenario.sweep.grid)
+    planned = variants * seeds * len(controllers) * (math.ceil(orbits / chunk_orbits - 1e-9) if chunk_orbits else 1)
+    if (planned >= PLAN_NOTICE_TASKS or variants >= PLAN_NOTICE_VARIANTS) and not quiet:
+        # planning takes ~0.15 ms a task and ~20 ms a variant (each is validated as a whole scenario): say so first
+        print(f"{scenario.name}: planning {planned} tasks of {variants} variants ...", file=sys.stderr, flush=True)
+    return make_plan(scenario, controllers, seeds, orbits, chunk_orbits, base_seed)
+
+
+def _new_stats(tasks: int, already_done: int) -> dict:
+    """The run's counters and timings (``run_stats.json``), before anything ran."""
+    return {"tasks": tasks, "already_done": already_done, "ran": 0, "resubmitted": 0, "tasks_phase_s": 0.0,
+            "task_wall_s": 0.0, "task_cpu_s": 0.0, "worker_peak_rss_MB": 0.0, "backend": None, "workers": None}
+
+
+def _execute(todo, plan, store: RunStore, stats: dict, out: Path, quiet: bool, retries: int, open_backend) -> None:
+    """Run ``todo`` on the backend ``open_backend()`` opens (None: nothing to run); a lost cluster is one line that
+    says how to go on."""
+    ids = {t.id for t in plan.tasks}
+    try:
+        with open_backend() if open_backend is not None else contextlib.nullcontext() as backend:
+            if backend is not None:
+                _run(backend, todo, plan, store, stats, out, quiet, retries)
+    except ClusterError as exc:
+        stored = len(store.done() & ids)
+        raise MissionError(f"{exc}; {stored}/{len(ids)} tasks stored: continue with --resume {out} (any cluster, or "
+                           "--scheduler local)") from None
 
 
 def _run(backend, todo, plan, store: RunStore, stats: dict, out: Path, quiet: bool, retries: int) -> None:

@@ -35,7 +35,7 @@ def fly(scenario):
 @pytest.mark.parametrize("scenario", [SMOKE, STARVED], ids=["nominal", "starved"])
 def test_electrical_energy_delivered_is_heat_deposited(scenario):
     sat = fly(scenario)
-    led = sat.battery.ledger
+    led = sat.power.battery.ledger
     # What the bus received (power.py's ledger): served loads plus the battery's losses.
     delivered_J = (led.served_Wh + led.charge_loss_Wh + led.discharge_loss_Wh) * 3600.0
     heat = sat.thermal.dissipated_J  # what the thermal integrator was given, per node

@@ -155,7 +155,7 @@ def test_a_timeline_row_carries_the_state_at_its_own_time():
     assert first["time_s"] == 0.0 and first["oven_C"] == pytest.approx(sc.thermal.initial.oven_C)
     last = sat.recorder.timeline[-1]
     assert last["time_s"] == 3600.0  # a multiple of timeline_step_s (60 s) and the end of the last step
-    assert last["oven_C"] == sat.thermal.state.oven_C and last["state_of_charge"] == sat.battery.soc
+    assert last["oven_C"] == sat.thermal.state.oven_C and last["state_of_charge"] == sat.power.battery.soc
     times = [row["time_s"] for row in sat.recorder.timeline]
     assert times == [60.0 * k for k in range(61)]
 
