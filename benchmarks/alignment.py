@@ -61,19 +61,25 @@ def report(case, scenario, table, trials):
         auc.loc[auc.controller == name, "A10"] = float((t[name] <= 600).mean())
         auc.loc[auc.controller == name, "A30"] = float((t[name] <= 1800).mean())
     s = scenario.benchmark.start
-    print(f"\n== {case}: optimum within {s.optimum_lateral_max_um:g} um laterally, +/- {s.optimum_axial_max_um:g} um "
-          f"axially; fibre within {s.start_lateral_max_um:g} um, +/- {s.start_axial_max_um:g} um; {trials} trials ==")
+    print(
+        f"\n== {case}: optimum within {s.optimum_lateral_max_um:g} um laterally, +/- {s.optimum_axial_max_um:g} um "
+        f"axially; fibre within {s.start_lateral_max_um:g} um, +/- {s.start_axial_max_um:g} um; {trials} trials =="
+    )
     print(auc.to_string(index=False, float_format=lambda v: f"{v:.4f}"))
     if "oracle" in t:
         bare = t.index.map(bare_bounds(scenario, table))
-        print(f"oracle bound: median {t.oracle.median():.2f} s, p90 {t.oracle.quantile(0.9):.2f} s, "
-              f"max {t.oracle.max():.2f} s (bare rule's region: median {np.median(bare):.2f} s)")
+        print(
+            f"oracle bound: median {t.oracle.median():.2f} s, p90 {t.oracle.quantile(0.9):.2f} s, "
+            f"max {t.oracle.max():.2f} s (bare rule's region: median {np.median(bare):.2f} s)"
+        )
         for name in t.columns.drop("oracle"):
             margin = (t[name] - t.oracle).dropna()
             bare_margin = (t[name] - np.asarray(bare)).dropna()
-            print(f"  {name:6s} faster than the bound on {int((margin < 0).sum())} of {len(margin)} aligned trials "
-                  f"(smallest margin {margin.min():.3f} s); faster than the bare rule's bound on "
-                  f"{int((bare_margin < 0).sum())} (smallest {bare_margin.min():.3f} s)")
+            print(
+                f"  {name:6s} faster than the bound on {int((margin < 0).sum())} of {len(margin)} aligned trials "
+                f"(smallest margin {margin.min():.3f} s); faster than the bare rule's bound on "
+                f"{int((bare_margin < 0).sum())} (smallest {bare_margin.min():.3f} s)"
+            )
     return auc
 
 
@@ -102,6 +108,5 @@ if __name__ == "__main__":
             out = Path(a.out)
             out.mkdir(parents=True, exist_ok=True)
             table.to_csv(out / f"trials_{case}.csv", index=False)
-            plot_roc(table, out / f"roc_{case}.png", sc.benchmark.time_limit_s,
-                     title=f"Modified ROC — {sc.name}, {case} source, {a.trials} trials")
+            plot_roc(table, out / f"roc_{case}.png", sc.benchmark.time_limit_s, title=f"Modified ROC — {sc.name}, {case} source, {a.trials} trials")
     print(f"seed {seed}; all cases {time.perf_counter() - t_all:.1f} s")

@@ -34,26 +34,28 @@ def main() -> None:
     sc = load_scenario(ROOT / "scenarios" / f"{a.scenario}.yaml")
     tr = compute_track(sc.orbit, (), 365.25 * 86400.0, a.step_h * 3600.0)
     axes = body_axes(tr.position_m, tr.velocity_m_s, tr.sun_position_m, sc.orbit.attitude)
-    cos = array_cosine(sun_in_body(axes, tr.position_m, tr.sun_position_m), sc.power.array.pointing,
-                       sc.power.array.normal_body)
+    cos = array_cosine(sun_in_body(axes, tr.position_m, tr.sun_position_m), sc.power.array.pointing, sc.power.array.normal_body)
     d = sun_distance_factor(tr.position_m, tr.sun_position_m)
     out = solar_power_W(tr.sunlit_fraction, sc.power, cos, d)
     lit = tr.sunlit_fraction > 0.999
     start = datetime.fromisoformat(tr.start_utc.replace("Z", "+00:00"))
     months = np.array([(start + timedelta(seconds=float(t))).strftime("%Y-%m") for t in tr.t_s])
     p0 = sc.power.array_power_sunlit_W
-    print(f"{a.scenario}: array {sc.power.array.pointing}, attitude {sc.orbit.attitude}; "
-          f"{p0:.1f} W at normal incidence and 1 AU")
+    print(f"{a.scenario}: array {sc.power.array.pointing}, attitude {sc.orbit.attitude}; {p0:.1f} W at normal incidence and 1 AU")
     print(f"{'month':8s} {'array in sun [W]':>17s} {'vs year mean':>12s} {'cos':>6s} {'(1AU/r)^2':>10s} {'beta [deg]':>11s}")
     mean_lit = out[lit].mean()
     for m in dict.fromkeys(months):
         k = lit & (months == m)
-        print(f"{m:8s} {out[k].mean():17.1f} {out[k].mean() / mean_lit - 1:+12.2%} {cos[k].mean():6.3f} "
-              f"{d[k].mean():10.4f} {tr.beta_deg[months == m].mean():11.1f}")
+        print(
+            f"{m:8s} {out[k].mean():17.1f} {out[k].mean() / mean_lit - 1:+12.2%} {cos[k].mean():6.3f} "
+            f"{d[k].mean():10.4f} {tr.beta_deg[months == m].mean():11.1f}"
+        )
     e = 0.0167086
-    print(f"(1 AU/r)^2 over the year: {d.min():.4f} .. {d.max():.4f} (Kepler, e = {e}: {1 / (1 + e) ** 2:.4f} .. "
-          f"{1 / (1 - e) ** 2:.4f}); the array in sun: {out[lit].min():.1f} .. {out[lit].max():.1f} W, "
-          f"{out[lit].max() / mean_lit - 1:+.2%} / {out[lit].min() / mean_lit - 1:+.2%} about its mean")
+    print(
+        f"(1 AU/r)^2 over the year: {d.min():.4f} .. {d.max():.4f} (Kepler, e = {e}: {1 / (1 + e) ** 2:.4f} .. "
+        f"{1 / (1 - e) ** 2:.4f}); the array in sun: {out[lit].min():.1f} .. {out[lit].max():.1f} W, "
+        f"{out[lit].max() / mean_lit - 1:+.2%} / {out[lit].min() / mean_lit - 1:+.2%} about its mean"
+    )
 
 
 if __name__ == "__main__":

@@ -67,8 +67,14 @@ def _wall(args: list[str], repeats: int, root: Path = ROOT) -> float:
         with tempfile.TemporaryDirectory() as tmp:
             before = resource.getrusage(resource.RUSAGE_CHILDREN)
             t0 = time.perf_counter()
-            subprocess.run([sys.executable, "-m", "mission", *args, "--quiet", "--out", str(Path(tmp) / "run")],
-                           check=True, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, cwd=tmp)
+            subprocess.run(
+                [sys.executable, "-m", "mission", *args, "--quiet", "--out", str(Path(tmp) / "run")],
+                check=True,
+                env=env,
+                stdout=subprocess.DEVNULL,
+                stderr=subprocess.DEVNULL,
+                cwd=tmp,
+            )
             best = min(best, time.perf_counter() - t0)
             after = resource.getrusage(resource.RUSAGE_CHILDREN)
             best_cpu = min(best_cpu, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime))
@@ -79,6 +85,7 @@ def _wall(args: list[str], repeats: int, root: Path = ROOT) -> float:
 def _report_s(days: float, controller: str = "oracle") -> tuple[float, float, float, int]:
     """(engine s, report wall s, report CPU s, timeline rows) of one ``days``-long leo mission, the report timed alone."""
     from mission.engine import orbit_for, run_mission
+
     try:
         from mission.reporting.mission_page import write_mission_outputs
     except ImportError:  # a baseline from before write_mission_outputs moved to mission_page
@@ -103,8 +110,7 @@ def _report_s(days: float, controller: str = "oracle") -> tuple[float, float, fl
 def _report_in(root: Path, days: float) -> tuple[float, float, float, int]:
     """:func:`_report_s` in a fresh process running ``root``'s code."""
     env = {**os.environ, "PYTHONPATH": str(root), "MISSION_CACHE_DIR": CACHE["dir"]}
-    proc = subprocess.run([sys.executable, __file__, "--report-child", str(days)], check=True, env=env,
-                          capture_output=True, text=True)
+    proc = subprocess.run([sys.executable, __file__, "--report-child", str(days)], check=True, env=env, capture_output=True, text=True)
     engine, report, cpu, rows = json.loads(proc.stdout.strip().splitlines()[-1])
     return engine, report, cpu, rows
 
@@ -117,13 +123,14 @@ def main() -> int:
     parser.add_argument("--year", action="store_true", help="also time a 365-day oracle mission's report (~1 min)")
     parser.add_argument("--skip-quick", action="store_true", help="skip the quick start")
     parser.add_argument("--year-head-only", action="store_true", help="time the year's report for HEAD only")
-    parser.add_argument("--report-days", default=None, help="time the report of oracle missions of these lengths [days], "
-                                                            "e.g. 1,5,30,365 (--year: 1,365)")
-    parser.add_argument("--baseline-max-days", type=float, default=30.0,
-                        help="the baseline's reports only up to this length (an old report of a year takes minutes)")
+    parser.add_argument("--report-days", default=None, help="time the report of oracle missions of these lengths [days], e.g. 1,5,30,365 (--year: 1,365)")
+    parser.add_argument(
+        "--baseline-max-days", type=float, default=30.0, help="the baseline's reports only up to this length (an old report of a year takes minutes)"
+    )
     parser.add_argument("--skip-days", action="store_true", help="skip the per-day slope")
-    parser.add_argument("--cold", action="store_true", help="no disk cache (mission/cache.py): every process computes "
-                                                            "the orbit and the source tables, as a user's first run")
+    parser.add_argument(
+        "--cold", action="store_true", help="no disk cache (mission/cache.py): every process computes the orbit and the source tables, as a user's first run"
+    )
     args = parser.parse_args()
     cache_tmp = None
     if not args.cold:
@@ -133,9 +140,11 @@ def main() -> int:
         print(json.dumps(_report_s(args.report_child)))
         return 0
     roots = {"HEAD": ROOT, **({"baseline": args.baseline.resolve()} if args.baseline else {})}
-    print(f"python {sys.version.split()[0]}, {os.cpu_count()} CPUs, load average "
-          f"{', '.join(f'{v:.1f}' for v in os.getloadavg())}; fastest of {args.repeats}; "
-          + ("no disk cache (--cold)" if args.cold else "a fresh disk cache (the first repeat fills it)"))
+    print(
+        f"python {sys.version.split()[0]}, {os.cpu_count()} CPUs, load average "
+        f"{', '.join(f'{v:.1f}' for v in os.getloadavg())}; fastest of {args.repeats}; "
+        + ("no disk cache (--cold)" if args.cold else "a fresh disk cache (the first repeat fills it)")
+    )
     figures: dict[str, dict[str, float]] = {k: {} for k in roots}
     if not args.skip_quick:
         _quick_start(roots, figures, args.repeats)
@@ -150,16 +159,19 @@ def main() -> int:
 
 def _verdict(f: dict[str, float]) -> None:
     """Issue 23's figures in one table: what was measured against each target."""
-    rows = [("quick start: mission run scenarios/leo.yaml", "quick", 4.0, "s wall"),
-            ("per extra simulated day, oracle (15 vs 75 orbits)", "oracle", 0.1, "s wall"),
-            ("per extra simulated day, ha (15 vs 75 orbits)", "ha", 0.1, "s wall"),
-            ("report of a 365-day oracle run", "report365", 3.0, "s wall")]
+    rows = [
+        ("quick start: mission run scenarios/leo.yaml", "quick", 4.0, "s wall"),
+        ("per extra simulated day, oracle (15 vs 75 orbits)", "oracle", 0.1, "s wall"),
+        ("per extra simulated day, ha (15 vs 75 orbits)", "ha", 0.1, "s wall"),
+        ("report of a 365-day oracle run", "report365", 3.0, "s wall"),
+    ]
     print("\nissue 23's figures (HEAD):")
     for text, key, target, unit in rows:
         if key in f:
             cpu = {"quick": "quick_cpu", "oracle": "oracle_cpu", "ha": "ha_cpu", "report365": "report_cpu365"}[key]
-            print(f"  {text:<52s} {f[key]:7.3f} {unit} (CPU {f.get(cpu, float('nan')):.3f} s)  target <= {target:g}  "
-                  f"{'met' if f[key] <= target else 'NOT met'}")
+            print(
+                f"  {text:<52s} {f[key]:7.3f} {unit} (CPU {f.get(cpu, float('nan')):.3f} s)  target <= {target:g}  {'met' if f[key] <= target else 'NOT met'}"
+            )
 
 
 def _show(roots: dict[str, Path], figures: dict[str, dict[str, float]], key: str, text: str) -> None:
@@ -195,8 +207,10 @@ def _per_day(roots: dict[str, Path], figures: dict[str, dict[str, float]], repea
             figures[label][name + "_cpu"] = (LAST_CPU["s"] - short_cpu) / (60 * period_days)
         for label in roots:
             f = figures[label]
-            print(f"{label:<8} per day  {name:<6} 15 orbits {f[name + '15']:.2f} s, 75 orbits {f[name + '75']:.2f} s: "
-                  f"wall {f[name]:.3f} s, CPU {f[name + '_cpu']:.3f} s per extra simulated day (target <= 0.1)")
+            print(
+                f"{label:<8} per day  {name:<6} 15 orbits {f[name + '15']:.2f} s, 75 orbits {f[name + '75']:.2f} s: "
+                f"wall {f[name]:.3f} s, CPU {f[name + '_cpu']:.3f} s per extra simulated day (target <= 0.1)"
+            )
         if "baseline" in roots and figures["baseline"][name + "_cpu"] > 0:
             print(f"         [CPU per day, HEAD / baseline = {figures['HEAD'][name + '_cpu'] / figures['baseline'][name + '_cpu']:.2f}]")
 
@@ -210,8 +224,10 @@ def _reports(roots: dict[str, Path], figures: dict[str, dict[str, float]], args:
             engine, report, cpu, rows = _report_in(root, days)
             figures[label][f"report{days:g}"] = report
             figures[label][f"report_cpu{days:g}"] = cpu
-            print(f"{label:<8} report  oracle, {days:g} days ({rows} timeline rows): engine {engine:.1f} s, "
-                  f"report wall {report:.2f} s, CPU {cpu:.2f} s (target for 365 days <= 3 s)")
+            print(
+                f"{label:<8} report  oracle, {days:g} days ({rows} timeline rows): engine {engine:.1f} s, "
+                f"report wall {report:.2f} s, CPU {cpu:.2f} s (target for 365 days <= 3 s)"
+            )
 
 
 if __name__ == "__main__":

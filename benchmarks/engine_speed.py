@@ -60,8 +60,7 @@ def _day(scenario, name, orbit, orbits, stepping):
 
 def per_day(scenarios, controllers, orbits):
     print(f"1-2. CPU seconds per simulated day ({orbits:g} orbits, one process) and batch-vs-reference differences")
-    print(f"{'scenario':16s} {'controller':10s} {'reference s/day':>15s} {'batch s/day':>12s} {'speed-up':>8s} "
-          f"{'max dT [K]':>11s} {'d uptime':>9s}")
+    print(f"{'scenario':16s} {'controller':10s} {'reference s/day':>15s} {'batch s/day':>12s} {'speed-up':>8s} {'max dT [K]':>11s} {'d uptime':>9s}")
     worst = {}
     for name in scenarios:
         sc = load_scenario(ROOT / "scenarios" / f"{name}.yaml")
@@ -74,10 +73,12 @@ def per_day(scenarios, controllers, orbits):
             d_t = max(max(abs(a[k] - b[k]) for a, b in zip(ref.timeline, new.timeline)) for k in TEMPS)
             d_up = abs(ref.summary["uptime"] - new.summary["uptime"])
             worst[c] = max(worst.get(c, 0.0), w_new / days)
-            print(f"{name:16s} {c:10s} {w_ref / days:15.3f} {w_new / days:12.3f} {w_ref / w_new:7.1f}x "
-                  f"{d_t:11.2e} {d_up:9.2e}", flush=True)
-    print("   worst batch s/day: " + ", ".join(f"{c} {v:.3f}" for c, v in worst.items())
-          + " (targets: oracle 0.1, ha 0.2, sac 0.2, model 0.5; sac_mission, the default leo's learned controller, has none)")
+            print(f"{name:16s} {c:10s} {w_ref / days:15.3f} {w_new / days:12.3f} {w_ref / w_new:7.1f}x {d_t:11.2e} {d_up:9.2e}", flush=True)
+    print(
+        "   worst batch s/day: "
+        + ", ".join(f"{c} {v:.3f}" for c, v in worst.items())
+        + " (targets: oracle 0.1, ha 0.2, sac 0.2, model 0.5; sac_mission, the default leo's learned controller, has none)"
+    )
 
 
 _BASELINE_SNIPPET = """
@@ -99,8 +100,13 @@ def baseline(path, scenarios, controllers, orbits):
     import subprocess
 
     print(f"\n1b. baseline: the checkout at {path} (its own engine), CPU s/day, same scenarios")
-    proc = subprocess.run([sys.executable, "-c", _BASELINE_SNIPPET, ",".join(scenarios), ",".join(controllers), str(orbits)],
-                          cwd=path, env={**os.environ, "PYTHONPATH": str(path)}, capture_output=True, text=True)
+    proc = subprocess.run(
+        [sys.executable, "-c", _BASELINE_SNIPPET, ",".join(scenarios), ",".join(controllers), str(orbits)],
+        cwd=path,
+        env={**os.environ, "PYTHONPATH": str(path)},
+        capture_output=True,
+        text=True,
+    )
     if proc.returncode != 0:
         print(proc.stderr[-2000:])
         return
@@ -118,14 +124,17 @@ def compare(path, scenarios, controllers, orbits, rounds):
     """
     import subprocess
 
-    print(f"\n1c. HEAD / {path}: CPU s/day, fastest of {rounds} interleaved rounds of one fresh process each "
-          f"({orbits:g} orbits)")
+    print(f"\n1c. HEAD / {path}: CPU s/day, fastest of {rounds} interleaved rounds of one fresh process each ({orbits:g} orbits)")
     best: dict[tuple[str, str, str], float] = {}
     for _ in range(rounds):
         for label, root in (("HEAD", ROOT), ("baseline", path)):
-            proc = subprocess.run([sys.executable, "-c", _BASELINE_SNIPPET, ",".join(scenarios), ",".join(controllers),
-                                   str(orbits)], cwd=root, env={**os.environ, "PYTHONPATH": str(root)},
-                                  capture_output=True, text=True)
+            proc = subprocess.run(
+                [sys.executable, "-c", _BASELINE_SNIPPET, ",".join(scenarios), ",".join(controllers), str(orbits)],
+                cwd=root,
+                env={**os.environ, "PYTHONPATH": str(root)},
+                capture_output=True,
+                text=True,
+            )
             if proc.returncode != 0:
                 print(proc.stderr[-2000:])
                 return
@@ -148,8 +157,10 @@ def thermal_accuracy(scenarios):
     from mission.thermal.network import ThermalNetwork
     from mission.thermal.reference import IntegrationStats, integrate, network_rhs
 
-    print("\n2b. thermal network alone, one day of each scenario's loads (orbit samples held over their 30-s step), "
-          "max |T - T_LSODA| over the nodes (structure, bench, oven) [K]")
+    print(
+        "\n2b. thermal network alone, one day of each scenario's loads (orbit samples held over their 30-s step), "
+        "max |T - T_LSODA| over the nodes (structure, bench, oven) [K]"
+    )
     for name in scenarios:
         sc = load_scenario(ROOT / "scenarios" / f"{name}.yaml")
         orbit = orbit_for(sc, 15)
@@ -166,8 +177,9 @@ def thermal_accuracy(scenarios):
             ref.append([s.structure_C, s.bench_C, s.oven_C])
         w_euler = time.perf_counter() - t0
         ref = np.array(ref)
-        rhs, jac = network_rhs(cfg, lambda t: per_sun * float(sun[min(int(math.floor(t / dt)), n)]) + always,
-                               lambda t: cfg.bench.dissipation_W, lambda t: cfg.oven.max_power_W)
+        rhs, jac = network_rhs(
+            cfg, lambda t: per_sun * float(sun[min(int(math.floor(t / dt)), n)]) + always, lambda t: cfg.bench.dissipation_W, lambda t: cfg.oven.max_power_W
+        )
         breaks = (np.nonzero(np.diff(sun[:n]) != 0)[0] + 1) * dt
         grid = np.arange(n + 1) * dt
         stats = IntegrationStats()
@@ -179,8 +191,7 @@ def thermal_accuracy(scenarios):
         t0 = time.perf_counter()
         for a, b in zip(edges[:-1], edges[1:]):
             mid = 0.5 * (a + b)
-            sol = solve_ivp(lambda t, yy: rhs(mid, yy), (a, b), y, method="LSODA", rtol=1e-10, atol=1e-8,
-                            t_eval=grid[(grid > a) & (grid <= b)])
+            sol = solve_ivp(lambda t, yy: rhs(mid, yy), (a, b), y, method="LSODA", rtol=1e-10, atol=1e-8, t_eval=grid[(grid > a) & (grid <= b)])
             lsoda.extend(sol.y.T)
             y = sol.y[:, -1]
         w_lsoda = time.perf_counter() - t0
@@ -189,9 +200,11 @@ def thermal_accuracy(scenarios):
         e_euler = np.abs(ref - lsoda).max(axis=0)
         e_euler_settled = np.abs(ref[settled] - lsoda[settled]).max(axis=0)
         e_fast = np.abs(fast - lsoda).max(axis=0)
-        print(f"   {name:16s} 30-s Euler {np.round(e_euler, 4)} (after 10 min {np.round(e_euler_settled, 4)}), "
-              f"integrator {np.round(e_fast, 4)} in {stats.steps} steps ({stats.rejected} rejected); "
-              f"wall: Euler {w_euler * 1e3:.0f} ms, integrator {w_fast * 1e3:.0f} ms, LSODA {w_lsoda * 1e3:.0f} ms")
+        print(
+            f"   {name:16s} 30-s Euler {np.round(e_euler, 4)} (after 10 min {np.round(e_euler_settled, 4)}), "
+            f"integrator {np.round(e_fast, 4)} in {stats.steps} steps ({stats.rejected} rejected); "
+            f"wall: Euler {w_euler * 1e3:.0f} ms, integrator {w_fast * 1e3:.0f} ms, LSODA {w_lsoda * 1e3:.0f} ms"
+        )
 
 
 def _spin(n):
@@ -222,9 +235,11 @@ def sweep_speedup(task_counts, controllers, scenario_name, orbit_counts=(15.0,),
     from mission.sweep import run_sweep
 
     ceiling, ratios = machine_ceiling()
-    print(f"\n3. sweep speed-up, 2 workers over 1 ({scenario_name}, controllers {','.join(controllers)}; cpu_count={os.cpu_count()}, "
-          f"load {os.getloadavg()[0]:.2f})\n   this machine's own ceiling: a pure-Python loop in 2 processes runs "
-          f"{ceiling:.2f}x (median of {', '.join(f'{r:.2f}' for r in ratios)})")
+    print(
+        f"\n3. sweep speed-up, 2 workers over 1 ({scenario_name}, controllers {','.join(controllers)}; cpu_count={os.cpu_count()}, "
+        f"load {os.getloadavg()[0]:.2f})\n   this machine's own ceiling: a pure-Python loop in 2 processes runs "
+        f"{ceiling:.2f}x (median of {', '.join(f'{r:.2f}' for r in ratios)})"
+    )
     sc = load_scenario(ROOT / "scenarios" / f"{scenario_name}.yaml")
     with tempfile.TemporaryDirectory() as tmp:  # warm this process (its first report imports matplotlib, pyarrow)
         run_sweep(sc, controllers, 1, 1.0, 1.0, sc.seed, Path(tmp) / "warm", workers=1, quiet=True)
@@ -242,14 +257,18 @@ def sweep_speedup(task_counts, controllers, scenario_name, orbit_counts=(15.0,),
                         w[workers], ph[workers], outs[workers] = time.perf_counter() - t0, info["tasks_phase_s"], out
                         walls[workers].append(w[workers])
                         cpus[workers].append(info["task_cpu_s"] / info["ran"])
-                    same = same and all((outs[1] / t).read_bytes() == (outs[2] / t).read_bytes()
-                                        for t in ("tasks.csv", "summary.csv", "comparison.csv", "recalibrations.csv"))
+                    same = same and all(
+                        (outs[1] / t).read_bytes() == (outs[2] / t).read_bytes() for t in ("tasks.csv", "summary.csv", "comparison.csv", "recalibrations.csv")
+                    )
                 ratios.append(w[1] / w[2])
                 phase_ratios.append(ph[1] / ph[2])
-            print(f"   {seeds * len(controllers):3d} tasks of {orbits:g} orbits: 1 worker {np.median(walls[1]):.1f} s, 2 workers "
-                  f"{np.median(walls[2]):.1f} s: {np.median(ratios):.2f}x (median of {', '.join(f'{r:.2f}' for r in ratios)}; "
-                  f"tasks phase {np.median(phase_ratios):.2f}x; CPU per task {np.median(cpus[1]):.2f} -> {np.median(cpus[2]):.2f} s "
-                  f"with two at once); tables identical: {same}", flush=True)
+            print(
+                f"   {seeds * len(controllers):3d} tasks of {orbits:g} orbits: 1 worker {np.median(walls[1]):.1f} s, 2 workers "
+                f"{np.median(walls[2]):.1f} s: {np.median(ratios):.2f}x (median of {', '.join(f'{r:.2f}' for r in ratios)}; "
+                f"tasks phase {np.median(phase_ratios):.2f}x; CPU per task {np.median(cpus[1]):.2f} -> {np.median(cpus[2]):.2f} s "
+                f"with two at once); tables identical: {same}",
+                flush=True,
+            )
 
 
 _YEAR: dict = {}
@@ -259,8 +278,14 @@ def _year_one(name):
     sc, orbit, orbits = _YEAR["scenario"], _YEAR["orbit"], _YEAR["orbits"]
     t0, c0 = time.perf_counter(), time.process_time()
     res = run_mission(sc, name, orbits=orbits, orbit=orbit, timeline=False)  # as a sweep task: no timeline kept
-    return (name, time.perf_counter() - t0, time.process_time() - c0,
-            resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, res.summary["uptime"], res.summary["recalibrations"])
+    return (
+        name,
+        time.perf_counter() - t0,
+        time.process_time() - c0,
+        resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+        res.summary["uptime"],
+        res.summary["recalibrations"],
+    )
 
 
 def year(controllers, orbits):
@@ -277,11 +302,16 @@ def year(controllers, orbits):
     with ctx.Pool(2) as pool:
         days = orbits * _YEAR["orbit"].period_s / 86400
         for name, wall, cpu, rss, up, recal in pool.imap_unordered(_year_one, order):
-            print(f"   {name:7s} {wall:6.1f} s wall, {cpu:6.1f} s CPU ({cpu / days:.3f} CPU s/day), "
-                  f"peak RSS {rss:.0f} MB, uptime {up:.4f}, {recal} recalibrations", flush=True)
+            print(
+                f"   {name:7s} {wall:6.1f} s wall, {cpu:6.1f} s CPU ({cpu / days:.3f} CPU s/day), "
+                f"peak RSS {rss:.0f} MB, uptime {up:.4f}, {recal} recalibrations",
+                flush=True,
+            )
     t_pool = time.perf_counter() - t1
-    print(f"   year x {len(controllers)} controllers: {t_orbit + t_pool:.1f} s wall in all "
-          f"({t_orbit:.1f} s orbit + {t_pool:.1f} s missions on 2 processes; target <= 120 s)")
+    print(
+        f"   year x {len(controllers)} controllers: {t_orbit + t_pool:.1f} s wall in all "
+        f"({t_orbit:.1f} s orbit + {t_pool:.1f} s missions on 2 processes; target <= 120 s)"
+    )
 
 
 def main() -> int:
@@ -295,8 +325,7 @@ def main() -> int:
     ap.add_argument("--sweep-controllers", default="ha,oracle")
     ap.add_argument("--skip-sweep", action="store_true")
     ap.add_argument("--baseline", default=None, help="a checkout of an earlier version to time in the same run")
-    ap.add_argument("--compare", default=None, help="a checkout to compare with, interleaved (section 1c only: "
-                                                    "the other sections are skipped)")
+    ap.add_argument("--compare", default=None, help="a checkout to compare with, interleaved (section 1c only: the other sections are skipped)")
     ap.add_argument("--rounds", type=int, default=3, help="--compare: interleaved rounds (the fastest counts)")
     ap.add_argument("--year", action="store_true", help="also run the continuous year (minutes)")
     ap.add_argument("--year-controllers", default="ha,sac,model,spsa,oracle")
@@ -313,8 +342,9 @@ def main() -> int:
         baseline(Path(a.baseline), scenarios, a.controllers.split(","), a.orbits)
     thermal_accuracy(scenarios)
     if not a.skip_sweep:
-        sweep_speedup([int(n) for n in a.sweep_tasks.split(",")], a.sweep_controllers.split(","), "leo",
-                      [float(o) for o in a.sweep_orbits.split(",")], a.sweep_repeats)
+        sweep_speedup(
+            [int(n) for n in a.sweep_tasks.split(",")], a.sweep_controllers.split(","), "leo", [float(o) for o in a.sweep_orbits.split(",")], a.sweep_repeats
+        )
     if a.year:
         year(a.year_controllers.split(","), a.year_orbits)
     print(f"\n(total {time.perf_counter() - t0:.0f} s; load average {os.getloadavg()[0]:.2f})")

@@ -31,18 +31,15 @@ from mission.scenario import load_scenario
 def variant(scenario, gate_s, speed):
     ha = dataclasses.replace(scenario.controllers.ha, axial_min_gate_s=gate_s, radial_min_gate_s=gate_s)
     stage = dataclasses.replace(scenario.bench.stage, speed_um_per_s=speed)
-    return dataclasses.replace(scenario, controllers=dataclasses.replace(scenario.controllers, ha=ha),
-                               bench=dataclasses.replace(scenario.bench, stage=stage))
+    return dataclasses.replace(scenario, controllers=dataclasses.replace(scenario.controllers, ha=ha), bench=dataclasses.replace(scenario.bench, stage=stage))
 
 
 def _ha(scenario, **kw):
-    return dataclasses.replace(scenario, controllers=dataclasses.replace(
-        scenario.controllers, ha=dataclasses.replace(scenario.controllers.ha, **kw)))
+    return dataclasses.replace(scenario, controllers=dataclasses.replace(scenario.controllers, ha=dataclasses.replace(scenario.controllers.ha, **kw)))
 
 
 def _start(scenario, **kw):
-    return dataclasses.replace(scenario, benchmark=dataclasses.replace(
-        scenario.benchmark, start=dataclasses.replace(scenario.benchmark.start, **kw)))
+    return dataclasses.replace(scenario, benchmark=dataclasses.replace(scenario.benchmark, start=dataclasses.replace(scenario.benchmark.start, **kw)))
 
 
 def one_factor(base):
@@ -54,8 +51,7 @@ def one_factor(base):
     rows += [(f"radial step {r:g} um", _ha(base, radial_step_um=r)) for r in (8.0, 16.0, 20.0)]
     rows += [("axial step 400 um", _ha(base, axial_step_um=400.0)), ("worse_to_back 3", _ha(base, worse_to_back=3))]
     rows += [(f"start_lateral_max {r:g} um", _start(base, start_lateral_max_um=r)) for r in (30.0, 50.0)]
-    rows += [(f"fixed source, start_lateral_max {r:g} um", _start(case_scenario(base, "fixed"), start_lateral_max_um=r))
-             for r in (40.0, 50.0, 60.0)]
+    rows += [(f"fixed source, start_lateral_max {r:g} um", _start(case_scenario(base, "fixed"), start_lateral_max_um=r)) for r in (40.0, 50.0, 60.0)]
     rows += [("optimum_axial_max 1000 um", _start(base, optimum_axial_max_um=1000.0))]
     return rows
 
@@ -94,8 +90,16 @@ if __name__ == "__main__":
                 table = run_benchmark(sc, ["ha"], a.trials, seed, workers=a.workers, progress=False)
                 row = auc_table(table, sc.benchmark.time_limit_s).iloc[0]
                 t = table.time_to_align_s
-                rows.append({"gate_s": gate, "speed_um_per_s": speed, "auc": row.auc, "A30": float((t <= 1800).mean()),
-                             "A60": row.aligned_fraction, "p90_min": row.p90_time_to_align_s / 60})
+                rows.append(
+                    {
+                        "gate_s": gate,
+                        "speed_um_per_s": speed,
+                        "auc": row.auc,
+                        "A30": float((t <= 1800).mean()),
+                        "A60": row.aligned_fraction,
+                        "p90_min": row.p90_time_to_align_s / 60,
+                    }
+                )
         df = pd.DataFrame(rows)
         print(f"\n== HA, {case} source, {a.trials} trials, seed {seed} ==")
         for col, fmt in (("auc", "{:.3f}"), ("A30", "{:.3f}"), ("p90_min", "{:.1f}")):

@@ -42,7 +42,7 @@ def main() -> None:
         duration = max(r.duration_s for r in run.results)
         t1 = time.perf_counter()
         for r in run.results:
-            mission_key(sc, orbit, r.controller, r.pass_rates, duration)
+            mission_key(sc, orbit, r.controller, r.pass_rates, duration)  # (the summary's fields, the table)
         t2 = time.perf_counter()
         passes = mission_passes(sc, orbit, duration)  # the pass table's own rows (not the key's: it exists anyway)
         t2b = time.perf_counter()
@@ -53,8 +53,7 @@ def main() -> None:
     key = (t2 - t1) + (t3 - t2b)
     print(f"{sc.name}, {a.orbits:g} orbits x {len(names)} controllers ({', '.join(names)}):")
     print(f"  mission run (job: runs, tables, figures, report)  {total:7.2f} s")
-    print(f"  of which the key: summaries {t2 - t1:.3f} s + pass table's key columns {t2c - t2b:.3f} s + figure "
-          f"{t3 - t2c:.3f} s = {key:.3f} s")
+    print(f"  of which the key: summaries {t2 - t1:.3f} s + pass table's key columns {t2c - t2b:.3f} s + figure {t3 - t2c:.3f} s = {key:.3f} s")
     print(f"  key / (run without the key) = {key / (total - key):.3f}  (budget 0.10)")
 
 

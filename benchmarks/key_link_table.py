@@ -47,11 +47,11 @@ def main() -> None:
     print("|---|---|---|---|---|---|")
     for st in sc.stations:
         rng = range_km(el, a.altitude_km, st.altitude_m / 1e3)
-        cols = [loss_dB(downlink_arm(lk, st.name, st.altitude_m, lm, rng * 1e3, el, night).efficiency)
-                for lk, lm in ((link, lam), (link, 810.0), (wide, 810.0))]
+        cols = [
+            loss_dB(downlink_arm(lk, st.name, st.altitude_m, lm, rng * 1e3, el, night).efficiency) for lk, lm in ((link, lam), (link, 810.0), (wide, 810.0))
+        ]
         for i, e in enumerate(el):
-            print(f"| {st.name} | {e:g}° | {rng[i]:.0f} km | {cols[0][i]:.1f} dB | {cols[1][i]:.1f} dB | "
-                  f"{cols[2][i]:.1f} dB |")
+            print(f"| {st.name} | {e:g}° | {rng[i]:.0f} km | {cols[0][i]:.1f} dB | {cols[1][i]:.1f} dB | {cols[2][i]:.1f} dB |")
 
 
 if __name__ == "__main__":

@@ -29,8 +29,7 @@ def main() -> None:
     ap.add_argument("--days", type=float, default=3.0)
     ap.add_argument("--seeds", type=int, default=2)
     a = ap.parse_args()
-    print("| scenario | controller | key/day, check off | key/day, check on | on / off | pass uptime off → on | "
-          "recalibrations/day off → on |")
+    print("| scenario | controller | key/day, check off | key/day, check on | on / off | pass uptime off → on | recalibrations/day off → on |")
     print("|---|---|---|---|---|---|---|")
     t0 = time.perf_counter()
     for name in a.scenarios.split(","):
@@ -46,8 +45,10 @@ def main() -> None:
                     rows[flag].append((s["secure_bits_per_day"], s["pass_uptime"], s["recalibrations"] / a.days))
             off_m, on_m = np.mean(rows[False], axis=0), np.mean(rows[True], axis=0)
             ratio = on_m[0] / off_m[0] if off_m[0] > 0 else float("nan")
-            print(f"| {name} | {ctl} | {off_m[0]:.4g} | {on_m[0]:.4g} | {ratio:.3f} | {off_m[1]:.3f} → {on_m[1]:.3f} | "
-                  f"{off_m[2]:.1f} → {on_m[2]:.1f} |", flush=True)
+            print(
+                f"| {name} | {ctl} | {off_m[0]:.4g} | {on_m[0]:.4g} | {ratio:.3f} | {off_m[1]:.3f} → {on_m[1]:.3f} | {off_m[2]:.1f} → {on_m[2]:.1f} |",
+                flush=True,
+            )
     print(f"\n{a.days:g} days x {a.seeds} seeds in {time.perf_counter() - t0:.0f} s")
 
 

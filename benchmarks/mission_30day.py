@@ -54,20 +54,39 @@ def _fly(scenario_path: str, controller: str, days: float, seed: int | None) -> 
     sigma = stationary_sigma_um(scenario.disturbances, exits_per_day)
     tl["orbit"] = (tl.time_s // orbit.period_s).astype(int)
     tl["day"] = (tl.time_s // 86400.0).astype(int)
-    per_orbit = tl.groupby("orbit").agg(day=("day", "first"), bench_C=("bench_C", "mean"), oven_C=("oven_C", "mean"),
-                                       soc_min=("state_of_charge", "min"))
+    per_orbit = tl.groupby("orbit").agg(day=("day", "first"), bench_C=("bench_C", "mean"), oven_C=("oven_C", "mean"), soc_min=("state_of_charge", "min"))
     day2 = per_orbit[per_orbit.day == 1].mean()
     last = per_orbit[per_orbit.day == int(days) - 1].mean()
     s = res.summary
-    return {"controller": controller, "days": days, "orbits": orbits, "wall_s": wall, "z0_um": z0,
-            "r_max_um": stage.r_max_um, "z_lo_um": stage.z_min_um - z0, "z_hi_um": stage.z_max_um - z0,
-            "max_r_um": float(r.max()), "min_dz_um": float(tl.optimum_dz_um.min()), "max_dz_um": float(tl.optimum_dz_um.max()),
-            "held_s": s["travel_held_s"], "std_dx_um": float(tl.optimum_dx_um.std()), "std_dz_um": float(tl.optimum_dz_um.std()),
-            "sigma_lat_um": float(sigma[0]), "sigma_ax_um": float(sigma[2]),
-            "bench_day2_C": day2.bench_C, "bench_last_C": last.bench_C, "oven_day2_C": day2.oven_C, "oven_last_C": last.oven_C,
-            "soc_day2": day2.soc_min, "soc_last": last.soc_min, "soc_min": s["min_state_of_charge"],
-            "recalibrations": s["recalibrations"], "alignment_auc": s["alignment_auc"], "uptime": s["uptime"],
-            "vibration_events": s["vibration_events"]}
+    return {
+        "controller": controller,
+        "days": days,
+        "orbits": orbits,
+        "wall_s": wall,
+        "z0_um": z0,
+        "r_max_um": stage.r_max_um,
+        "z_lo_um": stage.z_min_um - z0,
+        "z_hi_um": stage.z_max_um - z0,
+        "max_r_um": float(r.max()),
+        "min_dz_um": float(tl.optimum_dz_um.min()),
+        "max_dz_um": float(tl.optimum_dz_um.max()),
+        "held_s": s["travel_held_s"],
+        "std_dx_um": float(tl.optimum_dx_um.std()),
+        "std_dz_um": float(tl.optimum_dz_um.std()),
+        "sigma_lat_um": float(sigma[0]),
+        "sigma_ax_um": float(sigma[2]),
+        "bench_day2_C": day2.bench_C,
+        "bench_last_C": last.bench_C,
+        "oven_day2_C": day2.oven_C,
+        "oven_last_C": last.oven_C,
+        "soc_day2": day2.soc_min,
+        "soc_last": last.soc_min,
+        "soc_min": s["min_state_of_charge"],
+        "recalibrations": s["recalibrations"],
+        "alignment_auc": s["alignment_auc"],
+        "uptime": s["uptime"],
+        "vibration_events": s["vibration_events"],
+    }
 
 
 def _period(scenario) -> float:
@@ -94,32 +113,39 @@ def main() -> int:
     with cf.ProcessPoolExecutor(args.workers) as pool:
         rows = list(pool.map(_fly, [args.scenario] * len(names), names, [args.days] * len(names), [args.seed] * len(names)))
     first = rows[0]
-    print(f"{Path(args.scenario).name}: {args.days:g} days ({first['orbits']:.1f} orbits) continuous, seed "
-          f"{args.seed if args.seed is not None else 'of the scenario'}; {time.perf_counter() - t0:.0f} s wall on "
-          f"{args.workers} workers")
-    print(f"stage travel around the optimum Z0 = {first['z0_um']:.0f} um: lateral r <= {first['r_max_um']:.0f} um, "
-          f"axial {first['z_lo_um']:+.0f} .. {first['z_hi_um']:+.0f} um; mount's stationary spread (analytic): "
-          f"{first['sigma_lat_um']:.1f} um lateral, {first['sigma_ax_um']:.0f} um axial")
+    print(
+        f"{Path(args.scenario).name}: {args.days:g} days ({first['orbits']:.1f} orbits) continuous, seed "
+        f"{args.seed if args.seed is not None else 'of the scenario'}; {time.perf_counter() - t0:.0f} s wall on "
+        f"{args.workers} workers"
+    )
+    print(
+        f"stage travel around the optimum Z0 = {first['z0_um']:.0f} um: lateral r <= {first['r_max_um']:.0f} um, "
+        f"axial {first['z_lo_um']:+.0f} .. {first['z_hi_um']:+.0f} um; mount's stationary spread (analytic): "
+        f"{first['sigma_lat_um']:.1f} um lateral, {first['sigma_ax_um']:.0f} um axial"
+    )
     print()
     print("optimum's excursion (timeline, 60 s samples)")
     print(f"{'controller':>10} {'max r':>8} {'dz min':>8} {'dz max':>8} {'held':>6} {'std dx':>7} {'std dz':>7}  inside")
     for r in rows:
         inside = r["max_r_um"] <= r["r_max_um"] and r["z_lo_um"] <= r["min_dz_um"] and r["max_dz_um"] <= r["z_hi_um"]
-        print(f"{r['controller']:>10} {r['max_r_um']:7.1f}µ {r['min_dz_um']:+7.0f}µ {r['max_dz_um']:+7.0f}µ "
-              f"{r['held_s']:5.0f}s {r['std_dx_um']:6.1f}µ {r['std_dz_um']:6.0f}µ  {'yes' if inside and r['held_s'] == 0 else 'NO'}")
+        print(
+            f"{r['controller']:>10} {r['max_r_um']:7.1f}µ {r['min_dz_um']:+7.0f}µ {r['max_dz_um']:+7.0f}µ "
+            f"{r['held_s']:5.0f}s {r['std_dx_um']:6.1f}µ {r['std_dz_um']:6.0f}µ  {'yes' if inside and r['held_s'] == 0 else 'NO'}"
+        )
     print()
     last = int(args.days)
     print(f"periodicity: orbit means over day 2 -> day {last} (difference)")
     print(f"{'controller':>10} {'bench [C]':>24} {'oven [C]':>24} {'orbit-min charge':>26} {'min charge':>10}")
     for r in rows:
-        print(f"{r['controller']:>10} {r['bench_day2_C']:7.2f} -> {r['bench_last_C']:6.2f} ({r['bench_last_C'] - r['bench_day2_C']:+.2f})"
-              f" {r['oven_day2_C']:7.3f} -> {r['oven_last_C']:6.3f} ({r['oven_last_C'] - r['oven_day2_C']:+.3f})"
-              f" {r['soc_day2']:8.3f} -> {r['soc_last']:6.3f} ({r['soc_last'] - r['soc_day2']:+.3f}) {r['soc_min']:10.3f}")
+        print(
+            f"{r['controller']:>10} {r['bench_day2_C']:7.2f} -> {r['bench_last_C']:6.2f} ({r['bench_last_C'] - r['bench_day2_C']:+.2f})"
+            f" {r['oven_day2_C']:7.3f} -> {r['oven_last_C']:6.3f} ({r['oven_last_C'] - r['oven_day2_C']:+.3f})"
+            f" {r['soc_day2']:8.3f} -> {r['soc_last']:6.3f} ({r['soc_last'] - r['soc_day2']:+.3f}) {r['soc_min']:10.3f}"
+        )
     print()
     print(f"{'controller':>10} {'recal':>6} {'AUC':>6} {'uptime':>7} {'events':>7} {'wall':>7}")
     for r in rows:
-        print(f"{r['controller']:>10} {r['recalibrations']:6d} {r['alignment_auc']:6.3f} {r['uptime']:7.3f} "
-              f"{r['vibration_events']:7d} {r['wall_s']:6.0f}s")
+        print(f"{r['controller']:>10} {r['recalibrations']:6d} {r['alignment_auc']:6.3f} {r['uptime']:7.3f} {r['vibration_events']:7d} {r['wall_s']:6.0f}s")
     return 0
 
 

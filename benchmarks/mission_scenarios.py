@@ -52,8 +52,7 @@ def _key(tasks: pd.DataFrame, per_day: float) -> str:
     """Secure key bits per day (finite, one block per pass): the mean over the seeds [lowest, highest seed]."""
     if "secure_bits" not in tasks or tasks.empty:
         return "-"
-    by_seed = tasks.groupby("seed_index").apply(lambda g: g.secure_bits.sum() / g.orbits.sum() * per_day,
-                                                include_groups=False)
+    by_seed = tasks.groupby("seed_index").apply(lambda g: g.secure_bits.sum() / g.orbits.sum() * per_day, include_groups=False)
     return f"{by_seed.mean():.3g} [{by_seed.min():.3g}, {by_seed.max():.3g}]"
 
 
@@ -88,8 +87,10 @@ def main() -> None:
     add_set_option(ap)  # the same change for every scenario, e.g. a controller's setting
     a = ap.parse_args()
     controllers = a.controllers.split(",")
-    print("| scenario | controller | uptime | pass uptime | aligned | recalibrations / day | alignment Wh / day | "
-          "longest failed run | local peaks | lowest charge | secure key bits / day |")
+    print(
+        "| scenario | controller | uptime | pass uptime | aligned | recalibrations / day | alignment Wh / day | "
+        "longest failed run | local peaks | lowest charge | secure key bits / day |"
+    )
     print("|---|---|---|---|---|---|---|---|---|---|---|")
     t0 = time.perf_counter()
     handovers: list[str] = []
@@ -110,32 +111,47 @@ def main() -> None:
             own = recal[recal.controller == row.controller]
             fails = longest_failure_run(own)
             peaks = int(own["local_peak"].astype(bool).sum()) if "local_peak" in own else 0
-            print(f"| {name} | {row.controller} | {_ci(row, 'uptime')} | {_ci(row, 'pass_uptime')} | "
-                  f"{aligned_ci(own, sc.seed)} | {_ci(row, 'recal_per_orbit', per_day, 1)} | "
-                  f"{_ci(row, 'alignment_Wh_per_orbit', per_day, 2)} | {fails} | {peaks} of {len(own)} | {low:.2f} | "
-                  f"{_key(tasks[tasks.controller == row.controller], per_day)} |",
-                  flush=True)
-            rows.append({"scenario": name, "controller": row.controller, "uptime": row.uptime,
-                         "uptime_lo": row.uptime_lo, "uptime_hi": row.uptime_hi, "pass_uptime": row.pass_uptime,
-                         "aligned_fraction": own["aligned"].astype(bool).mean() if len(own) else np.nan,
-                         "recal_per_day": row.recal_per_orbit * per_day,
-                         "alignment_Wh_per_day": row.alignment_Wh_per_orbit * per_day,
-                         "longest_failed_run": fails, "local_peaks": peaks, "recalibrations": len(own)})
+            print(
+                f"| {name} | {row.controller} | {_ci(row, 'uptime')} | {_ci(row, 'pass_uptime')} | "
+                f"{aligned_ci(own, sc.seed)} | {_ci(row, 'recal_per_orbit', per_day, 1)} | "
+                f"{_ci(row, 'alignment_Wh_per_orbit', per_day, 2)} | {fails} | {peaks} of {len(own)} | {low:.2f} | "
+                f"{_key(tasks[tasks.controller == row.controller], per_day)} |",
+                flush=True,
+            )
+            rows.append(
+                {
+                    "scenario": name,
+                    "controller": row.controller,
+                    "uptime": row.uptime,
+                    "uptime_lo": row.uptime_lo,
+                    "uptime_hi": row.uptime_hi,
+                    "pass_uptime": row.pass_uptime,
+                    "aligned_fraction": own["aligned"].astype(bool).mean() if len(own) else np.nan,
+                    "recal_per_day": row.recal_per_orbit * per_day,
+                    "alignment_Wh_per_day": row.alignment_Wh_per_orbit * per_day,
+                    "longest_failed_run": fails,
+                    "local_peaks": peaks,
+                    "recalibrations": len(own),
+                }
+            )
         if "fallback_reason" in recal:  # how often, and why, each policy handed the window on
             for ctrl in POLICY_RUNS:
                 own = recal[recal.controller == ctrl]
                 if own.empty:
                     continue
                 shares = own.fallback_reason.value_counts().reindex(["stall", "peak"], fill_value=0) / len(own)
-                handovers.append(f"{name} {ctrl}: {len(own)} recalibrations, handed on {shares.sum():.0%} "
-                                 f"(stalled {shares['stall']:.0%}, near the peak {shares['peak']:.0%})")
+                handovers.append(
+                    f"{name} {ctrl}: {len(own)} recalibrations, handed on {shares.sum():.0%} "
+                    f"(stalled {shares['stall']:.0%}, near the peak {shares['peak']:.0%})"
+                )
     if handovers:
-        print("\nThe policies' hand-overs (sac_alone: 'handed on' = gave the window back):\n"
-              + "\n".join(f"- {h}" for h in handovers))
+        print("\nThe policies' hand-overs (sac_alone: 'handed on' = gave the window back):\n" + "\n".join(f"- {h}" for h in handovers))
     if a.csv:
         pd.DataFrame(rows).to_csv(a.csv, index=False)
-    print(f"\n{len(a.scenarios.split(','))} scenarios x {len(controllers)} controllers x {a.seeds} seeds x "
-          f"{a.days:g} continuous days in {time.perf_counter() - t0:.0f} s ({a.workers} workers)")
+    print(
+        f"\n{len(a.scenarios.split(','))} scenarios x {len(controllers)} controllers x {a.seeds} seeds x "
+        f"{a.days:g} continuous days in {time.perf_counter() - t0:.0f} s ({a.workers} workers)"
+    )
 
 
 if __name__ == "__main__":

@@ -29,6 +29,8 @@ if __name__ == "__main__":
         res = run_mission(sc, name, orbits=a.orbits, orbit=orbit)
         w = time.perf_counter() - t1
         total += w
-        print(f"{name:7s} {w:6.2f} s wall = {days / w:6.2f} simulated days per second "
-              f"(uptime {res.summary['uptime']:.3f}, {res.summary['recalibrations']} recalibrations)")
+        print(
+            f"{name:7s} {w:6.2f} s wall = {days / w:6.2f} simulated days per second "
+            f"(uptime {res.summary['uptime']:.3f}, {res.summary['recalibrations']} recalibrations)"
+        )
     print(f"total {total:.1f} s for {a.orbits:g} orbits x {len(a.controllers.split(','))} controllers")

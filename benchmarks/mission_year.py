@@ -48,8 +48,21 @@ def main() -> int:
     rows = []
     for n in [float(x) for x in args.lengths.split(",")]:
         out = base / f"orbits_{n:g}"
-        cmd = [sys.executable, "-m", "mission.run", args.scenario, "--orbits", f"{n:g}", "--controllers", controllers,
-               "--workers", str(args.workers), "--quiet", "--out", str(out)]
+        cmd = [
+            sys.executable,
+            "-m",
+            "mission.run",
+            args.scenario,
+            "--orbits",
+            f"{n:g}",
+            "--controllers",
+            controllers,
+            "--workers",
+            str(args.workers),
+            "--quiet",
+            "--out",
+            str(out),
+        ]
         if args.chunk_orbits:
             cmd += ["--chunk-orbits", f"{args.chunk_orbits:g}"]
         load0 = os.getloadavg()[0]
@@ -62,16 +75,21 @@ def main() -> int:
         stats = json.loads((out / "run_stats.json").read_text())
         days = n * ORBIT_S / 86400
         rows.append((n, days, wall, stats))
-        print(f"{n:7g} orbits ({days:6.1f} days) x {controllers}: {wall:6.1f} s wall, "
-              f"{days * len(controllers.split(',')) / wall:5.2f} sim-days/s in all; tasks {stats['tasks']}; "
-              f"peak RSS: command {stats['parent_peak_rss_MB']:.0f} MB ({stats['parent_peak_rss_before_tables_MB']:.0f} MB before the "
-              f"final tables), busiest worker {stats['worker_peak_rss_MB']:.0f} MB; "
-              f"load {load0:.2f} -> {os.getloadavg()[0]:.2f}", flush=True)
+        print(
+            f"{n:7g} orbits ({days:6.1f} days) x {controllers}: {wall:6.1f} s wall, "
+            f"{days * len(controllers.split(',')) / wall:5.2f} sim-days/s in all; tasks {stats['tasks']}; "
+            f"peak RSS: command {stats['parent_peak_rss_MB']:.0f} MB ({stats['parent_peak_rss_before_tables_MB']:.0f} MB before the "
+            f"final tables), busiest worker {stats['worker_peak_rss_MB']:.0f} MB; "
+            f"load {load0:.2f} -> {os.getloadavg()[0]:.2f}",
+            flush=True,
+        )
     if len(rows) >= 2:
         (n0, _, w0, s0), (n1, _, w1, s1) = rows[0], rows[-1]
-        print(f"memory {n0:g} -> {n1:g} orbits: command {s0['parent_peak_rss_MB']:.0f} -> {s1['parent_peak_rss_MB']:.0f} MB, "
-              f"worker {s0['worker_peak_rss_MB']:.0f} -> {s1['worker_peak_rss_MB']:.0f} MB; wall x{w1 / w0:.1f} for "
-              f"x{n1 / n0:.1f} the orbits")
+        print(
+            f"memory {n0:g} -> {n1:g} orbits: command {s0['parent_peak_rss_MB']:.0f} -> {s1['parent_peak_rss_MB']:.0f} MB, "
+            f"worker {s0['worker_peak_rss_MB']:.0f} -> {s1['worker_peak_rss_MB']:.0f} MB; wall x{w1 / w0:.1f} for "
+            f"x{n1 / n0:.1f} the orbits"
+        )
     if not args.keep:
         import shutil
 

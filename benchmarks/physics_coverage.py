@@ -50,8 +50,7 @@ def main(argv=None) -> int:
         cov.start()
         from mission.cli.main import main as mission_main
 
-        rc = mission_main(["run", a.scenario, "--controllers", a.controllers, "--orbits", a.orbits, "--out",
-                           str(Path(tmp) / "run"), "--quiet"])
+        rc = mission_main(["run", a.scenario, "--controllers", a.controllers, "--orbits", a.orbits, "--out", str(Path(tmp) / "run"), "--quiet"])
         cov.stop()
     if rc not in (0, None):
         print(f"the mission failed (exit {rc})")

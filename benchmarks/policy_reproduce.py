@@ -117,17 +117,16 @@ def check(name: str, steps: int | None) -> dict:
             again, wall2 = run(argv, Path(tmp) / "b", steps)
             row["wall_s"] = round(wall + wall2, 1)
             row["expected"], row["got"] = fresh["weights_sha256"], again["weights_sha256"]
-            row["result"] = ("DETERMINISTIC (no recorded prefix to compare)" if row["got"] == row["expected"]
-                             else "NOT DETERMINISTIC")
+            row["result"] = "DETERMINISTIC (no recorded prefix to compare)" if row["got"] == row["expected"] else "NOT DETERMINISTIC"
     return row
 
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--policies", default=",".join(sorted(p.name.removesuffix(".safetensors.json")
-                                                          for p in MODELS.glob("*.safetensors.json"))))
-    ap.add_argument("--steps", type=int, default=None, choices=FINGERPRINT_STEPS,
-                    help="quick check: this many steps against the shipped run's weights at that step")
+    ap.add_argument("--policies", default=",".join(sorted(p.name.removesuffix(".safetensors.json") for p in MODELS.glob("*.safetensors.json"))))
+    ap.add_argument(
+        "--steps", type=int, default=None, choices=FINGERPRINT_STEPS, help="quick check: this many steps against the shipped run's weights at that step"
+    )
     a = ap.parse_args()
     bad = 0
     for name in a.policies.split(","):

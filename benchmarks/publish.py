@@ -77,13 +77,13 @@ def find_blocks(path: Path) -> list[Block]:
         m = None if fenced else OPEN.match(lines[i])
         if m is None:
             if not fenced and lines[i].lstrip().startswith("<!-- table:"):
-                raise PublishError(f"{path}:{i + 1}: a table marker must read <!-- table:NAME cmd=\"...\" -->")
+                raise PublishError(f'{path}:{i + 1}: a table marker must read <!-- table:NAME cmd="..." -->')
             i += 1
             continue
         attrs = dict(ATTR.findall(m.group("attrs")))
         where = f"{path}:{i + 1}: table {m.group('name')}"
         if "cmd" not in attrs:
-            raise PublishError(f"{where}: no cmd=\"...\" in its marker")
+            raise PublishError(f'{where}: no cmd="..." in its marker')
         unknown = set(attrs) - {"cmd", "rows", "timeout"}
         if unknown:
             raise PublishError(f"{where}: unknown attribute(s) {', '.join(sorted(unknown))}; use cmd, rows, timeout")
@@ -93,9 +93,8 @@ def find_blocks(path: Path) -> list[Block]:
         try:
             timeout = float(attrs.get("timeout", DEFAULT_TIMEOUT_S))
         except ValueError:
-            raise PublishError(f"{where}: timeout=\"{attrs['timeout']}\" is not a number of seconds") from None
-        blocks.append(Block(path, m.group("name"), i + 1, attrs["cmd"], attrs.get("rows"), timeout, lines[i + 1:end],
-                            i + 1, end))
+            raise PublishError(f'{where}: timeout="{attrs["timeout"]}" is not a number of seconds') from None
+        blocks.append(Block(path, m.group("name"), i + 1, attrs["cmd"], attrs.get("rows"), timeout, lines[i + 1 : end], i + 1, end))
         i = end + 1
     return blocks
 
@@ -124,9 +123,8 @@ def run_block(block: Block, root: Path = ROOT) -> list[str]:
     """Run the block's command and return the table it prints (filtered by ``rows``)."""
     cmd = block.cmd
     if cmd.startswith("python "):
-        cmd = shlex.quote(sys.executable) + cmd[len("python"):]
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join(p for p in [str(root), os.environ.get("PYTHONPATH", "")] if p),
-           "MPLBACKEND": "Agg"}
+        cmd = shlex.quote(sys.executable) + cmd[len("python") :]
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(p for p in [str(root), os.environ.get("PYTHONPATH", "")] if p), "MPLBACKEND": "Agg"}
     where = f"{block.path.relative_to(root) if block.path.is_relative_to(root) else block.path}:{block.line}: table {block.name}"
     try:
         proc = subprocess.run(cmd, shell=True, cwd=root, env=env, capture_output=True, text=True, timeout=block.timeout_s)
@@ -141,7 +139,7 @@ def run_block(block: Block, root: Path = ROOT) -> list[str]:
     if block.rows:
         keep = re.compile(block.rows)
         head = table[:2] if _is_rule(table[1]) else table[:1]
-        table = head + [r for r in table[len(head):] if keep.search(r)]
+        table = head + [r for r in table[len(head) :] if keep.search(r)]
     return table
 
 
@@ -182,7 +180,7 @@ def write_block(block: Block, new: list[str]) -> None:
     lines = block.path.read_text(encoding="utf-8").splitlines(keepends=True)
     # Find the block again (an earlier block of the same file may have changed length since it was read).
     here = next(b for b in find_blocks(block.path) if b.name == block.name)
-    lines[here.start:here.end] = [row + "\n" for row in new]
+    lines[here.start : here.end] = [row + "\n" for row in new]
     block.path.write_text("".join(lines), encoding="utf-8")
 
 
@@ -218,8 +216,9 @@ def selected_blocks(files: list[Path] | None, only: list[str] | None) -> list[Bl
     seen: dict[tuple[Path, str], int] = {}
     for b in blocks:
         if (b.path, b.name) in seen:
-            raise PublishError(f"{b.path}:{b.line}: a second table named {b.name} (the first is at line "
-                               f"{seen[(b.path, b.name)]}); give each table of a file its own name")
+            raise PublishError(
+                f"{b.path}:{b.line}: a second table named {b.name} (the first is at line {seen[(b.path, b.name)]}); give each table of a file its own name"
+            )
         seen[(b.path, b.name)] = b.line
     if only:
         missing = set(only) - {b.name for b in blocks}

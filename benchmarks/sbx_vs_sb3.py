@@ -46,9 +46,16 @@ from mission.controllers.config import SACConfig  # noqa: E402
 
 def settings():
     c = SACConfig()
-    return dict(batch_size=c.batch_size, learning_rate=c.learning_rate, gamma=c.gamma, buffer_size=c.buffer_size,
-                train_freq=c.train_freq, gradient_steps=c.gradient_steps, tau=c.tau,
-                policy_kwargs=dict(net_arch=[c.hidden_units, c.hidden_units]))
+    return dict(
+        batch_size=c.batch_size,
+        learning_rate=c.learning_rate,
+        gamma=c.gamma,
+        buffer_size=c.buffer_size,
+        train_freq=c.train_freq,
+        gradient_steps=c.gradient_steps,
+        tau=c.tau,
+        policy_kwargs=dict(net_arch=[c.hidden_units, c.hidden_units]),
+    )
 
 
 def measure(algo, steps, warmup, **extra):
@@ -79,9 +86,15 @@ if __name__ == "__main__":
         sb3.append(measure(SB3SAC, a.steps, a.warmup, device="cpu"))
         if SBXSAC is not None:
             sbx.append(measure(SBXSAC, a.steps, a.warmup))
-    print(f"stable-baselines3 {__import__('stable_baselines3').__version__} (torch {torch.__version__}, 1 thread): "
-          + ", ".join(f"{r:.1f}" for r in sb3) + " steps/s")
+    print(
+        f"stable-baselines3 {__import__('stable_baselines3').__version__} (torch {torch.__version__}, 1 thread): "
+        + ", ".join(f"{r:.1f}" for r in sb3)
+        + " steps/s"
+    )
     if sbx:
-        print(f"SBX {__import__('sbx').__version__} (jax {jax.__version__}, {jax.devices()[0].platform}, 1 thread): "
-              + ", ".join(f"{r:.1f}" for r in sbx) + " steps/s")
+        print(
+            f"SBX {__import__('sbx').__version__} (jax {jax.__version__}, {jax.devices()[0].platform}, 1 thread): "
+            + ", ".join(f"{r:.1f}" for r in sbx)
+            + " steps/s"
+        )
         print(f"ratio SBX / SB3 (best of each): {max(sbx) / max(sb3):.2f}; (mean): {sum(sbx) / len(sbx) / (sum(sb3) / len(sb3)):.2f}")

@@ -44,7 +44,7 @@ def spdcalc_brightness(T: float, ws: float, wp: float, n: int = 1081) -> float:
 
 def peak_fwhm(T: np.ndarray, B: np.ndarray) -> tuple[float, float]:
     k = int(np.argmax(B))
-    y0, y1, y2 = B[k - 1:k + 2]
+    y0, y1, y2 = B[k - 1 : k + 2]
     h = T[1] - T[0]
     shift = 0.5 * (y0 - y2) / (y0 - 2 * y1 + y2)
     half = 0.5 * (y1 - 0.25 * (y0 - y2) * shift)
@@ -76,8 +76,10 @@ def main() -> None:
         from mission.source.crystal import Crystal
 
         c = Crystal(alpha_per_K=0.0, beta_per_K2=0.0, pump_waist_um=wp, signal_waist_um=ws, idler_waist_um=ws)
-        print(f"ours    ws={ws:g} wp={wp:g} xi={[round(x, 3) for x in c.focusing_parameters()]}: "
-              f"peak {c.peak_brightness_temperature_C():.3f} C, FWHM {c.temperature_acceptance_K():.3f} K")
+        print(
+            f"ours    ws={ws:g} wp={wp:g} xi={[round(x, 3) for x in c.focusing_parameters()]}: "
+            f"peak {c.peak_brightness_temperature_C():.3f} C, FWHM {c.temperature_acceptance_K():.3f} K"
+        )
         return
     B = np.array([spdcalc_brightness(t, ws, wp) for t in T])
     peak, fwhm = peak_fwhm(T, B)

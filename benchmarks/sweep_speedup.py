@@ -47,21 +47,26 @@ def main() -> int:
             for workers in (1, 2):
                 out = Path(tmp) / f"w{workers}-r{r}"
                 t0 = time.perf_counter()
-                info = run_sweep(scenario, names, args.seeds, args.orbits, args.chunk_orbits, scenario.seed, out,
-                                 workers=workers, quiet=True)
+                info = run_sweep(scenario, names, args.seeds, args.orbits, args.chunk_orbits, scenario.seed, out, workers=workers, quiet=True)
                 walls[workers].append(time.perf_counter() - t0)
                 phases[workers].append(info["tasks_phase_s"])
                 loads.append(os.getloadavg()[0])
                 outs[workers] = out
-                print(f"  {workers} worker(s), repeat {r}: {walls[workers][-1]:.1f} s ({info['tasks']} tasks, "
-                      f"tasks phase {info['tasks_phase_s']:.1f} s, {info['task_cpu_s']:.1f} s CPU inside tasks, "
-                      f"final tables and report {info['finalize_s']:.1f} s)", flush=True)
+                print(
+                    f"  {workers} worker(s), repeat {r}: {walls[workers][-1]:.1f} s ({info['tasks']} tasks, "
+                    f"tasks phase {info['tasks_phase_s']:.1f} s, {info['task_cpu_s']:.1f} s CPU inside tasks, "
+                    f"final tables and report {info['finalize_s']:.1f} s)",
+                    flush=True,
+                )
         same = all((outs[1] / t).read_bytes() == (outs[2] / t).read_bytes() for t in TABLES)
     best1, best2 = min(walls[1]), min(walls[2])
-    print(f"sweep: {args.scenario}, {args.controllers}, {args.seeds} seeds x {args.orbits:g} orbits in segments of "
-          f"{args.chunk_orbits:g} = {info['tasks']} tasks; cpu_count={os.cpu_count()}")
-    print(f"1 worker: {best1:.1f} s, 2 workers: {best2:.1f} s (best of {args.repeats}); speed-up {best1 / best2:.2f}x "
-          f"(target >= 1.7x); tables identical: {same}")
+    print(
+        f"sweep: {args.scenario}, {args.controllers}, {args.seeds} seeds x {args.orbits:g} orbits in segments of "
+        f"{args.chunk_orbits:g} = {info['tasks']} tasks; cpu_count={os.cpu_count()}"
+    )
+    print(
+        f"1 worker: {best1:.1f} s, 2 workers: {best2:.1f} s (best of {args.repeats}); speed-up {best1 / best2:.2f}x (target >= 1.7x); tables identical: {same}"
+    )
     p1, p2 = min(phases[1]), min(phases[2])
     print(f"parallel part (the tasks): {p1:.1f} s -> {p2:.1f} s, speed-up {p1 / p2:.2f}x")
     print(f"load average (1 min) during the runs: {min(loads):.2f} .. {max(loads):.2f}")

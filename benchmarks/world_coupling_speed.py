@@ -20,9 +20,14 @@ sys.path.insert(0, str(ROOT))
 from mission.engine.run import orbit_for, run_mission  # noqa: E402
 from mission.scenario import load_scenario  # noqa: E402
 
-IDEAL = {"bench.tilt.static_mrad": [0.0, 0.0], "bench.tilt.bending_urad_per_K": [0.0, 0.0],
-         "bench.tilt.knock_lever_arm_mm": None, "bench.aberration.spherical_waves": 0.0,
-         "bench.aberration.astigmatism_waves": 0.0, "bench.aberration.focus_shift_um_per_K": 0.0}
+IDEAL = {
+    "bench.tilt.static_mrad": [0.0, 0.0],
+    "bench.tilt.bending_urad_per_K": [0.0, 0.0],
+    "bench.tilt.knock_lever_arm_mm": None,
+    "bench.aberration.spherical_waves": 0.0,
+    "bench.aberration.astigmatism_waves": 0.0,
+    "bench.aberration.focus_shift_um_per_K": 0.0,
+}
 
 
 def main() -> None:
@@ -44,8 +49,11 @@ def main() -> None:
                 t0 = time.process_time()
                 run_mission(sc, c, orbits=a.orbits, orbit=orbit, timeline=False)
                 best[name] = min(best[name], (time.process_time() - t0) / days)
-        print(f"{c}: world {best['world']:.3f} s/day, ideal Gaussian bench {best['ideal']:.3f} s/day "
-              f"(best of {a.repeats}, interleaved), ratio {best['world'] / best['ideal']:.2f}", flush=True)
+        print(
+            f"{c}: world {best['world']:.3f} s/day, ideal Gaussian bench {best['ideal']:.3f} s/day "
+            f"(best of {a.repeats}, interleaved), ratio {best['world'] / best['ideal']:.2f}",
+            flush=True,
+        )
 
 
 if __name__ == "__main__":

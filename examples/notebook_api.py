@@ -18,8 +18,10 @@ print(result.summary[["controller", "recalibrations", "uptime", "alignment_auc",
 # Each controller's timeline is indexed by UTC time: slice it like any time series.
 ha = result.timeline_of("ha")
 first_hours = ha.loc[: result.start_utc + pd.Timedelta("6h")]
-print(f"{len(first_hours)} samples in the first 6 h; lowest pair rate {first_hours.pair_rate_rel.min():.2f} of nominal, "
-      f"mean oven temperature {first_hours.oven_C.mean():.2f} C")
+print(
+    f"{len(first_hours)} samples in the first 6 h; lowest pair rate {first_hours.pair_rate_rel.min():.2f} of nominal, "
+    f"mean oven temperature {first_hours.oven_C.mean():.2f} C"
+)
 print(result.recalibrations.groupby("controller").time_to_align_s.median().round(1).to_string())
 print(result.passes[["station", "rise_utc", "duration_s", "max_elevation_deg"]].head().to_string(index=False))
 

@@ -16,8 +16,18 @@ from ._lazy import lazy_exports
 from ._version import __version__
 from .errors import MissionError, ModelFileError, ScenarioError
 
-__all__ = ["BenchmarkResult", "MissionError", "ModelFileError", "Scenario", "ScenarioError", "SimulationResult",
-           "__version__", "benchmark", "load_scenario", "simulate"]
+__all__ = [
+    "BenchmarkResult",
+    "MissionError",
+    "ModelFileError",
+    "Scenario",
+    "ScenarioError",
+    "SimulationResult",
+    "__version__",
+    "benchmark",
+    "load_scenario",
+    "simulate",
+]
 
 
 if TYPE_CHECKING:  # the names as mypy and editors see them (typed); at run time each loads on first use
@@ -32,8 +42,7 @@ if TYPE_CHECKING:  # the names as mypy and editors see them (typed); at run time
 
 #: The API, imported on first use so that ``python -m mission.scenario`` (and every command) starts
 #: without importing more than it needs.
-_API = {"BenchmarkResult": "api", "SimulationResult": "api", "benchmark": "api", "load_scenario": "api",
-        "simulate": "api", "Scenario": "scenario"}
+_API = {"BenchmarkResult": "api", "SimulationResult": "api", "benchmark": "api", "load_scenario": "api", "simulate": "api", "Scenario": "scenario"}
 
 
 __getattr__, __dir__, _ = lazy_exports(__name__, _API, globals())
@@ -45,8 +54,8 @@ def _register_env_if_gymnasium_is_loaded() -> None:
 
     if "gymnasium" in sys.modules:
         from .rl import (
-        register as register,
-    )
+            register as register,
+        )
 
         register()
 

@@ -18,6 +18,7 @@ def one_line_ctrl_c_while_the_command_loads() -> None:
     module = (argv[argv.index("-m") + 1] if "-m" in argv[:-1] else opts[0][2:]) if opts else ""
     ours = module.split(".")[0] == "mission" or (len(argv) > 1 and os.path.basename(argv[1]) == "mission")
     if ours and _signal.getsignal(_signal.SIGINT) is _signal.default_int_handler:
+
         def _exit(signum, frame):
             os.write(2, b"interrupted\n")
             os._exit(130)

@@ -84,8 +84,7 @@ class SimulationResult:
         from .errors import MissionError
 
         if controller not in self.controllers:
-            raise MissionError(f"timeline_of({controller!r}): not flown in this run; choose from "
-                               f"{', '.join(self.controllers) or 'none'}")
+            raise MissionError(f"timeline_of({controller!r}): not flown in this run; choose from {', '.join(self.controllers) or 'none'}")
         mine = self.timeline[self.timeline.controller == controller]
         return mine.drop(columns="controller").sort_index(kind="stable")
 
@@ -106,8 +105,13 @@ def _utc_start(scenario: Scenario) -> pd.Timestamp:
     return pd.Timestamp(start_time(scenario.orbit).utc_datetime()).tz_convert("UTC")
 
 
-def simulate(scenario: Scenario | str | Path | Mapping[str, Any] | None = None, controllers: Sequence[str] | None = None,
-             orbits: float | None = None, seed: int | None = None, out: str | Path | None = None) -> SimulationResult:
+def simulate(
+    scenario: Scenario | str | Path | Mapping[str, Any] | None = None,
+    controllers: Sequence[str] | None = None,
+    orbits: float | None = None,
+    seed: int | None = None,
+    out: str | Path | None = None,
+) -> SimulationResult:
     """Fly the mission with each controller (the same orbit, temperatures and vibrations) and tabulate it.
 
     Args:
@@ -148,12 +152,22 @@ def simulate(scenario: Scenario | str | Path | Mapping[str, Any] | None = None, 
     if len(timeline):
         timeline.index = pd.DatetimeIndex(start + pd.to_timedelta(timeline["time_s"], unit="s"), name="utc")
     stations = [st.name for st in sc.stations]
-    passes = pd.DataFrame([{
-        "station": stations[p.station_index] if p.station_index < len(stations) else str(p.station_index),
-        "rise_utc": start + pd.Timedelta(seconds=p.start_s), "set_utc": start + pd.Timedelta(seconds=p.end_s),
-        "start_s": p.start_s, "end_s": p.end_s, "duration_s": p.duration_s,
-        "max_elevation_deg": p.max_elevation_deg, "in_eclipse": p.in_eclipse,
-    } for p in orbit.passes], columns=PASS_COLUMNS)
+    passes = pd.DataFrame(
+        [
+            {
+                "station": stations[p.station_index] if p.station_index < len(stations) else str(p.station_index),
+                "rise_utc": start + pd.Timedelta(seconds=p.start_s),
+                "set_utc": start + pd.Timedelta(seconds=p.end_s),
+                "start_s": p.start_s,
+                "end_s": p.end_s,
+                "duration_s": p.duration_s,
+                "max_elevation_deg": p.max_elevation_deg,
+                "in_eclipse": p.in_eclipse,
+            }
+            for p in orbit.passes
+        ],
+        columns=PASS_COLUMNS,
+    )
     from .reporting.key import key_table, rates_of
     from .reporting.passes import pass_frame
 
@@ -163,9 +177,14 @@ def simulate(scenario: Scenario | str | Path | Mapping[str, Any] | None = None, 
     return SimulationResult(summary, recal, passes, timeline, vibrations, start)
 
 
-def benchmark(scenario: Scenario | str | Path | Mapping[str, Any] | None = None, controllers: Sequence[str] | None = None,
-              trials: int | None = None, seed: int | None = None, workers: int = 1,
-              out: str | Path | None = None) -> BenchmarkResult:
+def benchmark(
+    scenario: Scenario | str | Path | Mapping[str, Any] | None = None,
+    controllers: Sequence[str] | None = None,
+    trials: int | None = None,
+    seed: int | None = None,
+    workers: int = 1,
+    out: str | Path | None = None,
+) -> BenchmarkResult:
     """The paper's alignment experiment: every controller from the same random start points.
 
     Args:

@@ -64,8 +64,7 @@ def code_digest(modules: tuple[str, ...]) -> str:
     return h.hexdigest()
 
 
-def cached_arrays(name: str, inputs: str, modules: Sequence[str],
-                  compute: Callable[[], dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
+def cached_arrays(name: str, inputs: str, modules: Sequence[str], compute: Callable[[], dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
     """``compute()`` (a dict of numpy arrays), or the arrays a run with the same key stored.
 
     Args:

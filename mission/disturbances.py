@@ -55,9 +55,20 @@ import numpy as np
 from .errors import ScenarioError
 from .schema import spec
 
-__all__ = ["DEFAULT_EVENTS", "DisturbanceConfig", "Mount", "VibrationEvent", "clamp_to_travel",
-           "creep_sigma_um", "displacement", "eclipse_exit_knock", "poisson_gap_s", "relax",
-           "stationary_sigma_um", "transition"]
+__all__ = [
+    "DEFAULT_EVENTS",
+    "DisturbanceConfig",
+    "Mount",
+    "VibrationEvent",
+    "clamp_to_travel",
+    "creep_sigma_um",
+    "displacement",
+    "eclipse_exit_knock",
+    "poisson_gap_s",
+    "relax",
+    "stationary_sigma_um",
+    "transition",
+]
 
 
 @dataclass(frozen=True)
@@ -91,20 +102,17 @@ class DisturbanceConfig:
     """The mount (relaxation, creep) and the vibration events that knock it."""
 
     events: tuple[VibrationEvent, ...] = spec(doc="kinds of vibration event", factory=lambda: DEFAULT_EVENTS)
-    relaxation_time_h: float = spec(12.0, doc="relaxation time of the mount: a knock or creep offset decays as "
-                                              "exp(-t/tau) [h] (assumed)", gt=0, le=1e5)
-    creep_lateral_sigma_um: float = spec(2.0, doc="stationary spread of the mount's creep per lateral axis [um] "
-                                                  "(assumed; 0.82 um/sqrt(h) at short times with tau = 12 h)",
-                                         ge=0, le=1e4)
-    creep_axial_sigma_um: float = spec(2.0, doc="stationary spread of the mount's axial creep [um] (assumed)",
-                                       ge=0, le=1e5)
+    relaxation_time_h: float = spec(12.0, doc="relaxation time of the mount: a knock or creep offset decays as exp(-t/tau) [h] (assumed)", gt=0, le=1e5)
+    creep_lateral_sigma_um: float = spec(
+        2.0, doc="stationary spread of the mount's creep per lateral axis [um] (assumed; 0.82 um/sqrt(h) at short times with tau = 12 h)", ge=0, le=1e4
+    )
+    creep_axial_sigma_um: float = spec(2.0, doc="stationary spread of the mount's axial creep [um] (assumed)", ge=0, le=1e5)
 
     def validate(self, path: str) -> None:
         names = [e.name for e in self.events]
         for i, name in enumerate(names):
             if names.index(name) != i:
-                raise ScenarioError(f"{path}.events[{i}].name", name, "event names must be unique (each names its "
-                                    "own random stream)")
+                raise ScenarioError(f"{path}.events[{i}].name", name, "event names must be unique (each names its own random stream)")
 
     @property
     def tau_s(self) -> float:
@@ -166,7 +174,7 @@ def stationary_sigma_um(cfg: DisturbanceConfig, eclipse_exits_per_day: float = 0
     for e in cfg.events:
         rate_per_s = (e.rate_per_day if e.trigger == "poisson" else e.probability * eclipse_exits_per_day) / 86400.0
         s = np.array([e.lateral_sigma_um, e.lateral_sigma_um, e.axial_sigma_um])
-        var = var + 0.5 * cfg.tau_s * rate_per_s * s ** 2
+        var = var + 0.5 * cfg.tau_s * rate_per_s * s**2
     return np.sqrt(var)
 
 
@@ -212,8 +220,7 @@ class Mount:
             # in the same order as scipy.signal.lfilter([1], [1, -a], ...) (tested), without the
             # ~0.5 s that importing scipy.signal costs every process (a sweep's every worker).
             step = functools.partial(_ou_step, self._a)
-            steps = np.column_stack([list(itertools.accumulate(noise[:, j].tolist(), step, initial=float(self._last[j])))[1:]
-                                     for j in range(3)])
+            steps = np.column_stack([list(itertools.accumulate(noise[:, j].tolist(), step, initial=float(self._last[j])))[1:] for j in range(3)])
             self._newest += 1
             self._blocks[self._newest] = np.vstack([self._last, steps])
             self._last = steps[-1]

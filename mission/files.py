@@ -23,8 +23,19 @@ from pathlib import Path
 
 from .errors import MissionError
 
-__all__ = ["atomic_write", "write_text", "write_csv", "save_figure", "discard_partial_files", "OUTPUTS_LOG",
-           "log_outputs_in", "stop_logging", "record_output", "logged_outputs", "os_error_fix"]
+__all__ = [
+    "atomic_write",
+    "write_text",
+    "write_csv",
+    "save_figure",
+    "discard_partial_files",
+    "OUTPUTS_LOG",
+    "log_outputs_in",
+    "stop_logging",
+    "record_output",
+    "logged_outputs",
+    "os_error_fix",
+]
 
 #: The log of the files mission wrote in a claimed folder (relative paths, one a line).
 OUTPUTS_LOG = ".mission-outputs"
@@ -67,6 +78,7 @@ def logged_outputs(folder: Path) -> list[str]:
         return []
     return list(dict.fromkeys(line for line in text.splitlines() if line))
 
+
 #: Temporary files being written right now (removed by :func:`discard_partial_files` on a forced exit).
 _IN_FLIGHT: set[str] = set()
 
@@ -95,8 +107,7 @@ def atomic_write(path: Path, writer: Callable[[Path], object]) -> Path:
     except OSError as exc:  # a full disk, a file-size limit, a folder gone read-only: name the file
         Path(tmp).unlink(missing_ok=True)
         why = exc.strerror or " ".join(str(exc).split())[-80:] or type(exc).__name__
-        raise MissionError(f"{path}: cannot write it ({why}); {os_error_fix(exc)} (finished outputs are kept, nothing "
-                           "half-written)") from None
+        raise MissionError(f"{path}: cannot write it ({why}); {os_error_fix(exc)} (finished outputs are kept, nothing half-written)") from None
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
@@ -144,7 +155,6 @@ def save_figure(path: Path, fig, tight: bool = True) -> Path:
 
     try:
         # zlib level 1: a third of the default's encoding time for a file ~1.3x as large (figures are flat colours)
-        return atomic_write(path, lambda p: fig.savefig(p, dpi=120, bbox_inches="tight" if tight else None, format="png",
-                                                        pil_kwargs={"compress_level": 1}))
+        return atomic_write(path, lambda p: fig.savefig(p, dpi=120, bbox_inches="tight" if tight else None, format="png", pil_kwargs={"compress_level": 1}))
     finally:
         plt.close(fig)

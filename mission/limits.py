@@ -22,8 +22,18 @@ import math
 
 from .errors import MissionError
 
-__all__ = ["MAX_VARIANTS", "MAX_TASKS", "MAX_STEPS", "BYTES_PER_STEP", "MAX_MEMORY_GB", "MAX_TRIAL_ROWS",
-           "check_sweep_size", "check_mission_size", "check_benchmark_size", "OVERRIDE"]
+__all__ = [
+    "MAX_VARIANTS",
+    "MAX_TASKS",
+    "MAX_STEPS",
+    "BYTES_PER_STEP",
+    "MAX_MEMORY_GB",
+    "MAX_TRIAL_ROWS",
+    "check_sweep_size",
+    "check_mission_size",
+    "check_benchmark_size",
+    "OVERRIDE",
+]
 
 MAX_VARIANTS = 10_000
 MAX_TASKS = 200_000
@@ -45,29 +55,36 @@ def check_sweep_size(axis_lengths: list[int], seeds: int, segments: int, control
     """Refuse a sweep whose variants or tasks exceed :data:`MAX_VARIANTS` / :data:`MAX_TASKS`."""
     variants = math.prod(axis_lengths) if axis_lengths else 1
     if variants > MAX_VARIANTS:
-        raise _refuse(f"sweep variants ({' x '.join(map(str, axis_lengths))} values of sweep.grid)", variants,
-                      MAX_VARIANTS, "sweep fewer fields or values")
+        raise _refuse(f"sweep variants ({' x '.join(map(str, axis_lengths))} values of sweep.grid)", variants, MAX_VARIANTS, "sweep fewer fields or values")
     tasks = variants * seeds * segments * controllers
     if tasks > MAX_TASKS:
-        raise _refuse(f"sweep tasks ({variants} variants x {seeds} seeds x {segments} segments x {controllers} "
-                      "controllers)", tasks, MAX_TASKS, "use fewer seeds, variants or segments (--chunk-orbits)")
+        raise _refuse(
+            f"sweep tasks ({variants} variants x {seeds} seeds x {segments} segments x {controllers} controllers)",
+            tasks,
+            MAX_TASKS,
+            "use fewer seeds, variants or segments (--chunk-orbits)",
+        )
 
 
 def check_mission_size(orbits: float, period_s: float, step_s: float, where: str = "mission.orbits") -> None:
     """Refuse one mission whose engine steps or estimated memory exceed :data:`MAX_STEPS` / :data:`MAX_MEMORY_GB`."""
     steps = orbits * period_s / step_s
     if steps > MAX_STEPS:
-        raise _refuse(f"engine steps of one mission ({where} {orbits:g} x {period_s:.0f} s / mission.step_s {step_s:g} s)",
-                      steps, MAX_STEPS, "fly fewer orbits, a longer mission.step_s, or cut it with --chunk-orbits")
+        raise _refuse(
+            f"engine steps of one mission ({where} {orbits:g} x {period_s:.0f} s / mission.step_s {step_s:g} s)",
+            steps,
+            MAX_STEPS,
+            "fly fewer orbits, a longer mission.step_s, or cut it with --chunk-orbits",
+        )
     gb = steps * BYTES_PER_STEP / 1e9
     if gb > MAX_MEMORY_GB:
-        raise _refuse(f"estimated memory of one mission ({steps:.3g} steps x {BYTES_PER_STEP} B, in GB)", gb, MAX_MEMORY_GB,
-                      "fly fewer orbits or a longer mission.step_s")
+        raise _refuse(
+            f"estimated memory of one mission ({steps:.3g} steps x {BYTES_PER_STEP} B, in GB)", gb, MAX_MEMORY_GB, "fly fewer orbits or a longer mission.step_s"
+        )
 
 
 def check_benchmark_size(trials: int, controllers: int) -> None:
     """Refuse a benchmark of more than :data:`MAX_TRIAL_ROWS` rows (trials x controllers)."""
     rows = trials * controllers
     if rows > MAX_TRIAL_ROWS:
-        raise _refuse(f"benchmark rows ({trials} trials x {controllers} controllers)", rows, MAX_TRIAL_ROWS,
-                      "run fewer trials or controllers")
+        raise _refuse(f"benchmark rows ({trials} trials x {controllers} controllers)", rows, MAX_TRIAL_ROWS, "run fewer trials or controllers")

@@ -29,8 +29,7 @@ STAT_COLUMNS = ("attempts", "auc", "aligned_fraction", "median_time_to_align_s",
 
 
 def _times(time_to_align_s: Iterable[float | None] | np.ndarray) -> np.ndarray:
-    t = np.asarray(list(time_to_align_s) if not isinstance(time_to_align_s, np.ndarray) else time_to_align_s,
-                   dtype=float)  # NaN (or None) = not aligned
+    t = np.asarray(list(time_to_align_s) if not isinstance(time_to_align_s, np.ndarray) else time_to_align_s, dtype=float)  # NaN (or None) = not aligned
     return np.where(np.isfinite(t), t, np.inf)
 
 
@@ -68,8 +67,13 @@ def alignment_stats(time_to_align_s, horizon_s: float = 3600.0) -> dict[str, flo
     t = _times(time_to_align_s)
     n = int(t.size)
     if n == 0:
-        return {"attempts": 0, "auc": float("nan"), "aligned_fraction": float("nan"),
-                "median_time_to_align_s": float("nan"), "p90_time_to_align_s": float("nan")}
+        return {
+            "attempts": 0,
+            "auc": float("nan"),
+            "aligned_fraction": float("nan"),
+            "median_time_to_align_s": float("nan"),
+            "p90_time_to_align_s": float("nan"),
+        }
     return {
         "attempts": n,
         "auc": modified_auc(t, horizon_s),

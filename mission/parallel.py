@@ -16,8 +16,18 @@ import sys
 from collections.abc import Callable, Iterator, Sequence
 from typing import Any, TypeVar
 
-__all__ = ["InProcessExecutor", "process_context", "make_executor", "map_unordered", "die_with_parent", "init_worker",
-           "stop_executor", "ignore_interrupts", "fork_map", "fork_cores"]
+__all__ = [
+    "InProcessExecutor",
+    "process_context",
+    "make_executor",
+    "map_unordered",
+    "die_with_parent",
+    "init_worker",
+    "stop_executor",
+    "ignore_interrupts",
+    "fork_map",
+    "fork_cores",
+]
 
 T = TypeVar("T")
 R = TypeVar("R")
@@ -173,9 +183,15 @@ def make_executor(workers: int, preload: Sequence[str] = ()) -> cf.Executor:
     return cf.ProcessPoolExecutor(max_workers=workers, mp_context=process_context(preload), initializer=init_worker)
 
 
-def map_unordered(fn: Callable[[T], R], items: Sequence[T], workers: int = 1,
-                  progress: bool | Callable[[int], object] = False, desc: str = "", unit: str = "task",
-                  preload: Sequence[str] = ()) -> Iterator[tuple[int, R]]:
+def map_unordered(
+    fn: Callable[[T], R],
+    items: Sequence[T],
+    workers: int = 1,
+    progress: bool | Callable[[int], object] = False,
+    desc: str = "",
+    unit: str = "task",
+    preload: Sequence[str] = (),
+) -> Iterator[tuple[int, R]]:
     """Yield ``(index, fn(item))`` as each finishes (any order); a progress bar or callback follows.
 
     The results do not depend on ``workers``: each item carries everything its result depends on.
@@ -243,9 +259,13 @@ def fork_cores() -> int:
         return os.cpu_count() or 1
 
 
-def fork_map(fn: Callable[[T, Callable[[Any], None]], R], items: Sequence[T], workers: int,
-             on_message: Callable[[int, Any], object] | None = None,
-             meanwhile: Callable[[], object] | None = None) -> Iterator[tuple[int, R]]:
+def fork_map(
+    fn: Callable[[T, Callable[[Any], None]], R],
+    items: Sequence[T],
+    workers: int,
+    on_message: Callable[[int, Any], object] | None = None,
+    meanwhile: Callable[[], object] | None = None,
+) -> Iterator[tuple[int, R]]:
     """Yield ``(index, fn(item, send))`` as each finishes, from ``workers`` processes forked from this one.
 
     For work inside one command that should start from this process's state: a forked worker
@@ -267,8 +287,7 @@ def fork_map(fn: Callable[[T, Callable[[Any], None]], R], items: Sequence[T], wo
         tasks.put(i)
     for _ in range(workers):
         tasks.put(None)
-    procs = [ctx.Process(target=_fork_worker, args=(fn, items, tasks, results), daemon=True)
-             for _ in range(min(workers, len(items)))]
+    procs = [ctx.Process(target=_fork_worker, args=(fn, items, tasks, results), daemon=True) for _ in range(min(workers, len(items)))]
     import gc
 
     gc.freeze()  # the workers' collector leaves the inherited objects alone: fewer copied pages, no rescans
@@ -289,6 +308,7 @@ def _fork_worker(fn: Callable[[Any, Callable[[Any], None]], Any], items: Sequenc
     """A :func:`fork_map` worker: take the next index, run its item, hand back the result (or the error)."""
     _forked_worker_setup()
     while (i := tasks.get()) is not None:
+
         def send(message: Any, i: int = i) -> None:
             results.put(("message", i, message))
 
@@ -302,8 +322,7 @@ def _fork_worker(fn: Callable[[Any, Callable[[Any], None]], Any], items: Sequenc
         results.put(("done", i, value))
 
 
-def _collect(procs: list[Any], results: Any, left: int,
-             on_message: Callable[[int, Any], object] | None) -> Iterator[tuple[int, Any]]:
+def _collect(procs: list[Any], results: Any, left: int, on_message: Callable[[int, Any], object] | None) -> Iterator[tuple[int, Any]]:
     """The workers' results as they arrive; their messages to ``on_message``; a worker's error raised here."""
     import multiprocessing.connection as mpc
 

@@ -43,17 +43,18 @@ class ArrayConfig:
     """
 
     pointing: Literal["fixed", "one_axis", "two_axis"] = spec(
-        "one_axis", doc="fixed (body-mounted), one_axis (drive about body y, the orbit normal) or two_axis")
+        "one_axis", doc="fixed (body-mounted), one_axis (drive about body y, the orbit normal) or two_axis"
+    )
     normal_body: tuple[float, float, float] = spec(
-        (0.0, 0.0, -1.0), doc="the array's outward normal in the body frame, for pointing: fixed "
-        "(default -z, the zenith face)")
+        (0.0, 0.0, -1.0), doc="the array's outward normal in the body frame, for pointing: fixed (default -z, the zenith face)"
+    )
 
     def validate(self, path: str) -> None:
         """Reject a zero normal."""
         if not any(abs(c) > 0 for c in self.normal_body):
-            raise ScenarioError(f"{path}.normal_body" if path else "normal_body", list(self.normal_body),
-                                "give a non-zero vector in the body frame, e.g. [0, 1, 0] (+y)")
-
+            raise ScenarioError(
+                f"{path}.normal_body" if path else "normal_body", list(self.normal_body), "give a non-zero vector in the body frame, e.g. [0, 1, 0] (+y)"
+            )
 
 
 @dataclass(frozen=True)
@@ -67,40 +68,28 @@ class PowerConfig:
     """
 
     array_area_m2: float = spec(0.6, doc="solar-cell area of the array [m^2]", ge=0)
-    array_efficiency: float = spec(
-        0.28, doc="cell efficiency at AM0 (triple-junction GaAs, ~28-30 % BOL; "
-        "Azur Space 3G30C datasheet)", ge=0, le=1)
+    array_efficiency: float = spec(0.28, doc="cell efficiency at AM0 (triple-junction GaAs, ~28-30 % BOL; Azur Space 3G30C datasheet)", ge=0, le=1)
     array_derating: float = spec(
-        0.8, doc="packing x wiring, temperature and ageing losses (the cosine of incidence is computed "
-        "from power.array and the attitude)",
-        ge=0, le=1)
+        0.8, doc="packing x wiring, temperature and ageing losses (the cosine of incidence is computed from power.array and the attitude)", ge=0, le=1
+    )
     array: ArrayConfig = spec(doc="the array's pointing", factory=ArrayConfig)
     solar_constant_W_per_m2: float = spec(
-        1361.0, doc="total solar irradiance at 1 AU (Kopp & Lean 2011) [W/m^2]; scaled by (1 AU / r)^2 "
-        "from the ephemeris", gt=0)
+        1361.0, doc="total solar irradiance at 1 AU (Kopp & Lean 2011) [W/m^2]; scaled by (1 AU / r)^2 from the ephemeris", gt=0
+    )
     capacity_Wh: float = spec(200.0, doc="battery energy capacity [Wh]", gt=0)
     initial_soc: float = spec(0.9, doc="state of charge at the start (fraction)", ge=0, le=1)
-    min_soc: float = spec(
-        0.3, doc="floor the scheduler keeps the battery above when it grants power (fraction)",
-        ge=0, lt=1)
-    charge_efficiency: float = spec(
-        0.95, doc="fraction of the charging energy that is stored (Li-ion)", gt=0, le=1)
-    discharge_efficiency: float = spec(
-        0.95, doc="fraction of the energy drawn that reaches the loads (Li-ion)", gt=0, le=1)
-    base_load_W: float = spec(
-        50.0, doc="platform: computer, attitude control, radio receive [W]", ge=0)
-    payload_load_W: float = spec(
-        15.0, doc="source electronics: pump laser and driver, detectors, time tagger [W]", ge=0)
-    heater_shed_soc: float = spec(
-        0.15, doc="state of charge at or below which the power system sheds the oven heater (fraction)", ge=0, le=1)
-    alignment_power_W: float = spec(
-        10.0, doc="extra draw while aligning: stage actuators and their drivers [W]", ge=0)
+    min_soc: float = spec(0.3, doc="floor the scheduler keeps the battery above when it grants power (fraction)", ge=0, lt=1)
+    charge_efficiency: float = spec(0.95, doc="fraction of the charging energy that is stored (Li-ion)", gt=0, le=1)
+    discharge_efficiency: float = spec(0.95, doc="fraction of the energy drawn that reaches the loads (Li-ion)", gt=0, le=1)
+    base_load_W: float = spec(50.0, doc="platform: computer, attitude control, radio receive [W]", ge=0)
+    payload_load_W: float = spec(15.0, doc="source electronics: pump laser and driver, detectors, time tagger [W]", ge=0)
+    heater_shed_soc: float = spec(0.15, doc="state of charge at or below which the power system sheds the oven heater (fraction)", ge=0, le=1)
+    alignment_power_W: float = spec(10.0, doc="extra draw while aligning: stage actuators and their drivers [W]", ge=0)
 
     @property
     def array_power_sunlit_W(self) -> float:
         """Array output in full sunlight at normal incidence and 1 AU [W]."""
-        return (self.solar_constant_W_per_m2 * self.array_area_m2 * self.array_efficiency
-                * self.array_derating)
+        return self.solar_constant_W_per_m2 * self.array_area_m2 * self.array_efficiency * self.array_derating
 
 
 def solar_power_W(sunlit_fraction, cfg: PowerConfig, cosine=1.0, distance_factor=1.0):
@@ -119,13 +108,11 @@ def solar_power_W(sunlit_fraction, cfg: PowerConfig, cosine=1.0, distance_factor
         c = 0.0 if cosine < 0.0 else (1.0 if cosine > 1.0 else cosine)
         return cfg.array_power_sunlit_W * s * c * distance_factor
     f = np.clip(np.asarray(sunlit_fraction, dtype=float), 0.0, 1.0)
-    out = cfg.array_power_sunlit_W * f * np.clip(np.asarray(cosine, dtype=float), 0.0, 1.0) * np.asarray(
-        distance_factor, dtype=float)
+    out = cfg.array_power_sunlit_W * f * np.clip(np.asarray(cosine, dtype=float), 0.0, 1.0) * np.asarray(distance_factor, dtype=float)
     return float(out) if out.ndim == 0 else out
 
 
-def load_W(cfg: PowerConfig, heater_W: float = 0.0, payload_on: bool = True,
-           aligning: bool = False) -> float:
+def load_W(cfg: PowerConfig, heater_W: float = 0.0, payload_on: bool = True, aligning: bool = False) -> float:
     """Total electrical load [W]: platform, payload if on, oven heater, alignment if running.
 
     Args:
@@ -134,12 +121,10 @@ def load_W(cfg: PowerConfig, heater_W: float = 0.0, payload_on: bool = True,
         payload_on: whether the source electronics run.
         aligning: whether an alignment window is running.
     """
-    return (cfg.base_load_W + (cfg.payload_load_W if payload_on else 0.0) + heater_W
-            + (cfg.alignment_power_W if aligning else 0.0))
+    return cfg.base_load_W + (cfg.payload_load_W if payload_on else 0.0) + heater_W + (cfg.alignment_power_W if aligning else 0.0)
 
 
-def node_dissipation_W(cfg: PowerConfig, bench_payload_W: float, alignment_W: float = 0.0,
-                       payload_on: bool = True) -> tuple[float, float]:
+def node_dissipation_W(cfg: PowerConfig, bench_payload_W: float, alignment_W: float = 0.0, payload_on: bool = True) -> tuple[float, float]:
     """Where the loads other than the oven heater become heat: ``(structure_W, bench_W)``.
 
     Every watt delivered ends as heat inside the spacecraft (no load here radiates or stores
@@ -175,8 +160,7 @@ class EnergyLedger:
 
     def residual_Wh(self) -> float:
         """Energy in minus (stored + served + losses + shunted) [Wh]: zero up to rounding."""
-        return self.generated_Wh - (self.stored_Wh + self.served_Wh + self.charge_loss_Wh
-                                    + self.discharge_loss_Wh + self.shunted_Wh)
+        return self.generated_Wh - (self.stored_Wh + self.served_Wh + self.charge_loss_Wh + self.discharge_loss_Wh + self.shunted_Wh)
 
 
 class Battery:
@@ -194,8 +178,7 @@ class Battery:
         discharge_efficiency: delivered / drawn energy, in (0, 1].
     """
 
-    def __init__(self, capacity_Wh: float, soc: float = 1.0, min_soc: float = 0.0,
-                 charge_efficiency: float = 1.0, discharge_efficiency: float = 1.0):
+    def __init__(self, capacity_Wh: float, soc: float = 1.0, min_soc: float = 0.0, charge_efficiency: float = 1.0, discharge_efficiency: float = 1.0):
         if not capacity_Wh > 0:
             raise ValueError(f"Battery: capacity_Wh must be > 0, got {capacity_Wh!r}")
         if not 0.0 <= soc <= 1.0:
@@ -212,8 +195,7 @@ class Battery:
     @classmethod
     def from_config(cls, cfg: PowerConfig) -> Battery:
         """The battery of a power section, at its initial state of charge."""
-        return cls(cfg.capacity_Wh, cfg.initial_soc, cfg.min_soc, cfg.charge_efficiency,
-                   cfg.discharge_efficiency)
+        return cls(cfg.capacity_Wh, cfg.initial_soc, cfg.min_soc, cfg.charge_efficiency, cfg.discharge_efficiency)
 
     @property
     def soc(self) -> float:
@@ -233,9 +215,7 @@ class Battery:
             be served in this step [Wh].
         """
         if dt_s < 0 or generation_W < 0 or load_W < 0:
-            raise ValueError(
-                f"Battery.step: dt_s, generation_W and load_W must be >= 0, got "
-                f"{dt_s!r}, {generation_W!r}, {load_W!r}")
+            raise ValueError(f"Battery.step: dt_s, generation_W and load_W must be >= 0, got {dt_s!r}, {generation_W!r}, {load_W!r}")
         hours = dt_s / SECONDS_PER_HOUR
         gen_Wh, load_Wh = generation_W * hours, load_W * hours
         direct_Wh = min(gen_Wh, load_Wh)

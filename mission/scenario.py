@@ -78,30 +78,30 @@ __all__ = ["MAX_MISSION_DAYS", "folder_name", "Scenario", "load_scenario", "scen
 class Scenario:
     """A whole scenario: what is simulated and with which defaults."""
 
-    name: str = spec("scenario", doc="short name, the reports' label in any script; the report folder is a slug of it "
-                                     "(letters and digits kept, '-' for the rest)")
+    name: str = spec(
+        "scenario", doc="short name, the reports' label in any script; the report folder is a slug of it (letters and digits kept, '-' for the rest)"
+    )
     description: str = spec("", doc="what the scenario is for, in a sentence or two")
     seed: int = spec(1, doc="seed of every random stream of a run (numpy SeedSequence)", ge=0)
     source: SourceConfig = spec(doc="the entangled-photon source", factory=SourceConfig)
     bench: BenchConfig = spec(doc="the fibre-coupling bench", factory=BenchConfig)
     mission: MissionConfig = spec(doc="what a mission run covers (mission run)", factory=MissionConfig)
     orbit: OrbitConfig = spec(doc="the orbit: a TLE or mean elements (default: Micius)", factory=OrbitConfig)
-    stations: tuple[StationConfig, ...] = spec(doc="ground stations (default: Micius's Nanshan, Delingha, Xinglong)",
-                                               factory=lambda: MICIUS_STATIONS)
+    stations: tuple[StationConfig, ...] = spec(doc="ground stations (default: Micius's Nanshan, Delingha, Xinglong)", factory=lambda: MICIUS_STATIONS)
     thermal: ThermalConfig = spec(doc="the lumped thermal network and the crystal oven", factory=ThermalConfig)
     power: PowerConfig = spec(doc="solar array, battery and loads", factory=PowerConfig)
     disturbances: DisturbanceConfig = spec(doc="vibration events and slow drift of the bench", factory=DisturbanceConfig)
     monitor: MonitorConfig = spec(doc="the count-rate monitor that asks for recalibrations", factory=MonitorConfig)
     schedule: ScheduleConfig = spec(doc="the budgets recalibration windows must fit in", factory=ScheduleConfig)
     controllers: ControllersConfig = spec(doc="the alignment controllers' settings", factory=ControllersConfig)
-    link: LinkConfig = spec(doc="the quantum downlink and the secure key made over it (mission.link, mission.qkd)",
-                            factory=LinkConfig)
-    onboard: OnboardConfig = spec(doc="what the flight software knows: the peak-rate estimate, the measured noise, the "
-                                      "local-peak rule (controllers, monitor and scheduler read only this)",
-                                  factory=OnboardConfig)
+    link: LinkConfig = spec(doc="the quantum downlink and the secure key made over it (mission.link, mission.qkd)", factory=LinkConfig)
+    onboard: OnboardConfig = spec(
+        doc="what the flight software knows: the peak-rate estimate, the measured noise, the "
+        "local-peak rule (controllers, monitor and scheduler read only this)",
+        factory=OnboardConfig,
+    )
     benchmark: BenchmarkConfig = spec(doc="the alignment benchmark (mission benchmark)", factory=BenchmarkConfig)
-    sweep: SweepConfig = spec(doc="variants, seeds and chunks of a sweep (mission run with --seeds/--workers)",
-                              factory=SweepConfig)
+    sweep: SweepConfig = spec(doc="variants, seeds and chunks of a sweep (mission run with --seeds/--workers)", factory=SweepConfig)
 
     def replace(self, _where: str = "scenario.replace", /, **changes: Any) -> Scenario:
         """A new scenario with fields changed by dotted path, validated like a file.
@@ -118,14 +118,16 @@ class Scenario:
         """The schedule's windows must fit one step of every controller that will fly (the scenario's
         ``mission.controllers``, or the ones a command or the API names)."""
         mission_step = self.controllers.sac_mission.t_step_s
-        steps = {"sac": self.controllers.sac.t_step_s, "sac_mission": mission_step, "sac_mission_zero": mission_step,
-                 "sac_alone": mission_step}
+        steps = {"sac": self.controllers.sac.t_step_s, "sac_mission": mission_step, "sac_mission_zero": mission_step, "sac_alone": mission_step}
         step = max([steps.get(name, 1.0) for name in controllers] or [1.0])
         for name in ("max_window_s", "max_alignment_s_per_orbit"):
             value = getattr(self.schedule, name)
             if value < step:
-                raise ScenarioError(f"schedule.{name}", value, f"shorter than one controller step ({step:g} s): no "
-                                    f"recalibration could ever make progress; allow at least {step:g} s")
+                raise ScenarioError(
+                    f"schedule.{name}",
+                    value,
+                    f"shorter than one controller step ({step:g} s): no recalibration could ever make progress; allow at least {step:g} s",
+                )
 
     def check_span(self, orbits: float, where: str = "mission.orbits") -> None:
         """A mission of ``orbits`` orbits must fit the shipped ephemeris and :data:`MAX_MISSION_DAYS`."""
@@ -135,13 +137,15 @@ class Scenario:
         start = orbit_start_utc(self.orbit)
         days = orbits * orbit_period_estimate_s(self.orbit) / 86400.0
         if days > MAX_MISSION_DAYS:
-            raise ScenarioError(where, orbits, f"{days:.0f} days of mission; at most {MAX_MISSION_DAYS} days "
-                                "(split longer studies into runs)")
+            raise ScenarioError(where, orbits, f"{days:.0f} days of mission; at most {MAX_MISSION_DAYS} days (split longer studies into runs)")
         first, last = EPHEMERIS_RANGE_UTC
         end = start + timedelta(days=days)
         if start < first or end > last:
-            raise ScenarioError("orbit.start_utc", start.isoformat(), f"the mission ({start:%Y-%m-%d} to {end:%Y-%m-%d}) "
-                                f"must lie within the shipped Sun ephemeris (DE421: {first:%Y-%m-%d} to {last:%Y-%m-%d})")
+            raise ScenarioError(
+                "orbit.start_utc",
+                start.isoformat(),
+                f"the mission ({start:%Y-%m-%d} to {end:%Y-%m-%d}) must lie within the shipped Sun ephemeris (DE421: {first:%Y-%m-%d} to {last:%Y-%m-%d})",
+            )
 
     @property
     def folder(self) -> str:
@@ -160,20 +164,31 @@ class Scenario:
         # The physics' own solvability (issue 24): a phase-matching solution, an optimum in the stage's reach.
         check_source(self.source, "source")
         start = self.benchmark.start
-        check_stage_reaches(self.bench, 2 * self.source.pump.wavelength_nm, start.optimum_lateral_max_um,
-                            start.optimum_axial_max_um, "benchmark.start.optimum_lateral_max_um and optimum_axial_max_um")
+        check_stage_reaches(
+            self.bench,
+            2 * self.source.pump.wavelength_nm,
+            start.optimum_lateral_max_um,
+            start.optimum_axial_max_um,
+            "benchmark.start.optimum_lateral_max_um and optimum_axial_max_um",
+        )
         spacing = self.controllers.model.search_spacing_fraction * lateral_radius_um(self.bench, 2 * self.source.pump.wavelength_nm)
         points = (2 * math.ceil(self.bench.stage.r_max_um / spacing) + 1) ** 2
         if points > MAX_SEARCH_POINTS:
-            raise ScenarioError("controllers.model.search_spacing_fraction", self.controllers.model.search_spacing_fraction,
-                                f"a coarse-search grid {spacing:.3g} um apart over the stage's {self.bench.stage.r_max_um:g} um "
-                                f"radius has {points:.3g} points (at most {MAX_SEARCH_POINTS:.0e}); use a larger fraction")
+            raise ScenarioError(
+                "controllers.model.search_spacing_fraction",
+                self.controllers.model.search_spacing_fraction,
+                f"a coarse-search grid {spacing:.3g} um apart over the stage's {self.bench.stage.r_max_um:g} um "
+                f"radius has {points:.3g} points (at most {MAX_SEARCH_POINTS:.0e}); use a larger fraction",
+            )
 
         s = self.schedule
         floor = s.min_soc if s.min_soc is not None else self.power.min_soc
         if floor >= 1.0:
-            raise ScenarioError("schedule.min_soc" if s.min_soc is not None else "power.min_soc", floor,
-                                "a window needs the charge at or above this floor, which a battery never exceeds; use < 1")
+            raise ScenarioError(
+                "schedule.min_soc" if s.min_soc is not None else "power.min_soc",
+                floor,
+                "a window needs the charge at or above this floor, which a battery never exceeds; use < 1",
+            )
         names = [st.name for st in self.stations]
         for i, over in enumerate(self.link.stations):
             if over.name not in names:
@@ -185,9 +200,12 @@ class Scenario:
             raise ScenarioError("link.mode", "dual", "a dual downlink needs two stations: add one or use single")
         bench_W = self.thermal.bench.dissipation_W
         if bench_W > self.power.payload_load_W:
-            raise ScenarioError("thermal.bench.dissipation_W", bench_W,
-                                f"the bench's heat is part of power.payload_load_W ({self.power.payload_load_W:g} W), "
-                                "so it cannot exceed it; lower it or raise the payload load")
+            raise ScenarioError(
+                "thermal.bench.dissipation_W",
+                bench_W,
+                f"the bench's heat is part of power.payload_load_W ({self.power.payload_load_W:g} W), "
+                "so it cannot exceed it; lower it or raise the payload load",
+            )
 
 
 def apply_changes(plain: dict[str, Any], changes: dict[str, Any], where: str = "scenario.replace") -> dict[str, Any]:

@@ -224,7 +224,8 @@ def parse(cls: type[T], data: Any, path: str = "") -> T:
             near = _close(str(key), fields)
             hint = f"did you mean {near!r}? " if near else ""
             raise ScenarioError(
-                f"{path}.{key}" if path else str(key), data[key],
+                f"{path}.{key}" if path else str(key),
+                data[key],
                 f"unknown key; {hint}accepted keys: {accepted(fields)}",
             )
     kwargs = {}
@@ -317,8 +318,7 @@ def split_path(path: str, where: str) -> list[tuple[str, int | None]]:
     for part in path.split("."):
         m = _TOKEN.match(part.strip()) if part.strip() == part else None
         if m is None:
-            raise ScenarioError(where, path, "expected a dotted path of field names, e.g. power.capacity_Wh or "
-                                             "disturbances.events[0].rate_per_day")
+            raise ScenarioError(where, path, "expected a dotted path of field names, e.g. power.capacity_Wh or disturbances.events[0].rate_per_day")
         tokens.append((m.group(1), int(m.group(2)) if m.group(2) is not None else None))
     return tokens
 
@@ -366,12 +366,10 @@ def resolve_path(root: type, path: str, where: str, containers: bool = False) ->
     if containers:
         return tp
     if _is_section(tp):
-        raise ScenarioError(where, path, "names a section, not a field: sweep one of its fields, e.g. "
-                                         f"{path}.{dataclasses.fields(tp)[0].name}")
+        raise ScenarioError(where, path, f"names a section, not a field: sweep one of its fields, e.g. {path}.{dataclasses.fields(tp)[0].name}")
     elem = _tuple_elem(tp)
     if elem is not None and _is_section(elem):
-        raise ScenarioError(where, path, "names a list of sections: pick one entry and field, e.g. "
-                                         f"{path}[0].{dataclasses.fields(elem)[0].name}")
+        raise ScenarioError(where, path, f"names a list of sections: pick one entry and field, e.g. {path}[0].{dataclasses.fields(elem)[0].name}")
     if get_origin(tp) is tuple:
-        raise ScenarioError(where, path, "is a list field: sweep one element with an index, e.g. " f"{path}[0]")
+        raise ScenarioError(where, path, f"is a list field: sweep one element with an index, e.g. {path}[0]")
     return tp

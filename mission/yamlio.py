@@ -40,14 +40,14 @@ class _StrictLoader(yaml.SafeLoader):
             self._aliases += 1
             if self._aliases > MAX_ALIASES:
                 mark = self.peek_event().start_mark
-                raise MissionError(f"{self._source}: more than {MAX_ALIASES} YAML aliases (line {mark.line + 1}); "
-                                   "a scenario needs a few at most: write the values out")
+                raise MissionError(
+                    f"{self._source}: more than {MAX_ALIASES} YAML aliases (line {mark.line + 1}); a scenario needs a few at most: write the values out"
+                )
         self._depth += 1
         try:
             if self._depth > MAX_DEPTH:
                 mark = self.peek_event().start_mark
-                raise MissionError(f"{self._source}: YAML nested deeper than {MAX_DEPTH} levels (line {mark.line + 1}); "
-                                   "a scenario is a few levels of sections")
+                raise MissionError(f"{self._source}: YAML nested deeper than {MAX_DEPTH} levels (line {mark.line + 1}); a scenario is a few levels of sections")
             return super().compose_node(parent, index)
         finally:
             self._depth -= 1
@@ -61,8 +61,9 @@ class _StrictLoader(yaml.SafeLoader):
             except TypeError:
                 continue  # the base class reports unhashable keys itself
             if key in seen:
-                raise MissionError(f"{self._source}: key {key!r} appears twice in one mapping (lines {seen[key] + 1} and "
-                                   f"{key_node.start_mark.line + 1}); give it once")
+                raise MissionError(
+                    f"{self._source}: key {key!r} appears twice in one mapping (lines {seen[key] + 1} and {key_node.start_mark.line + 1}); give it once"
+                )
             seen[key] = key_node.start_mark.line
         return super().construct_mapping(node, deep)
 
@@ -85,8 +86,7 @@ def load_yaml_text(text: str, source: str = "<yaml>") -> Any:
     except ValueError as exc:  # a constructor's own limit, e.g. an integer of over 4300 digits (CPython's int limit)
         text = " ".join(str(exc).split())
         what = "an integer of over 4300 digits" if "integer string conversion" in text else text[:100]
-        raise MissionError(f"{source}: a value cannot be read ({what}); write numbers with at most a few dozen digits "
-                           "(1e300, not its digits)") from None
+        raise MissionError(f"{source}: a value cannot be read ({what}); write numbers with at most a few dozen digits (1e300, not its digits)") from None
     finally:
         if loader is not None:
             loader.dispose()
@@ -101,8 +101,7 @@ def read_yaml_file(path: str | Path, what: str = "scenario") -> Any:
             if p.is_dir():
                 raise MissionError(f"{what} file {str(p)!r} is a folder, not a file: give the path of a YAML {what}{hint}")
             if p.exists():
-                raise MissionError(f"{what} file {str(p)!r} is not a regular file (a pipe, socket or device): give the "
-                                   f"path of a YAML {what}{hint}")
+                raise MissionError(f"{what} file {str(p)!r} is not a regular file (a pipe, socket or device): give the path of a YAML {what}{hint}")
             raise MissionError(f"{what} file {str(p)!r} not found: give the path of a YAML {what}{hint}")
         size = p.stat().st_size
         if size > MAX_YAML_BYTES:

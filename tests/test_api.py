@@ -74,8 +74,7 @@ def test_benchmark_returns_trials_and_the_closed_form_auc(smoke_path):
 
 
 def test_the_example_script_runs(root):
-    proc = subprocess.run([sys.executable, "examples/notebook_api.py"], capture_output=True, text=True, timeout=300,
-                          cwd=root)
+    proc = subprocess.run([sys.executable, "examples/notebook_api.py"], capture_output=True, text=True, timeout=300, cwd=root)
     assert proc.returncode == 0, proc.stderr[-2000:]
     assert "samples in the first 6 h" in proc.stdout and "auc" in proc.stdout
 

@@ -15,9 +15,11 @@ def _python(code: str, cwd=None) -> subprocess.CompletedProcess:
 
 def test_the_scenario_type_is_cheap():
     # Config depends on nothing above it: reading a scenario loads no simulation framework or RL stack.
-    proc = _python("import sys, mission.scenario as s; s.load_scenario('scenarios/leo.yaml'); "
-                   "print(sorted(m for m in ('simpy', 'gymnasium', 'torch', 'stable_baselines3', 'pandas', 'scipy', "
-                   "'matplotlib') if m in sys.modules))")
+    proc = _python(
+        "import sys, mission.scenario as s; s.load_scenario('scenarios/leo.yaml'); "
+        "print(sorted(m for m in ('simpy', 'gymnasium', 'torch', 'stable_baselines3', 'pandas', 'scipy', "
+        "'matplotlib') if m in sys.modules))"
+    )
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.strip() == "[]"
 
@@ -25,20 +27,25 @@ def test_the_scenario_type_is_cheap():
 def test_running_the_shipped_policy_needs_no_rl_stack(tmp_path):
     # From another folder (as after a wheel install): the default policy resolves to the package's copy,
     # and loading and running it imports neither torch, gymnasium nor stable-baselines3.
-    code = ("import sys, numpy as np; from mission.controllers.config import SACConfig; "
-            "from mission.controllers.sac import SACController; c = SACController.from_config(SACConfig()); "
-            "a = c.policy.act(np.zeros(20)); assert a.shape == (3,) and np.all(np.abs(a) <= 1); "
-            "print(sorted(m for m in ('torch', 'gymnasium', 'stable_baselines3') if m in sys.modules))")
+    code = (
+        "import sys, numpy as np; from mission.controllers.config import SACConfig; "
+        "from mission.controllers.sac import SACController; c = SACController.from_config(SACConfig()); "
+        "a = c.policy.act(np.zeros(20)); assert a.shape == (3,) and np.all(np.abs(a) <= 1); "
+        "print(sorted(m for m in ('torch', 'gymnasium', 'stable_baselines3') if m in sys.modules))"
+    )
     proc = _python(code, cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.strip() == "[]"
 
 
-@pytest.mark.parametrize("code", [
-    "import gymnasium as gym, mission; env = gym.make('mission/FiberAlign-v0')",
-    "import gymnasium as gym; env = gym.make('mission:mission/FiberAlign-v0')",
-    "import mission.rl, gymnasium as gym; env = gym.make('mission/FiberAlign-v0')",
-])
+@pytest.mark.parametrize(
+    "code",
+    [
+        "import gymnasium as gym, mission; env = gym.make('mission/FiberAlign-v0')",
+        "import gymnasium as gym; env = gym.make('mission:mission/FiberAlign-v0')",
+        "import mission.rl, gymnasium as gym; env = gym.make('mission/FiberAlign-v0')",
+    ],
+)
 def test_the_environment_is_registered_in_a_fresh_interpreter(code, tmp_path):
     pytest.importorskip("gymnasium")
     # Its default scenario is the embedded one, not a path relative to the working folder.
@@ -50,8 +57,7 @@ def test_import_linter_contracts_hold(root):
     # The contracts in pyproject.toml (physics pure, configs at the bottom, layers); CI runs lint-imports too.
     lint = pytest.importorskip("importlinter")
     del lint
-    proc = subprocess.run([sys.executable, "-m", "importlinter.cli", "--no-cache"], capture_output=True, text=True,
-                          timeout=300, cwd=root)
+    proc = subprocess.run([sys.executable, "-m", "importlinter.cli", "--no-cache"], capture_output=True, text=True, timeout=300, cwd=root)
     if "No module named importlinter.cli" in proc.stderr:
         proc = subprocess.run(["lint-imports", "--no-cache"], capture_output=True, text=True, timeout=300, cwd=root)
     assert proc.returncode == 0, proc.stdout[-3000:]
@@ -89,8 +95,7 @@ def _import_cycles() -> list[list[str]]:
     """
     grimp = pytest.importorskip("grimp")
     graph = grimp.build_graph("mission", include_external_packages=False)
-    adj = {m: {n for n in graph.find_modules_directly_imported_by(m) if (m, n) not in ENTRY_POINT_EDGES}
-           for m in graph.modules}
+    adj = {m: {n for n in graph.find_modules_directly_imported_by(m) if (m, n) not in ENTRY_POINT_EDGES} for m in graph.modules}
     index: dict[str, int] = {}
     low: dict[str, int] = {}
     stack: list[str] = []
@@ -141,11 +146,15 @@ def test_the_typed_face_lists_every_lazy_export(name):
     pkg = importlib.import_module(name)
     assert pkg.__file__ is not None
     tree = ast.parse(Path(pkg.__file__).read_text())
-    typed = {alias.asname or alias.name for node in ast.walk(tree) if isinstance(node, ast.If)
-             and getattr(node.test, "id", "") == "TYPE_CHECKING" for imp in node.body if isinstance(imp, ast.ImportFrom)
-             for alias in imp.names}
-    lazy = next(ast.literal_eval(n.value) for n in tree.body if isinstance(n, ast.Assign)
-                and getattr(n.targets[0], "id", "") in ("_EXPORTS", "_API"))
+    typed = {
+        alias.asname or alias.name
+        for node in ast.walk(tree)
+        if isinstance(node, ast.If) and getattr(node.test, "id", "") == "TYPE_CHECKING"
+        for imp in node.body
+        if isinstance(imp, ast.ImportFrom)
+        for alias in imp.names
+    }
+    lazy = next(ast.literal_eval(n.value) for n in tree.body if isinstance(n, ast.Assign) and getattr(n.targets[0], "id", "") in ("_EXPORTS", "_API"))
     assert typed == set(lazy)
     assert set(lazy) <= set(dir(pkg))
     for attr in lazy:
@@ -188,5 +197,4 @@ def test_the_length_check_finds_a_long_function(tmp_path):
     methods = "\n".join(f"    def m{i}(self):\n        return {i}\n" for i in range(60))
     (tmp_path / "mission" / "engine" / "big.py").write_text(f"class Big:\n{methods}")
     (tmp_path / "mission" / "big_elsewhere.py").write_text(f"class Big:\n{methods}")
-    assert [line.split(": ")[0] for line in _too_long(tmp_path)] == [
-        "mission/engine/big.py:1 class Big", "mission/long.py:1 function f"]
+    assert [line.split(": ")[0] for line in _too_long(tmp_path)] == ["mission/engine/big.py:1 class Big", "mission/long.py:1 function f"]

@@ -26,6 +26,7 @@ def _counting(values):
     def compute():
         calls.append(1)
         return {k: np.array(v) for k, v in values.items()}
+
     return compute, calls
 
 

@@ -109,9 +109,12 @@ def test_thirty_day_spread_matches_the_analytic_stationary_value():
     scattered by 2-3 % per axis (so 15 % is five of those), while a missing factor 1/2 in the
     knock term would be off by 30-40 %.
     """
-    cfg = DisturbanceConfig(events=(VibrationEvent("dump", "poisson", 48.0, 1.0, 4.0, 60.0),
-                                    VibrationEvent("snap", "eclipse_exit", 0.0, 0.5, 3.0, 50.0)),
-                            relaxation_time_h=2.0, creep_lateral_sigma_um=5.0, creep_axial_sigma_um=20.0)
+    cfg = DisturbanceConfig(
+        events=(VibrationEvent("dump", "poisson", 48.0, 1.0, 4.0, 60.0), VibrationEvent("snap", "eclipse_exit", 0.0, 0.5, 3.0, 50.0)),
+        relaxation_time_h=2.0,
+        creep_lateral_sigma_um=5.0,
+        creep_axial_sigma_um=20.0,
+    )
     path = _mount_path(cfg, seed=2026, days=30.0)
     expected = stationary_sigma_um(cfg, eclipse_exits_per_day=86400.0 / PERIOD_S)
     # By hand, var = sigma_c^2 + (tau/2) sum r s^2 with tau/2 = 3600 s, r = 48/86400 /s and 0.5/5668.75 /s:
@@ -179,9 +182,13 @@ def test_an_optimum_beyond_the_travel_rests_on_the_end_stop():
 
 
 def test_the_mission_holds_the_optimum_inside_the_stage_travel():
-    huge = scenario_from_dict({"seed": 3, "mission": {"orbits": 1, "controllers": ["oracle"], "timeline_step_s": 30.0},
-                               "disturbances": {"events": [{"name": "kick", "rate_per_day": 200.0, "lateral_sigma_um": 400.0,
-                                                            "axial_sigma_um": 3000.0}]}})
+    huge = scenario_from_dict(
+        {
+            "seed": 3,
+            "mission": {"orbits": 1, "controllers": ["oracle"], "timeline_step_s": 30.0},
+            "disturbances": {"events": [{"name": "kick", "rate_per_day": 200.0, "lateral_sigma_um": 400.0, "axial_sigma_um": 3000.0}]},
+        }
+    )
     res = run_mission(huge, "oracle", seed=3, orbits=1)
     tl = pd.DataFrame(res.timeline)
     stage, z0 = huge.bench.stage, 1580.0
@@ -222,8 +229,9 @@ def test_changing_one_event_leaves_every_other_realisation_identical():
     assert len(x) > 0 and list(x.time_s) == list(y.time_s) and (y[["dx_um", "dy_um", "dz_um"]] == 0).all().all()
     # The stream is named by the event: listing the events in another order changes nothing.
     c = _vibrations({**base, "disturbances": {"events": _events()[::-1]}})
-    pd.testing.assert_frame_equal(a.sort_values(["time_s", "event"]).reset_index(drop=True),
-                                  c.sort_values(["time_s", "event"]).reset_index(drop=True), check_exact=True)
+    pd.testing.assert_frame_equal(
+        a.sort_values(["time_s", "event"]).reset_index(drop=True), c.sort_values(["time_s", "event"]).reset_index(drop=True), check_exact=True
+    )
 
 
 def test_every_controller_faces_the_same_vibration_table():

@@ -46,8 +46,6 @@ def test_python_block_runs_as_written(doc, line, code, tmp_path):
     (tmp_path / "scenarios").symlink_to(ROOT / "scenarios", target_is_directory=True)
     script = tmp_path / "block.py"
     script.write_text(code, encoding="utf-8")
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]),
-           "MPLBACKEND": "Agg"}
-    proc = subprocess.run([sys.executable, str(script)], cwd=tmp_path, env=env, capture_output=True, text=True,
-                          timeout=TIME_LIMIT_S)
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]), "MPLBACKEND": "Agg"}
+    proc = subprocess.run([sys.executable, str(script)], cwd=tmp_path, env=env, capture_output=True, text=True, timeout=TIME_LIMIT_S)
     assert proc.returncode == 0, f"{doc.name}:{line} fails as written:\n{proc.stderr[-3000:]}"

@@ -87,10 +87,8 @@ def _probe(scenario) -> None:
 
 #: The extremes that once crashed or ran for minutes (issue 24, after issue 20's focused source and thermal geometry):
 #: each now runs (the sweep below holds them) or is refused by a physical bound of the schema.
-FORMERLY_BROKEN_RUN = [("source.crystal.length_mm", 100.0), ("source.crystal.expansion_alpha_per_K", 0.000999),
-                       ("thermal.environment.earth_view_factor", 0.0)]
-FORMERLY_BROKEN_REFUSED = ["thermal.environment.deep_space_K", "thermal.initial.structure_C", "thermal.initial.bench_C",
-                           "thermal.initial.oven_C"]
+FORMERLY_BROKEN_RUN = [("source.crystal.length_mm", 100.0), ("source.crystal.expansion_alpha_per_K", 0.000999), ("thermal.environment.earth_view_factor", 0.0)]
+FORMERLY_BROKEN_REFUSED = ["thermal.environment.deep_space_K", "thermal.initial.structure_C", "thermal.initial.bench_C", "thermal.initial.oven_C"]
 
 
 def test_the_formerly_broken_extremes_are_swept_or_refused_by_a_physical_bound():

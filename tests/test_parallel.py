@@ -22,14 +22,19 @@ def test_workers_start_with_one_blas_thread_and_the_parent_is_untouched(tmp_path
     """)
     script = tmp_path / "threads.py"
     script.write_text(code)
-    run = lambda extra: subprocess.run([sys.executable, str(script)], cwd=os.getcwd(), capture_output=True, text=True, timeout=120,  # noqa: E731
-                                       env={**{k: v for k, v in os.environ.items() if not k.endswith("_NUM_THREADS")}, **extra})
+    run = lambda extra: subprocess.run(
+        [sys.executable, str(script)],
+        cwd=os.getcwd(),
+        capture_output=True,
+        text=True,
+        timeout=120,  # noqa: E731
+        env={**{k: v for k, v in os.environ.items() if not k.endswith("_NUM_THREADS")}, **extra},
+    )
     plain = run({})
     assert plain.returncode == 0, plain.stderr
     assert plain.stdout.strip() == "('1', '1') None"
     chosen = run({"OPENBLAS_NUM_THREADS": "3"})
     assert chosen.stdout.strip() == "('3', '1') 3", chosen.stderr
-
 
 
 def test_the_fork_server_starts_with_ctrl_c_blocked_even_when_it_is_the_first_helper():
@@ -69,10 +74,11 @@ def test_a_stop_at_once_leaves_the_resource_trackers_clean_up_silent():
     """)
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert proc.returncode == 130
-    assert proc.stderr.strip().splitlines() == [
-        "interrupted: stopped at once; finished outputs are kept, nothing half-written was left"], proc.stderr
+    assert proc.stderr.strip().splitlines() == ["interrupted: stopped at once; finished outputs are kept, nothing half-written was left"], proc.stderr
+
 
 # --- fork_map: the forked workers of one command (mission run's controllers and figures) ---------------------------
+
 
 def test_fork_map_returns_each_items_result_and_its_messages_whatever_the_workers():
     from mission.parallel import fork_map

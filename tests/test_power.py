@@ -26,8 +26,7 @@ def config(**fields) -> PowerConfig:
     soc=st.floats(0.0, 1.0),
     eta_c=st.floats(0.5, 1.0),
     eta_d=st.floats(0.5, 1.0),
-    steps=st.lists(st.tuples(st.floats(0.0, 3600.0), st.floats(0.0, 2000.0),
-                             st.floats(0.0, 2000.0)), min_size=1, max_size=60),
+    steps=st.lists(st.tuples(st.floats(0.0, 3600.0), st.floats(0.0, 2000.0), st.floats(0.0, 2000.0)), min_size=1, max_size=60),
 )
 def test_soc_stays_in_bounds_and_the_ledger_closes(capacity_Wh, soc, eta_c, eta_d, steps):
     battery = Battery(capacity_Wh, soc, 0.2, eta_c, eta_d)
@@ -106,8 +105,7 @@ def test_default_budget_is_positive_over_an_orbit():
 def test_solar_power_scales_with_sunlit_fraction():
     cfg = config()
     assert cfg.array_power_sunlit_W == pytest.approx(1361.0 * 0.6 * 0.28 * 0.8)
-    np.testing.assert_allclose(solar_power_W(np.array([0.0, 0.5, 1.0]), cfg),
-                               [0.0, 0.5 * cfg.array_power_sunlit_W, cfg.array_power_sunlit_W])
+    np.testing.assert_allclose(solar_power_W(np.array([0.0, 0.5, 1.0]), cfg), [0.0, 0.5 * cfg.array_power_sunlit_W, cfg.array_power_sunlit_W])
 
 
 def test_loads_add_up():
@@ -173,8 +171,7 @@ def test_array_over_a_year_of_leo_follows_the_ephemeris():
     sc = load_scenario("scenarios/leo.yaml")
     tr = compute_track(sc.orbit, (), 365.25 * 86400.0, 3 * 3600.0)
     axes = body_axes(tr.position_m, tr.velocity_m_s, tr.sun_position_m, sc.orbit.attitude)
-    cos = array_cosine(sun_in_body(axes, tr.position_m, tr.sun_position_m), sc.power.array.pointing,
-                       sc.power.array.normal_body)
+    cos = array_cosine(sun_in_body(axes, tr.position_m, tr.sun_position_m), sc.power.array.pointing, sc.power.array.normal_body)
     d = sun_distance_factor(tr.position_m, tr.sun_position_m)
     lit = tr.sunlit_fraction > 0.999
     out = solar_power_W(tr.sunlit_fraction[lit], sc.power, cos[lit], d[lit])

@@ -15,6 +15,7 @@ publish = importlib.util.module_from_spec(_spec)
 sys.modules["publish"] = publish
 _spec.loader.exec_module(publish)
 
+
 def test_markers_in_the_docs_are_well_formed():
     for doc in publish.documents():
         names = [b.name for b in publish.find_blocks(doc)]
@@ -24,10 +25,15 @@ def test_markers_in_the_docs_are_well_formed():
 def test_a_marked_table_is_written_in_place_and_checked_cell_by_cell(tmp_path, capsys):
     doc = tmp_path / "results.md"
     script = tmp_path / "table.py"
-    script.write_text("import sys\nprint('measuring ...')\nprint('| scenario | controller | uptime |')\nprint('|---|---|---|')\n"
-                      "print('| leo | ha | 0.908 |')\nprint(f'| leo | model | {sys.argv[1]} |')\nprint()\nprint('done')\n")
-    doc.write_text("# Results\n\n```text\n<!-- table:mission cmd=\"shown only\" -->\n```\n\n"
-                   f'<!-- table:mission cmd="python {script} 0.943" -->\n<!-- /table -->\n\nAfter.\n', encoding="utf-8")
+    script.write_text(
+        "import sys\nprint('measuring ...')\nprint('| scenario | controller | uptime |')\nprint('|---|---|---|')\n"
+        "print('| leo | ha | 0.908 |')\nprint(f'| leo | model | {sys.argv[1]} |')\nprint()\nprint('done')\n"
+    )
+    doc.write_text(
+        '# Results\n\n```text\n<!-- table:mission cmd="shown only" -->\n```\n\n'
+        f'<!-- table:mission cmd="python {script} 0.943" -->\n<!-- /table -->\n\nAfter.\n',
+        encoding="utf-8",
+    )
     [block] = publish.find_blocks(doc)  # the fenced example is text, not a table
     assert block.name == "mission" and block.body == []
     assert publish.main(["--files", str(doc), "--check"]) == 1  # nothing published yet
@@ -49,19 +55,25 @@ def test_rows_filter_and_failures_are_one_line(tmp_path, capsys):
     script = tmp_path / "table.py"
     script.write_text("print('| a | b |')\nprint('|---|---|')\nprint('| leo | 1 |')\nprint('| iss | 2 |')\n")
     doc = tmp_path / "d.md"
-    doc.write_text(f'<!-- table:t cmd="python {script}" rows="^\\| leo" -->\n<!-- /table -->\n'
-                   f'<!-- table:bad cmd="python -c \'import sys; sys.exit(3)\'" -->\n<!-- /table -->\n', encoding="utf-8")
+    doc.write_text(
+        f'<!-- table:t cmd="python {script}" rows="^\\| leo" -->\n<!-- /table -->\n'
+        f"<!-- table:bad cmd=\"python -c 'import sys; sys.exit(3)'\" -->\n<!-- /table -->\n",
+        encoding="utf-8",
+    )
     assert publish.main(["--files", str(doc)]) == 2  # one command failed
     assert "| leo | 1 |" in doc.read_text() and "| iss |" not in doc.read_text()
     err = capsys.readouterr().err
     assert "table bad" in err and "exited 3" in err
 
 
-@pytest.mark.parametrize("text, message", [
-    ('<!-- table:t -->\n<!-- /table -->\n', 'no cmd="..."'),
-    ('<!-- table:t cmd="x" -->\n| a |\n', "no <!-- /table -->"),
-    ('<!-- table:t cmd="x" colour="red" -->\n<!-- /table -->\n', "unknown attribute(s) colour"),
-])
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("<!-- table:t -->\n<!-- /table -->\n", 'no cmd="..."'),
+        ('<!-- table:t cmd="x" -->\n| a |\n', "no <!-- /table -->"),
+        ('<!-- table:t cmd="x" colour="red" -->\n<!-- /table -->\n', "unknown attribute(s) colour"),
+    ],
+)
 def test_a_malformed_marker_names_the_file_and_line(tmp_path, text, message):
     doc = tmp_path / "d.md"
     doc.write_text("intro\n" + text, encoding="utf-8")

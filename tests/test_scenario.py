@@ -47,10 +47,11 @@ def test_numbers_written_the_pyyaml_way_are_coerced():
         ({"bench": "wide"}, r"^bench='wide': expected a mapping"),
         ({"seed": True}, r"^seed=True: expected a number"),
         ({"seed": 1.5}, r"^seed=1\.5: expected a whole number"),
-        ({"bench": {"input_fibre": {"focal_length_um": 300, "fibre_to_lens_um": 200}}},
-         r"^bench\.input_fibre\.fibre_to_lens_um=200\.0: must exceed focal_length_um=300"),
-        ({"thermal": {"bench": {"dissipation_W": 20}}},
-         r"^thermal\.bench\.dissipation_W=20\.0: the bench's heat is part of power\.payload_load_W \(15 W\)"),
+        (
+            {"bench": {"input_fibre": {"focal_length_um": 300, "fibre_to_lens_um": 200}}},
+            r"^bench\.input_fibre\.fibre_to_lens_um=200\.0: must exceed focal_length_um=300",
+        ),
+        ({"thermal": {"bench": {"dissipation_W": 20}}}, r"^thermal\.bench\.dissipation_W=20\.0: the bench's heat is part of power\.payload_load_W \(15 W\)"),
     ],
 )
 def test_bad_values_name_the_field_the_value_and_the_fix(data, message):
@@ -136,11 +137,16 @@ def broken_scenarios(draw):
         node[key] = draw(st.one_of(st.integers(), st.text(max_size=5), st.none()))
     elif kind == "wrong_type":
         path, _ = draw(st.sampled_from(NUMERIC))
-        bad = draw(st.one_of(
-            st.text("abcxyz!?", min_size=1, max_size=6), st.booleans(), st.lists(st.integers(), max_size=3),
-            st.dictionaries(st.text("ab", min_size=1, max_size=2), st.integers(), max_size=2),
-            st.just(float("nan")), st.just(float("inf")),
-        ))
+        bad = draw(
+            st.one_of(
+                st.text("abcxyz!?", min_size=1, max_size=6),
+                st.booleans(),
+                st.lists(st.integers(), max_size=3),
+                st.dictionaries(st.text("ab", min_size=1, max_size=2), st.integers(), max_size=2),
+                st.just(float("nan")),
+                st.just(float("inf")),
+            )
+        )
         _set(data, path, bad)
     elif kind == "out_of_range":
         path, meta = draw(st.sampled_from(BOUNDED))
@@ -166,5 +172,4 @@ def test_generated_broken_scenarios_all_raise_scenario_error(case):
 def test_the_scenario_reference_documents_every_field():
     reference = (ROOT / "docs" / "scenario-reference.md").read_text()
     missing = [d.path for d in describe(Scenario) if f"`{d.path}`" not in reference]
-    assert not missing, (f"docs/scenario-reference.md lacks: {missing} "
-                         "(regenerate: python -m mission.scenario --update-readme docs/scenario-reference.md)")
+    assert not missing, f"docs/scenario-reference.md lacks: {missing} (regenerate: python -m mission.scenario --update-readme docs/scenario-reference.md)"

@@ -28,9 +28,24 @@ from ..errors import MissionError
 if TYPE_CHECKING:
     from ..scenario import Scenario
 
-__all__ = ["guarded", "EXIT_USAGE", "EXIT_INTERRUPTED", "add_set_option", "scenario_with_sets", "Formatter", "Parser", "apply_flags",
-           "check_workers", "add_force_option", "stamp", "claim_out", "add_limits_option", "Interrupts", "out_dir",
-           "interrupted_by_signal"]
+__all__ = [
+    "guarded",
+    "EXIT_USAGE",
+    "EXIT_INTERRUPTED",
+    "add_set_option",
+    "scenario_with_sets",
+    "Formatter",
+    "Parser",
+    "apply_flags",
+    "check_workers",
+    "add_force_option",
+    "stamp",
+    "claim_out",
+    "add_limits_option",
+    "Interrupts",
+    "out_dir",
+    "interrupted_by_signal",
+]
 
 EXIT_USAGE = 2
 EXIT_INTERRUPTED = 130
@@ -202,9 +217,11 @@ def guarded(main: Callable[..., int]) -> Callable[..., int]:
             return EXIT_USAGE
         except UnicodeError as exc:  # a path this system's file-name encoding cannot hold (PYTHONUTF8=0, LANG=C)
             enc = sys.getfilesystemencoding()
-            print(f"error: a path with characters the file-name encoding ({enc}) cannot hold "
-                  f"({type(exc).__name__}: {_printable(str(exc))[:80]}); use ASCII names or a UTF-8 locale (LANG=C.UTF-8)",
-                  file=sys.stderr)
+            print(
+                f"error: a path with characters the file-name encoding ({enc}) cannot hold "
+                f"({type(exc).__name__}: {_printable(str(exc))[:80]}); use ASCII names or a UTF-8 locale (LANG=C.UTF-8)",
+                file=sys.stderr,
+            )
             return EXIT_USAGE
         except Exception as exc:
             if not interrupted_by_signal(exc):
@@ -281,9 +298,14 @@ class Parser(argparse.ArgumentParser):
 
 def add_set_option(parser: argparse.ArgumentParser) -> None:
     """``--set PATH=VALUE`` (repeatable): change one scenario field for this run, validated like the file."""
-    parser.add_argument("--set", action="append", default=[], metavar="PATH=VALUE", dest="set",
-                        help="change a scenario field for this run, e.g. --set thermal.oven.setpoint_C=30 "
-                             "(repeatable; the value is read as YAML)")
+    parser.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="PATH=VALUE",
+        dest="set",
+        help="change a scenario field for this run, e.g. --set thermal.oven.setpoint_C=30 (repeatable; the value is read as YAML)",
+    )
 
 
 def scenario_with_sets(path: str, sets: list[str]) -> Scenario:
@@ -327,8 +349,7 @@ def check_workers(workers: int | None, flag: str = "--workers") -> None:
 
 def add_limits_option(parser: argparse.ArgumentParser) -> None:
     """``--no-limits``: run work larger than :mod:`mission.limits` allows (tasks, steps, memory, trials)."""
-    parser.add_argument("--no-limits", action="store_true",
-                        help="run even if the work exceeds mission's size limits (see mission.limits)")
+    parser.add_argument("--no-limits", action="store_true", help="run even if the work exceeds mission's size limits (see mission.limits)")
 
 
 def add_force_option(parser: argparse.ArgumentParser) -> None:
@@ -341,8 +362,7 @@ def out_dir(arg: str | None, default: Path) -> Path:
     if arg is None:
         return default
     if not arg.strip():
-        raise MissionError(f"--out {arg!r}: an empty folder name; give a folder, e.g. --out reports/mine (or leave --out "
-                           f"out for {default.parent}/...)")
+        raise MissionError(f"--out {arg!r}: an empty folder name; give a folder, e.g. --out reports/mine (or leave --out out for {default.parent}/...)")
     return Path(arg)
 
 
@@ -379,6 +399,5 @@ def claim_out(out: Path, kind: str, force: bool, argv: list[str], prog: str, res
         out = _fresh(out)
     got = claim(out, kind, force=force, resume=resume, command=" ".join([prog, *argv]))
     if got.kept:
-        print(f"note: --force kept {len(got.kept)} entries mission did not write in {out} (e.g. {got.kept[0]})",
-              file=sys.stderr)
+        print(f"note: --force kept {len(got.kept)} entries mission did not write in {out} (e.g. {got.kept[0]})", file=sys.stderr)
     return got

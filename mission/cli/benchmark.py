@@ -42,12 +42,10 @@ example:
 
 
 def _parser(prog: str | None = None) -> argparse.ArgumentParser:
-    parser = Parser(prog=prog or "python -m mission.benchmark", description=DESCRIPTION,
-                                     formatter_class=Formatter)
+    parser = Parser(prog=prog or "python -m mission.benchmark", description=DESCRIPTION, formatter_class=Formatter)
     parser.add_argument("scenario", help="scenario YAML, e.g. scenarios/leo.yaml")
     parser.add_argument("--trials", type=int, default=None, help="number of start points (default: the scenario's benchmark.trials)")
-    parser.add_argument("--controllers", default=",".join(CONTROLLER_NAMES),
-                        help=f"comma-separated, from: {', '.join(CONTROLLER_NAMES)}")
+    parser.add_argument("--controllers", default=",".join(CONTROLLER_NAMES), help=f"comma-separated, from: {', '.join(CONTROLLER_NAMES)}")
     parser.add_argument("--seed", type=int, default=None, help="seed (default: the scenario's)")
     parser.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
     parser.add_argument("--out", default=None, help="output folder (default reports/<scenario>/benchmark-<UTC stamp>)")
@@ -65,11 +63,11 @@ def main(argv: list[str] | None = None, prog: str | None = None) -> int:
 
     from ..controllers.registry import make_controller, parse_names
     from ..experiment.job import benchmark_job
+
     argv = list(sys.argv[1:] if argv is None else argv)
     args = _parser(prog).parse_args(argv)
     check_workers(args.workers)
-    scenario = apply_flags(scenario_with_sets(args.scenario, args.set),
-                           {"--trials": ("benchmark.trials", args.trials), "--seed": ("seed", args.seed)})
+    scenario = apply_flags(scenario_with_sets(args.scenario, args.set), {"--trials": ("benchmark.trials", args.trials), "--seed": ("seed", args.seed)})
     trials, seed = scenario.benchmark.trials, scenario.seed
     names = parse_names(args.controllers)
     for name in names:
@@ -82,8 +80,11 @@ def main(argv: list[str] | None = None, prog: str | None = None) -> int:
     with claim_out(out, "benchmark", args.force, argv, prog or "python -m mission.benchmark", auto=args.out is None) as claim:
         out = claim.path
         # Drawing a million start points takes a while: say what is coming before the bar appears.
-        print(f"{scenario.name}: {trials} trials x {len(names)} controllers on {max(args.workers, 1)} "
-              f"worker{'s' if args.workers > 1 else ''} ...", file=sys.stderr, flush=True)
+        print(
+            f"{scenario.name}: {trials} trials x {len(names)} controllers on {max(args.workers, 1)} worker{'s' if args.workers > 1 else ''} ...",
+            file=sys.stderr,
+            flush=True,
+        )
         run = benchmark_job(scenario, names, trials, seed, out, workers=args.workers, progress=not args.quiet, argv=argv)
     from ..reporting.fmt import text_table
 

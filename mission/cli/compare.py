@@ -36,8 +36,11 @@ def main(argv: list[str] | None = None, prog: str | None = None) -> int:
     for folder in (a, b):
         state = run_state(folder)
         if state in ("unfinished", "running"):  # the mark issue 24 asks for: a killed run is not a result
-            print(f"note: {folder} is {'unfinished (its command was killed or failed)' if state == 'unfinished' else 'still being written'}"
-                  "; its tables cover only what it finished", file=sys.stderr)
+            print(
+                f"note: {folder} is {'unfinished (its command was killed or failed)' if state == 'unfinished' else 'still being written'}"
+                "; its tables cover only what it finished",
+                file=sys.stderr,
+            )
     out = Path(args.out) if args.out else Path("reports") / "compare" / f"{a.name}_vs_{b.name}"
     page = compare_runs(a, b, out)
     print(f"comparison of {a} and {b}: {page}")

@@ -78,8 +78,7 @@ def _dispatch(argv: list[str] | None) -> int:
 
         near = difflib.get_close_matches(name, list(SUBCOMMANDS), n=1)
         hint = f" (did you mean {near[0]!r}?)" if near else ""
-        print(f"error: unknown command {name!r}{hint}; choose from {', '.join(SUBCOMMANDS)} (mission --help)",
-              file=sys.stderr)
+        print(f"error: unknown command {name!r}{hint}; choose from {', '.join(SUBCOMMANDS)} (mission --help)", file=sys.stderr)
         return 2
     module = importlib.import_module(f".{SUBCOMMANDS[name][0]}", __package__)
     rest = args[1:]

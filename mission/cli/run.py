@@ -70,8 +70,7 @@ example:
 
 
 def _parser(prog: str | None = None) -> argparse.ArgumentParser:
-    parser = Parser(prog=prog or "python -m mission.run", description=DESCRIPTION,
-                                     formatter_class=Formatter)
+    parser = Parser(prog=prog or "python -m mission.run", description=DESCRIPTION, formatter_class=Formatter)
     parser.add_argument("scenario", nargs="?", help="scenario YAML, e.g. scenarios/leo.yaml (optional with --resume)")
     parser.add_argument("--controllers", default=None, help="comma-separated (default: the scenario's mission.controllers)")
     parser.add_argument("--orbits", type=float, default=None, help="orbits to simulate (default: mission.orbits)")
@@ -79,21 +78,22 @@ def _parser(prog: str | None = None) -> argparse.ArgumentParser:
     parser.add_argument("--out", default=None, help="output folder (default reports/<scenario>/<UTC stamp>/)")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     sweep = parser.add_argument_group("sweeps (any of these makes the run a sweep; see mission.sweep)")
-    sweep.add_argument("--seeds", type=int, default=None, help="independent seeds (replicates) per variant and controller "
-                                                               "(default: sweep.seeds)")
-    sweep.add_argument("--chunk-orbits", type=float, default=None, help="cut each mission into independent segments of "
-                                                                        "this many orbits, each from the initial state "
-                                                                        "(default: sweep.chunk_orbits; none: continuous)")
-    sweep.add_argument("--workers", type=int, default=None, help="local worker processes (default: the CPU count; 0: in "
-                                                                 "this process)")
-    sweep.add_argument("--scheduler", default=None, help="Dask scheduler address, e.g. tcp://10.0.0.5:8786 (default: "
-                                                         "$DASK_SCHEDULER_ADDRESS; 'local' forces the local pool)")
+    sweep.add_argument("--seeds", type=int, default=None, help="independent seeds (replicates) per variant and controller (default: sweep.seeds)")
+    sweep.add_argument(
+        "--chunk-orbits",
+        type=float,
+        default=None,
+        help="cut each mission into independent segments of this many orbits, each from the initial state (default: sweep.chunk_orbits; none: continuous)",
+    )
+    sweep.add_argument("--workers", type=int, default=None, help="local worker processes (default: the CPU count; 0: in this process)")
+    sweep.add_argument(
+        "--scheduler", default=None, help="Dask scheduler address, e.g. tcp://10.0.0.5:8786 (default: $DASK_SCHEDULER_ADDRESS; 'local' forces the local pool)"
+    )
     sweep.add_argument("--resume", default=None, metavar="DIR", help="continue the sweep in DIR: run only its missing tasks")
-    sweep.add_argument("--cluster-timeout-s", type=float, default=None,
-                       help="deadline of each network step with a Dask cluster: connect, handshake, heartbeat "
-                            "(default 10)")
-    sweep.add_argument("--task-timeout-s", type=float, default=None,
-                       help="the longest one task may be out on a Dask cluster (default 3600)")
+    sweep.add_argument(
+        "--cluster-timeout-s", type=float, default=None, help="deadline of each network step with a Dask cluster: connect, handshake, heartbeat (default 10)"
+    )
+    sweep.add_argument("--task-timeout-s", type=float, default=None, help="the longest one task may be out on a Dask cluster (default 3600)")
     add_set_option(parser)
     add_force_option(parser)
     add_limits_option(parser)
@@ -111,8 +111,12 @@ def _check_size(args, scenario, orbits: float, controllers: int, seeds: int = 1,
         return
     segments = math.ceil(orbits / chunk - 1e-9) if chunk else 1
     check_sweep_size([len(a.values) for a in scenario.sweep.grid], seeds, segments, controllers)
-    check_mission_size(min(orbits, chunk) if chunk else orbits, orbit_period_estimate_s(scenario.orbit),
-                       scenario.mission.step_s, "--chunk-orbits" if chunk else "mission.orbits")
+    check_mission_size(
+        min(orbits, chunk) if chunk else orbits,
+        orbit_period_estimate_s(scenario.orbit),
+        scenario.mission.step_s,
+        "--chunk-orbits" if chunk else "mission.orbits",
+    )
 
 
 @guarded
@@ -156,8 +160,19 @@ def _single(args, argv: list[str], scenario) -> int:
         bar.close()
         claim.release()
     summary = pd.read_csv(out / "summary.csv")
-    cols = ["controller", "recalibrations", "aligned_fraction", "alignment_auc", "median_time_to_align_s", "uptime", "pass_uptime",
-            "secure_bits_per_day", "alignment_energy_Wh", "heater_energy_Wh", "min_state_of_charge"]
+    cols = [
+        "controller",
+        "recalibrations",
+        "aligned_fraction",
+        "alignment_auc",
+        "median_time_to_align_s",
+        "uptime",
+        "pass_uptime",
+        "secure_bits_per_day",
+        "alignment_energy_Wh",
+        "heater_energy_Wh",
+        "min_state_of_charge",
+    ]
     if "handed_on_fraction" in summary and summary["handed_on_fraction"].notna().any():
         cols.insert(3, "handed_on_fraction")  # sac_mission: the share its policy handed on
     from ..reporting.fmt import text_table
@@ -178,8 +193,7 @@ def _sweep_target(args, scenario):
     if args.resume is not None:
         out = Path(args.resume)
         if args.out is not None and Path(args.out).resolve() != out.resolve():
-            raise MissionError(f"--out {args.out} and --resume {args.resume}: a resumed sweep writes to its own folder; "
-                               "give only --resume")
+            raise MissionError(f"--out {args.out} and --resume {args.resume}: a resumed sweep writes to its own folder; give only --resume")
         manifest = RunStore(out).read_manifest()
         if scenario is None and args.scenario is not None:
             scenario = scenario_with_sets(args.scenario, args.set)
@@ -224,8 +238,15 @@ def _sweep(args, argv: list[str], scenario=None) -> int:
     default_names = ",".join(recorded["controllers"]) if recorded else None
     names = _controllers(args.controllers or default_names, scenario)
     # Typed numbers meet the scenario's own limits (the recorded ones were checked when recorded).
-    apply_flags(scenario, {"--orbits": ("mission.orbits", args.orbits), "--seeds": ("sweep.seeds", args.seeds),
-                           "--chunk-orbits": ("sweep.chunk_orbits", args.chunk_orbits), "--seed": ("seed", args.seed)})
+    apply_flags(
+        scenario,
+        {
+            "--orbits": ("mission.orbits", args.orbits),
+            "--seeds": ("sweep.seeds", args.seeds),
+            "--chunk-orbits": ("sweep.chunk_orbits", args.chunk_orbits),
+            "--seed": ("seed", args.seed),
+        },
+    )
     check_workers(args.workers)
     _check_size(args, scenario, orbits, len(names), seeds, chunk)
     for flag, value in (("--cluster-timeout-s", args.cluster_timeout_s), ("--task-timeout-s", args.task_timeout_s)):
@@ -236,15 +257,27 @@ def _sweep(args, argv: list[str], scenario=None) -> int:
         from ..sweep.executor import check_address
 
         check_address(scheduler)  # a malformed address is one line before the folder is claimed
-    claim = claim_out(out, "sweep", args.force, argv, args.prog, resume=args.resume is not None,
-                      auto=args.out is None and args.resume is None)
+    claim = claim_out(out, "sweep", args.force, argv, args.prog, resume=args.resume is not None, auto=args.out is None and args.resume is None)
     out = claim.path
     if scheduler and args.workers is not None:
         print(f"note: --workers is ignored: the tasks run on the Dask cluster at {scheduler}", file=sys.stderr)
     try:
-        info = run_sweep(scenario, names, seeds, orbits, chunk, base_seed, out, workers=args.workers, scheduler=scheduler,
-                         resume=args.resume is not None, quiet=args.quiet, argv=argv,
-                         cluster_timeout_s=args.cluster_timeout_s, task_timeout_s=args.task_timeout_s)
+        info = run_sweep(
+            scenario,
+            names,
+            seeds,
+            orbits,
+            chunk,
+            base_seed,
+            out,
+            workers=args.workers,
+            scheduler=scheduler,
+            resume=args.resume is not None,
+            quiet=args.quiet,
+            argv=argv,
+            cluster_timeout_s=args.cluster_timeout_s,
+            task_timeout_s=args.task_timeout_s,
+        )
         claim.finish()
     finally:
         claim.release()

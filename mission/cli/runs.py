@@ -34,6 +34,7 @@ def main(argv: list[str] | None = None, prog: str | None = None) -> int:
     args = _parser(prog).parse_args(sys.argv[1:] if argv is None else argv)
     from ..errors import MissionError
     from ..reporting.runs import index_runs, write_index_html
+
     root = Path(args.root)
     if not root.is_dir():
         raise MissionError(f"{root}: no such folder; run folders are written under reports/ by mission run")

@@ -30,8 +30,7 @@ example:
 
 
 def _parser(prog: str | None = None) -> argparse.ArgumentParser:
-    parser = Parser(prog=prog or "python -m mission.source", description=DESCRIPTION,
-                                     formatter_class=Formatter)
+    parser = Parser(prog=prog or "python -m mission.source", description=DESCRIPTION, formatter_class=Formatter)
     parser.add_argument("scenario", help="scenario YAML file, e.g. scenarios/leo.yaml")
     parser.add_argument("--out", default=None, help="output folder (default reports/<scenario>/source-<UTC stamp>)")
     parser.add_argument("--step-K", type=float, default=0.5, help="temperature step of the table [K]")
@@ -44,6 +43,7 @@ def _parser(prog: str | None = None) -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None, prog: str | None = None) -> int:
     """Run the source characterisation."""
     from ..reporting.source_report import write_source_report
+
     argv = list(sys.argv[1:] if argv is None else argv)
     args = _parser(prog).parse_args(argv)
     if not 0.01 <= args.step_K <= 50:

@@ -34,25 +34,34 @@ example:
 
 
 def _parser(prog: str | None = None) -> argparse.ArgumentParser:
-    parser = Parser(prog=prog or "python -m mission.train", description=DESCRIPTION,
-                                     formatter_class=Formatter)
+    parser = Parser(prog=prog or "python -m mission.train", description=DESCRIPTION, formatter_class=Formatter)
     parser.add_argument("scenario", help="scenario YAML, e.g. scenarios/leo.yaml")
     parser.add_argument("--steps", type=int, default=None, help="total environment steps (default: controllers.<agent>.total_steps)")
     parser.add_argument("--seed", type=int, default=None, help="training seed (default: the scenario's)")
     parser.add_argument("--out", default=None, help="run folder (default reports/<scenario>/train-<UTC stamp>)")
     parser.add_argument("--resume", default=None, metavar="DIR", help="continue the run in DIR from its last checkpoint")
     parser.add_argument("--export", default=None, metavar="PATH", help="also write the best policy to PATH (e.g. models/sac_leo.safetensors)")
-    parser.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
-                        help="change a scenario field, e.g. --set benchmark.trials=50; a bare KEY is controllers.<agent>.KEY "
-                             "(e.g. --set gamma=0.9)")
-    parser.add_argument("--tensorboard", default=None, metavar="DIR", help="also log the training to TensorBoard in DIR "
-                        "(the 'tensorboard' extra)")
-    parser.add_argument("--hyperparams", default=None, metavar="FILE",
-                        help="a YAML file of the agent's settings (RL Zoo style: {learning_rate: 3.0e-4, batch_size: 128}), "
-                             "applied before --set")
-    parser.add_argument("--agent", choices=("sac", "sac_mission"), default="sac",
-                        help="sac: the paper's MDP (controllers.sac); sac_mission: the mission-grade agent "
-                             "(controllers.sac_mission, FiberAlignMission-v0, with its curriculum)")
+    parser.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="PATH=VALUE",
+        help="change a scenario field, e.g. --set benchmark.trials=50; a bare KEY is controllers.<agent>.KEY (e.g. --set gamma=0.9)",
+    )
+    parser.add_argument("--tensorboard", default=None, metavar="DIR", help="also log the training to TensorBoard in DIR (the 'tensorboard' extra)")
+    parser.add_argument(
+        "--hyperparams",
+        default=None,
+        metavar="FILE",
+        help="a YAML file of the agent's settings (RL Zoo style: {learning_rate: 3.0e-4, batch_size: 128}), applied before --set",
+    )
+    parser.add_argument(
+        "--agent",
+        choices=("sac", "sac_mission"),
+        default="sac",
+        help="sac: the paper's MDP (controllers.sac); sac_mission: the mission-grade agent "
+        "(controllers.sac_mission, FiberAlignMission-v0, with its curriculum)",
+    )
     parser.add_argument("--sb3-defaults", action="store_true", help="use stable-baselines3's SAC defaults instead of the agent's settings (for comparison)")
     parser.add_argument("--quiet", action="store_true", help="no progress bar and no line per evaluation")
     add_force_option(parser)
@@ -88,19 +97,33 @@ def main(argv: list[str] | None = None, prog: str | None = None) -> int:
     out = Path(args.resume or args.out or Path("reports") / scenario.name / f"train-{stamp()}")
     export = Path(args.export) if args.export else None
     with claim_out(out, "train", args.force, argv, prog or "python -m mission.train", resume=args.resume is not None):
-        result = train(scenario, agent=args.agent, out=out, resume=args.resume is not None, export=export,
-                       sb3_defaults=args.sb3_defaults, progress=not args.quiet,
-                       tensorboard=Path(args.tensorboard) if args.tensorboard else None, argv=argv,
-                       prog=prog or "python -m mission.train")
+        result = train(
+            scenario,
+            agent=args.agent,
+            out=out,
+            resume=args.resume is not None,
+            export=export,
+            sb3_defaults=args.sb3_defaults,
+            progress=not args.quiet,
+            tensorboard=Path(args.tensorboard) if args.tensorboard else None,
+            argv=argv,
+            prog=prog or "python -m mission.train",
+        )
     print(_summary(result))
     return 0
 
 
 def _summary(result: dict) -> str:
     """The training's result as lines a person reads (``steps 150000``, ``best evaluation AUC 0.9123``), not a JSON dict."""
-    names = {"steps": "steps", "best_eval_auc": "best evaluation AUC", "best_score": "best evaluation score",
-             "best_steps": "best evaluation at step", "score": "score is", "out": "run folder",
-             "export": "policy written to"}
+    names = {
+        "steps": "steps",
+        "best_eval_auc": "best evaluation AUC",
+        "best_score": "best evaluation score",
+        "best_steps": "best evaluation at step",
+        "score": "score is",
+        "out": "run folder",
+        "export": "policy written to",
+    }
     lines = ["training finished:"]
     for key, value in result.items():
         shown = json.dumps(value, default=str) if isinstance(value, (dict, list)) else str(value)

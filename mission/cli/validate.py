@@ -34,8 +34,7 @@ def summary_lines(scenario, sets: list[str]) -> list[str]:
     from ..reporting import fmt
 
     m = scenario.mission
-    lines = [f"  mission: {fmt.plain(m.orbits)} orbits in {fmt.plain(m.step_s)} s steps; controllers "
-             f"{', '.join(m.controllers)}; seed {scenario.seed}"]
+    lines = [f"  mission: {fmt.plain(m.orbits)} orbits in {fmt.plain(m.step_s)} s steps; controllers {', '.join(m.controllers)}; seed {scenario.seed}"]
     o = scenario.orbit
     where = "TLE " + o.tle_line1[2:7].strip() if o.tle_line1 else f"{fmt.plain(o.altitude_km)} km, i = {fmt.plain(o.inclination_deg)}°"
     stations = ", ".join(s.name for s in scenario.stations) or "none"

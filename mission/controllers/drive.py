@@ -34,8 +34,14 @@ from .onboard import LocalPeakRule
 __all__ = ["Episode", "TrialResult", "run_trial", "align_process", "task_for"]
 
 
-def task_for(bench: Bench, cfg, max_rate_hz: float | None = None, noise_rate_hz: float | None = None,
-             controller: Controller | None = None, local_peak: LocalPeakRule | None = None) -> AlignTask:
+def task_for(
+    bench: Bench,
+    cfg,
+    max_rate_hz: float | None = None,
+    noise_rate_hz: float | None = None,
+    controller: Controller | None = None,
+    local_peak: LocalPeakRule | None = None,
+) -> AlignTask:
     """What a controller may know on ``bench`` now, under the benchmark section ``cfg``.
 
     Args:
@@ -53,9 +59,14 @@ def task_for(bench: Bench, cfg, max_rate_hz: float | None = None, noise_rate_hz:
     return AlignTask(
         max_rate_hz=bench.max_rate_hz if max_rate_hz is None else max_rate_hz,
         noise_rate_hz=float(bench.detector.rate(0.0)) if noise_rate_hz is None else float(noise_rate_hz),
-        z0_um=bench.z0_um, stage=bench.stage,
-        start=bench.position, success_fraction=cfg.success_fraction, time_limit_s=cfg.time_limit_s,
-        success_min_counts=cfg.success_min_counts, local_peak=local_peak, truth=truth,
+        z0_um=bench.z0_um,
+        stage=bench.stage,
+        start=bench.position,
+        success_fraction=cfg.success_fraction,
+        time_limit_s=cfg.time_limit_s,
+        success_min_counts=cfg.success_min_counts,
+        local_peak=local_peak,
+        truth=truth,
     )
 
 
@@ -105,8 +116,7 @@ class Episode:
         record_trace: keep ``(t, r, theta, z, counts)`` of every measurement.
     """
 
-    def __init__(self, controller: Controller, bench: Bench, task: AlignTask, rng: np.random.Generator,
-                 record_trace: bool = False):
+    def __init__(self, controller: Controller, bench: Bench, task: AlignTask, rng: np.random.Generator, record_trace: bool = False):
         self.controller = controller
         self.bench = bench
         self.task = task
@@ -344,8 +354,7 @@ class Episode:
             self._gen.close()
 
 
-def run_trial(controller: Controller, bench: Bench, task: AlignTask, rng: np.random.Generator,
-              record_trace: bool = False) -> TrialResult:
+def run_trial(controller: Controller, bench: Bench, task: AlignTask, rng: np.random.Generator, record_trace: bool = False) -> TrialResult:
     """Run a controller on a fixed bench until aligned or out of time (the benchmark).
 
     A controller with a ``bound_trial(bench, task)`` method (the oracle) is not run: its
@@ -360,8 +369,7 @@ def run_trial(controller: Controller, bench: Bench, task: AlignTask, rng: np.ran
     return episode.result
 
 
-def align_process(env, controller: Controller, bench: Bench, task: AlignTask, rng: np.random.Generator,
-                  before_step=None):
+def align_process(env, controller: Controller, bench: Bench, task: AlignTask, rng: np.random.Generator, before_step=None):
     """A SimPy process running a controller while the rest of the mission goes on.
 
     Args:

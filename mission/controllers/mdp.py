@@ -52,8 +52,7 @@ class ObservationHistory:
         """One normalised reading ``(r, theta, z, c)``."""
         r, th, z = position
         c = self.cfg
-        return np.array([r / c.r_scale_um, wrap_pi(th) / math.pi, (z - self.z0_um) / c.z_scale_um,
-                         rate_hz / self.max_rate_hz], dtype=np.float32)
+        return np.array([r / c.r_scale_um, wrap_pi(th) / math.pi, (z - self.z0_um) / c.z_scale_um, rate_hz / self.max_rate_hz], dtype=np.float32)
 
     def reset(self, position: tuple[float, float, float], rate_hz: float) -> np.ndarray:
         """Fill the history with the first reading repeated; return the state."""

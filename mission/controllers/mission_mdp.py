@@ -49,15 +49,22 @@ import numpy as np
 from ..source.bench import Stage, cartesian, cylindrical
 from .config import SACMissionConfig
 
-__all__ = ["MissionObservation", "apply_mission_action", "mission_reward", "READING_SIZE", "SUMMARY_SIZE", "LIMITS_SIZE",
-           "MISSION_MDP_KEYS", "observation_size"]
+__all__ = [
+    "MissionObservation",
+    "apply_mission_action",
+    "mission_reward",
+    "READING_SIZE",
+    "SUMMARY_SIZE",
+    "LIMITS_SIZE",
+    "MISSION_MDP_KEYS",
+    "observation_size",
+]
 
 READING_SIZE = 6
 SUMMARY_SIZE = 2
 LIMITS_SIZE = 3
 #: The settings a sac_mission policy must have been trained with.
-MISSION_MDP_KEYS = ("t_step_s", "xy_step_max_um", "z_step_max_um", "observations", "xy_scale_um", "z_scale_um",
-                    "log_floor", "stall_steps", "travel_limits")
+MISSION_MDP_KEYS = ("t_step_s", "xy_step_max_um", "z_step_max_um", "observations", "xy_scale_um", "z_scale_um", "log_floor", "stall_steps", "travel_limits")
 #: Relative positions are clipped to +/- this many scale units (the observation space's bounds).
 POSITION_CLIP = 10.0
 
@@ -145,8 +152,7 @@ class MissionObservation:
         c, (bx, by, bz) = self.cfg, self.best_xyz
         out = []
         for x, y, z, rate in self._readings:
-            out += [(x - bx) / c.xy_scale_um, (y - by) / c.xy_scale_um, (z - bz) / c.z_scale_um,
-                    rate / self.max_rate_hz, self.log_level(rate)]
+            out += [(x - bx) / c.xy_scale_um, (y - by) / c.xy_scale_um, (z - bz) / c.z_scale_um, rate / self.max_rate_hz, self.log_level(rate)]
             out.append(self.log_level(rate) - self.log_level(self.best_rate_hz))
         out += [self.best_rate_hz / self.max_rate_hz, min(self.steps_since_progress / c.stall_steps, 1.0)]
         if c.travel_limits:
@@ -159,9 +165,11 @@ class MissionObservation:
         st, c = self.stage, self.cfg
         assert st is not None
         r, _, z = self._here
-        return [min(max((st.r_max_um - r) / c.xy_step_max_um, 0.0), 1.0),
-                min(max((z - st.z_min_um) / c.z_step_max_um, 0.0), 1.0),
-                min(max((st.z_max_um - z) / c.z_step_max_um, 0.0), 1.0)]
+        return [
+            min(max((st.r_max_um - r) / c.xy_step_max_um, 0.0), 1.0),
+            min(max((z - st.z_min_um) / c.z_step_max_um, 0.0), 1.0),
+            min(max((st.z_max_um - z) / c.z_step_max_um, 0.0), 1.0),
+        ]
 
     @property
     def stalled(self) -> bool:
@@ -169,8 +177,7 @@ class MissionObservation:
         return self.steps_since_progress >= self.cfg.stall_steps
 
 
-def apply_mission_action(cfg: SACMissionConfig, position: tuple[float, float, float], action: np.ndarray
-                         ) -> tuple[float, float, float]:
+def apply_mission_action(cfg: SACMissionConfig, position: tuple[float, float, float], action: np.ndarray) -> tuple[float, float, float]:
     """The target ``(r, theta, z)`` of a normalised Cartesian action from ``position``."""
     a = np.clip(np.asarray(action, dtype=float), -1.0, 1.0)
     x, y = cartesian(position[0], position[1])
@@ -178,8 +185,7 @@ def apply_mission_action(cfg: SACMissionConfig, position: tuple[float, float, fl
     return float(r), float(th), float(position[2]) + a[2] * cfg.z_step_max_um
 
 
-def mission_reward(cfg: SACMissionConfig, obs: MissionObservation, rate_hz: float, previous_rate_hz: float,
-                   best_before_hz: float) -> float:
+def mission_reward(cfg: SACMissionConfig, obs: MissionObservation, rate_hz: float, previous_rate_hz: float, best_before_hz: float) -> float:
     """The paper's ``b - p`` plus the record bonus and the peak bonus (see the module docstring)."""
     s_b = obs.max_rate_hz / cfg.bonus_levels
     b = cfg.success_bonus * max(0, math.floor((rate_hz - previous_rate_hz) / s_b))

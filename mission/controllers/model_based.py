@@ -81,8 +81,7 @@ class Design:
         self.index_list = self.z_index.tolist()
 
 
-def projected_scoring(fun, u0: np.ndarray, lo: np.ndarray, hi: np.ndarray, max_iter: int = 100,
-                      tol: float = 1e-6) -> tuple[np.ndarray, float]:
+def projected_scoring(fun, u0: np.ndarray, lo: np.ndarray, hi: np.ndarray, max_iter: int = 100, tol: float = 1e-6) -> tuple[np.ndarray, float]:
     """Minimise ``fun`` in the box ``[lo, hi]`` by projected Fisher scoring; returns ``(u, fun(u))``.
 
     ``fun(u)`` returns ``(value, gradient, H)`` with ``H`` positive definite (here: the expected
@@ -150,8 +149,7 @@ class PeakModel:
         """Invert the dead time on the task's rates: ``n = g^-1(noise)``, ``P = g^-1(c_max) - n``."""
         inv = lambda m: m / max(1.0 - m * dead_time_s, 1e-6)  # noqa: E731
         n = inv(task.noise_rate_hz)
-        return cls(float(waists_um[0]), float(waists_um[1]), float(wavelength_um), float(dead_time_s),
-                   max(inv(task.max_rate_hz) - n, 1e-9), n)
+        return cls(float(waists_um[0]), float(waists_um[1]), float(wavelength_um), float(dead_time_s), max(inv(task.max_rate_hz) - n, 1e-9), n)
 
     def _amp_kappa(self, d):
         """``amp(d) / amp(0)`` and ``kappa(d)`` of the mode overlap (module docstring) [-, 1/um^2]."""
@@ -198,8 +196,8 @@ class PeakModel:
         h = 1e-3 * self.rayleigh_um
         k = du.size
         amp3, kap3 = self._amp_kappa(np.concatenate([du, du + h, du - h]))  # one call: elementwise, same values
-        amp_u, amp_pu, amp_mu = amp3[:k], amp3[k:2 * k], amp3[2 * k:]
-        kap_u, kap_pu, kap_mu = kap3[:k], kap3[k:2 * k], kap3[2 * k:]
+        amp_u, amp_pu, amp_mu = amp3[:k], amp3[k : 2 * k], amp3[2 * k :]
+        kap_u, kap_pu, kap_mu = kap3[:k], kap3[k : 2 * k], kap3[2 * k :]
         inv = design.z_index
         amp, kap = amp_u[inv], kap_u[inv]
         r2 = dx * dx + dy * dy
@@ -472,8 +470,7 @@ class _Attempt:
         rho = model.lateral_radius_um
         self.r_star, self.d_star = _design_offsets(model, st.speed_um_per_s, st.settle_s)
         self.prior_mean = np.array([0.0, 0.0, task.z0_um, 0.0])
-        self.prior_sig = np.array([cfg.prior_lateral_sigma_um, cfg.prior_lateral_sigma_um,
-                                   cfg.prior_axial_sigma_um, cfg.amplitude_sigma])
+        self.prior_sig = np.array([cfg.prior_lateral_sigma_um, cfg.prior_lateral_sigma_um, cfg.prior_axial_sigma_um, cfg.amplitude_sigma])
         lat, ax = st.r_max_um + 3 * rho, 3 * model.rayleigh_um
         self.bounds = [(-lat, lat), (-lat, lat), (st.z_min_um - ax, st.z_max_um + ax), (-3.0, 1.0)]
         self.verify_gate = cfg.verify_counts / max(task.target_rate_hz, 1e-9)

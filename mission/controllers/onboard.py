@@ -71,14 +71,21 @@ class LocalPeakRule:
         return 0.25 * lateral_radius_um, 0.5 * rayleigh_um
 
     @classmethod
-    def from_config(cls, cfg: OnboardConfig, lateral_radius_um: float = 0.0, rayleigh_um: float = 0.0
-                    ) -> LocalPeakRule | None:
+    def from_config(cls, cfg: OnboardConfig, lateral_radius_um: float = 0.0, rayleigh_um: float = 0.0) -> LocalPeakRule | None:
         """The rule of an ``onboard`` section (None when ``local_peak_stall_s`` is null), with the design's neighbour steps."""
         if cfg.local_peak_stall_s is None:
             return None
         lat, ax = cls.steps_for(lateral_radius_um, rayleigh_um)
-        return cls(cfg.local_peak_stall_s, cfg.local_peak_progress, cfg.local_peak_min_counts,
-                   cfg.local_peak_confirm_counts, cfg.local_peak_floor, lat, ax, cfg.local_peak_neighbour_counts)
+        return cls(
+            cfg.local_peak_stall_s,
+            cfg.local_peak_progress,
+            cfg.local_peak_min_counts,
+            cfg.local_peak_confirm_counts,
+            cfg.local_peak_floor,
+            lat,
+            ax,
+            cfg.local_peak_neighbour_counts,
+        )
 
     @classmethod
     def for_source(cls, cfg: OnboardConfig, coupling) -> LocalPeakRule | None:
@@ -125,8 +132,16 @@ class OnboardEstimate:
         self._cal_peak = max(float(self.calibration(self.peak_temperature_C)), 1e-300)
 
     @classmethod
-    def start(cls, cfg: OnboardConfig, calibration: Callable[[float], float], dead_time_s: float,
-              true_peak_rate_hz: float, temperature_C: float, noise_counts: int, noise_gate_s: float) -> OnboardEstimate:
+    def start(
+        cls,
+        cfg: OnboardConfig,
+        calibration: Callable[[float], float],
+        dead_time_s: float,
+        true_peak_rate_hz: float,
+        temperature_C: float,
+        noise_counts: int,
+        noise_gate_s: float,
+    ) -> OnboardEstimate:
         """The estimate at launch: ``(1 + bias) x`` the true aligned rate, the noise from a first shutter count.
 
         ``true_peak_rate_hz`` is the world's, handed over once by the simulator as the ground
@@ -169,4 +184,3 @@ class OnboardEstimate:
         self.peak_rate_hz, self.peak_temperature_C = float(rate_hz), float(temperature_C)
         self._cal_peak = max(float(self.calibration(temperature_C)), 1e-300)
         return kind
-

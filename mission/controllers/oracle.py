@@ -135,8 +135,7 @@ def alignment_bound(bench: Bench, task: AlignTask, sigma: float = 5.0) -> Bound:
     span = 1.0
     while float(coupling.efficiency(0.0, 0.0, zopt + span)) >= thr and span < 1e6:
         span *= 2
-    half = brentq(lambda u: float(coupling.efficiency(0.0, 0.0, zopt + u)) - thr, 0.0, span, xtol=1e-9) \
-        if thr > 0 and span < 1e6 else span
+    half = brentq(lambda u: float(coupling.efficiency(0.0, 0.0, zopt + u)) - thr, 0.0, span, xtol=1e-9) if thr > 0 and span < 1e6 else span
 
     def distance(z_stage):
         rho = radius(np.asarray(z_stage, dtype=float) - dz)
@@ -146,8 +145,9 @@ def alignment_bound(bench: Bench, task: AlignTask, sigma: float = 5.0) -> Bound:
     grid = np.linspace(zopt + dz - half, zopt + dz + half, 4001)
     dist = distance(grid)
     i = int(np.argmin(dist))
-    res = minimize_scalar(lambda z: float(distance(z)), bounds=(grid[max(i - 1, 0)], grid[min(i + 1, len(grid) - 1)]),
-                          method="bounded", options={"xatol": 1e-7})
+    res = minimize_scalar(
+        lambda z: float(distance(z)), bounds=(grid[max(i - 1, 0)], grid[min(i + 1, len(grid) - 1)]), method="bounded", options={"xatol": 1e-7}
+    )
     candidates = [(float(res.fun), float(res.x)), (float(dist[i]), float(grid[i])), (float(distance(z0)), float(z0))]
     d_best, z_best = min(candidates)  # the start's own z is a candidate: a start inside R needs no move
     move_s = 0.0 if d_best <= 0.0 else d_best / task.stage.speed_um_per_s + task.stage.settle_s
@@ -184,9 +184,16 @@ class Oracle(Controller):
         b = alignment_bound(bench, task, self.sigma)
         aligned = b.time_s <= task.time_limit_s
         bench.position = bench.stage.clip(*b.position)
-        return TrialResult(aligned=aligned, time_to_align_s=b.time_s if aligned else None,
-                           elapsed_s=min(b.time_s, task.time_limit_s), measurements=1, moves=int(b.move_s > 0),
-                           measure_s=b.read_s, move_s=b.move_s, final_efficiency=float(bench.efficiency()))
+        return TrialResult(
+            aligned=aligned,
+            time_to_align_s=b.time_s if aligned else None,
+            elapsed_s=min(b.time_s, task.time_limit_s),
+            measurements=1,
+            moves=int(b.move_s > 0),
+            measure_s=b.read_s,
+            move_s=b.move_s,
+            final_efficiency=float(bench.efficiency()),
+        )
 
     def run(self, task: AlignTask, rng: np.random.Generator):
         if task.truth is None:

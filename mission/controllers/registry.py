@@ -9,7 +9,7 @@ reads the scenario for a controller: each controller is handed its own small con
 from __future__ import annotations
 
 from collections.abc import Callable, Iterable
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, cast
 
 from ..errors import MissionError
 from .base import Controller
@@ -18,6 +18,7 @@ from .config import CONTROLLER_NAMES
 if TYPE_CHECKING:
     from ..scenario import Scenario
     from .model_based import ModelBasedController
+    from .sac_mission import SACMissionController
 
 __all__ = ["CONTROLLER_NAMES", "CONTROLLERS", "check_names", "make_controller", "parse_names"]
 
@@ -71,11 +72,10 @@ def _sac_mission_zero(scenario: Scenario) -> Controller:
 
     from .sac import Policy
 
-    ctrl = _sac_mission(scenario)
-    policy = ctrl.policy  # type: ignore[attr-defined]
+    ctrl = cast("SACMissionController", _sac_mission(scenario))
+    policy = ctrl.policy
     w, b = policy.weights[-1]
-    ctrl.policy = Policy(policy.weights[:-1] + ((np.zeros_like(w), np.zeros_like(b)),),  # type: ignore[attr-defined]
-                         policy.meta)
+    ctrl.policy = Policy((*policy.weights[:-1], (np.zeros_like(w), np.zeros_like(b))), policy.meta)
     ctrl.name = "sac_mission_zero"
     return ctrl
 
@@ -94,8 +94,14 @@ def _sac_alone(scenario: Scenario) -> Controller:
 
 #: How each controller is built from a scenario (the modules are imported on first use).
 CONTROLLERS: dict[str, Callable[[Scenario], Controller]] = {
-    "oracle": _oracle, "ha": _ha, "sac": _sac, "sac_mission": _sac_mission, "model": _model, "spsa": _spsa,
-    "sac_mission_zero": _sac_mission_zero, "sac_alone": _sac_alone,
+    "oracle": _oracle,
+    "ha": _ha,
+    "sac": _sac,
+    "sac_mission": _sac_mission,
+    "model": _model,
+    "spsa": _spsa,
+    "sac_mission_zero": _sac_mission_zero,
+    "sac_alone": _sac_alone,
 }
 assert tuple(CONTROLLERS) == CONTROLLER_NAMES  # a programming invariant, not user input
 
@@ -115,8 +121,7 @@ def parse_names(text: str, where: str = "--controllers") -> list[str]:
     """``"ha, sac"`` -> ``["ha", "sac"]``, checked (empty items are an error, not skipped)."""
     items = [c.strip() for c in text.split(",")]
     if any(not c for c in items):
-        raise MissionError(f"{where}={text!r}: a comma-separated list of controller names, e.g. ha,sac "
-                           f"(from: {', '.join(CONTROLLER_NAMES)})")
+        raise MissionError(f"{where}={text!r}: a comma-separated list of controller names, e.g. ha,sac (from: {', '.join(CONTROLLER_NAMES)})")
     return check_names(items, where)
 
 

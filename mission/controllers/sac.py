@@ -27,6 +27,7 @@ from .mdp import ObservationHistory, apply_action
 
 __all__ = ["Policy", "SACController", "MDP_KEYS", "TRAIN_HINT", "train_hint", "SHIPPED_POLICIES", "resolve_policy_path"]
 
+
 def _finite_number(value: object) -> bool:
     """A JSON number (not a boolean) that is finite as a float."""
     if isinstance(value, bool) or not isinstance(value, (int, float)):
@@ -48,6 +49,8 @@ def train_hint(agent: str = "sac", fly: bool = False) -> str:
 
     hint = TRAIN_HINT.format(command=command("train"), agent="" if agent == "sac" else f" --agent {agent}")
     return hint + (f", then set controllers.{agent}.model_path to it" if fly else "")
+
+
 #: A policy of 2 x 256 units is ~300 kB; a file far bigger is not one.
 MAX_POLICY_BYTES = 50_000_000
 #: The policies shipped inside the package (``mission/models/``), found by file name.
@@ -83,6 +86,7 @@ class Policy:
     @classmethod
     def from_state_dict(cls, state: dict, meta: dict) -> Policy:
         """Build from an SB3 actor state dict (numpy arrays or tensors)."""
+
         def arr(key):
             v = state[key]
             return np.asarray(v.detach().cpu().numpy() if hasattr(v, "detach") else v, dtype=np.float64)
@@ -125,8 +129,7 @@ class Policy:
         try:
             for p in (path, meta_path):
                 if p.stat().st_size > MAX_POLICY_BYTES:
-                    raise ModelFileError(f"{bad} {p.name} is {p.stat().st_size} bytes, more than a policy "
-                                         f"({MAX_POLICY_BYTES}); {hint}")
+                    raise ModelFileError(f"{bad} {p.name} is {p.stat().st_size} bytes, more than a policy ({MAX_POLICY_BYTES}); {hint}")
             raw = path.read_bytes()
             meta_text = meta_path.read_text(encoding="utf-8")
         except ModelFileError:
@@ -141,15 +144,13 @@ class Policy:
             why = exc.msg if isinstance(exc, json.JSONDecodeError) else type(exc).__name__
             raise ModelFileError(f"{bad} its .json is not valid JSON ({why}); {hint}") from None
         if not isinstance(meta, dict) or not isinstance(meta.get("mdp"), dict):
-            raise ModelFileError(f"{bad} its .json must be an object with an 'mdp' section (the MDP it was trained "
-                                 f"on); {hint}")
+            raise ModelFileError(f"{bad} its .json must be an object with an 'mdp' section (the MDP it was trained on); {hint}")
         for key, value in meta["mdp"].items():  # compared with the scenario's numbers later: numbers only
             if key in MDP_KEYS and not _finite_number(value):
                 raise ModelFileError(f"{bad} its .json gives mdp.{key}={str(value)[:40]!r}, not a finite number; {hint}")
         digest = hashlib.sha256(raw).hexdigest()
         if meta.get("weights_sha256") != digest:
-            raise ModelFileError(f"{bad} the weights do not match the sha256 recorded in its .json (a damaged or "
-                                 f"swapped file); {hint}")
+            raise ModelFileError(f"{bad} the weights do not match the sha256 recorded in its .json (a damaged or swapped file); {hint}")
         try:
             from safetensors.numpy import load as load_bytes
         except ImportError:
@@ -161,8 +162,7 @@ class Policy:
         expected = {f"{k}.{part}" for k in _LAYERS for part in ("weight", "bias")}
         if set(state) != expected:
             odd = sorted(set(state) ^ expected)
-            raise ModelFileError(f"{bad} it holds {len(state)} tensors, not the actor's {len(expected)} (differs in "
-                                 f"{', '.join(odd[:3])}); {hint}")
+            raise ModelFileError(f"{bad} it holds {len(state)} tensors, not the actor's {len(expected)} (differs in {', '.join(odd[:3])}); {hint}")
         policy = cls.from_state_dict(state, meta)
         policy.validate(bad, hint)
         return policy
@@ -172,8 +172,7 @@ class Policy:
         previous = None
         for name, (w, b) in zip(_LAYERS, self.weights):
             if w.ndim != 2 or b.shape != (w.shape[0],) or (previous is not None and w.shape[1] != previous):
-                raise ModelFileError(f"{where} layer {name} has weights {w.shape} and bias {b.shape}, which do not "
-                                     f"chain; {hint}")
+                raise ModelFileError(f"{where} layer {name} has weights {w.shape} and bias {b.shape}, which do not chain; {hint}")
             if not (np.all(np.isfinite(w)) and np.all(np.isfinite(b))):
                 raise ModelFileError(f"{where} layer {name} holds NaN or infinite weights; {hint}")
             previous = w.shape[0]
@@ -185,12 +184,12 @@ class Policy:
         trained = self.meta.get("mdp", {})
         hint = train_hint(fly=True)
         if self.obs_size != 4 * cfg.observations or self.weights[-1][0].shape[0] != 3:
-            raise ModelFileError(f"SAC policy {str(path)!r} expects a {self.obs_size}-D state; the scenario's MDP has "
-                                 f"{4 * cfg.observations}-D: {hint}")
+            raise ModelFileError(f"SAC policy {str(path)!r} expects a {self.obs_size}-D state; the scenario's MDP has {4 * cfg.observations}-D: {hint}")
         for key in MDP_KEYS:
             if key in trained and not np.isclose(float(trained[key]), float(getattr(cfg, key))):
-                raise ModelFileError(f"SAC policy {str(path)!r} was trained with {key}={trained[key]}, the scenario has "
-                                     f"controllers.sac.{key}={getattr(cfg, key)}: {hint}")
+                raise ModelFileError(
+                    f"SAC policy {str(path)!r} was trained with {key}={trained[key]}, the scenario has controllers.sac.{key}={getattr(cfg, key)}: {hint}"
+                )
 
 
 def resolve_policy_path(model_path: str | Path) -> Path:

@@ -57,13 +57,14 @@ def check_mission_policy(policy: Policy, cfg: SACMissionConfig, path: str | Path
         raise ModelFileError(f"policy {str(path)!r} is not a sac_mission policy (agent={policy.meta.get('agent')!r}): {hint}")
     n = observation_size(cfg)
     if policy.obs_size != n or policy.weights[-1][0].shape[0] != 3:
-        raise ModelFileError(f"sac_mission policy {str(path)!r} expects a {policy.obs_size}-D state; the scenario's MDP has "
-                             f"{n}-D: {hint}")
+        raise ModelFileError(f"sac_mission policy {str(path)!r} expects a {policy.obs_size}-D state; the scenario's MDP has {n}-D: {hint}")
     trained = policy.meta.get("mdp", {})
     for key in MISSION_MDP_KEYS:
         if key in trained and not np.isclose(float(trained[key]), float(getattr(cfg, key))):
-            raise ModelFileError(f"sac_mission policy {str(path)!r} was trained with {key}={trained[key]}, the scenario has "
-                                 f"controllers.sac_mission.{key}={getattr(cfg, key)}: {hint}")
+            raise ModelFileError(
+                f"sac_mission policy {str(path)!r} was trained with {key}={trained[key]}, the scenario has "
+                f"controllers.sac_mission.{key}={getattr(cfg, key)}: {hint}"
+            )
 
 
 class SACMissionController(Controller):
@@ -86,8 +87,7 @@ class SACMissionController(Controller):
 
     name = "sac_mission"
 
-    def __init__(self, policy: Policy, cfg: SACMissionConfig, ha_config: HAConfig | None = None,
-                 model: ModelBasedController | None = None):
+    def __init__(self, policy: Policy, cfg: SACMissionConfig, ha_config: HAConfig | None = None, model: ModelBasedController | None = None):
         self.policy = policy
         self.cfg = cfg
         self.ha = HeuristicController(ha_config)
@@ -98,8 +98,7 @@ class SACMissionController(Controller):
         self.steps = 0
 
     @classmethod
-    def from_config(cls, cfg: SACMissionConfig, ha_config: HAConfig | None = None,
-                    model: ModelBasedController | None = None) -> SACMissionController:
+    def from_config(cls, cfg: SACMissionConfig, ha_config: HAConfig | None = None, model: ModelBasedController | None = None) -> SACMissionController:
         """Load ``cfg.model_path`` (a shipped name resolves inside the package) and check it fits."""
         path = resolve_policy_path(cfg.model_path)
         try:

@@ -54,8 +54,14 @@ class Recalibrator:
         prepass_rng: the random stream of the pre-pass counts (default: ``monitor_rng``).
     """
 
-    def __init__(self, sat: Satellite, controller, rng: np.random.Generator, monitor_rng: np.random.Generator | None = None,
-                 prepass_rng: np.random.Generator | None = None):
+    def __init__(
+        self,
+        sat: Satellite,
+        controller,
+        rng: np.random.Generator,
+        monitor_rng: np.random.Generator | None = None,
+        prepass_rng: np.random.Generator | None = None,
+    ):
         self.sat = sat
         self.env = sat.env
         self.controller = controller
@@ -70,12 +76,17 @@ class Recalibrator:
         self.onboard_cfg = ob
         crystal, shift = sat.model.crystal, ob.calibration_temperature_error_C
         self.shutter_rng = stream(sat.seed, SHUTTER)
-        self.onboard = OnboardEstimate.start(ob, lambda t: crystal.brightness_rel_scalar(t - shift),
-                                             sat.model.detector.dead_time_s, sat.true_max_rate_hz(),
-                                             sat.thermal.state.oven_C, self._shutter_counts(), ob.noise_gate_s)
+        self.onboard = OnboardEstimate.start(
+            ob,
+            lambda t: crystal.brightness_rel_scalar(t - shift),
+            sat.model.detector.dead_time_s,
+            sat.true_max_rate_hz(),
+            sat.thermal.state.oven_C,
+            self._shutter_counts(),
+            ob.noise_gate_s,
+        )
         self.local_peak = LocalPeakRule.for_source(ob, sat.model.coupling)  # the design's optics: known on board
-        self.triggers = Monitor(sat, self.predicted_max_rate_hz, monitor_rng,
-                                monitor_rng if prepass_rng is None else prepass_rng)
+        self.triggers = Monitor(sat, self.predicted_max_rate_hz, monitor_rng, monitor_rng if prepass_rng is None else prepass_rng)
         self.env.process(self.triggers.monitor())
         self.env.process(self.scheduler())
         if self.sched.prepass_check:
@@ -119,8 +130,7 @@ class Recalibrator:
         """What the controller may know now; the mission's own success rule (``schedule.alignment_target``)."""
         sc = self.sat.scenario
         rule = dataclasses.replace(sc.benchmark, success_fraction=sc.schedule.alignment_target)
-        return task_for(self.sat.bench, rule, self.predicted_max_rate_hz(), self.onboard.noise_rate_hz,
-                        controller=self.controller, local_peak=self.local_peak)
+        return task_for(self.sat.bench, rule, self.predicted_max_rate_hz(), self.onboard.noise_rate_hz, controller=self.controller, local_peak=self.local_peak)
 
     def recalibrate(self, trigger: str):
         """One recalibration: possibly several windows, one controller episode."""
@@ -130,8 +140,7 @@ class Recalibrator:
         self.onboard.measure_noise(self._shutter_counts(), self.onboard_cfg.noise_gate_s)  # while it waits for a window
         estimate_hz = self.predicted_max_rate_hz()
         episode = Episode(self.controller, sat.bench, self._task(), self.rng)
-        self._open = rec = _opening(sat, self.controller.name, self.orbit_number(), trigger, episode, estimate_hz,
-                                    self.onboard.noise_rate_hz)
+        self._open = rec = _opening(sat, self.controller.name, self.orbit_number(), trigger, episode, estimate_hz, self.onboard.noise_rate_hz)
         while not episode.done and self.env.now < sat.duration_s:
             allowed = self.window_allowed_s()
             if allowed <= 0:
@@ -185,15 +194,22 @@ class Recalibrator:
         self.records.append(_closing(rec, episode, self.sat, update, self.onboard.max_rate_hz(oven_C)))
 
 
-def _opening(sat: Satellite, controller: str, orbit: int, trigger: str, episode: Episode, estimate_hz: float,
-             noise_estimate_hz: float) -> dict:
+def _opening(sat: Satellite, controller: str, orbit: int, trigger: str, episode: Episode, estimate_hz: float, noise_estimate_hz: float) -> dict:
     """What a recalibration records when it is asked for (its episode, popped on closing, included)."""
     return {
-        "controller": controller, "orbit": orbit, "start_s": float(sat.env.now),
-        "trigger": trigger, "windows": 0, "energy_Wh": 0.0, "episode": episode,
-        "start_efficiency": sat.bench.efficiency(), "start_oven_C": sat.thermal.state.oven_C,
-        "start_soc": sat.power.battery.soc, "start_offset_um": float(np.hypot(*sat.bench.optimum_offset_um[:2])),
-        "estimate_hz": estimate_hz, "noise_estimate_hz": noise_estimate_hz,
+        "controller": controller,
+        "orbit": orbit,
+        "start_s": float(sat.env.now),
+        "trigger": trigger,
+        "windows": 0,
+        "energy_Wh": 0.0,
+        "episode": episode,
+        "start_efficiency": sat.bench.efficiency(),
+        "start_oven_C": sat.thermal.state.oven_C,
+        "start_soc": sat.power.battery.soc,
+        "start_offset_um": float(np.hypot(*sat.bench.optimum_offset_um[:2])),
+        "estimate_hz": estimate_hz,
+        "noise_estimate_hz": noise_estimate_hz,
     }
 
 
@@ -201,16 +217,25 @@ def _closing(rec: dict, episode: Episode, sat: Satellite, update: str, estimate_
     """The recalibration's row: its opening record, the episode's result and the estimate's update."""
     res = episode.result
     return {
-        **{k: rec[k] for k in ("controller", "orbit", "start_s")}, "end_s": float(sat.env.now),
-        "trigger": rec["trigger"], "aligned": bool(res.aligned),
-        "time_to_align_s": res.time_to_align_s if res.aligned else np.nan, "working_s": episode.clock_s,
-        "windows": rec["windows"], "energy_Wh": rec["energy_Wh"], "moves": res.moves,
-        "measurements": res.measurements, "final_efficiency": sat.bench.efficiency(),
+        **{k: rec[k] for k in ("controller", "orbit", "start_s")},
+        "end_s": float(sat.env.now),
+        "trigger": rec["trigger"],
+        "aligned": bool(res.aligned),
+        "time_to_align_s": res.time_to_align_s if res.aligned else np.nan,
+        "working_s": episode.clock_s,
+        "windows": rec["windows"],
+        "energy_Wh": rec["energy_Wh"],
+        "moves": res.moves,
+        "measurements": res.measurements,
+        "final_efficiency": sat.bench.efficiency(),
         **{k: rec[k] for k in ("start_efficiency", "start_oven_C", "start_soc", "start_offset_um")},
         # The on-board knowledge and the local-peak rule (issue 22); true_max_rate_hz is the world's,
         # recorded for the reader, read by nothing on board.
-        "local_peak": bool(res.local_peak), "estimate_update": update, "estimate_hz": rec["estimate_hz"],
-        "estimate_after_hz": estimate_after_hz, "true_max_rate_hz": sat.true_max_rate_hz(),
+        "local_peak": bool(res.local_peak),
+        "estimate_update": update,
+        "estimate_hz": rec["estimate_hz"],
+        "estimate_after_hz": estimate_after_hz,
+        "true_max_rate_hz": sat.true_max_rate_hz(),
         "noise_estimate_hz": rec["noise_estimate_hz"],
         **episode.controller_record(),  # e.g. sac_mission's "fallback"
     }

@@ -31,16 +31,24 @@ class ScheduleConfig:
     pass_guard_s: float = spec(120.0, doc="no window may start this close before a ground pass [s]", ge=0)
     align_during_passes: bool = spec(False, doc="allow alignment during ground passes (the source must deliver then)")
     retry_s: float = spec(120.0, doc="how long a refused request waits before asking again [s]", ge=1, le=86400)
-    prepass_check: bool = spec(False, doc="count once before each ground pass and, if low, recalibrate before it "
-                                          "(within these budgets), so the source is at its peak when the key is made")
-    prepass_lead_s: float = spec(900.0, doc="how long before a pass the pre-pass count is made [s]; a window must end "
-                                            "pass_guard_s before the pass", gt=0, le=86400)
-    prepass_fraction: float = spec(0.95, doc="the pre-pass count asks for a recalibration below this share of the "
-                                             "predicted rate (one count, no confirmations)", gt=0, le=1)
+    prepass_check: bool = spec(
+        False,
+        doc="count once before each ground pass and, if low, recalibrate before it (within these budgets), so the source is at its peak when the key is made",
+    )
+    prepass_lead_s: float = spec(
+        900.0, doc="how long before a pass the pre-pass count is made [s]; a window must end pass_guard_s before the pass", gt=0, le=86400
+    )
+    prepass_fraction: float = spec(
+        0.95, doc="the pre-pass count asks for a recalibration below this share of the predicted rate (one count, no confirmations)", gt=0, le=1
+    )
     alignment_target: float = spec(
-        0.95, doc="a recalibration is done when a measured rate reaches this share of the predicted maximum; above "
-                  "the uptime threshold (0.9) so that a realigned source does not sit on it (the benchmark keeps the "
-                  "paper's benchmark.success_fraction)", gt=0, le=1)
+        0.95,
+        doc="a recalibration is done when a measured rate reaches this share of the predicted maximum; above "
+        "the uptime threshold (0.9) so that a realigned source does not sit on it (the benchmark keeps the "
+        "paper's benchmark.success_fraction)",
+        gt=0,
+        le=1,
+    )
 
 
 @dataclass(frozen=True)
@@ -51,8 +59,7 @@ class MissionConfig:
     step_s: float = spec(30.0, doc="time step of the orbit, thermal and power models [s]", ge=1, le=600)
     controllers: tuple[str, ...] = spec(("ha", "sac"), doc="controllers to compare, each in its own run of the same mission")
     timeline_step_s: float = spec(60.0, doc="sampling of timeline.parquet [s]", ge=1, le=86400)
-    nominal_temperature_C: float | None = spec(None, doc="crystal temperature defining the nominal pair rate; null = the oven setpoint",
-                                               ge=-50, le=250)
+    nominal_temperature_C: float | None = spec(None, doc="crystal temperature defining the nominal pair rate; null = the oven setpoint", ge=-50, le=250)
 
     def validate(self, path: str) -> None:
         for i, name in enumerate(self.controllers):

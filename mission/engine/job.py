@@ -31,9 +31,17 @@ class MissionRun:
     made: dict[str, object] = field(default_factory=dict)
 
 
-def mission_job(scenario: Scenario, controllers: Sequence[str], seed: int, orbits: float, out: Path,
-                argv: Sequence[str] = (), progress: Callable[[float], object] | None = None,
-                on_start: Callable[[str], object] | None = None, workers: int | None = None) -> MissionRun:
+def mission_job(
+    scenario: Scenario,
+    controllers: Sequence[str],
+    seed: int,
+    orbits: float,
+    out: Path,
+    argv: Sequence[str] = (),
+    progress: Callable[[float], object] | None = None,
+    on_start: Callable[[str], object] | None = None,
+    workers: int | None = None,
+) -> MissionRun:
     """Fly ``orbits`` orbits with each controller, writing the tables after each and the report at the end.
 
     Args:
@@ -55,8 +63,7 @@ def mission_job(scenario: Scenario, controllers: Sequence[str], seed: int, orbit
 
     t0 = time.perf_counter()
     orbit = orbit_for(scenario, orbits)
-    write_provenance(out, dump_scenario(scenario), ["mission.run", *argv], seed, controllers=list(controllers),
-                     orbits=orbits)
+    write_provenance(out, dump_scenario(scenario), ["mission.run", *argv], seed, controllers=list(controllers), orbits=orbits)
     run = MissionRun([], orbit, out)
     # One worker more than the controllers: the report's ground track and CZML are made beside them.
     workers = min(len(controllers) + 1, fork_cores()) if workers is None else max(1, min(workers, len(controllers) + 1))
@@ -76,8 +83,16 @@ def mission_job(scenario: Scenario, controllers: Sequence[str], seed: int, orbit
     return run
 
 
-def _fly_forked(run: MissionRun, scenario: Scenario, controllers: list[str], seed: int, orbits: float, workers: int,
-                progress: Callable[[float], object] | None, on_start: Callable[[str], object] | None) -> None:
+def _fly_forked(
+    run: MissionRun,
+    scenario: Scenario,
+    controllers: list[str],
+    seed: int,
+    orbits: float,
+    workers: int,
+    progress: Callable[[float], object] | None,
+    on_start: Callable[[str], object] | None,
+) -> None:
     """Fly the controllers in ``workers`` processes forked from this one (:func:`~mission.parallel.fork_map`).
 
     A short run first builds here what every run builds the same way (the crystal's tables, the

@@ -29,8 +29,7 @@ class Monitor:
         prepass_rng: the random stream of the pre-pass counts.
     """
 
-    def __init__(self, sat: Satellite, predicted: Callable[[], float], monitor_rng: np.random.Generator,
-                 prepass_rng: np.random.Generator):
+    def __init__(self, sat: Satellite, predicted: Callable[[], float], monitor_rng: np.random.Generator, prepass_rng: np.random.Generator):
         self.sat = sat
         self.env = sat.env
         self.predicted = predicted

@@ -62,6 +62,28 @@ class OrbitData:
     sun_distance_factor: np.ndarray | None = None
     fixed_position_m: np.ndarray | None = None
 
+    def fixed_position_at(self, t_s: np.ndarray) -> np.ndarray:
+        """The Earth-fixed (ITRS) position at any times of the run, (N, 3) [m], from the samples alone.
+
+        Lagrange interpolation through the :data:`LAGRANGE_POINTS` samples around each time (degree
+        5; on LEO's 30 s grid ~5e-5 m from SGP4 itself, ``tests/engine/test_orbit_record.py``): the
+        link and key read the satellite where the run's own record has it, and propagate nothing.
+        """
+        if self.fixed_position_m is None:
+            raise ValueError("the orbit holds no Earth-fixed positions (an OrbitData built without fixed_position_m)")
+        t = np.asarray(t_s, dtype=float)
+        nodes_t, xyz = self.t_s, self.fixed_position_m
+        k = min(LAGRANGE_POINTS, len(nodes_t))
+        first = np.clip(np.searchsorted(nodes_t, t, side="right") - k // 2, 0, len(nodes_t) - k)
+        idx = first[:, None] + np.arange(k)  # (N, k): the stencil of each time
+        tn = nodes_t[idx]
+        weights = np.ones_like(tn)
+        for j in range(k):
+            for m in range(k):
+                if m != j:
+                    weights[:, j] *= (t - tn[:, m]) / (tn[:, j] - tn[:, m])
+        return np.einsum("nk,nkd->nd", weights, xyz[idx])
+
     def index(self, t_s: float) -> int:
         """The sample at or just before ``t_s``."""
         return min(int(t_s / self.step_s + 1e-9), len(self.t_s) - 1)
@@ -73,7 +95,7 @@ class OrbitData:
             starts = [p.start_s for p in self.passes]
             object.__setattr__(self, "_starts_list", starts)
         i = bisect.bisect_right(starts, t_s)  # the passes that started by t_s; the last three may still run
-        for p in self.passes[max(0, i - 3):i]:
+        for p in self.passes[max(0, i - 3) : i]:
             if p.start_s <= t_s < p.end_s:
                 return True
         return False
@@ -85,8 +107,7 @@ class OrbitData:
             self.in_pass(t0_s)  # builds the sorted start list
             starts = self.__dict__["_starts_list"]
         i = bisect.bisect_right(starts, t1_s)
-        spans = sorted((max(p.start_s, t0_s), min(p.end_s, t1_s)) for p in self.passes[max(0, i - 4):i]
-                       if p.end_s > t0_s and p.start_s < t1_s)
+        spans = sorted((max(p.start_s, t0_s), min(p.end_s, t1_s)) for p in self.passes[max(0, i - 4) : i] if p.end_s > t0_s and p.start_s < t1_s)
         total, edge = 0.0, t0_s
         for a, b in spans:  # the union of the passes inside the interval
             a = max(a, edge)
@@ -104,7 +125,7 @@ class OrbitData:
     def _near(self, t_s: float):
         starts = self._starts
         i = int(np.searchsorted(starts, t_s, side="right"))
-        return self.passes[max(0, i - 3):i]
+        return self.passes[max(0, i - 3) : i]
 
     @property
     def _starts(self) -> np.ndarray:
@@ -114,6 +135,9 @@ class OrbitData:
             object.__setattr__(self, "_starts_cache", cached)
         return cached
 
+
+#: Samples per interpolation stencil of :meth:`OrbitData.fixed_position_at` (a degree-5 polynomial).
+LAGRANGE_POINTS = 6
 
 #: Below this altitude an orbit has re-entered (or SGP4 has left its domain): the mission cannot fly it.
 MIN_ALTITUDE_KM = 100.0
@@ -129,14 +153,26 @@ def _check_propagation(radius_m: np.ndarray, t_s: np.ndarray, orbit_cfg) -> None
     bad = ~np.isfinite(radius_m) | (radius_m < EARTH_MEAN_RADIUS_M + 1e3 * MIN_ALTITUDE_KM)
     if np.any(bad):
         when = float(t_s[np.argmax(bad)]) / 86400.0
-        raise ScenarioError(where, value, f"SGP4 cannot carry the orbit through the mission: it fails or falls below "
-                            f"{MIN_ALTITUDE_KM:g} km after {when:.2f} days; shorten --orbits or use a higher orbit")
+        raise ScenarioError(
+            where,
+            value,
+            f"SGP4 cannot carry the orbit through the mission: it fails or falls below "
+            f"{MIN_ALTITUDE_KM:g} km after {when:.2f} days; shorten --orbits or use a higher orbit",
+        )
 
 
 #: The modules whose code computes an orbit (their source is part of its cache key, :mod:`mission.cache`).
-_ORBIT_CODE = ("mission.engine.orbitdata", "mission.orbit.track", "mission.orbit.attitude", "mission.orbit.geometry",
-               "mission.orbit.ephemeris", "mission.orbit.elements", "mission.orbit.config", "mission.thermal.earth_loads",
-               "mission.constants")
+_ORBIT_CODE = (
+    "mission.engine.orbitdata",
+    "mission.orbit.track",
+    "mission.orbit.attitude",
+    "mission.orbit.geometry",
+    "mission.orbit.ephemeris",
+    "mission.orbit.elements",
+    "mission.orbit.config",
+    "mission.thermal.earth_loads",
+    "mission.constants",
+)
 #: The fields that are not arrays (every other field is a numpy array, or None): how the cache stores them.
 _RECORDS = ("passes", "eclipses", "events", "period_s", "step_s")
 
@@ -153,14 +189,12 @@ def orbit_data(orbit_cfg, stations, duration_s: float, step_s: float) -> OrbitDa
 
     eph = ephemeris_path()
     inputs = repr((orbit_cfg, tuple(stations), float(duration_s), float(step_s), eph, os.path.getsize(eph)))
-    return _from_arrays(cached_arrays("orbit", inputs, _ORBIT_CODE,
-                                      lambda: _to_arrays(_propagate(orbit_cfg, stations, duration_s, step_s))))
+    return _from_arrays(cached_arrays("orbit", inputs, _ORBIT_CODE, lambda: _to_arrays(_propagate(orbit_cfg, stations, duration_s, step_s))))
 
 
 def _to_arrays(o: OrbitData) -> dict[str, np.ndarray]:
     """An :class:`OrbitData` as numpy arrays (for the cache; :func:`_from_arrays` is its inverse, to the bit)."""
-    out = {f.name: getattr(o, f.name) for f in dataclasses.fields(o)
-           if f.name not in _RECORDS and getattr(o, f.name) is not None}
+    out = {f.name: getattr(o, f.name) for f in dataclasses.fields(o) if f.name not in _RECORDS and getattr(o, f.name) is not None}
     out["passes"] = np.array([tuple(float(v) for v in p) for p in o.passes], dtype=float).reshape(-1, len(Pass._fields))
     out["eclipses"] = np.array(o.eclipses, dtype=float).reshape(-1, 2)
     out["event_t_s"] = np.array([e.t_s for e in o.events], dtype=float)
@@ -173,8 +207,7 @@ def _to_arrays(o: OrbitData) -> dict[str, np.ndarray]:
 def _from_arrays(a: dict[str, np.ndarray]) -> OrbitData:
     types = [type(v) for v in Pass(0.0, 0.0, 0.0, False)]  # each field's type (bool and int fields back as such)
     passes = tuple(Pass._make(t(v) for t, v in zip(types, row, strict=True)) for row in a["passes"].tolist())
-    events = tuple(OrbitEvent(t, str(k), str(d)) for t, k, d in
-                   zip(a["event_t_s"].tolist(), a["event_kind"].tolist(), a["event_detail"].tolist(), strict=True))
+    events = tuple(OrbitEvent(t, str(k), str(d)) for t, k, d in zip(a["event_t_s"].tolist(), a["event_kind"].tolist(), a["event_detail"].tolist(), strict=True))
     eclipses = tuple((s, e) for s, e in a["eclipses"].tolist())
     period, step = a["period_step_s"].tolist()
     arrays: dict[str, Any] = {f.name: a.get(f.name) for f in dataclasses.fields(OrbitData) if f.name not in _RECORDS}
@@ -209,11 +242,22 @@ def _propagate(orbit_cfg, stations, duration_s: float, step_s: float) -> OrbitDa
         ecl.extend(chunk_ecl)
         evs.extend(chunk_evs)
     all_passes = _merge_chunks(sorted(all_passes, key=lambda p: p.start_s))
-    return OrbitData(np.concatenate(t), np.concatenate(sun), np.concatenate(beta), tuple(all_passes),
-                     tuple(_merge_intervals(sorted(ecl))), tuple(sorted(evs)), period, step_s,
-                     albedo_view_factor=np.concatenate(alb), earth_view_factor=np.concatenate(vf),
-                     sun_body=np.concatenate(sun_body), nadir_body=np.concatenate(nadir_body),
-                     sun_distance_factor=np.concatenate(dist), fixed_position_m=np.concatenate(fixed) if fixed else None)
+    return OrbitData(
+        np.concatenate(t),
+        np.concatenate(sun),
+        np.concatenate(beta),
+        tuple(all_passes),
+        tuple(_merge_intervals(sorted(ecl))),
+        tuple(sorted(evs)),
+        period,
+        step_s,
+        albedo_view_factor=np.concatenate(alb),
+        earth_view_factor=np.concatenate(vf),
+        sun_body=np.concatenate(sun_body),
+        nadir_body=np.concatenate(nadir_body),
+        sun_distance_factor=np.concatenate(dist),
+        fixed_position_m=np.concatenate(fixed) if fixed else None,
+    )
 
 
 def _crossings(track, stations) -> tuple[list[Pass], list[tuple[float, float]], list[OrbitEvent]]:
@@ -252,8 +296,7 @@ def _merge_chunks(ps: list[Pass]) -> list[Pass]:
         prev = next((q for q in reversed(out[-4:]) if q.station_index == p.station_index), None)
         if prev is not None and abs(prev.end_s - p.start_s) < 1e-6:
             top = p if p.max_elevation_deg > prev.max_elevation_deg else prev  # the culmination is the higher half's
-            out[out.index(prev)] = prev._replace(end_s=p.end_s, max_elevation_deg=top.max_elevation_deg,
-                                                 culmination_s=top.culmination_s)
+            out[out.index(prev)] = prev._replace(end_s=p.end_s, max_elevation_deg=top.max_elevation_deg, culmination_s=top.culmination_s)
         else:
             out.append(p)
     return out

@@ -56,8 +56,13 @@ class Payload:
         if self.world is not None and model.bench_config is not None:  # the world's laws as plain floats (hot path)
             t, ab = model.bench_config.tilt, model.bench_config.aberration
             arm = t.knock_lever_arm_mm
-            self._tilt_law = (t.static_mrad[0] * 1e-3, t.static_mrad[1] * 1e-3, t.bending_urad_per_K[0] * 1e-6,
-                              t.bending_urad_per_K[1] * 1e-6, 0.0 if arm is None else 1.0 / (arm * 1e3))
+            self._tilt_law = (
+                t.static_mrad[0] * 1e-3,
+                t.static_mrad[1] * 1e-3,
+                t.bending_urad_per_K[0] * 1e-6,
+                t.bending_urad_per_K[1] * 1e-6,
+                0.0 if arm is None else 1.0 / (arm * 1e3),
+            )
             self._focus_per_K = ab.focus_shift_um_per_K
             self._world_efficiency = self.world.efficiency_scalar
         self.t_s = 0.0  # the time of the last step's state (the world's slow drifts)
@@ -96,8 +101,7 @@ class Payload:
         offset = (ex + float(shock_um[0]), ey + float(shock_um[1]), ez + float(shock_um[2]))
         bench = self.bench
         st, z0 = bench.stage, bench.z0_um
-        inside = (offset[0] * offset[0] + offset[1] * offset[1] <= st.r_max_um * st.r_max_um
-                  and st.z_min_um <= z0 + offset[2] <= st.z_max_um)
+        inside = offset[0] * offset[0] + offset[1] * offset[1] <= st.r_max_um * st.r_max_um and st.z_min_um <= z0 + offset[2] <= st.z_max_um
         self.held = not inside
         if not inside:  # on an end stop (rare): the full clamp
             clamped, _ = clamp_to_travel(np.asarray(offset), z0, st)
@@ -130,8 +134,7 @@ class Payload:
         """:meth:`state` at the last step's time: that step's own state when its inputs are these and the fibre
         has not moved since (a timeline sample taken right after its step: the same numbers, computed once)."""
         last = self._last
-        if (last is not None and last[2] is shock_um and last[4] is self.bench.position and last[0] == bench_C
-                and last[1] == oven_C and last[3] == self.t_s):
+        if last is not None and last[2] is shock_um and last[4] is self.bench.position and last[0] == bench_C and last[1] == oven_C and last[3] == self.t_s:
             self.held = last[5]
             return last[6]
         return self.state(bench_C, oven_C, shock_um)

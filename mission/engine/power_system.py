@@ -82,9 +82,9 @@ class PowerSystem:
         :func:`~mission.power.solar_power_W` over the samples at once: the sunlit fraction, the
         Sun's incidence on the array (``power.array`` and the attitude) and ``(1 AU / r)^2``.
         """
-        out = np.broadcast_to(np.asarray(solar_power_W(np.asarray(sunlit_fraction, dtype=float), self.cfg,
-                                                        array_cosine, distance_factor), dtype=float),
-                              np.shape(sunlit_fraction))
+        out = np.broadcast_to(
+            np.asarray(solar_power_W(np.asarray(sunlit_fraction, dtype=float), self.cfg, array_cosine, distance_factor), dtype=float), np.shape(sunlit_fraction)
+        )
         return out.tolist()
 
     def step(self, dt: float, generation_W: float, heater_W: float, alignment_W: float) -> float:
@@ -92,8 +92,7 @@ class PowerSystem:
         the unserved energy [Wh]."""
         led = self.battery.ledger
         losses0 = led.charge_loss_Wh + led.discharge_loss_Wh
-        _, deficit = self.battery.step(dt, generation_W,
-                                       load_W(self.cfg, heater_W, True, False) + alignment_W)
+        _, deficit = self.battery.step(dt, generation_W, load_W(self.cfg, heater_W, True, False) + alignment_W)
         self.heat_owed_J = (led.charge_loss_Wh + led.discharge_loss_Wh - losses0 - deficit) * 3600.0
         if self.battery.soc < self.min_soc_seen:
             self.min_soc_seen = self.battery.soc

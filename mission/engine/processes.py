@@ -40,8 +40,7 @@ def orbit_events(env: simpy.Environment, orbit: OrbitData, duration_s: float, si
         old.succeed(ev)
 
 
-def start_vibrations(env: simpy.Environment, events: Sequence[VibrationEvent], seed: int, knock: Knock,
-                     signals: dict[str, simpy.Event]) -> None:
+def start_vibrations(env: simpy.Environment, events: Sequence[VibrationEvent], seed: int, knock: Knock, signals: dict[str, simpy.Event]) -> None:
     """Start one process per vibration kind; each calls ``knock`` (``signals``: the orbit's events)."""
     for event in events:
         rng = stream(seed, event_stream(event.name))

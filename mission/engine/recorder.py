@@ -77,22 +77,35 @@ class Recorder:
         """Whether a timeline sample is due at ``t`` (the end of a step)."""
         return t >= self.next_sample_s
 
-    def sample(self, t: float, sunlit: float, in_pass: bool, thermal: ThermalState, heater_W: float, soc: float,
-               payload: Payload, shock_um, mode: str) -> None:
+    def sample(self, t: float, sunlit: float, in_pass: bool, thermal: ThermalState, heater_W: float, soc: float, payload: Payload, shock_um, mode: str) -> None:
         """Append a timeline row for the state at ``t`` (the time it holds at) and schedule the next one."""
         _, bright, _, eff = payload.state_now(thermal.bench_C, thermal.oven_C, shock_um)
         dx, dy, dz = payload.bench.optimum_offset_um
         r, th, z = payload.bench.position
-        self.timeline.append({
-            "time_s": float(t), "sunlit_fraction": sunlit, "in_pass": in_pass,
-            "structure_C": thermal.structure_C, "bench_C": thermal.bench_C, "oven_C": thermal.oven_C,
-            "heater_W": heater_W, "state_of_charge": soc, "optimum_dx_um": dx, "optimum_dy_um": dy,
-            "optimum_dz_um": dz, "fibre_r_um": r, "fibre_theta_rad": th, "fibre_z_um": z, "coupling_efficiency": eff,
-            "brightness_rel": bright, "pair_rate_rel": payload.relative_pair_rate(bright, eff), "mode": mode,
-        })
+        self.timeline.append(
+            {
+                "time_s": float(t),
+                "sunlit_fraction": sunlit,
+                "in_pass": in_pass,
+                "structure_C": thermal.structure_C,
+                "bench_C": thermal.bench_C,
+                "oven_C": thermal.oven_C,
+                "heater_W": heater_W,
+                "state_of_charge": soc,
+                "optimum_dx_um": dx,
+                "optimum_dy_um": dy,
+                "optimum_dz_um": dz,
+                "fibre_r_um": r,
+                "fibre_theta_rad": th,
+                "fibre_z_um": z,
+                "coupling_efficiency": eff,
+                "brightness_rel": bright,
+                "pair_rate_rel": payload.relative_pair_rate(bright, eff),
+                "mode": mode,
+            }
+        )
         self.next_sample_s += self.timeline_step_s
 
     def vibration(self, t: float, name: str, dxyz) -> None:
         """Record a vibration event: when, which kind, the knock [um]."""
-        self.vibrations.append({"time_s": float(t), "event": name, "dx_um": float(dxyz[0]),
-                                "dy_um": float(dxyz[1]), "dz_um": float(dxyz[2])})
+        self.vibrations.append({"time_s": float(t), "event": name, "dx_um": float(dxyz[0]), "dy_um": float(dxyz[1]), "dz_um": float(dxyz[2])})

@@ -25,6 +25,8 @@ from .orbitdata import OrbitData, orbit_data
 from .satellite import Satellite
 
 if TYPE_CHECKING:
+    import pandas as pd
+
     from ..orbit.config import OrbitConfig
     from ..scenario import Scenario
 
@@ -46,6 +48,8 @@ class MissionResult:
     vibrations: list[dict] = field(default_factory=list)
     #: the pair rate of each step overlapping a pass: (step starts [s], pairs into the fibre [1/s]).
     pass_rates: tuple[list[float], list[float]] = ((), ())  # type: ignore[assignment]
+    #: the key of each pass (:func:`mission.reporting.key.key_table` for this controller), which the summary sums.
+    pass_key: pd.DataFrame | None = None
 
 
 def orbit_period_s(orbit_cfg: OrbitConfig) -> float:
@@ -62,9 +66,16 @@ def orbit_for(scenario: Scenario, orbits: float | None = None) -> OrbitData:
     return orbit_data(scenario.orbit, scenario.stations, duration, scenario.mission.step_s)
 
 
-def run_mission(scenario: Scenario, controller: str, seed: int | None = None, orbits: float | None = None,
-                orbit: OrbitData | None = None, progress=None, timeline: bool = True,
-                stepping: str = "batch") -> MissionResult:
+def run_mission(
+    scenario: Scenario,
+    controller: str,
+    seed: int | None = None,
+    orbits: float | None = None,
+    orbit: OrbitData | None = None,
+    progress=None,
+    timeline: bool = True,
+    stepping: str = "batch",
+) -> MissionResult:
     """Run the mission with one controller.
 
     Args:
@@ -85,8 +96,7 @@ def run_mission(scenario: Scenario, controller: str, seed: int | None = None, or
     model = SourceModel.from_config(scenario.source, scenario.bench)
     env = simpy.Environment()
     sat = Satellite(env, scenario, orbit, model, seed, duration, timeline=timeline, stepping=stepping)
-    recal = Recalibrator(sat, make_controller(controller, scenario), stream(seed, ALIGNMENT), stream(seed, MONITOR),
-                         stream(seed, PREPASS))
+    recal = Recalibrator(sat, make_controller(controller, scenario), stream(seed, ALIGNMENT), stream(seed, MONITOR), stream(seed, PREPASS))
     done = 0.0
     while done < n:  # run orbit by orbit so a progress bar can follow
         step = min(1.0, n - done)
@@ -97,32 +107,40 @@ def run_mission(scenario: Scenario, controller: str, seed: int | None = None, or
     sat.sync(duration)
     recal.close()  # a recalibration still under way when the run ends is recorded, unfinished
     sat.flush()
-    summary = summarise(scenario, controller, seed, n, duration, sat, recal.records)
-    return MissionResult(scenario.name, controller, seed, n, duration, summary, recal.records, sat.recorder.timeline,
-                         sat.recorder.vibrations, sat.recorder.pass_rates)
-
-
-def summarise(scenario: Scenario, controller: str, seed: int, orbits: float, duration_s: float, sat: Satellite,
-              records: list[dict]) -> dict:
-    """One summary row of a run (with the secure key made in its passes, :func:`mission.reporting.key.mission_key`)."""
     from ..reporting.key import mission_key  # defers pandas, as the reports do
 
+    key, pass_key = mission_key(scenario, orbit, controller, sat.recorder.pass_rates, duration)
+    summary = summarise(scenario, controller, seed, n, duration, sat, recal.records, key)
+    rec = sat.recorder
+    return MissionResult(scenario.name, controller, seed, n, duration, summary, recal.records, rec.timeline, rec.vibrations, rec.pass_rates, pass_key)
+
+
+def summarise(scenario: Scenario, controller: str, seed: int, orbits: float, duration_s: float, sat: Satellite, records: list[dict], key: dict) -> dict:
+    """One summary row of a run; ``key``: the secure key made in its passes (:func:`mission.reporting.key.mission_key`)."""
     horizon = scenario.benchmark.time_limit_s
     stats = alignment_stats([r["time_to_align_s"] for r in records], horizon)
     rec, power = sat.recorder, sat.power
     pass_total = rec.uptime_s["pass_total"]
     handed = [bool(r["fallback"]) for r in records if r.get("fallback") is not None]  # sac_mission's hand-overs
     return {
-        "scenario": scenario.name, "controller": controller, "orbits": orbits, "seed": seed,
-        "recalibrations": len(records), "aligned_fraction": stats["aligned_fraction"],
-        "handed_on_fraction": sum(handed) / len(handed) if handed else float("nan"), "alignment_auc": stats["auc"],
+        "scenario": scenario.name,
+        "controller": controller,
+        "orbits": orbits,
+        "seed": seed,
+        "recalibrations": len(records),
+        "aligned_fraction": stats["aligned_fraction"],
+        "handed_on_fraction": sum(handed) / len(handed) if handed else float("nan"),
+        "alignment_auc": stats["auc"],
         "median_time_to_align_s": stats["median_time_to_align_s"],
         "uptime": rec.uptime_s["all"] / duration_s,
         "pass_uptime": rec.uptime_s["pass"] / pass_total if pass_total > 0 else float("nan"),
         "pass_time_s": pass_total,
         "pairs_delivered_in_passes": rec.pairs_in_passes,
-        "alignment_energy_Wh": rec.energy["alignment_Wh"], "heater_energy_Wh": rec.energy["heater_Wh"],
-        "energy_deficit_Wh": rec.energy["deficit_Wh"], "min_state_of_charge": power.min_soc_seen,
-        "vibration_events": len(rec.vibrations), "travel_held_s": rec.travel_held_s,
-        **mission_key(scenario, sat.orbit, controller, rec.pass_rates, duration_s),
+        "alignment_energy_Wh": rec.energy["alignment_Wh"],
+        "heater_energy_Wh": rec.energy["heater_Wh"],
+        "energy_deficit_Wh": rec.energy["deficit_Wh"],
+        "min_state_of_charge": power.min_soc_seen,
+        "vibration_events": len(rec.vibrations),
+        "travel_held_s": rec.travel_held_s,
+        **key,
     }

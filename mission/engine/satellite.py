@@ -70,17 +70,23 @@ def structure_areas_m2(structure, orbit: OrbitData) -> tuple[np.ndarray | None, 
     if orbit.sun_body is None or orbit.nadir_body is None or orbit.earth_view_factor is None:
         return None, None
     radius_m = EARTH_MEAN_RADIUS_M / np.sqrt(orbit.earth_view_factor)  # F = (R/r)^2 of a nadir plate
-    return face_areas_towards_m2(structure.face_areas_m2, orbit.sun_body, orbit.nadir_body, radius_m,
-                                 EARTH_MEAN_RADIUS_M)
+    return face_areas_towards_m2(structure.face_areas_m2, orbit.sun_body, orbit.nadir_body, radius_m, EARTH_MEAN_RADIUS_M)
 
 
 def environment_loads(th, orbit: OrbitData) -> EnvironmentLoads:
     """Sun, albedo (visible sunlit cap) and Earth IR on the structure, at any time t; each face's area
     towards the Sun and the Earth follows the attitude, the Sun's terms its distance (``th``: the thermal config)."""
     sun_area, earth_area = structure_areas_m2(th.structure, orbit)
-    return EnvironmentLoads.from_geometry(orbit.t_s, orbit.sunlit_fraction, orbit.albedo_view_factor,
-                                          orbit.earth_view_factor, th, sun_area_m2=sun_area,
-                                          earth_area_view_m2=earth_area, distance_factor=_or_one(orbit.sun_distance_factor))
+    return EnvironmentLoads.from_geometry(
+        orbit.t_s,
+        orbit.sunlit_fraction,
+        orbit.albedo_view_factor,
+        orbit.earth_view_factor,
+        th,
+        sun_area_m2=sun_area,
+        earth_area_view_m2=earth_area,
+        distance_factor=_or_one(orbit.sun_distance_factor),
+    )
 
 
 def array_generation_W(power: PowerSystem, array, orbit: OrbitData) -> list[float]:
@@ -105,8 +111,17 @@ class Satellite:
             SimPy event per step).
     """
 
-    def __init__(self, env: simpy.Environment, scenario: Scenario, orbit: OrbitData, model: SourceModel,
-                 seed: int, duration_s: float, timeline: bool = True, stepping: str = "batch"):
+    def __init__(
+        self,
+        env: simpy.Environment,
+        scenario: Scenario,
+        orbit: OrbitData,
+        model: SourceModel,
+        seed: int,
+        duration_s: float,
+        timeline: bool = True,
+        stepping: str = "batch",
+    ):
         if stepping not in STEPPINGS:
             raise ValueError(f"Satellite: stepping must be one of {STEPPINGS}, got {stepping!r}")
         self.env = env
@@ -124,8 +139,7 @@ class Satellite:
         self.power = PowerSystem(scenario.power, th.bench.dissipation_W, floor)
         self._generation_W = array_generation_W(self.power, scenario.power.array, orbit)
         nominal_C = scenario.mission.nominal_temperature_C
-        self.payload = Payload(model, th.bench, th.oven.setpoint_C if nominal_C is None else nominal_C,
-                               self.thermal.state.oven_C)
+        self.payload = Payload(model, th.bench, th.oven.setpoint_C if nominal_C is None else nominal_C, self.thermal.state.oven_C)
         self.bench = self.payload.bench
         self.mount = Mount(scenario.disturbances, stream(seed, CREEP), self.step_s)
         self.shock_um = np.zeros(3)  # the mount's offset (creep + knocks) now
@@ -196,8 +210,7 @@ class Satellite:
         power = self.power
         align_W = power.begin_step(dt)
         structure_W, bench_W = power.heat_W(align_W, dt)
-        self.thermal.step(dt, absorbed_W=float(self.loads.absorbed_W(t)), structure_W=structure_W,
-                          bench_W=bench_W, available_W=power.heater_available_W)
+        self.thermal.step(dt, absorbed_W=float(self.loads.absorbed_W(t)), structure_W=structure_W, bench_W=bench_W, available_W=power.heater_available_W)
         self.heater_W = self.thermal.heater_W
         deficit = power.step(dt, self._generation_W[i], self.heater_W, align_W)
         self.recorder.book_energy(dt, self.heater_W, deficit, align_W)
@@ -216,8 +229,7 @@ class Satellite:
     def _sample(self, t: float) -> None:
         # Every column at t itself: the orbit sample at t (a step's own sunlit fraction is its start's).
         sunlit = float(self.orbit.sunlit_fraction[self.orbit.index(t)])
-        self.recorder.sample(t, sunlit, self.orbit.in_pass(t), self.thermal.state, self.heater_W, self.power.soc,
-                             self.payload, self.shock_um, self._mode)
+        self.recorder.sample(t, sunlit, self.orbit.in_pass(t), self.thermal.state, self.heater_W, self.power.soc, self.payload, self.shock_um, self._mode)
 
     # --- processes ----------------------------------------------------------------------
 

@@ -33,9 +33,13 @@ class BenchmarkConfig:
     crystal_temperature_C: float | None = spec(None, doc="crystal temperature [C]; null = the peak-brightness temperature", ge=-50, le=250)
     time_limit_s: float = spec(3600.0, doc="time each controller has, and the AUC horizon T [s] (paper: 60 min)", gt=0)
     success_fraction: float = spec(0.9, doc="aligned when a measured rate reaches this share of the theoretical maximum (paper: 0.9)", gt=0, le=1)
-    success_min_counts: int = spec(10_000, doc="counts a reading needs to declare alignment; shorter ones are confirmed by a "
-                                   "count this long (1 % statistical error)", ge=0)
+    success_min_counts: int = spec(
+        10_000, doc="counts a reading needs to declare alignment; shorter ones are confirmed by a count this long (1 % statistical error)", ge=0
+    )
     start: StartDistribution = spec(doc="the distribution of start points", factory=StartDistribution)
-    world: bool = spec(False, doc="run on the scenario's true bench (bench.tilt, bench.aberration) with the on-board "
-                                  "knowledge (onboard: biased estimate, shutter noise, local-peak rule); false = the "
-                                  "paper's ideal bench, exact c_max")
+    world: bool = spec(
+        False,
+        doc="run on the scenario's true bench (bench.tilt, bench.aberration) with the on-board "
+        "knowledge (onboard: biased estimate, shutter noise, local-peak rule); false = the "
+        "paper's ideal bench, exact c_max",
+    )

@@ -29,8 +29,9 @@ class BenchmarkRun:
     wall_s: float
 
 
-def benchmark_job(scenario: Scenario, controllers: Sequence[str], trials: int, seed: int, out: Path,
-                  workers: int = 1, progress: bool = True, argv: Sequence[str] = ()) -> BenchmarkRun:
+def benchmark_job(
+    scenario: Scenario, controllers: Sequence[str], trials: int, seed: int, out: Path, workers: int = 1, progress: bool = True, argv: Sequence[str] = ()
+) -> BenchmarkRun:
     """Run every controller on the same start points and write ``trials.csv``, ``auc.csv``, ``roc.png``."""
     from ..reporting.benchmark_report import write_benchmark
 
@@ -38,6 +39,5 @@ def benchmark_job(scenario: Scenario, controllers: Sequence[str], trials: int, s
     table = run_benchmark(scenario, list(controllers), trials, seed, workers=workers, progress=progress)
     wall = time.perf_counter() - t0
     auc = auc_table(table, scenario.benchmark.time_limit_s)
-    write_benchmark(out, scenario, table, auc, ["mission.benchmark", *argv], seed, wall_s=round(wall, 2),
-                    controllers=list(controllers))
+    write_benchmark(out, scenario, table, auc, ["mission.benchmark", *argv], seed, wall_s=round(wall, 2), controllers=list(controllers))
     return BenchmarkRun(table, auc, out, wall)

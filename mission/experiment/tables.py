@@ -14,6 +14,13 @@ def auc_table(trials: pd.DataFrame, horizon_s: float = 3600.0) -> pd.DataFrame:
     rows = []
     for name, g in trials.groupby("controller", sort=False):
         stats = alignment_stats(g["time_to_align_s"].to_numpy(dtype=float), horizon_s)
-        rows.append({"controller": name, "trials": stats.pop("attempts"), **stats,
-                     "mean_moves": float(g["moves"].mean()), "mean_measurements": float(g["measurements"].mean())})
+        rows.append(
+            {
+                "controller": name,
+                "trials": stats.pop("attempts"),
+                **stats,
+                "mean_moves": float(g["moves"].mean()),
+                "mean_measurements": float(g["measurements"].mean()),
+            }
+        )
     return pd.DataFrame(rows)

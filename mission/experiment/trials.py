@@ -28,9 +28,26 @@ if TYPE_CHECKING:
 
 __all__ = ["TRIAL_COLUMNS", "fixed_source", "draw_start", "draw_trials", "trial_rng", "run_trials_with", "run_benchmark"]
 
-TRIAL_COLUMNS = ["controller", "trial", "start_r_um", "start_theta_rad", "start_z_um", "optimum_dx_um",
-                 "optimum_dy_um", "optimum_dz_um", "aligned", "time_to_align_s", "final_efficiency",
-                 "measurements", "moves", "measure_s", "move_s", "elapsed_s", "handed_over", "local_peak"]
+TRIAL_COLUMNS = [
+    "controller",
+    "trial",
+    "start_r_um",
+    "start_theta_rad",
+    "start_z_um",
+    "optimum_dx_um",
+    "optimum_dy_um",
+    "optimum_dz_um",
+    "aligned",
+    "time_to_align_s",
+    "final_efficiency",
+    "measurements",
+    "moves",
+    "measure_s",
+    "move_s",
+    "elapsed_s",
+    "handed_over",
+    "local_peak",
+]
 
 
 def fixed_source(scenario: Scenario) -> Scenario:
@@ -43,8 +60,7 @@ def _disc(rng: np.random.Generator, radius: float) -> tuple[float, float]:
     return radius * float(np.sqrt(rng.random())), float(rng.uniform(-np.pi, np.pi))  # uniform over the area
 
 
-def draw_start(start: StartDistribution, z0_um: float, rng: np.random.Generator
-               ) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+def draw_start(start: StartDistribution, z0_um: float, rng: np.random.Generator) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
     """One start point: the fibre's ``(r, theta, z)`` and the optimum's ``(dx, dy, dz)`` [um, rad]."""
     r, th = _disc(rng, start.start_lateral_max_um)
     z = z0_um + float(rng.uniform(-start.start_axial_max_um, start.start_axial_max_um))
@@ -59,8 +75,7 @@ def draw_trials(cfg: BenchmarkConfig, z0_um: float, n: int, seed: int, first: in
     for i in range(first, first + n):
         rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(0, i)))
         (r, th, z), (dx, dy, dz) = draw_start(cfg.start, z0_um, rng)
-        rows.append({"trial": i, "start_r_um": r, "start_theta_rad": th, "start_z_um": z,
-                     "optimum_dx_um": dx, "optimum_dy_um": dy, "optimum_dz_um": dz})
+        rows.append({"trial": i, "start_r_um": r, "start_theta_rad": th, "start_z_um": z, "optimum_dx_um": dx, "optimum_dy_um": dy, "optimum_dz_um": dz})
     return pd.DataFrame(rows)
 
 
@@ -69,8 +84,7 @@ def trial_rng(seed: int, trial: int, controller: str) -> np.random.Generator:
     return np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(1, int(trial), zlib.crc32(controller.encode()))))
 
 
-def run_trials_with(scenario: Scenario, controller: Controller, trials: pd.DataFrame | list[dict], seed: int
-                    ) -> pd.DataFrame:
+def run_trials_with(scenario: Scenario, controller: Controller, trials: pd.DataFrame | list[dict], seed: int) -> pd.DataFrame:
     """Run one controller object on the given start points (rows of :func:`draw_trials`)."""
     rows = trials.to_dict("records") if isinstance(trials, pd.DataFrame) else trials
     return pd.DataFrame(_run_rows(scenario, controller, rows, seed), columns=TRIAL_COLUMNS)
@@ -92,20 +106,28 @@ def _run_rows(scenario: Scenario, controller: Controller, rows: Sequence[dict[st
         if cfg.world:  # the satellite's knowledge: the biased estimate, a shutter count (the same for every controller)
             shutter = trial_rng(seed, row["trial"], "shutter")
             noise = shutter.poisson(float(bench.detector.rate(0.0)) * ob.noise_gate_s) / ob.noise_gate_s
-            task = task_for(bench, cfg, (1.0 + ob.peak_rate_bias) * bench.max_rate_hz, noise, controller=controller,
-                            local_peak=rule)
+            task = task_for(bench, cfg, (1.0 + ob.peak_rate_bias) * bench.max_rate_hz, noise, controller=controller, local_peak=rule)
         else:
             task = task_for(bench, cfg)
         res = run_trial(controller, bench, task, trial_rng(seed, row["trial"], name))
         handed = res.extra.get("fallback")
-        out.append({
-            "controller": name, **row, "aligned": res.aligned,
-            "time_to_align_s": res.time_to_align_s if res.aligned else np.nan,
-            "final_efficiency": res.final_efficiency, "measurements": res.measurements, "moves": res.moves,
-            "measure_s": res.measure_s, "move_s": res.move_s, "elapsed_s": res.elapsed_s,
-            # Whether a policy handed the attempt on (sac_mission and its variants; empty for the others).
-            "handed_over": bool(handed) if handed is not None else None, "local_peak": bool(res.local_peak),
-        })
+        out.append(
+            {
+                "controller": name,
+                **row,
+                "aligned": res.aligned,
+                "time_to_align_s": res.time_to_align_s if res.aligned else np.nan,
+                "final_efficiency": res.final_efficiency,
+                "measurements": res.measurements,
+                "moves": res.moves,
+                "measure_s": res.measure_s,
+                "move_s": res.move_s,
+                "elapsed_s": res.elapsed_s,
+                # Whether a policy handed the attempt on (sac_mission and its variants; empty for the others).
+                "handed_over": bool(handed) if handed is not None else None,
+                "local_peak": bool(res.local_peak),
+            }
+        )
     return out
 
 
@@ -114,8 +136,9 @@ def _run_chunk(args: tuple[Scenario, str, list[dict], int]) -> list[dict]:
     return _run_rows(scenario, make_controller(name, scenario), rows, seed)
 
 
-def run_benchmark(scenario: Scenario, controllers: Sequence[str], trials: int, seed: int, workers: int = 1,
-                  progress: bool | Callable[[int], object] = True) -> pd.DataFrame:
+def run_benchmark(
+    scenario: Scenario, controllers: Sequence[str], trials: int, seed: int, workers: int = 1, progress: bool | Callable[[int], object] = True
+) -> pd.DataFrame:
     """Run every controller on the same ``trials`` start points; one row per trial and controller.
 
     Args:
@@ -131,9 +154,8 @@ def run_benchmark(scenario: Scenario, controllers: Sequence[str], trials: int, s
     z0 = model.bench(model.benchmark_temperature_C(scenario.benchmark), world=scenario.benchmark.world).z0_um
     starts = draw_trials(scenario.benchmark, z0, trials, seed).to_dict("records")
     size = max(1, min(50, trials // max(1, 4 * workers)))
-    jobs = [(scenario, name, starts[i:i + size], seed) for name in names for i in range(0, trials, size)]
+    jobs = [(scenario, name, starts[i : i + size], seed) for name in names for i in range(0, trials, size)]
     chunks: list[list[dict] | None] = [None] * len(jobs)
-    for index, rows in map_unordered(_run_chunk, jobs, workers=workers, progress=progress, desc="benchmark",
-                                     unit="chunk"):
+    for index, rows in map_unordered(_run_chunk, jobs, workers=workers, progress=progress, desc="benchmark", unit="chunk"):
         chunks[index] = rows
     return pd.DataFrame([row for chunk in chunks for row in (chunk or [])], columns=TRIAL_COLUMNS)

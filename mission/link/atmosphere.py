@@ -43,15 +43,16 @@ def air_mass(elevation_deg):
 def rayleigh_optical_depth(wavelength_nm: float, altitude_m: float = 0.0) -> float:
     """Rayleigh optical depth of the atmosphere above ``altitude_m`` (Hansen & Travis 1974)."""
     lam = wavelength_nm / 1000.0
-    tau0 = 0.008569 * lam ** -4 * (1.0 + 0.0113 * lam ** -2 + 0.00013 * lam ** -4)
+    tau0 = 0.008569 * lam**-4 * (1.0 + 0.0113 * lam**-2 + 0.00013 * lam**-4)
     return float(tau0 * np.exp(-altitude_m / 1000.0 / PRESSURE_SCALE_HEIGHT_KM))
 
 
-def zenith_transmittance(wavelength_nm: float, altitude_m: float = 0.0, angstrom_beta: float = 0.1,
-                         angstrom_alpha: float = 1.3, aerosol_scale_height_km: float = 1.2) -> float:
+def zenith_transmittance(
+    wavelength_nm: float, altitude_m: float = 0.0, angstrom_beta: float = 0.1, angstrom_alpha: float = 1.3, aerosol_scale_height_km: float = 1.2
+) -> float:
     """Clear-sky zenith transmittance above a station: Rayleigh + Angstrom aerosol (see the module notes)."""
     lam = wavelength_nm / 1000.0
-    tau_a = angstrom_beta * lam ** -angstrom_alpha * np.exp(-max(altitude_m, 0.0) / 1000.0 / aerosol_scale_height_km)
+    tau_a = angstrom_beta * lam**-angstrom_alpha * np.exp(-max(altitude_m, 0.0) / 1000.0 / aerosol_scale_height_km)
     return float(np.exp(-(rayleigh_optical_depth(wavelength_nm, max(altitude_m, 0.0)) + tau_a)))
 
 

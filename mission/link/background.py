@@ -31,11 +31,13 @@ __all__ = ["PLANCK_J_S", "default_sky_radiance", "sky_radiance", "background_rat
 PLANCK_J_S = 6.62607015e-34  #: Planck constant [J s] (SI, exact)
 
 # wavelength [nm] -> (moonless night, clear day) zenith sky radiance [W m^-2 sr^-1 nm^-1] (module notes).
-_SKY_TABLE = np.array([
-    [550.0, 2.7e-9, 3.9e-2],
-    [800.0, 4.8e-9, 1.1e-2],
-    [1630.0, 1.2e-7, 5.0e-4],
-])
+_SKY_TABLE = np.array(
+    [
+        [550.0, 2.7e-9, 3.9e-2],
+        [800.0, 4.8e-9, 1.1e-2],
+        [1630.0, 1.2e-7, 5.0e-4],
+    ]
+)
 
 
 def default_sky_radiance(wavelength_nm: float) -> tuple[float, float]:
@@ -59,8 +61,7 @@ def sky_radiance(sun_elevation_deg, night: float, day: float, night_sun_elevatio
     return np.where(frac <= 0.0, night, out)
 
 
-def background_rate_hz(radiance_W_m2_sr_nm, aperture_m: float, fov_urad: float, filter_nm: float, efficiency: float,
-                       wavelength_nm: float):
+def background_rate_hz(radiance_W_m2_sr_nm, aperture_m: float, fov_urad: float, filter_nm: float, efficiency: float, wavelength_nm: float):
     """Detected sky photons per second at a receiver (see the module notes)."""
     area = np.pi * (0.5 * aperture_m) ** 2
     omega = np.pi * (0.5 * fov_urad * 1e-6) ** 2

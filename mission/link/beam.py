@@ -43,7 +43,7 @@ KLEIN_DEGNAN_RATIO = 1.12
 
 def rayleigh_range_m(waist_m: float, wavelength_m: float) -> float:
     """The Rayleigh range ``pi w0^2 / lambda`` [m]."""
-    return float(np.pi * waist_m ** 2 / wavelength_m)
+    return float(np.pi * waist_m**2 / wavelength_m)
 
 
 def beam_radius_m(range_m, waist_m: float, wavelength_m: float):
@@ -63,8 +63,7 @@ def optimal_waist_m(aperture_m: float) -> float:
     return 0.5 * aperture_m / KLEIN_DEGNAN_RATIO
 
 
-def collected_fraction(range_m, waist_m: float, wavelength_m: float, rx_aperture_m, jitter_rad: float = 0.0,
-                       bias_rad: float = 0.0):
+def collected_fraction(range_m, waist_m: float, wavelength_m: float, rx_aperture_m, jitter_rad: float = 0.0, bias_rad: float = 0.0):
     """The share of the transmitted power a receiver aperture collects, pointing errors averaged (see the module notes).
 
     Args:

@@ -63,8 +63,9 @@ def loss_dB(efficiency):
         return -10.0 * np.log10(np.where(eta > 0, eta, 0.0))
 
 
-def downlink_arm(link: LinkConfig, station: str, altitude_m: float, wavelength_nm: float, range_m, elevation_deg,
-                 sun_elevation_deg, min_elevation_deg: float = 0.0) -> Arm:
+def downlink_arm(
+    link: LinkConfig, station: str, altitude_m: float, wavelength_nm: float, range_m, elevation_deg, sun_elevation_deg, min_elevation_deg: float = 0.0
+) -> Arm:
     """A station's arm at the samples (see the module notes).
 
     Args:
@@ -84,23 +85,22 @@ def downlink_arm(link: LinkConfig, station: str, altitude_m: float, wavelength_n
     zen = link.zenith_transmittance_for(station)
     if zen is None:
         atm = link.atmosphere
-        zen = zenith_transmittance(wavelength_nm, altitude_m, atm.angstrom_beta, atm.angstrom_alpha,
-                                   atm.aerosol_scale_height_km)
-    geo = collected_fraction(range_m, waist, lam_m, rx.aperture_m, tx.pointing_jitter_urad * 1e-6,
-                             tx.pointing_bias_urad * 1e-6)
-    eta = (tx.optics_efficiency * clipping_transmission(tx.aperture_m, waist) * geo * slant_transmittance(el, zen)
-           * rx.optics_efficiency * rx.detector_efficiency)
+        zen = zenith_transmittance(wavelength_nm, altitude_m, atm.angstrom_beta, atm.angstrom_alpha, atm.aerosol_scale_height_km)
+    geo = collected_fraction(range_m, waist, lam_m, rx.aperture_m, tx.pointing_jitter_urad * 1e-6, tx.pointing_bias_urad * 1e-6)
+    eta = (
+        tx.optics_efficiency * clipping_transmission(tx.aperture_m, waist) * geo * slant_transmittance(el, zen) * rx.optics_efficiency * rx.detector_efficiency
+    )
     eta = np.where(el >= min_elevation_deg, eta, 0.0)
     night0, day0 = default_sky_radiance(wavelength_nm)
     night = night0 if rx.night_sky_W_m2_sr_nm is None else rx.night_sky_W_m2_sr_nm
     day = day0 if rx.day_sky_W_m2_sr_nm is None else rx.day_sky_W_m2_sr_nm
     radiance = sky_radiance(sun_elevation_deg, night, day, link.night_sun_elevation_deg)
-    sky = background_rate_hz(radiance, rx.aperture_m, rx.fov_urad, rx.filter_nm,
-                             rx.optics_efficiency * rx.detector_efficiency, wavelength_nm)
+    sky = background_rate_hz(radiance, rx.aperture_m, rx.fov_urad, rx.filter_nm, rx.optics_efficiency * rx.detector_efficiency, wavelength_nm)
     return Arm(eta, rx.dark_count_hz + sky, rx.detectors, rx.dead_time_ns * 1e-9, rx.timing_jitter_ps * 1e-12)
 
 
 def onboard_arm(onboard: OnboardDetectorConfig, n: int) -> Arm:
     """The on-board detector's arm of the single downlink at ``n`` samples (no link, no sky)."""
-    return Arm(np.full(n, onboard.efficiency), np.full(n, onboard.dark_count_hz), onboard.detectors,
-               onboard.dead_time_ns * 1e-9, onboard.timing_jitter_ps * 1e-12)
+    return Arm(
+        np.full(n, onboard.efficiency), np.full(n, onboard.dark_count_hz), onboard.detectors, onboard.dead_time_ns * 1e-9, onboard.timing_jitter_ps * 1e-12
+    )

@@ -55,8 +55,7 @@ POINTINGS = ("fixed", "one_axis", "two_axis")
 
 #: Outward normals of a box's six faces in the body frame, in the order
 #: +x, -x, +y, -y, +z (nadir when nadir-pointing), -z (zenith).
-FACE_NORMALS = np.array([[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 1.0, 0.0],
-                         [0.0, -1.0, 0.0], [0.0, 0.0, 1.0], [0.0, 0.0, -1.0]])
+FACE_NORMALS = np.array([[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0], [0.0, 0.0, -1.0]])
 
 
 def _unit(v: np.ndarray) -> np.ndarray:
@@ -109,8 +108,7 @@ def sun_distance_factor(position_m, sun_position_m) -> np.ndarray:
     The Earth's orbital eccentricity (0.0167) makes it 1.034 in early January and 0.967 in
     early July (inverse-square law; the solar constant is defined at 1 AU, Kopp & Lean 2011).
     """
-    d = np.linalg.norm(np.atleast_2d(np.asarray(sun_position_m, dtype=float))
-                       - np.atleast_2d(np.asarray(position_m, dtype=float)), axis=-1)
+    d = np.linalg.norm(np.atleast_2d(np.asarray(sun_position_m, dtype=float)) - np.atleast_2d(np.asarray(position_m, dtype=float)), axis=-1)
     return (ASTRONOMICAL_UNIT_M / d) ** 2
 
 
@@ -179,9 +177,7 @@ def plate_view_factor_to_sphere(radius_ratio, tilt_rad) -> np.ndarray | float:
         sin_t, cos_t = np.sin(tp), np.cos(tp)
         x = np.clip(root / (hp * sin_t), -1.0, 1.0)
         y = np.clip(-root * cos_t / sin_t, -1.0, 1.0)
-        val = (0.5 - np.arcsin(x) / np.pi
-               + (cos_t * np.arccos(y) - root * np.sqrt(np.clip(1.0 - hp**2 * cos_t**2, 0.0, None)))
-               / (np.pi * hp**2))
+        val = 0.5 - np.arcsin(x) / np.pi + (cos_t * np.arccos(y) - root * np.sqrt(np.clip(1.0 - hp**2 * cos_t**2, 0.0, None))) / (np.pi * hp**2)
         out = out.copy()
         out[part] = np.clip(val, 0.0, None)
     return out if out.ndim else float(out)
@@ -195,8 +191,7 @@ def face_earth_view_factors(nadir_body: np.ndarray, radius_m, earth_radius_m: fl
     return np.asarray(plate_view_factor_to_sphere(np.broadcast_to(ratio, cos_tilt.shape), np.arccos(cos_tilt)))
 
 
-def face_areas_towards_m2(face_areas_m2, sun_body, nadir_body, radius_m,
-                          earth_radius_m: float) -> tuple[np.ndarray, np.ndarray]:
+def face_areas_towards_m2(face_areas_m2, sun_body, nadir_body, radius_m, earth_radius_m: float) -> tuple[np.ndarray, np.ndarray]:
     """The faces' area towards the Sun, and ``sum_i A_i F_i`` towards the Earth, at each sample [m^2].
 
     Args:
@@ -206,5 +201,4 @@ def face_areas_towards_m2(face_areas_m2, sun_body, nadir_body, radius_m,
         earth_radius_m: the Earth's radius of the view factors [m].
     """
     faces = np.asarray(face_areas_m2, dtype=float)
-    return (projected_areas_m2(sun_body, faces),
-            face_earth_view_factors(nadir_body, radius_m, earth_radius_m) @ faces)
+    return (projected_areas_m2(sun_body, faces), face_earth_view_factors(nadir_body, radius_m, earth_radius_m) @ faces)

@@ -23,7 +23,9 @@ from .elements import (
     tle_mean_motion_rev_per_day,
 )
 
-__all__ = ["orbit_start_utc", "orbit_period_estimate_s",
+__all__ = [
+    "orbit_start_utc",
+    "orbit_period_estimate_s",
     "MICIUS_TLE_LINE1",
     "MICIUS_TLE_LINE2",
     "MICIUS_START_UTC",
@@ -89,14 +91,17 @@ class OrbitConfig:
     epoch_utc: str | None = spec(None, doc="epoch of the mean elements, ISO 8601 UTC (default: start_utc)")
     start_utc: str | None = spec(None, doc="when the simulation starts, ISO 8601 UTC (default: the element epoch)")
     attitude: Literal["nadir", "sun"] = spec(
-        "nadir", doc="body frame: nadir (+z down, +y along -orbit normal) or sun (-z face at the Sun); "
-        "see mission/orbit/attitude.py")
+        "nadir", doc="body frame: nadir (+z down, +y along -orbit normal) or sun (-z face at the Sun); see mission/orbit/attitude.py"
+    )
 
     def __post_init__(self) -> None:
         # The Micius default applies only when the author gave no orbit at all, so that
         # giving mean elements never collides with a default TLE.
-        if self.tle_line1 is None and self.tle_line2 is None and self.altitude_km is None and not any(
-            getattr(self, name) is not None for name in _ELEMENT_FIELDS
+        if (
+            self.tle_line1 is None
+            and self.tle_line2 is None
+            and self.altitude_km is None
+            and not any(getattr(self, name) is not None for name in _ELEMENT_FIELDS)
         ):
             object.__setattr__(self, "tle_line1", MICIUS_TLE_LINE1)
             object.__setattr__(self, "tle_line2", MICIUS_TLE_LINE2)
@@ -126,7 +131,8 @@ class OrbitConfig:
         for name in ("altitude_km",) + _ELEMENT_FIELDS:
             if getattr(self, name) is not None:
                 raise ScenarioError(
-                    f"{where}.{name}", getattr(self, name),
+                    f"{where}.{name}",
+                    getattr(self, name),
                     "give either a TLE (tle_line1, tle_line2) or mean elements (altitude_km, inclination_deg, ...), "
                     "not both: remove this field or the TLE lines",
                 )
@@ -140,13 +146,16 @@ class OrbitConfig:
         if self.altitude_km is None:
             first = next(name for name in _ELEMENT_FIELDS if getattr(self, name) is not None)
             raise ScenarioError(
-                f"{where}.altitude_km", ..., f"mean elements ({first} was given) need altitude_km, or give a TLE instead",
+                f"{where}.altitude_km",
+                ...,
+                f"mean elements ({first} was given) need altitude_km, or give a TLE instead",
             )
         if self.inclination_deg is None:
             raise ScenarioError(f"{where}.inclination_deg", ..., "mean elements need inclination_deg [deg], 0..180")
         if self.altitude_km < MIN_PERIGEE_ALTITUDE_KM:
             raise ScenarioError(
-                f"{where}.altitude_km", self.altitude_km,
+                f"{where}.altitude_km",
+                self.altitude_km,
                 f"must be >= {MIN_PERIGEE_ALTITUDE_KM:g} km: lower orbits would decay within days",
             )
         semi_major_km = EARTH_RADIUS_M / 1e3 + self.altitude_km
@@ -155,7 +164,8 @@ class OrbitConfig:
             e_max = 1.0 - (EARTH_RADIUS_M / 1e3 + MIN_PERIGEE_ALTITUDE_KM) / semi_major_km
             inside = "inside the Earth" if perigee_km < 0 else "so low the orbit would decay within days"
             raise ScenarioError(
-                f"{where}.eccentricity", self.eccentricity,
+                f"{where}.eccentricity",
+                self.eccentricity,
                 f"puts perigee at {perigee_km:.0f} km altitude ({inside}); with altitude_km={self.altitude_km:g} "
                 f"the eccentricity must be <= {e_max:.4f} to keep perigee above {MIN_PERIGEE_ALTITUDE_KM:g} km",
             )

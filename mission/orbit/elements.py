@@ -8,8 +8,17 @@ from datetime import datetime, timezone
 from ..constants import EARTH_MU_M3_S2, EARTH_RADIUS_M
 from ..errors import ScenarioError
 
-__all__ = ["MIN_PERIGEE_ALTITUDE_KM", "MIN_MEAN_MOTION_REV_PER_DAY", "MAX_MEAN_MOTION_REV_PER_DAY", "EPHEMERIS_RANGE_UTC",
-           "parse_utc", "check_tle", "tle_mean_motion_rev_per_day", "semi_major_axis_m", "kepler_period_s"]
+__all__ = [
+    "MIN_PERIGEE_ALTITUDE_KM",
+    "MIN_MEAN_MOTION_REV_PER_DAY",
+    "MAX_MEAN_MOTION_REV_PER_DAY",
+    "EPHEMERIS_RANGE_UTC",
+    "parse_utc",
+    "check_tle",
+    "tle_mean_motion_rev_per_day",
+    "semi_major_axis_m",
+    "kepler_period_s",
+]
 
 #: Mean motions of Earth orbits this simulator flies: GEO (1.0027 rev/day) to 150 km (~16.5 rev/day).
 MIN_MEAN_MOTION_REV_PER_DAY = 0.9
@@ -55,8 +64,7 @@ def check_tle(line1: str, line2: str, where: str = "orbit") -> None:
 
     for name, line in (("tle_line1", line1), ("tle_line2", line2)):
         if len(line.rstrip()) != 69:
-            raise ScenarioError(f"{where}.{name}", line, f"a TLE line has 69 columns, this one {len(line.rstrip())}: "
-                                "copy the whole line")
+            raise ScenarioError(f"{where}.{name}", line, f"a TLE line has 69 columns, this one {len(line.rstrip())}: copy the whole line")
         try:
             verify_checksum(line)
         except ValueError as exc:
@@ -64,8 +72,9 @@ def check_tle(line1: str, line2: str, where: str = "orbit") -> None:
     try:
         twoline2rv(line1, line2, wgs72)
     except (ArithmeticError, IndexError) as exc:  # e.g. a mean motion of 0: sgp4 divides by it
-        raise ScenarioError(f"{where}.tle_line2", line2, f"sgp4 cannot read its elements ({type(exc).__name__}); "
-                            "check the mean motion and the other fields") from None
+        raise ScenarioError(
+            f"{where}.tle_line2", line2, f"sgp4 cannot read its elements ({type(exc).__name__}); check the mean motion and the other fields"
+        ) from None
     except ValueError as exc:
         text = str(exc)
         name = "tle_line2" if "line 2" in text or "do not match" in text else "tle_line1"
@@ -74,8 +83,11 @@ def check_tle(line1: str, line2: str, where: str = "orbit") -> None:
     satrec = Satrec.twoline2rv(line1, line2)
     revs = tle_mean_motion_rev_per_day(line1, line2)
     if not MIN_MEAN_MOTION_REV_PER_DAY <= revs <= MAX_MEAN_MOTION_REV_PER_DAY:
-        raise ScenarioError(f"{where}.tle_line2", line2, f"mean motion {revs:g} rev/day: an Earth orbit from LEO to GEO "
-                            f"has {MIN_MEAN_MOTION_REV_PER_DAY:g} to {MAX_MEAN_MOTION_REV_PER_DAY:g}")
+        raise ScenarioError(
+            f"{where}.tle_line2",
+            line2,
+            f"mean motion {revs:g} rev/day: an Earth orbit from LEO to GEO has {MIN_MEAN_MOTION_REV_PER_DAY:g} to {MAX_MEAN_MOTION_REV_PER_DAY:g}",
+        )
     error, _, _ = satrec.sgp4_tsince(0.0)
     if error:
         raise ScenarioError(f"{where}.tle_line2", line2, f"SGP4 cannot propagate it: {SGP4_ERRORS[error]}")

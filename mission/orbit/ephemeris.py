@@ -80,9 +80,7 @@ def load_ephemeris():
     folder = _skyfield_data_dir()
     path = os.path.join(folder, DE421_FILE)
     if not os.path.isfile(path):
-        raise MissionError(
-            f"offline ephemeris {path} is missing: reinstall skyfield-data (pip install --force-reinstall skyfield-data)"
-        )
+        raise MissionError(f"offline ephemeris {path} is missing: reinstall skyfield-data (pip install --force-reinstall skyfield-data)")
     # expire=False: never re-download, whatever the file's age.
     loader = Loader(folder, verbose=False, expire=False)
     with warnings.catch_warnings():
@@ -136,7 +134,13 @@ def satellite_from_config(cfg: OrbitConfig):
     mean_motion_rad_min = 2.0 * math.pi / kepler_period_s(semi_major_axis_m(cfg.altitude_km)) * 60.0
     satrec = Satrec()
     satrec.sgp4init(
-        WGS72, "i", 99999, epoch_days, 0.0, 0.0, 0.0,
+        WGS72,
+        "i",
+        99999,
+        epoch_days,
+        0.0,
+        0.0,
+        0.0,
         cfg.eccentricity or 0.0,
         math.radians(cfg.arg_perigee_deg or 0.0),
         math.radians(cfg.inclination_deg),

@@ -70,9 +70,7 @@ def shadow_angles_rad(
     return a, b, c
 
 
-def visible_disc_fraction(
-    a_rad: np.ndarray | float, b_rad: np.ndarray | float, c_rad: np.ndarray | float
-) -> np.ndarray | float:
+def visible_disc_fraction(a_rad: np.ndarray | float, b_rad: np.ndarray | float, c_rad: np.ndarray | float) -> np.ndarray | float:
     """The fraction of a disc of radius ``a`` not covered by a disc of radius ``b`` at distance ``c``.
 
     The overlap area of two circles (Montenbruck & Gill 2000, eq. 3.87-3.88), treating the
@@ -96,11 +94,7 @@ def visible_disc_fraction(
     bs = np.where(partial, b, 1.0)
     x = (cs * cs + as_ * as_ - bs * bs) / (2.0 * cs)
     y = np.sqrt(np.clip(as_ * as_ - x * x, 0.0, None))
-    area = (
-        as_ * as_ * np.arccos(np.clip(x / as_, -1.0, 1.0))
-        + bs * bs * np.arccos(np.clip((cs - x) / bs, -1.0, 1.0))
-        - cs * y
-    )
+    area = as_ * as_ * np.arccos(np.clip(x / as_, -1.0, 1.0)) + bs * bs * np.arccos(np.clip((cs - x) / bs, -1.0, 1.0)) - cs * y
     partial_value = 1.0 - area / (np.pi * as_ * as_)
     inside = np.where(b >= a, 0.0, 1.0 - (b * b) / np.where(a > 0, a * a, 1.0))
     out = np.where(full, 1.0, np.where(covered, inside, partial_value))
@@ -116,8 +110,7 @@ def _visible_disc_fraction_scalar(a: float, b: float, c: float) -> float:
         return 0.0 if b >= a else 1.0 - (b * b) / (a * a)
     x = (c * c + a * a - b * b) / (2.0 * c)
     y = math.sqrt(max(a * a - x * x, 0.0))
-    area = (a * a * math.acos(min(max(x / a, -1.0), 1.0))
-            + b * b * math.acos(min(max((c - x) / b, -1.0), 1.0)) - c * y)
+    area = a * a * math.acos(min(max(x / a, -1.0), 1.0)) + b * b * math.acos(min(max((c - x) / b, -1.0), 1.0)) - c * y
     return min(max(1.0 - area / (math.pi * a * a), 0.0), 1.0)
 
 
@@ -165,9 +158,7 @@ def beta_angle_deg(r_m: np.ndarray, v_m_s: np.ndarray, sun_pos_m: np.ndarray) ->
     return out if np.ndim(out) else float(out)
 
 
-def cylindrical_eclipse_fraction(
-    altitude_m: ArrayLike, beta_deg: ArrayLike, earth_radius_m: float = EARTH_RADIUS_M
-) -> np.ndarray | float:
+def cylindrical_eclipse_fraction(altitude_m: ArrayLike, beta_deg: ArrayLike, earth_radius_m: float = EARTH_RADIUS_M) -> np.ndarray | float:
     """The fraction of a circular orbit spent in a cylindrical Earth shadow.
 
     ``f = (1/pi) acos( sqrt(h^2 + 2 R h) / ((R + h) cos beta) )`` for ``|beta| < beta*`` =
@@ -210,8 +201,7 @@ def raan_for_beta_deg(
     dec = np.radians(sun_dec_deg)
     q = (np.sin(np.radians(beta_deg)) - np.cos(i) * np.sin(dec)) / (np.sin(i) * np.cos(dec))
     if abs(q) > 1.0:
-        reach = np.degrees(np.arcsin(np.clip([np.cos(i) * np.sin(dec) - np.sin(i) * np.cos(dec),
-                                              np.cos(i) * np.sin(dec) + np.sin(i) * np.cos(dec)], -1, 1)))
+        reach = np.degrees(np.arcsin(np.clip([np.cos(i) * np.sin(dec) - np.sin(i) * np.cos(dec), np.cos(i) * np.sin(dec) + np.sin(i) * np.cos(dec)], -1, 1)))
         raise ValueError(
             f"beta_deg={beta_deg:g} is out of reach at inclination {inclination_deg:g} deg and Sun declination "
             f"{sun_dec_deg:.1f} deg: reachable {reach[0]:.1f}..{reach[1]:.1f} deg"
@@ -228,11 +218,13 @@ def enu_basis(latitude_deg: float, longitude_deg: float) -> np.ndarray:
     Up is the ellipsoid normal (Vallado, 4th ed., Sec. 3.4, SEZ/ENU frames).
     """
     lat, lon = np.radians(latitude_deg), np.radians(longitude_deg)
-    return np.array([
-        [-np.sin(lon), np.cos(lon), 0.0],
-        [-np.sin(lat) * np.cos(lon), -np.sin(lat) * np.sin(lon), np.cos(lat)],
-        [np.cos(lat) * np.cos(lon), np.cos(lat) * np.sin(lon), np.sin(lat)],
-    ])
+    return np.array(
+        [
+            [-np.sin(lon), np.cos(lon), 0.0],
+            [-np.sin(lat) * np.cos(lon), -np.sin(lat) * np.sin(lon), np.cos(lat)],
+            [np.cos(lat) * np.cos(lon), np.cos(lat) * np.sin(lon), np.sin(lat)],
+        ]
+    )
 
 
 def topocentric_enu_m(sat_ecef_m: np.ndarray, station_ecef_m: np.ndarray, basis: np.ndarray) -> np.ndarray:

@@ -152,9 +152,7 @@ class _Propagator:
         eph = load_ephemeris()
         self.sun = eph["sun"] - eph["earth"]
         self.stations = tuple(stations)
-        self.station_ecef_m = [
-            wgs84.latlon(s.latitude_deg, s.longitude_deg, elevation_m=s.altitude_m).itrs_xyz.m for s in self.stations
-        ]
+        self.station_ecef_m = [wgs84.latlon(s.latitude_deg, s.longitude_deg, elevation_m=s.altitude_m).itrs_xyz.m for s in self.stations]
         self.station_enu = [enu_basis(s.latitude_deg, s.longitude_deg) for s in self.stations]
         self.period_s = 2.0 * math.pi / self.satellite.model.no_kozai * 60.0
         self.start_utc = self.t0.utc_datetime().astimezone(timezone.utc).isoformat().replace("+00:00", "Z")
@@ -163,7 +161,7 @@ class _Propagator:
         t_s = np.asarray(t_s, dtype=float)
         if t_s.ndim != 1 or len(t_s) == 0:
             raise ValueError(f"t_s must be a non-empty 1-D array of seconds, got shape {t_s.shape}")
-        blocks = [self._block(t_s[i:i + _BLOCK_SAMPLES]) for i in range(0, len(t_s), _BLOCK_SAMPLES)]
+        blocks = [self._block(t_s[i : i + _BLOCK_SAMPLES]) for i in range(0, len(t_s), _BLOCK_SAMPLES)]
         pos, vel, sun, alt = (np.concatenate(col, axis=-1) for col in list(zip(*blocks))[:4])
         enu = np.concatenate([b[4] for b in blocks], axis=1)
         fixed_m = np.concatenate([b[5] for b in blocks], axis=0)
@@ -207,8 +205,7 @@ class _Propagator:
         enu = np.zeros((len(self.stations), len(t_s), 3))
         for k, (r, basis) in enumerate(zip(self.station_ecef_m, self.station_enu)):
             enu[k] = topocentric_enu_m(ecef_m, r, basis)
-        return (pos, geo.velocity.m_per_s, self.sun.at(t).position.m,
-                np.atleast_1d(wgs84.height_of(geo).m), enu, ecef_m)
+        return (pos, geo.velocity.m_per_s, self.sun.at(t).position.m, np.atleast_1d(wgs84.height_of(geo).m), enu, ecef_m)
 
 
 def _grid(start_s: float, end_s: float, step_s: float) -> np.ndarray:
@@ -224,9 +221,7 @@ def _check_grid(duration_s: float, step_s: float) -> None:
         raise ValueError(f"step_s={step_s!r}: must be a finite number > 0 [s]")
 
 
-def compute_track(
-    cfg: OrbitConfig, stations: Sequence[StationConfig] = (), duration_s: float = SECONDS_PER_DAY, step_s: float = 30.0
-) -> OrbitTrack:
+def compute_track(cfg: OrbitConfig, stations: Sequence[StationConfig] = (), duration_s: float = SECONDS_PER_DAY, step_s: float = 30.0) -> OrbitTrack:
     """The track from ``t_s = 0`` to ``duration_s`` every ``step_s`` (the end included).
 
     Vectorised: SGP4, the frame rotations and the Sun are evaluated over the whole array
@@ -260,7 +255,7 @@ def iter_tracks(
     grid = _grid(0.0, duration_s, step_s)
     per_chunk = max(1, int(round(chunk_s / step_s)))
     for i in range(0, len(grid) - 1, per_chunk):
-        yield prop.track(grid[i:i + per_chunk + 1])
+        yield prop.track(grid[i : i + per_chunk + 1])
 
 
 # --- crossings ----------------------------------------------------------------------------
@@ -338,9 +333,7 @@ def _eclipse_spans(track: OrbitTrack, threshold: float) -> list[_Span]:
         # The angles are smooth in time; the sunlit fraction is not (a 30 s step can span the
         # whole ~10 s penumbra), so interpolate the angles and evaluate the exact fraction.
         polys = [_local_poly(t, x, i)[0] for x in (a, b, c)]
-        return _root_in_bracket(
-            lambda tau: float(visible_disc_fraction(*(_horner(p, tau) for p in polys))) - threshold, t[i], t[i + 1]
-        )
+        return _root_in_bracket(lambda tau: float(visible_disc_fraction(*(_horner(p, tau) for p in polys))) - threshold, t[i], t[i + 1])
 
     return _spans(t, track.sunlit_fraction < threshold, refine)
 
@@ -364,8 +357,7 @@ def penumbra_intervals(track: OrbitTrack) -> list[tuple[float, float]]:
     """
     a, b, c = _shadow_angles(track)
     t = track.t_s
-    shadow, umbra = ([(s.start_s, s.end_s) for s in _spans(t, m < 0, functools.partial(_level_crossing, t, m, level=0.0))]
-                     for m in (c - (a + b), c - (b - a)))
+    shadow, umbra = ([(s.start_s, s.end_s) for s in _spans(t, m < 0, functools.partial(_level_crossing, t, m, level=0.0))] for m in (c - (a + b), c - (b - a)))
     out = []
     for start_s, end_s in shadow:
         for u0, u1 in (u for u in umbra if start_s <= u[0] and u[1] <= end_s):
@@ -404,8 +396,7 @@ def _peak(t: np.ndarray, enu: np.ndarray, el_deg: np.ndarray, j: int) -> tuple[f
     for i in (j - 1, j):  # the peak lies in one of the two steps beside sample j
         if 0 <= i < len(t) - 1:
             elev = _enu_interpolant(t, enu, i)
-            res = minimize_scalar(lambda tau, f=elev: -f(tau), bounds=(0.0, t[i + 1] - t[i]),
-                                  method="bounded", options={"xatol": 1e-2})
+            res = minimize_scalar(lambda tau, f=elev: -f(tau), bounds=(0.0, t[i + 1] - t[i]), method="bounded", options={"xatol": 1e-2})
             if -float(res.fun) > best:
                 best, when = -float(res.fun), float(t[i] + res.x)
     return when, best

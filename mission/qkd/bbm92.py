@@ -43,8 +43,7 @@ from math import erf, log, log2, sqrt
 
 import numpy as np
 
-__all__ = ["binary_entropy", "window_fraction", "dead_time_factor", "Counts", "counts", "qber", "asymptotic_key_bits",
-           "finite_key_bits", "QBER_LIMIT_F1"]
+__all__ = ["binary_entropy", "window_fraction", "dead_time_factor", "Counts", "counts", "qber", "asymptotic_key_bits", "finite_key_bits", "QBER_LIMIT_F1"]
 
 #: The QBER at which 1 - 2 h(E) = 0: the asymptotic BBM92/BB84 limit with ideal error correction.
 QBER_LIMIT_F1 = 0.110028
@@ -89,8 +88,20 @@ class Counts:
         return self.true + self.accidental
 
 
-def counts(pair_rate_hz, eta_a, eta_b, noise_a_hz, noise_b_hz, window_s, jitter_fwhm_s: float, intrinsic_qber: float,
-           dead_a_s: float = 0.0, dead_b_s: float = 0.0, detectors_a: int = 1, detectors_b: int = 1) -> Counts:
+def counts(
+    pair_rate_hz,
+    eta_a,
+    eta_b,
+    noise_a_hz,
+    noise_b_hz,
+    window_s,
+    jitter_fwhm_s: float,
+    intrinsic_qber: float,
+    dead_a_s: float = 0.0,
+    dead_b_s: float = 0.0,
+    detectors_a: int = 1,
+    detectors_b: int = 1,
+) -> Counts:
     """Coincidences, accidentals and erroneous coincidences per second (see the module notes); arrays broadcast."""
     R = np.asarray(pair_rate_hz, float)
     s_a = R * eta_a + noise_a_hz
@@ -119,8 +130,7 @@ def asymptotic_key_bits(coincidences, error_rate, ec_efficiency: float = 1.0):
 _TEST_SHARES = np.geomspace(1e-5, 0.5, 120)
 
 
-def finite_key_bits(sifted_bits, error_rate, ec_efficiency: float = 1.0, eps_sec: float = 1e-10,
-                    eps_cor: float = 1e-15):
+def finite_key_bits(sifted_bits, error_rate, ec_efficiency: float = 1.0, eps_sec: float = 1e-10, eps_cor: float = 1e-15):
     """Tomamichel et al.'s finite key of blocks of ``sifted_bits``, each test sample chosen for the most key (>= 0).
 
     Arrays broadcast (one block per element); a scalar in gives a float out.
@@ -132,8 +142,11 @@ def finite_key_bits(sifted_bits, error_rate, ec_efficiency: float = 1.0, eps_sec
     with np.errstate(divide="ignore", invalid="ignore"):
         # In logs: 2 / (eps_sec^2 eps_cor) underflows for eps below ~1e-103 (the schema accepts any eps in (0, 1)).
         mu = np.sqrt((n + k) / (n * k) * (k + 1.0) / k * (log(2.0) - log(eps_sec)))
-        ell = n * (1.0 - binary_entropy(np.minimum(E[..., None] + np.nan_to_num(mu, nan=1.0), 0.5))) \
-            - ec_efficiency * n * binary_entropy(E)[..., None] - (1.0 - 2.0 * log2(eps_sec) - log2(eps_cor))
+        ell = (
+            n * (1.0 - binary_entropy(np.minimum(E[..., None] + np.nan_to_num(mu, nan=1.0), 0.5)))
+            - ec_efficiency * n * binary_entropy(E)[..., None]
+            - (1.0 - 2.0 * log2(eps_sec) - log2(eps_cor))
+        )
     ell = np.where((n >= 1.0) & (E[..., None] < 0.5), ell, 0.0)
     out = np.maximum(ell.max(axis=-1), 0.0)
     return float(out) if out.ndim == 0 else out

@@ -24,8 +24,18 @@ from .runfolder import COMPARED_FILE, RunFolder, read_mission_run
 __all__ = ["COMPARED", "compare_runs", "comparison_table", "scenario_differences", "format_delta"]
 
 #: The summary columns compared, in the order shown.
-COMPARED = ("recalibrations", "aligned_fraction", "alignment_auc", "median_time_to_align_s", "uptime", "pass_uptime",
-            "pairs_delivered_in_passes", "alignment_energy_Wh", "heater_energy_Wh", "min_state_of_charge")
+COMPARED = (
+    "recalibrations",
+    "aligned_fraction",
+    "alignment_auc",
+    "median_time_to_align_s",
+    "uptime",
+    "pass_uptime",
+    "pairs_delivered_in_passes",
+    "alignment_energy_Wh",
+    "heater_energy_Wh",
+    "min_state_of_charge",
+)
 _FRACTIONS = {"aligned_fraction", "uptime", "pass_uptime", "min_state_of_charge"}
 
 
@@ -46,8 +56,7 @@ def scenario_differences(a: RunFolder, b: RunFolder) -> pd.DataFrame:
         flat["(run) orbits"] = run.provenance.get("orbits")
         flat["(run) controllers"] = ", ".join(run.controllers)
     keys = [k for k in dict.fromkeys([*fa, *fb]) if fa.get(k) != fb.get(k)]
-    return pd.DataFrame({"field": keys, "A": [_text(fa.get(k, "(absent)")) for k in keys],
-                         "B": [_text(fb.get(k, "(absent)")) for k in keys]})
+    return pd.DataFrame({"field": keys, "A": [_text(fa.get(k, "(absent)")) for k in keys], "B": [_text(fb.get(k, "(absent)")) for k in keys]})
 
 
 def _text(v: Any) -> str:
@@ -84,16 +93,18 @@ def comparison_table(sa: pd.DataFrame, sb: pd.DataFrame, columns: Sequence[str] 
 def _display(table: pd.DataFrame) -> pd.DataFrame:
     # A and B of a row in the same unit (106 s and 371 s, not 106 s and 6.18 min).
     pairs = [fmt.format_column(c, [a, b]) for c, a, b in zip(table.quantity, table.A, table.B, strict=True)]
-    return pd.DataFrame({
-        "controller": table.controller, "quantity": [fmt.label(c) for c in table.quantity],
-        "A": [p[0] for p in pairs],
-        "B": [p[1] for p in pairs],
-        "B − A": [format_delta(c, v) for c, v in zip(table.quantity, table.B_minus_A, strict=True)],
-    })
+    return pd.DataFrame(
+        {
+            "controller": table.controller,
+            "quantity": [fmt.label(c) for c in table.quantity],
+            "A": [p[0] for p in pairs],
+            "B": [p[1] for p in pairs],
+            "B − A": [format_delta(c, v) for c, v in zip(table.quantity, table.B_minus_A, strict=True)],
+        }
+    )
 
 
-def _plots(out: Path, a: RunFolder, b: RunFolder, ra: pd.DataFrame, rb: pd.DataFrame, table: pd.DataFrame,
-           horizon_s: float) -> list[tuple[Path, str]]:
+def _plots(out: Path, a: RunFolder, b: RunFolder, ra: pd.DataFrame, rb: pd.DataFrame, table: pd.DataFrame, horizon_s: float) -> list[tuple[Path, str]]:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -106,17 +117,32 @@ def _plots(out: Path, a: RunFolder, b: RunFolder, ra: pd.DataFrame, rb: pd.DataF
         fig, ax = plt.subplots(figsize=(8, 5.2))
         for tag, rec, ls in (("A", ra, "-"), ("B", rb, "--")):
             for name, g in rec.groupby("controller", sort=False):
-                draw_roc(ax, g.time_to_align_s.to_numpy(float), horizon_s, str(name), color=colors.get(str(name), "C9"),
-                         ls=ls, label=f"{tag}: {controller_label(str(name))}, AUC "
-                                      f"{fmt.auc(_auc(g.time_to_align_s, horizon_s))}, n = {len(g)}")
-        ax.set(xlim=(0, horizon_s / 60), ylim=(0, 1.02), xlabel="alignment time t [min]",
-               ylabel="A(t): share of recalibrations aligned within t", title="Modified ROC, A (solid) and B (dashed)")
+                draw_roc(
+                    ax,
+                    g.time_to_align_s.to_numpy(float),
+                    horizon_s,
+                    str(name),
+                    color=colors.get(str(name), "C9"),
+                    ls=ls,
+                    label=f"{tag}: {controller_label(str(name))}, AUC {fmt.auc(_auc(g.time_to_align_s, horizon_s))}, n = {len(g)}",
+                )
+        ax.set(
+            xlim=(0, horizon_s / 60),
+            ylim=(0, 1.02),
+            xlabel="alignment time t [min]",
+            ylabel="A(t): share of recalibrations aligned within t",
+            title="Modified ROC, A (solid) and B (dashed)",
+        )
         ax.grid(alpha=0.3)
         ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), fontsize=8.5, frameon=False)
         fig.tight_layout()
-        figs.append((save_figure(out / "roc.png", fig),
-                     "The modified ROC of both runs' recalibrations on the same axes: A solid, B dashed, one colour per "
-                     "controller, each with its AUC and number of recalibrations."))
+        figs.append(
+            (
+                save_figure(out / "roc.png", fig),
+                "The modified ROC of both runs' recalibrations on the same axes: A solid, B dashed, one colour per "
+                "controller, each with its AUC and number of recalibrations.",
+            )
+        )
     metrics = ["uptime", "pass_uptime", "alignment_auc", "alignment_energy_Wh"]
     fig, axes = plt.subplots(1, len(metrics), figsize=(12, 3.8))
     x = np.arange(len(names))
@@ -129,8 +155,7 @@ def _plots(out: Path, a: RunFolder, b: RunFolder, ra: pd.DataFrame, rb: pd.DataF
         ax.grid(axis="y", alpha=0.3)
     fig.legend(*axes[0].get_legend_handles_labels(), loc="lower center", ncol=2, frameon=False)
     fig.tight_layout(rect=(0, 0.08, 1, 1))
-    figs.append((save_figure(out / "metrics.png", fig),
-                 "Headline metrics per controller, A (left bar, light) beside B (right bar, hatched)."))
+    figs.append((save_figure(out / "metrics.png", fig), "Headline metrics per controller, A (left bar, light) beside B (right bar, hatched)."))
     return figs
 
 
@@ -154,11 +179,20 @@ def write_compared(out: Path, a: RunFolder, b: RunFolder) -> Path:
 
     from .files import write_text
 
-    return write_text(out / COMPARED_FILE, json.dumps({
-        "a": str(a.path), "b": str(b.path), "scenarios": [a.scenario, b.scenario],
-        "controllers": list(dict.fromkeys([*a.controllers, *b.controllers])),
-        "started_utc": datetime.now(timezone.utc).isoformat(timespec="seconds"),
-    }, indent=2) + "\n")
+    return write_text(
+        out / COMPARED_FILE,
+        json.dumps(
+            {
+                "a": str(a.path),
+                "b": str(b.path),
+                "scenarios": [a.scenario, b.scenario],
+                "controllers": list(dict.fromkeys([*a.controllers, *b.controllers])),
+                "started_utc": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+            },
+            indent=2,
+        )
+        + "\n",
+    )
 
 
 def compare_runs(run_a: Path, run_b: Path, out: Path) -> Path:
@@ -177,18 +211,27 @@ def compare_runs(run_a: Path, run_b: Path, out: Path) -> Path:
     diffs = scenario_differences(a, b)
     horizon = float(_flatten(a.scenario_data).get("benchmark.time_limit_s") or 3600.0)
     figs = _plots(out, a, b, ra, rb, table, horizon)
-    page = Page(f"Comparison — {a.scenario} ({a.path.name}) vs {b.scenario} ({b.path.name})",
-                "Two mission runs side by side: A is the first folder, B the second; differences are B − A.")
-    page.meta([("A", f"{a.path} — scenario {a.scenario}, {', '.join(a.controllers)}, started {a.stamp or '—'}"),
-               ("B", f"{b.path} — scenario {b.scenario}, {', '.join(b.controllers)}, started {b.stamp or '—'}")])
+    page = Page(
+        f"Comparison — {a.scenario} ({a.path.name}) vs {b.scenario} ({b.path.name})",
+        "Two mission runs side by side: A is the first folder, B the second; differences are B − A.",
+    )
+    page.meta(
+        [
+            ("A", f"{a.path} — scenario {a.scenario}, {', '.join(a.controllers)}, started {a.stamp or '—'}"),
+            ("B", f"{b.path} — scenario {b.scenario}, {', '.join(b.controllers)}, started {b.stamp or '—'}"),
+        ]
+    )
     page.heading("What differs")
-    page.table(diffs, "Scenario fields (dotted paths of the resolved scenarios) and run options that differ; every "
-                      "other field is the same." if len(diffs) else "None: the two runs have the same resolved scenario, "
-                      "seed, orbits and controllers.",
-               table_id="differences", formatted=True)
+    page.table(
+        diffs,
+        "Scenario fields (dotted paths of the resolved scenarios) and run options that differ; every other field is the same."
+        if len(diffs)
+        else "None: the two runs have the same resolved scenario, seed, orbits and controllers.",
+        table_id="differences",
+        formatted=True,
+    )
     page.heading("Headline figures")
-    page.table(_display(table), "Each controller's figures in A and B; fractions differ in percentage points (pp).",
-               table_id="comparison", formatted=True)
+    page.table(_display(table), "Each controller's figures in A and B; fractions differ in percentage points (pp).", table_id="comparison", formatted=True)
     page.heading("Figures")
     for path, caption in figs:
         page.figure(path, caption)

@@ -64,8 +64,7 @@ def _iso(start: datetime, t_s: float) -> str:
     return (start + timedelta(seconds=float(t_s))).astimezone(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
 
 
-def write_czml(out: Path, scenario: Scenario, orbit: OrbitData, duration_s: float, step_s: float = 60.0,
-               max_span_s: float = MAX_SPAN_S) -> Path:
+def write_czml(out: Path, scenario: Scenario, orbit: OrbitData, duration_s: float, step_s: float = 60.0, max_span_s: float = MAX_SPAN_S) -> Path:
     """Write ``out`` (a ``.czml`` file) with the orbit, eclipses, stations and passes of ``[0, min(duration_s, max_span_s)]``."""
     try:
         from czml3 import Clock, Color, Document, Label, Packet, Point, Polyline, Position
@@ -89,30 +88,57 @@ def write_czml(out: Path, scenario: Scenario, orbit: OrbitData, duration_s: floa
         return TimeIntervalCollection(values=values) if values else None
 
     packets = [
-        Packet(id="document", name=f"{scenario.name}: orbit, eclipses and passes", version="1.0",
-               clock=Clock(interval=whole, currentTime=_iso(start, 0.0), multiplier=60.0)),
-        Packet(id="satellite", name="satellite", availability=whole,
-               position=Position(epoch=_iso(start, 0.0), cartesian=samples, referenceFrame="FIXED",
-                                 interpolationAlgorithm=InterpolationAlgorithms.LAGRANGE, interpolationDegree=5),
-               point=Point(pixelSize=8.0, color=Color(rgba=[255, 200, 0, 255])),
-               path=CzPath(leadTime=orbit.period_s / 2, trailTime=orbit.period_s / 2, width=1.5, resolution=step),
-               label=Label(text="satellite", font="12pt sans-serif")),
+        Packet(
+            id="document",
+            name=f"{scenario.name}: orbit, eclipses and passes",
+            version="1.0",
+            clock=Clock(interval=whole, currentTime=_iso(start, 0.0), multiplier=60.0),
+        ),
+        Packet(
+            id="satellite",
+            name="satellite",
+            availability=whole,
+            position=Position(
+                epoch=_iso(start, 0.0),
+                cartesian=samples,
+                referenceFrame="FIXED",
+                interpolationAlgorithm=InterpolationAlgorithms.LAGRANGE,
+                interpolationDegree=5,
+            ),
+            point=Point(pixelSize=8.0, color=Color(rgba=[255, 200, 0, 255])),
+            path=CzPath(leadTime=orbit.period_s / 2, trailTime=orbit.period_s / 2, width=1.5, resolution=step),
+            label=Label(text="satellite", font="12pt sans-serif"),
+        ),
     ]
     shadow = during(orbit.eclipses)
     if shadow is not None:
-        packets.append(Packet(id="eclipse", name="satellite in eclipse", availability=shadow,
-                              position=Position(reference="satellite#position"),
-                              point=Point(pixelSize=12.0, color=Color(rgba=[40, 40, 90, 255]))))
+        packets.append(
+            Packet(
+                id="eclipse",
+                name="satellite in eclipse",
+                availability=shadow,
+                position=Position(reference="satellite#position"),
+                point=Point(pixelSize=12.0, color=Color(rgba=[40, 40, 90, 255])),
+            )
+        )
     for k, st in enumerate(scenario.stations):
-        packets.append(Packet(id=f"station-{k}", name=st.name,
-                              position=Position(cartographicDegrees=[st.longitude_deg, st.latitude_deg, st.altitude_m]),
-                              point=Point(pixelSize=9.0, color=Color(rgba=[0, 160, 255, 255])),
-                              label=Label(text=st.name, font="12pt sans-serif")))
+        packets.append(
+            Packet(
+                id=f"station-{k}",
+                name=st.name,
+                position=Position(cartographicDegrees=[st.longitude_deg, st.latitude_deg, st.altitude_m]),
+                point=Point(pixelSize=9.0, color=Color(rgba=[0, 160, 255, 255])),
+                label=Label(text=st.name, font="12pt sans-serif"),
+            )
+        )
     for i, p in enumerate(q for q in orbit.passes if q.start_s < duration_s):
         name = scenario.stations[p.station_index].name if p.station_index < len(scenario.stations) else str(p.station_index)
-        packets.append(Packet(
-            id=f"pass-{i}", name=f"pass {i}: {name}, max elevation {p.max_elevation_deg:.1f}°",
-            availability=TimeInterval(start=_iso(start, p.start_s), end=_iso(start, min(p.end_s, duration_s))),
-            polyline=Polyline(positions=PositionList(references=[f"station-{p.station_index}#position",
-                                                                 "satellite#position"]), width=2.0)))
+        packets.append(
+            Packet(
+                id=f"pass-{i}",
+                name=f"pass {i}: {name}, max elevation {p.max_elevation_deg:.1f}°",
+                availability=TimeInterval(start=_iso(start, p.start_s), end=_iso(start, min(p.end_s, duration_s))),
+                polyline=Polyline(positions=PositionList(references=[f"station-{p.station_index}#position", "satellite#position"]), width=2.0),
+            )
+        )
     return write_text(out, Document(packets=packets).dumps())

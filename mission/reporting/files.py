@@ -15,5 +15,16 @@ from ..files import (
     write_text,
 )
 
-__all__ = ["atomic_write", "write_text", "write_csv", "save_figure", "discard_partial_files", "OUTPUTS_LOG",
-           "log_outputs_in", "stop_logging", "record_output", "logged_outputs", "os_error_fix"]
+__all__ = [
+    "atomic_write",
+    "write_text",
+    "write_csv",
+    "save_figure",
+    "discard_partial_files",
+    "OUTPUTS_LOG",
+    "log_outputs_in",
+    "stop_logging",
+    "record_output",
+    "logged_outputs",
+    "os_error_fix",
+]

@@ -26,8 +26,27 @@ from datetime import datetime, timedelta, timezone
 import numpy as np
 import pandas as pd
 
-__all__ = ["NBSP", "sig", "plain", "celsius", "quantity", "duration", "count", "percent", "auc", "utc", "mission_time", "label",
-           "format_value", "format_table", "format_column", "text_table", "durations", "energies", "COLUMNS"]
+__all__ = [
+    "NBSP",
+    "sig",
+    "plain",
+    "celsius",
+    "quantity",
+    "duration",
+    "count",
+    "percent",
+    "auc",
+    "utc",
+    "mission_time",
+    "label",
+    "format_value",
+    "format_table",
+    "format_column",
+    "text_table",
+    "durations",
+    "energies",
+    "COLUMNS",
+]
 
 NBSP = "\u00a0"
 _SUPER = str.maketrans("0123456789-", "⁰¹²³⁴⁵⁶⁷⁸⁹⁻")

@@ -72,8 +72,7 @@ def _in_intervals(t: np.ndarray, intervals) -> np.ndarray:
     return mask
 
 
-def plot_ground_track(scenario: Scenario, orbit: OrbitData, duration_s: float, out: Path,
-                      max_span_s: float = SECONDS_PER_DAY) -> tuple[Path, str]:
+def plot_ground_track(scenario: Scenario, orbit: OrbitData, duration_s: float, out: Path, max_span_s: float = SECONDS_PER_DAY) -> tuple[Path, str]:
     """Draw the track (first ``max_span_s`` of the run, at the orbit's samples), eclipses dashed, passes bold per station.
 
     Returns:
@@ -104,11 +103,25 @@ def plot_ground_track(scenario: Scenario, orbit: OrbitData, duration_s: float, o
         clat, clon = small_circle(st.latitude_deg, st.longitude_deg, r)
         cl, ca = _break_wraps(clon, clat)
         ax.plot(cl, ca, color=color, lw=0.8, alpha=0.8)
-        ax.plot(st.longitude_deg, st.latitude_deg, marker="^", color=color, ms=8, ls="none",
-                label=f"{st.name} ({len(mine)} pass{'es' if len(mine) != 1 else ''}, ε ≥ {st.min_elevation_deg:g}°)")
+        ax.plot(
+            st.longitude_deg,
+            st.latitude_deg,
+            marker="^",
+            color=color,
+            ms=8,
+            ls="none",
+            label=f"{st.name} ({len(mine)} pass{'es' if len(mine) != 1 else ''}, ε ≥ {st.min_elevation_deg:g}°)",
+        )
     ax.plot(lon[0], lat[0], "o", color="k", ms=5, label="start")
-    ax.set(xlim=(-180, 180), ylim=(-90, 90), xlabel="longitude [°E]", ylabel="geodetic latitude [°N]",
-           xticks=range(-180, 181, 30), yticks=range(-90, 91, 30), aspect="equal")
+    ax.set(
+        xlim=(-180, 180),
+        ylim=(-90, 90),
+        xlabel="longitude [°E]",
+        ylabel="geodetic latitude [°N]",
+        xticks=range(-180, 181, 30),
+        yticks=range(-90, 91, 30),
+        aspect="equal",
+    )
     ax.grid(alpha=0.3)
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8.5, frameon=False)
     hours = span / 3600
@@ -116,8 +129,10 @@ def plot_ground_track(scenario: Scenario, orbit: OrbitData, duration_s: float, o
     fig.tight_layout()
     path = save_figure(out, fig)
     shown = "the whole run" if span >= duration_s else f"the first {hours:.3g} h of a {duration_s / 86400:.3g}-day run"
-    caption = (f"Ground track over {shown}: the sub-satellite point (WGS84), solid in sunlight and dashed in "
-               f"eclipse; bold where a station sees the satellite (a pass), in that station's colour. Triangles: the "
-               f"stations ({', '.join(names) or 'none'}); thin circles: where the satellite must be, at its mean "
-               f"altitude of {np.mean(height) / 1e3:.0f} km, to stand above the station's minimum elevation.")
+    caption = (
+        f"Ground track over {shown}: the sub-satellite point (WGS84), solid in sunlight and dashed in "
+        f"eclipse; bold where a station sees the satellite (a pass), in that station's colour. Triangles: the "
+        f"stations ({', '.join(names) or 'none'}); thin circles: where the satellite must be, at its mean "
+        f"altitude of {np.mean(height) / 1e3:.0f} km, to stand above the station's minimum elevation."
+    )
     return path, caption

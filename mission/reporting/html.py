@@ -52,16 +52,14 @@ def slug(text: str) -> str:
     return re.sub(r"[^a-z0-9]+", "-", text.lower()).strip("-") or "section"
 
 
-def table_html(frame: pd.DataFrame, caption: str = "", table_id: str | None = None, formatted: bool = False,
-               index: bool = False) -> str:
+def table_html(frame: pd.DataFrame, caption: str = "", table_id: str | None = None, formatted: bool = False, index: bool = False) -> str:
     """A table in its own scrolling box; cells formatted by :func:`~.fmt.format_table` unless ``formatted``.
 
     Text columns (names, stations, times) are left-aligned, numbers right-aligned.
     """
     shown = frame.reset_index() if index else frame
     cells = shown if formatted else format_table(shown)
-    text_cols = [i for i, c in enumerate(shown.columns)
-                 if not pd.api.types.is_numeric_dtype(shown[c]) or pd.api.types.is_bool_dtype(shown[c])]
+    text_cols = [i for i, c in enumerate(shown.columns) if not pd.api.types.is_numeric_dtype(shown[c]) or pd.api.types.is_bool_dtype(shown[c])]
     ident = f' id="{html.escape(table_id)}"' if table_id else ""
     out = ['<div class="box">']
     if caption:  # above the table, as wide as the box (a <caption> is only as wide as its table)
@@ -70,9 +68,11 @@ def table_html(frame: pd.DataFrame, caption: str = "", table_id: str | None = No
     out.append(f"<table{ident}{wide}>")
     out.append("<thead><tr>" + "".join(f"<th>{html.escape(str(c))}</th>" for c in cells.columns) + "</tr></thead><tbody>")
     for row in cells.itertuples(index=False):
-        out.append("<tr>" + "".join(
-            f'<td class="text">{html.escape(str(v))}</td>' if i in text_cols else f"<td>{html.escape(str(v))}</td>"
-            for i, v in enumerate(row)) + "</tr>")
+        out.append(
+            "<tr>"
+            + "".join(f'<td class="text">{html.escape(str(v))}</td>' if i in text_cols else f"<td>{html.escape(str(v))}</td>" for i, v in enumerate(row))
+            + "</tr>"
+        )
     if len(cells) == 0:
         out.append(f'<tr><td class="text" colspan="{max(1, len(cells.columns))}">(none)</td></tr>')
     out.append("</tbody></table></div>")
@@ -82,9 +82,11 @@ def table_html(frame: pd.DataFrame, caption: str = "", table_id: str | None = No
 def figure_html(path: Path, caption: str, alt: str = "") -> str:
     """A PNG embedded as a data URI, with its caption."""
     data = base64.b64encode(Path(path).read_bytes()).decode("ascii")
-    return (f'<figure><img alt="{html.escape(alt or caption)}" src="data:image/png;base64,{data}">'
-            f'<figcaption>{html.escape(caption)} <span class="file">({html.escape(Path(path).name)})</span>'
-            "</figcaption></figure>")
+    return (
+        f'<figure><img alt="{html.escape(alt or caption)}" src="data:image/png;base64,{data}">'
+        f'<figcaption>{html.escape(caption)} <span class="file">({html.escape(Path(path).name)})</span>'
+        "</figcaption></figure>"
+    )
 
 
 @dataclass
@@ -112,14 +114,12 @@ class Page:
 
     def meta(self, items: Iterable[tuple[str, str]]) -> None:
         """A definition list of facts about the run (what, when, how)."""
-        self.parts.append('<dl class="meta">' + "".join(
-            f"<dt>{html.escape(k)}</dt><dd>{html.escape(v)}</dd>" for k, v in items) + "</dl>")
+        self.parts.append('<dl class="meta">' + "".join(f"<dt>{html.escape(k)}</dt><dd>{html.escape(v)}</dd>" for k, v in items) + "</dl>")
 
     def bullets(self, items: Sequence[str]) -> None:
         self.parts.append("<ul>" + "".join(f"<li>{html.escape(i)}</li>" for i in items) + "</ul>")
 
-    def table(self, frame: pd.DataFrame, caption: str = "", table_id: str | None = None, formatted: bool = False,
-              index: bool = False) -> None:
+    def table(self, frame: pd.DataFrame, caption: str = "", table_id: str | None = None, formatted: bool = False, index: bool = False) -> None:
         self.parts.append(table_html(frame, caption, table_id, formatted, index))
 
     def figure(self, path: Path, caption: str) -> None:
@@ -132,13 +132,18 @@ class Page:
         nav = ""
         if len(self.headings) > 2:
             nav = "<nav>" + "".join(f'<a href="#{i}">{html.escape(t)}</a>' for i, t in self.headings) + "</nav>"
-        return "\n".join([
-            "<!doctype html><html lang='en'><head><meta charset='utf-8'>",
-            "<meta name='viewport' content='width=device-width, initial-scale=1'>",
-            f"<title>{html.escape(self.title)}</title><style>{CSS}</style></head><body>",
-            f"<h1>{html.escape(self.title)}</h1>",
-            f"<p>{html.escape(self.intro)}</p>" if self.intro else "",
-            nav, *self.parts, "</body></html>"])
+        return "\n".join(
+            [
+                "<!doctype html><html lang='en'><head><meta charset='utf-8'>",
+                "<meta name='viewport' content='width=device-width, initial-scale=1'>",
+                f"<title>{html.escape(self.title)}</title><style>{CSS}</style></head><body>",
+                f"<h1>{html.escape(self.title)}</h1>",
+                f"<p>{html.escape(self.intro)}</p>" if self.intro else "",
+                nav,
+                *self.parts,
+                "</body></html>",
+            ]
+        )
 
     def write(self, path: Path) -> Path:
         return write_text(path, self.render())

@@ -45,15 +45,28 @@ if TYPE_CHECKING:
     from ..engine.orbitdata import OrbitData
     from ..scenario import Scenario
 
-__all__ = ["PassGeometry", "pass_geometry", "sun_elevation_deg", "block_key", "key_table", "key_per_day", "mission_key",
-           "mission_passes", "pass_table_with_key", "rates_of", "link_loss_samples", "plot_key", "KEY_COLUMNS", "CONTROLLER_KEY_COLUMNS",
-           "WINDOW_FACTORS"]
+__all__ = [
+    "PassGeometry",
+    "pass_geometry",
+    "sun_elevation_deg",
+    "block_key",
+    "key_table",
+    "key_per_day",
+    "mission_key",
+    "mission_passes",
+    "pass_table_with_key",
+    "rates_of",
+    "link_loss_samples",
+    "plot_key",
+    "KEY_COLUMNS",
+    "CONTROLLER_KEY_COLUMNS",
+    "WINDOW_FACTORS",
+]
 
 #: Per-pass columns that do not depend on the controller.
 KEY_COLUMNS = ["arm_loss_culmination_dB", "arm_loss_mean_dB", "keyed_s", "partner", "partner_loss_mean_dB"]
 #: Per-pass columns of each controller (suffixed ``_<controller>``).
-CONTROLLER_KEY_COLUMNS = ["coincidences", "qber", "sifted_bits", "secure_bits_asymptotic", "secure_bits",
-                          "window_ns"]
+CONTROLLER_KEY_COLUMNS = ["coincidences", "qber", "sifted_bits", "secure_bits_asymptotic", "secure_bits", "window_ns"]
 #: The coincidence windows tried per pass when ``link.qkd.optimise_window`` (times the set window).
 WINDOW_FACTORS = np.geomspace(0.1, 10.0, 21)
 
@@ -114,9 +127,31 @@ def sun_elevation_deg(scenario: Scenario, t_s: np.ndarray, step_s: float = 60.0)
     return out
 
 
+def station_views(scenario: Scenario, fixed_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Each station's geometric elevation [deg] and range [m] of Earth-fixed satellite positions, (n_stations, N).
+
+    The station on the WGS84 ellipsoid (skyfield's ``wgs84``), the elevation above its ellipsoid-normal
+    horizon (:func:`~mission.orbit.geometry.enu_elevation_deg`), as the orbit's own pass search has it.
+    """
+    from skyfield.api import wgs84
+
+    from ..orbit.geometry import enu_basis, enu_elevation_deg, topocentric_enu_m
+
+    el = np.zeros((len(scenario.stations), len(fixed_m)))
+    rng = np.zeros_like(el)
+    for k, st in enumerate(scenario.stations):
+        site_m = wgs84.latlon(st.latitude_deg, st.longitude_deg, elevation_m=st.altitude_m).itrs_xyz.m
+        enu = topocentric_enu_m(fixed_m, site_m, enu_basis(st.latitude_deg, st.longitude_deg))
+        el[k], rng[k] = enu_elevation_deg(enu), np.linalg.norm(enu, axis=-1)
+    return el, rng
+
+
 def pass_geometry(scenario: Scenario, orbit: OrbitData, passes: pd.DataFrame) -> PassGeometry:
-    """Sample every pass of ``passes`` (a :func:`~.passes.pass_frame`) for the link; cached per orbit and pass list."""
-    from ..orbit.track import track_at_times
+    """Sample every pass of ``passes`` (a :func:`~.passes.pass_frame`) for the link; cached per orbit and pass list.
+
+    The satellite is where the run's record has it (:meth:`~mission.engine.orbitdata.OrbitData.fixed_position_at`,
+    interpolated between the orbit's samples): nothing is propagated again.
+    """
 
     key = ("geometry", tuple(passes.rise_s), tuple(passes.set_s), scenario.link.qkd.sample_s)
     store = _CACHE.setdefault(orbit, {})
@@ -135,8 +170,7 @@ def pass_geometry(scenario: Scenario, orbit: OrbitData, passes: pd.DataFrame) ->
     t = np.concatenate(grids + [culm]) if grids else np.array([])
     n_st = len(scenario.stations)
     if len(t):
-        track = track_at_times(scenario.orbit, scenario.stations, t)
-        el, rng = track.elevation_deg, track.range_m
+        el, rng = station_views(scenario, orbit.fixed_position_at(t))
         sun = sun_elevation_deg(scenario, t)
     else:
         el = rng = sun = np.zeros((n_st, 0))
@@ -144,8 +178,9 @@ def pass_geometry(scenario: Scenario, orbit: OrbitData, passes: pd.DataFrame) ->
     names = [s.name for s in scenario.stations]
     idx = [names.index(name) for name in passes.station]
     cols = np.arange(m, m + len(culm))
-    geo = PassGeometry(t[:m], np.concatenate(weights) if weights else np.array([]), bounds, el[:, :m], rng[:, :m],
-                       sun[:, :m], el[idx, cols], rng[idx, cols], sun[idx, cols])
+    geo = PassGeometry(
+        t[:m], np.concatenate(weights) if weights else np.array([]), bounds, el[:, :m], rng[:, :m], sun[:, :m], el[idx, cols], rng[idx, cols], sun[idx, cols]
+    )
     if len(store) > 8:  # a long-lived orbit asked for many pass lists: keep the newest only
         store.clear()
     store[key] = geo
@@ -173,9 +208,20 @@ def block_key(scenario: Scenario, rate_hz: np.ndarray, dt_s: np.ndarray, arm_a: 
     factors = WINDOW_FACTORS if q.optimise_window else np.array([1.0])
     windows = q.coincidence_window_ns * 1e-9 * factors
     jitter = float(np.hypot(arm_a.jitter_s, arm_b.jitter_s))
-    c = counts(rate_hz[None, :], arm_a.efficiency[None, :], arm_b.efficiency[None, :], arm_a.noise_hz[None, :],
-               arm_b.noise_hz[None, :], windows[:, None], jitter, q.intrinsic_qber, arm_a.dead_time_s, arm_b.dead_time_s,
-               arm_a.detectors, arm_b.detectors)
+    c = counts(
+        rate_hz[None, :],
+        arm_a.efficiency[None, :],
+        arm_b.efficiency[None, :],
+        arm_a.noise_hz[None, :],
+        arm_b.noise_hz[None, :],
+        windows[:, None],
+        jitter,
+        q.intrinsic_qber,
+        arm_a.dead_time_s,
+        arm_b.dead_time_s,
+        arm_a.detectors,
+        arm_b.detectors,
+    )
     coinc = (c.total * dt_s[None, :]).sum(axis=1)
     err = (c.errors * dt_s[None, :]).sum(axis=1)
     e = qber(coinc, err)
@@ -184,16 +230,23 @@ def block_key(scenario: Scenario, rate_hz: np.ndarray, dt_s: np.ndarray, arm_a: 
     best = int(np.lexsort((asym, finite))[-1])  # the most finite key; among ties, the most asymptotic
     if finite[best] <= 0.0 and asym[best] <= 0.0:  # no key at any window: report the set one
         best = int(np.argmin(np.abs(np.log(factors))))
-    return {"coincidences": float(coinc[best]), "qber": float(e[best]), "sifted_bits": 0.5 * float(coinc[best]),
-            "secure_bits_asymptotic": float(asym[best]), "secure_bits": float(finite[best]),
-            "window_ns": float(windows[best] * 1e9)}
+    return {
+        "coincidences": float(coinc[best]),
+        "qber": float(e[best]),
+        "sifted_bits": 0.5 * float(coinc[best]),
+        "secure_bits_asymptotic": float(asym[best]),
+        "secure_bits": float(finite[best]),
+        "window_ns": float(windows[best] * 1e9),
+    }
 
 
 def _arms(scenario: Scenario, geo: PassGeometry) -> list[Arm]:
     """Every station's arm at every sample."""
     lam = link_wavelength_nm(scenario.link, scenario.source.pump.wavelength_nm)
-    return [downlink_arm(scenario.link, st.name, st.altitude_m, lam, geo.range_m[k], geo.elevation_deg[k],
-                         geo.sun_elevation_deg[k], st.min_elevation_deg) for k, st in enumerate(scenario.stations)]
+    return [
+        downlink_arm(scenario.link, st.name, st.altitude_m, lam, geo.range_m[k], geo.elevation_deg[k], geo.sun_elevation_deg[k], st.min_elevation_deg)
+        for k, st in enumerate(scenario.stations)
+    ]
 
 
 def _sub(arm: Arm, mask: np.ndarray) -> Arm:
@@ -208,8 +261,7 @@ def _dual_pair(scenario: Scenario) -> tuple[int, int] | None:
     return names.index(pair[0]), names.index(pair[1])
 
 
-def key_table(scenario: Scenario, orbit: OrbitData, passes: pd.DataFrame,
-              rates: dict[str, tuple[np.ndarray, np.ndarray]]) -> pd.DataFrame:
+def key_table(scenario: Scenario, orbit: OrbitData, passes: pd.DataFrame, rates: dict[str, tuple[np.ndarray, np.ndarray]]) -> pd.DataFrame:
     """Per pass (the rows of ``passes``): the arm's loss, the block's length and, per controller, its key.
 
     Args:
@@ -233,13 +285,23 @@ def key_table(scenario: Scenario, orbit: OrbitData, passes: pd.DataFrame,
         sl = slice(lo, hi)
         own = arms[k]
         dt = geo.dt_s[sl]
-        culm = downlink_arm(scenario.link, station, scenario.stations[k].altitude_m, lam,
-                            geo.culmination_range_m[i:i + 1], geo.culmination_elevation_deg[i:i + 1],
-                            geo.culmination_sun_deg[i:i + 1], 0.0)
+        culm = downlink_arm(
+            scenario.link,
+            station,
+            scenario.stations[k].altitude_m,
+            lam,
+            geo.culmination_range_m[i : i + 1],
+            geo.culmination_elevation_deg[i : i + 1],
+            geo.culmination_sun_deg[i : i + 1],
+            0.0,
+        )
         eta = own.efficiency[sl]
-        row: dict = {"arm_loss_culmination_dB": float(loss_dB(culm.efficiency)[0]),
-                     "arm_loss_mean_dB": float(loss_dB(np.dot(eta, dt) / dt.sum())) if dt.sum() > 0 else float("nan"),
-                     "partner": "", "partner_loss_mean_dB": float("nan")}
+        row: dict = {
+            "arm_loss_culmination_dB": float(loss_dB(culm.efficiency)[0]),
+            "arm_loss_mean_dB": float(loss_dB(np.dot(eta, dt) / dt.sum())) if dt.sum() > 0 else float("nan"),
+            "partner": "",
+            "partner_loss_mean_dB": float("nan"),
+        }
         a_arm: Arm | None
         b_arm: Arm | None
         if dual is None:
@@ -251,8 +313,7 @@ def key_table(scenario: Scenario, orbit: OrbitData, passes: pd.DataFrame,
             a_arm, b_arm = _sub(own, np.r_[sl][mask]), _sub(arms[partner], np.r_[sl][mask])
             pd_t = dt[mask]
             row["partner"] = names[partner]
-            row["partner_loss_mean_dB"] = (float(loss_dB(np.dot(b_arm.efficiency, pd_t) / pd_t.sum()))
-                                           if mask.any() else float("nan"))
+            row["partner_loss_mean_dB"] = float(loss_dB(np.dot(b_arm.efficiency, pd_t) / pd_t.sum())) if mask.any() else float("nan")
         else:
             mask = np.zeros(hi - lo, bool)
             a_arm = b_arm = None
@@ -288,8 +349,10 @@ def mission_passes(scenario: Scenario, orbit: OrbitData, duration_s: float) -> p
     return store[key]
 
 
-def mission_key(scenario: Scenario, orbit: OrbitData, controller: str, pass_rates, duration_s: float) -> dict:
-    """A run's secure key: ``secure_bits`` (finite, summed over the blocks), and per day finite and asymptotic.
+def mission_key(scenario: Scenario, orbit: OrbitData, controller: str, pass_rates, duration_s: float) -> tuple[dict, pd.DataFrame]:
+    """A run's secure key: ``secure_bits`` (finite, summed over the blocks), and per day finite and asymptotic;
+    with the per-pass :func:`key_table` it sums (the run keeps it: the report's pass table reads it,
+    :func:`pass_table_with_key`, instead of computing every block again).
 
     Args:
         scenario: the scenario.
@@ -300,9 +363,11 @@ def mission_key(scenario: Scenario, orbit: OrbitData, controller: str, pass_rate
     """
     passes = mission_passes(scenario, orbit, duration_s)
     table = key_table(scenario, orbit, passes, {controller: _as_arrays(pass_rates)})
-    return {"secure_bits": float(np.nansum(table[f"secure_bits_{controller}"].to_numpy(float))),
-            "secure_bits_per_day": key_per_day(table, controller, duration_s),
-            "secure_bits_asymptotic_per_day": key_per_day(table, controller, duration_s, "secure_bits_asymptotic")}
+    return {
+        "secure_bits": float(np.nansum(table[f"secure_bits_{controller}"].to_numpy(float))),
+        "secure_bits_per_day": key_per_day(table, controller, duration_s),
+        "secure_bits_asymptotic_per_day": key_per_day(table, controller, duration_s, "secure_bits_asymptotic"),
+    }, table
 
 
 def _as_arrays(pass_rates) -> tuple[np.ndarray, np.ndarray]:
@@ -310,11 +375,19 @@ def _as_arrays(pass_rates) -> tuple[np.ndarray, np.ndarray]:
     return np.asarray(t, float), np.asarray(r, float)
 
 
-def pass_table_with_key(scenario: Scenario, orbit: OrbitData, timeline: pd.DataFrame, results,
-                        duration_s: float) -> pd.DataFrame:
-    """The pass table (:func:`~.passes.pass_table`) with the link and key columns of :func:`key_table`."""
+def pass_table_with_key(scenario: Scenario, orbit: OrbitData, timeline: pd.DataFrame, results, duration_s: float) -> pd.DataFrame:
+    """The pass table (:func:`~.passes.pass_table`) with the link and key columns of :func:`key_table`.
+
+    Each run's own per-pass table (``MissionResult.pass_key``, made by :func:`mission_key` for its
+    summary) is used where every run has one for these passes; otherwise the blocks are computed here.
+    """
     passes = pass_table(scenario, orbit, timeline, [r.controller for r in results], duration_s)
-    return pd.concat([passes, key_table(scenario, orbit, passes, rates_of(results))], axis=1)
+    tables: list[pd.DataFrame] = [t for r in results if (t := getattr(r, "pass_key", None)) is not None and t.index.equals(passes.index)]
+    if results and len(tables) == len(results):
+        key = pd.concat([tables[0][KEY_COLUMNS], *(t.drop(columns=KEY_COLUMNS) for t in tables)], axis=1)
+    else:
+        key = key_table(scenario, orbit, passes, rates_of(results))
+    return pd.concat([passes, key], axis=1)
 
 
 def rates_of(results) -> dict[str, tuple[np.ndarray, np.ndarray]]:
@@ -339,9 +412,15 @@ def link_loss_samples(scenario: Scenario, orbit: OrbitData, passes: pd.DataFrame
         pick.append(idx)
     rows, at = np.concatenate(station_of), np.concatenate(pick)
     eta = np.stack([a.efficiency for a in arms])[rows, at]
-    return pd.DataFrame({"station": np.array(names, dtype=object)[rows] if len(rows) else np.array([], dtype=object),
-                         "elevation_deg": geo.elevation_deg[rows, at], "range_km": geo.range_m[rows, at] / 1e3,
-                         "loss_dB": loss_dB(eta), "sun_elevation_deg": geo.sun_elevation_deg[rows, at]})
+    return pd.DataFrame(
+        {
+            "station": np.array(names, dtype=object)[rows] if len(rows) else np.array([], dtype=object),
+            "elevation_deg": geo.elevation_deg[rows, at],
+            "range_km": geo.range_m[rows, at] / 1e3,
+            "loss_dB": loss_dB(eta),
+            "sun_elevation_deg": geo.sun_elevation_deg[rows, at],
+        }
+    )
 
 
 def plot_key(scenario: Scenario, orbit: OrbitData, table: pd.DataFrame, controllers: Sequence[str], out: Path) -> Path:
@@ -375,8 +454,15 @@ def plot_key(scenario: Scenario, orbit: OrbitData, table: pd.DataFrame, controll
         bits = table[col].to_numpy(float)
         keep = np.isfinite(bits)
         color = "k" if name == "oracle" else f"C{j % 10}"
-        bx.plot(table.rise_s.to_numpy(float)[keep] / 3600, np.maximum(bits[keep], 0.5), "o", ms=4, mfc="none",
-                color=color, label=controller_label(name) if name != "oracle" else "oracle")
+        bx.plot(
+            table.rise_s.to_numpy(float)[keep] / 3600,
+            np.maximum(bits[keep], 0.5),
+            "o",
+            ms=4,
+            mfc="none",
+            color=color,
+            label=controller_label(name) if name != "oracle" else "oracle",
+        )
     bx.set_yscale("log")
     # plain tick labels, no minor ticks: mathtext labels and minor ticks were most of the figure's time
     from matplotlib.ticker import FuncFormatter, LogLocator, NullLocator

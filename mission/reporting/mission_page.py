@@ -59,9 +59,11 @@ PASS_CAPTION = (
 
 def recalibration_caption(alignment_target: float, more: str = "") -> str:
     """The recalibration table's caption, with the run's own success rule (``schedule.alignment_target``)."""
-    return ("Each recalibration: when it started, how long its windows lasted in all, what triggered it, whether the "
-            f"controller reached {fmt.plain(100 * alignment_target)} % of the predicted maximum count rate "
-            f"(schedule.alignment_target) and how long it worked{more}.")
+    return (
+        "Each recalibration: when it started, how long its windows lasted in all, what triggered it, whether the "
+        f"controller reached {fmt.plain(100 * alignment_target)} % of the predicted maximum count rate "
+        f"(schedule.alignment_target) and how long it worked{more}."
+    )
 
 
 def _iso(start: datetime | None, t_s: float) -> str:
@@ -75,9 +77,11 @@ def orbit_outputs(out: Path, scenario: Scenario, orbit: OrbitData, duration: flo
     A mission job may run them while the controllers fly and hand their results to
     :func:`write_mission_outputs` (``made``); the page is the same.
     """
-    return {"ground_track": lambda: plot_ground_track(scenario, orbit, duration, out / "ground_track.png"),
-            "czml": lambda: _write_czml(out, scenario, orbit, duration),
-            "passes": lambda: _pass_inputs(scenario, orbit, duration)}
+    return {
+        "ground_track": lambda: plot_ground_track(scenario, orbit, duration, out / "ground_track.png"),
+        "czml": lambda: _write_czml(out, scenario, orbit, duration),
+        "passes": lambda: _pass_inputs(scenario, orbit, duration),
+    }
 
 
 def _pass_inputs(scenario: Scenario, orbit: OrbitData, duration: float) -> tuple[dict, dict]:
@@ -102,9 +106,16 @@ def _given(value: object) -> object:
     return value
 
 
-def write_mission_page(out: Path, scenario: Scenario, results: list[MissionResult], orbit: OrbitData,
-                       summary: pd.DataFrame, recal: pd.DataFrame, timeline: pd.DataFrame,
-                       made: dict[str, object] | None = None) -> list[Path]:
+def write_mission_page(
+    out: Path,
+    scenario: Scenario,
+    results: list[MissionResult],
+    orbit: OrbitData,
+    summary: pd.DataFrame,
+    recal: pd.DataFrame,
+    timeline: pd.DataFrame,
+    made: dict[str, object] | None = None,
+) -> list[Path]:
     """Draw the figures, write ``passes.csv`` and ``report.html``; return the figures.
 
     ``made``: the results of :func:`orbit_outputs`' jobs already run (those are not run again).
@@ -116,32 +127,38 @@ def write_mission_page(out: Path, scenario: Scenario, results: list[MissionResul
     if made and "passes" in made:
         _seed_pass_inputs(orbit, made["passes"])  # type: ignore[arg-type]
     passes = pass_table_with_key(scenario, orbit, timeline, results, duration)
-    write_csv(out / "passes.csv", passes.assign(rise_utc=[_iso(start, t) for t in passes.rise_s],
-                                                culmination_utc=[_iso(start, t) for t in passes.culmination_s],
-                                                set_utc=[_iso(start, t) for t in passes.set_s]))
+    write_csv(
+        out / "passes.csv",
+        passes.assign(
+            rise_utc=[_iso(start, t) for t in passes.rise_s],
+            culmination_utc=[_iso(start, t) for t in passes.culmination_s],
+            set_utc=[_iso(start, t) for t in passes.set_s],
+        ),
+    )
     early = orbit_outputs(out, scenario, orbit, duration)
     del early["passes"]  # (a table, not a file: used above)
     for key, value in (made or {}).items():
         if key in early:
             early[key] = functools.partial(_given, value)  # made while the controllers flew
-    jobs: list[Callable[[], object]] = [*_figures(out, scenario, orbit, results, recal, timeline, passes, start,
-                                                  early["ground_track"]), early["czml"]]
+    jobs: list[Callable[[], object]] = [*_figures(out, scenario, orbit, results, recal, timeline, passes, start, early["ground_track"]), early["czml"]]
     *drawn, czml_written = draw_all(jobs)  # the figures and the CZML at once, on every core
     figs: list[tuple[Path, str]] = drawn  # type: ignore[assignment]
     in_view = sum(b - a for a, b in merge_intervals(list(zip(passes.rise_s, passes.set_s, strict=True))))
     name, period = scenario.name, orbit.period_s
     page = Page(f"Mission report — {name}", scenario.description.strip())
     end = duration
-    page.meta([
-        ("scenario", name),
-        ("controllers", ", ".join(controllers)),
-        ("span", f"{fmt.plain(orbits)} orbits = {fmt.duration(duration)} (orbital period {fmt.duration(period)})"),
-        ("start (UTC)", f"{fmt.utc(start, 0.0)} (mission time T+00:00:00)"),
-        ("end (UTC)", f"{fmt.utc(start, end)} ({fmt.mission_time(end)})"),
-        ("seed", str(results[0].seed) if results else fmt.MISSING),
-        ("ground stations", ", ".join(f"{s.name} (ε ≥ {s.min_elevation_deg:g}°)" for s in scenario.stations) or "none"),
-        ("passes", f"{len(passes)}; some station sees the satellite for {fmt.duration(in_view)} in all"),
-    ])
+    page.meta(
+        [
+            ("scenario", name),
+            ("controllers", ", ".join(controllers)),
+            ("span", f"{fmt.plain(orbits)} orbits = {fmt.duration(duration)} (orbital period {fmt.duration(period)})"),
+            ("start (UTC)", f"{fmt.utc(start, 0.0)} (mission time T+00:00:00)"),
+            ("end (UTC)", f"{fmt.utc(start, end)} ({fmt.mission_time(end)})"),
+            ("seed", str(results[0].seed) if results else fmt.MISSING),
+            ("ground stations", ", ".join(f"{s.name} (ε ≥ {s.min_elevation_deg:g}°)" for s in scenario.stations) or "none"),
+            ("passes", f"{len(passes)}; some station sees the satellite for {fmt.duration(in_view)} in all"),
+        ]
+    )
     _tables(page, scenario, summary, recal, timeline, passes, controllers, start, duration)
     page.heading("Figures")
     _zoom(page, out, scenario, recal, timeline, orbit, controllers, duration)
@@ -152,10 +169,17 @@ def write_mission_page(out: Path, scenario: Scenario, results: list[MissionResul
     return [p for p, _ in figs]
 
 
-
-def _figures(out: Path, scenario: Scenario, orbit: OrbitData, results: list[MissionResult], recal: pd.DataFrame,
-             timeline: pd.DataFrame, passes: pd.DataFrame, start: datetime,
-             ground_track: Callable[[], object]) -> list[Callable[[], tuple[Path, str]]]:
+def _figures(
+    out: Path,
+    scenario: Scenario,
+    orbit: OrbitData,
+    results: list[MissionResult],
+    recal: pd.DataFrame,
+    timeline: pd.DataFrame,
+    passes: pd.DataFrame,
+    start: datetime,
+    ground_track: Callable[[], object],
+) -> list[Callable[[], tuple[Path, str]]]:
     """The page's figures, each a job that draws it and returns its path and caption (:func:`draw_all` runs them):
     the whole run, its busiest orbit, the ground track, the ROC, the key."""
     controllers = [r.controller for r in results]
@@ -164,40 +188,65 @@ def _figures(out: Path, scenario: Scenario, orbit: OrbitData, results: list[Miss
     stations = [s.name for s in scenario.stations]
     name = scenario.name
     jobs: list[Callable[[], tuple[Path, str]]] = []
-    jobs.append(lambda: (plot_mission_timeline(timeline, recal, orbit, controllers, stations, out / "timeline.png",
-                                       (0.0, duration), f"{name}: {fmt.plain(orbits)} orbits, every controller", start),
-                 f"The whole run ({fmt.duration(duration)}), every controller on the same axes. Top: eclipses, ground "
-                 "passes (coloured by station) and each controller's recalibration windows. Below: the delivered pair "
-                 "rate relative to nominal (dotted: the 90 % uptime threshold), how far the coupling optimum has "
-                 "moved from its nominal place (thermal drift plus vibration), the structure, bench and oven "
-                 "temperatures, and the battery's state of charge; eclipses shaded grey. Quantities that do not depend "
-                 "on the controller are drawn once ('all controllers')."))
+    jobs.append(
+        lambda: (
+            plot_mission_timeline(
+                timeline,
+                recal,
+                orbit,
+                controllers,
+                stations,
+                out / "timeline.png",
+                (0.0, duration),
+                f"{name}: {fmt.plain(orbits)} orbits, every controller",
+                start,
+            ),
+            f"The whole run ({fmt.duration(duration)}), every controller on the same axes. Top: eclipses, ground "
+            "passes (coloured by station) and each controller's recalibration windows. Below: the delivered pair "
+            "rate relative to nominal (dotted: the 90 % uptime threshold), how far the coupling optimum has "
+            "moved from its nominal place (thermal drift plus vibration), the structure, bench and oven "
+            "temperatures, and the battery's state of charge; eclipses shaded grey. Quantities that do not depend "
+            "on the controller are drawn once ('all controllers').",
+        )
+    )
     k = busiest_orbit(recal, orbits)
     period = orbit.period_s
     span = (k * period, min((k + 1) * period, duration))
-    jobs.append(lambda: (plot_mission_timeline(timeline, recal, orbit, controllers, stations, out / "timeline_orbit.png",
-                                       span, f"{name}: orbit {k}, every controller", start),
-                 f"Zoom on orbit {k} (mission time {fmt.mission_time(span[0])} to {fmt.mission_time(span[1])}, "
-                 f"from {fmt.utc(start, span[0])} UTC), the orbit with the most recalibrations: the same panels as "
-                 "the whole-run figure."))
+    jobs.append(
+        lambda: (
+            plot_mission_timeline(
+                timeline, recal, orbit, controllers, stations, out / "timeline_orbit.png", span, f"{name}: orbit {k}, every controller", start
+            ),
+            f"Zoom on orbit {k} (mission time {fmt.mission_time(span[0])} to {fmt.mission_time(span[1])}, "
+            f"from {fmt.utc(start, span[0])} UTC), the orbit with the most recalibrations: the same panels as "
+            "the whole-run figure.",
+        )
+    )
     jobs.append(ground_track)  # type: ignore[arg-type]
     if len(recal):
-        jobs.append(lambda: (plot_mission_roc(recal, out / "roc.png", scenario.benchmark.time_limit_s,
-                                      title=f"Modified ROC of {name}'s recalibrations"),
-                     "The modified ROC of the mission's recalibrations: A(t), the share of recalibrations aligned "
-                     "within t minutes of controller working time, each controller on the same axes with its AUC and "
-                     "number of recalibrations. The oracle (dashed, if it flew) knows where the optimum is and pays "
-                     "only for the move and one verification count: a reference for the others, not a controller "
-                     "that could fly."))
+        jobs.append(
+            lambda: (
+                plot_mission_roc(recal, out / "roc.png", scenario.benchmark.time_limit_s, title=f"Modified ROC of {name}'s recalibrations"),
+                "The modified ROC of the mission's recalibrations: A(t), the share of recalibrations aligned "
+                "within t minutes of controller working time, each controller on the same axes with its AUC and "
+                "number of recalibrations. The oracle (dashed, if it flew) knows where the optimum is and pays "
+                "only for the move and one verification count: a reference for the others, not a controller "
+                "that could fly.",
+            )
+        )
     if len(passes) and any(f"secure_bits_{c}" in passes for c in controllers):
-        jobs.append(lambda: (plot_key(scenario, orbit, passes, controllers, out / "key.png"),
-                     f"Left: each station's downlink loss (one arm: transmit optics, diffraction and pointing, "
-                     f"atmosphere, receiver optics and detector) at every {scenario.link.qkd.sample_s:g} s sample of "
-                     f"its passes, against elevation. Right: the finite-size secure key of each pass as one block "
-                     f"(BBM92, Tomamichel et al. 2012; {scenario.link.mode} downlink), per controller; passes with no "
-                     "key (daylight, too short, or booked on the partner station) sit at 0.5 on the log axis. The "
-                     "key is computed after the run from the pass geometry and each controller's pair rate "
-                     "(docs/key.md)."))
+        jobs.append(
+            lambda: (
+                plot_key(scenario, orbit, passes, controllers, out / "key.png"),
+                f"Left: each station's downlink loss (one arm: transmit optics, diffraction and pointing, "
+                f"atmosphere, receiver optics and detector) at every {scenario.link.qkd.sample_s:g} s sample of "
+                f"its passes, against elevation. Right: the finite-size secure key of each pass as one block "
+                f"(BBM92, Tomamichel et al. 2012; {scenario.link.mode} downlink), per controller; passes with no "
+                "key (daylight, too short, or booked on the partner station) sit at 0.5 on the log axis. The "
+                "key is computed after the run from the pass geometry and each controller's pair rate "
+                "(docs/key.md).",
+            )
+        )
     return jobs
 
 
@@ -222,43 +271,69 @@ def draw_all(jobs: list[Callable[[], T]]) -> list[T]:
     return [out[i] for i in range(len(jobs))]
 
 
-
-
-def _tables(page: Page, scenario: Scenario, summary: pd.DataFrame, recal: pd.DataFrame, timeline: pd.DataFrame,
-            passes: pd.DataFrame, controllers: list[str], start: datetime, duration: float) -> None:
+def _tables(
+    page: Page,
+    scenario: Scenario,
+    summary: pd.DataFrame,
+    recal: pd.DataFrame,
+    timeline: pd.DataFrame,
+    passes: pd.DataFrame,
+    controllers: list[str],
+    start: datetime,
+    duration: float,
+) -> None:
     """The summary, pass and recalibration sections of the page."""
     page.heading("Summary")
-    page.table(summary_display(summary), "One column per controller; every controller flew the same orbit, "
-                                         "temperatures and vibration.", table_id="summary", formatted=True)
+    page.table(
+        summary_display(summary),
+        "One column per controller; every controller flew the same orbit, temperatures and vibration.",
+        table_id="summary",
+        formatted=True,
+    )
     page.bullets(list(SUMMARY_NOTES))
     page.heading("Passes")
     exact = summary.set_index("controller").pairs_delivered_in_passes
-    sums = "; ".join(f"{c}: {fmt.count(pairs_in_any_pass(passes, timeline, scenario, c, duration), 'pairs')} (summary: "
-                     f"{fmt.count(exact.get(c), 'pairs')})" for c in controllers if f"pairs_{c}" in passes)
-    listed = f" The first {TABLE_ROWS} of {len(passes)} passes are listed; all are in passes.csv." \
-        if len(passes) > TABLE_ROWS else ""
-    page.table(display_passes(passes.head(TABLE_ROWS), start, controllers),
-               PASS_CAPTION.format(step=scenario.mission.timeline_step_s, engine=scenario.mission.step_s,
-                                   sums=sums or "no passes") + listed, table_id="passes", formatted=True)
+    sums = "; ".join(
+        f"{c}: {fmt.count(pairs_in_any_pass(passes, timeline, scenario, c, duration), 'pairs')} (summary: {fmt.count(exact.get(c), 'pairs')})"
+        for c in controllers
+        if f"pairs_{c}" in passes
+    )
+    listed = f" The first {TABLE_ROWS} of {len(passes)} passes are listed; all are in passes.csv." if len(passes) > TABLE_ROWS else ""
+    page.table(
+        display_passes(passes.head(TABLE_ROWS), start, controllers),
+        PASS_CAPTION.format(step=scenario.mission.timeline_step_s, engine=scenario.mission.step_s, sums=sums or "no passes") + listed,
+        table_id="passes",
+        formatted=True,
+    )
     page.heading("Recalibrations")
     shown = recalibrations_display(recal, start, TABLE_ROWS)
     more = f" (the first {TABLE_ROWS} of {len(recal)}; all are in recalibrations.csv)" if len(recal) > TABLE_ROWS else ""
-    page.table(shown, recalibration_caption(scenario.schedule.alignment_target, more), table_id="recalibrations",
-               formatted=True)
+    page.table(shown, recalibration_caption(scenario.schedule.alignment_target, more), table_id="recalibrations", formatted=True)
 
 
-def _zoom(page: Page, out: Path, scenario: Scenario, recal: pd.DataFrame, timeline: pd.DataFrame, orbit: OrbitData,
-          controllers: list[str], duration: float) -> None:
+def _zoom(
+    page: Page, out: Path, scenario: Scenario, recal: pd.DataFrame, timeline: pd.DataFrame, orbit: OrbitData, controllers: list[str], duration: float
+) -> None:
     """A zoomable pair-rate page for a run too long for one figure to show a recalibration."""
     name = scenario.name
     if duration > ZOOM_AFTER_S:  # a pixel of the whole-run figure spans more than a recalibration: zoom in a page
         from .timeline import _colors
         from .zoom import write_zoom_page
 
-        write_zoom_page(out / "timeline.html", f"{name}: the pair rate over {fmt.duration(duration)}, zoomable",
-                        timeline, recal, orbit.eclipses, controllers, _colors(controllers), duration)
-        page.raw('<p>A figure of the whole run cannot show one recalibration: <a href="timeline.html">timeline.html</a> '
-                 "is a zoomable view of the pair rate, eclipses and windows (mouse wheel to zoom, drag to pan).</p>")
+        write_zoom_page(
+            out / "timeline.html",
+            f"{name}: the pair rate over {fmt.duration(duration)}, zoomable",
+            timeline,
+            recal,
+            orbit.eclipses,
+            controllers,
+            _colors(controllers),
+            duration,
+        )
+        page.raw(
+            '<p>A figure of the whole run cannot show one recalibration: <a href="timeline.html">timeline.html</a> '
+            "is a zoomable view of the pair rate, eclipses and windows (mouse wheel to zoom, drag to pan).</p>"
+        )
 
 
 def _write_czml(out: Path, scenario: Scenario, orbit: OrbitData, duration: float) -> bool:
@@ -274,14 +349,17 @@ def _write_czml(out: Path, scenario: Scenario, orbit: OrbitData, duration: float
 def _files(page: Page, czml_written: bool, duration: float) -> None:
     """The files section (and the CZML of the orbit, where it was written)."""
     page.heading("Files")
-    page.paragraph("summary.csv, recalibrations.csv, passes.csv, vibrations.csv and timeline.parquet hold every number "
-                   "shown here; scenario.resolved.yaml and provenance.json say how to repeat the run.")
+    page.paragraph(
+        "summary.csv, recalibrations.csv, passes.csv, vibrations.csv and timeline.parquet hold every number "
+        "shown here; scenario.resolved.yaml and provenance.json say how to repeat the run."
+    )
     from .czml import MAX_SPAN_S as CZML_SPAN_S
 
     if czml_written:
         shown = "" if duration <= CZML_SPAN_S else f" over the first {fmt.duration(CZML_SPAN_S)} of the run"
-        page.paragraph(f"orbit.czml: the orbit, eclipses, stations and passes on the run's UTC clock{shown}, for Cesium "
-                       "(drop it on https://sandcastle.cesium.com).")
+        page.paragraph(
+            f"orbit.czml: the orbit, eclipses, stations and passes on the run's UTC clock{shown}, for Cesium (drop it on https://sandcastle.cesium.com)."
+        )
 
 
 def mission_frames(results: list[MissionResult]) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame]:
@@ -290,8 +368,7 @@ def mission_frames(results: list[MissionResult]) -> tuple[pd.DataFrame, pd.DataF
     summary = summary[first + [c for c in summary.columns if c not in first]]
     recal = pd.DataFrame([row for r in results for row in r.recalibrations])
     if recal.empty:
-        recal = pd.DataFrame(columns=["controller", "orbit", "start_s", "end_s", "trigger", "aligned", "time_to_align_s",
-                                      "energy_Wh"])
+        recal = pd.DataFrame(columns=["controller", "orbit", "start_s", "end_s", "trigger", "aligned", "time_to_align_s", "energy_Wh"])
     frames = [_timeline_frame(r) for r in results]
     timeline = pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
     return summary, recal, timeline
@@ -321,8 +398,9 @@ def _timeline_frame(result: MissionResult) -> pd.DataFrame:
     return frame
 
 
-def write_mission_outputs(out: Path, scenario: Scenario, results: list[MissionResult], orbit: OrbitData,
-                          figures_too: bool, made: dict[str, object] | None = None) -> list[Path]:
+def write_mission_outputs(
+    out: Path, scenario: Scenario, results: list[MissionResult], orbit: OrbitData, figures_too: bool, made: dict[str, object] | None = None
+) -> list[Path]:
     """Write a mission run's tables (and, at the end, its figures, ``passes.csv`` and ``report.html``) into ``out``.
 
     Called after each controller finishes with ``figures_too=False`` (so an interrupted run keeps
@@ -330,8 +408,11 @@ def write_mission_outputs(out: Path, scenario: Scenario, results: list[MissionRe
     """
     summary, recal, timeline = mission_frames(results)
     last = _WRITTEN.get(Path(out))
-    same = last is not None and len(last) == len(results) and all(
-        ref() is r and n == len(r.timeline) and m == len(r.recalibrations) for (ref, n, m), r in zip(last, results, strict=True))
+    same = (
+        last is not None
+        and len(last) == len(results)
+        and all(ref() is r and n == len(r.timeline) and m == len(r.recalibrations) for (ref, n, m), r in zip(last, results, strict=True))
+    )
     if not same or not (Path(out) / "timeline.parquet").is_file():
         # (the end-of-run call gets the results the last per-controller call wrote: the tables are on disk)
         write_csv(out / "summary.csv", summary)

@@ -25,19 +25,46 @@ from .roc import plot_roc_curves
 if TYPE_CHECKING:
     pass
 
-__all__ = ["SUMMARY_COLUMNS", "SUMMARY_ROWS", "plot_mission_roc", "summary_display", "recalibrations_display",
-           "write_html", "write_timeline"]
+__all__ = ["SUMMARY_COLUMNS", "SUMMARY_ROWS", "plot_mission_roc", "summary_display", "recalibrations_display", "write_html", "write_timeline"]
 
-SUMMARY_COLUMNS = ["scenario", "controller", "orbits", "seed", "recalibrations", "aligned_fraction", "alignment_auc",
-                   "median_time_to_align_s", "uptime", "pass_uptime", "pairs_delivered_in_passes", "secure_bits_per_day",
-                   "secure_bits_asymptotic_per_day", "alignment_energy_Wh",
-                   "heater_energy_Wh", "min_state_of_charge"]
+SUMMARY_COLUMNS = [
+    "scenario",
+    "controller",
+    "orbits",
+    "seed",
+    "recalibrations",
+    "aligned_fraction",
+    "alignment_auc",
+    "median_time_to_align_s",
+    "uptime",
+    "pass_uptime",
+    "pairs_delivered_in_passes",
+    "secure_bits_per_day",
+    "secure_bits_asymptotic_per_day",
+    "alignment_energy_Wh",
+    "heater_energy_Wh",
+    "min_state_of_charge",
+]
 
 #: The summary as the page shows it: one row per quantity, one column per controller.
-SUMMARY_ROWS = ("recalibrations", "aligned_fraction", "handed_on_fraction", "alignment_auc", "median_time_to_align_s", "uptime", "pass_uptime",
-                "pass_time_s", "pairs_delivered_in_passes", "secure_bits_per_day", "secure_bits_asymptotic_per_day",
-                "alignment_energy_Wh", "heater_energy_Wh",
-                "energy_deficit_Wh", "min_state_of_charge", "vibration_events")
+SUMMARY_ROWS = (
+    "recalibrations",
+    "aligned_fraction",
+    "handed_on_fraction",
+    "alignment_auc",
+    "median_time_to_align_s",
+    "uptime",
+    "pass_uptime",
+    "pass_time_s",
+    "pairs_delivered_in_passes",
+    "secure_bits_per_day",
+    "secure_bits_asymptotic_per_day",
+    "alignment_energy_Wh",
+    "heater_energy_Wh",
+    "energy_deficit_Wh",
+    "min_state_of_charge",
+    "vibration_events",
+)
 
 SUMMARY_NOTES = (
     "uptime: share of mission time with the delivered pair rate ≥ 90 % of nominal (oven at its set point, perfect "
@@ -52,9 +79,8 @@ SUMMARY_NOTES = (
 # Default captions for figures handed to write_html as bare paths (the sweep report's), by file stem.
 _STEM_CAPTIONS = {
     "roc": "Modified ROC of the recalibrations: A(t), the share aligned within t minutes of controller working "
-           "time, every controller on the same axes (one panel per variant); the oracle (dashed) knows the optimum.",
-    "metrics": "Each metric per controller: the pooled estimate over seeds and segments with its bootstrap "
-               "confidence interval.",
+    "time, every controller on the same axes (one panel per variant); the oracle (dashed) knows the optimum.",
+    "metrics": "Each metric per controller: the pooled estimate over seeds and segments with its bootstrap confidence interval.",
 }
 
 
@@ -65,10 +91,10 @@ def write_timeline(path: Path, frame: pd.DataFrame) -> Path:
 
 def plot_mission_roc(recal: pd.DataFrame, out: Path, horizon_s: float = 3600.0, title: str = "") -> Path:
     """A(t) of the mission's recalibrations, every controller on one axes (the paper's modified ROC)."""
-    curves: list[tuple[str, np.ndarray, dict]] = [(name, g.time_to_align_s.to_numpy(dtype=float), {})
-                                                  for name, g in recal.groupby("controller", sort=False)]
-    return plot_roc_curves(curves, out, horizon_s, title or "Modified ROC of the mission's recalibrations",
-                           ylabel="A(t): share of recalibrations aligned within t")
+    curves: list[tuple[str, np.ndarray, dict]] = [(name, g.time_to_align_s.to_numpy(dtype=float), {}) for name, g in recal.groupby("controller", sort=False)]
+    return plot_roc_curves(
+        curves, out, horizon_s, title or "Modified ROC of the mission's recalibrations", ylabel="A(t): share of recalibrations aligned within t"
+    )
 
 
 def _default_caption(path: Path) -> str:
@@ -76,14 +102,21 @@ def _default_caption(path: Path) -> str:
     if stem in _STEM_CAPTIONS:
         return _STEM_CAPTIONS[stem]
     if stem.startswith("metrics_vs_"):
-        return (f"Each metric against the swept parameter {stem[len('metrics_vs_'):]}, one line per controller, "
-                "with bootstrap confidence intervals.")
+        return f"Each metric against the swept parameter {stem[len('metrics_vs_') :]}, one line per controller, with bootstrap confidence intervals."
     return stem.replace("_", " ")
 
 
-def write_html(out: Path, title: str, intro: str, tables: Sequence[tuple], figures: Sequence,
-               notes: list[str] | None = None, *, captions: dict[str, str] | None = None,
-               meta: Sequence[tuple[str, str]] = ()) -> Path:
+def write_html(
+    out: Path,
+    title: str,
+    intro: str,
+    tables: Sequence[tuple],
+    figures: Sequence,
+    notes: list[str] | None = None,
+    *,
+    captions: dict[str, str] | None = None,
+    meta: Sequence[tuple[str, str]] = (),
+) -> Path:
     """A self-contained report page: formatted tables in their own boxes, embedded PNGs with captions.
 
     Args:
@@ -109,7 +142,7 @@ def write_html(out: Path, title: str, intro: str, tables: Sequence[tuple], figur
     if figures:
         page.heading("Figures")
     for item in figures:
-        path, caption = (item if isinstance(item, tuple) else (item, (captions or {}).get(Path(item).name)))
+        path, caption = item if isinstance(item, tuple) else (item, (captions or {}).get(Path(item).name))
         page.figure(Path(path), caption or _default_caption(Path(path)))
     return page.write(out)
 
@@ -127,18 +160,19 @@ def summary_display(summary: pd.DataFrame, rows: Sequence[str] = SUMMARY_ROWS) -
 def recalibrations_display(recal: pd.DataFrame, start: datetime | None, limit: int = 200) -> pd.DataFrame:
     """The recalibrations with UTC and mission time of their start, their length and outcome."""
     r = recal.head(limit)
-    shown = pd.DataFrame({
-        "controller": r.controller.astype(str),
-        "orbit": [str(int(v)) for v in r.orbit],
-        "start (UTC)": [fmt.utc(start, t) for t in r.start_s],
-        "mission time": [fmt.mission_time(t) for t in r.start_s],
-        "length": fmt.durations([b - a for a, b in zip(r.start_s, r.end_s, strict=True)]),
-        "trigger": r.trigger.astype(str),
-        "aligned": ["yes" if v else "no" for v in r.aligned],
-        "time to align": fmt.durations(r.time_to_align_s.tolist()),
-        "energy": fmt.energies(r.energy_Wh.tolist()),
-    })
+    shown = pd.DataFrame(
+        {
+            "controller": r.controller.astype(str),
+            "orbit": [str(int(v)) for v in r.orbit],
+            "start (UTC)": [fmt.utc(start, t) for t in r.start_s],
+            "mission time": [fmt.mission_time(t) for t in r.start_s],
+            "length": fmt.durations([b - a for a, b in zip(r.start_s, r.end_s, strict=True)]),
+            "trigger": r.trigger.astype(str),
+            "aligned": ["yes" if v else "no" for v in r.aligned],
+            "time to align": fmt.durations(r.time_to_align_s.tolist()),
+            "energy": fmt.energies(r.energy_Wh.tolist()),
+        }
+    )
     if "start_efficiency" in r and "final_efficiency" in r:
-        shown["coupling η before → after"] = [f"{fmt.sig(a)} → {fmt.sig(b)}"
-                                              for a, b in zip(r.start_efficiency, r.final_efficiency, strict=True)]
+        shown["coupling η before → after"] = [f"{fmt.sig(a)} → {fmt.sig(b)}" for a, b in zip(r.start_efficiency, r.final_efficiency, strict=True)]
     return shown

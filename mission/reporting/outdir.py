@@ -106,8 +106,7 @@ def _lock(path: Path) -> IO[Any] | None:
         fcntl.flock(handle.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
     except OSError:
         handle.close()
-        raise MissionError(f"{path}: another mission command is writing there right now; wait for it or choose "
-                           "another --out") from None
+        raise MissionError(f"{path}: another mission command is writing there right now; wait for it or choose another --out") from None
     _HELD.add(handle.fileno())
     return handle
 
@@ -210,26 +209,34 @@ def claim(path: str | Path, kind: str, force: bool = False, resume: bool = False
             # A folder without the marker (written by the Python API) is checked by the job itself
             # (a sweep's manifest, a training checkpoint); one with another kind's marker is refused here.
             if previous is not None and previous.get("kind") != kind:
-                raise MissionError(f"--resume {out}: not a {kind} folder written by mission; start a {kind} with --out "
-                                   "in a new folder")
+                raise MissionError(f"--resume {out}: not a {kind} folder written by mission; start a {kind} with --out in a new folder")
         elif others or previous is not None:
             was = previous.get("kind") if previous is not None else ("sweep" if (out / "manifest.json").is_file() else None)
             if was == "sweep" and kind == "sweep" and not force:
-                raise MissionError(f"--out {out}: already holds a sweep; continue it with --resume {out}, choose another "
-                                   "--out, or add --force to replace it")
+                raise MissionError(f"--out {out}: already holds a sweep; continue it with --resume {out}, choose another --out, or add --force to replace it")
             if not force:
-                what = (f"the outputs of another {was} ({(previous or {}).get('command', '')!s:.80})"
-                        if was is not None else f"{len(others)} other files")
+                what = f"the outputs of another {was} ({(previous or {}).get('command', '')!s:.80})" if was is not None else f"{len(others)} other files"
                 raise MissionError(f"--out {out}: already holds {what}; choose another --out, or add --force to replace it")
             if was is None:
-                raise MissionError(f"--out {out}: holds files that mission did not write; --force only replaces a "
-                                   "mission output folder, so choose another --out")
+                raise MissionError(
+                    f"--out {out}: holds files that mission did not write; --force only replaces a mission output folder, so choose another --out"
+                )
             kept = remove_outputs(out)
         if not resume:
-            write_text(out / MARKER, json.dumps({
-                "kind": kind, "command": command, "pid": os.getpid(),
-                "started_utc": datetime.now(timezone.utc).isoformat(timespec="seconds"), "finished_utc": None,
-            }, indent=2) + "\n")
+            write_text(
+                out / MARKER,
+                json.dumps(
+                    {
+                        "kind": kind,
+                        "command": command,
+                        "pid": os.getpid(),
+                        "started_utc": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+                        "finished_utc": None,
+                    },
+                    indent=2,
+                )
+                + "\n",
+            )
     except BaseException:
         if handle is not None:
             _unlock(handle, out)

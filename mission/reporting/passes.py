@@ -30,8 +30,7 @@ if TYPE_CHECKING:
     from ..engine.orbitdata import OrbitData
     from ..scenario import Scenario
 
-__all__ = ["start_datetime", "culmination_times_s", "pass_frame", "pass_metrics", "pass_table",
-           "pairs_in_any_pass", "merge_intervals", "display_passes"]
+__all__ = ["start_datetime", "culmination_times_s", "pass_frame", "pass_metrics", "pass_table", "pairs_in_any_pass", "merge_intervals", "display_passes"]
 
 
 def start_datetime(scenario: Scenario) -> datetime:
@@ -68,15 +67,17 @@ def _pass_frame(scenario: Scenario, orbit: OrbitData, duration_s: float | None) 
     ps = [p for p in orbit.passes if duration_s is None or p.start_s < duration_s]
     names = [s.name for s in scenario.stations]
     culm = culmination_times_s(ps)
-    return pd.DataFrame({
-        "station": [names[p.station_index] if p.station_index < len(names) else str(p.station_index) for p in ps],
-        "rise_s": [p.start_s for p in ps],
-        "culmination_s": culm,
-        "set_s": [p.end_s for p in ps],
-        "max_elevation_deg": [p.max_elevation_deg for p in ps],
-        "duration_s": [p.end_s - p.start_s for p in ps],
-        "in_eclipse": [p.in_eclipse for p in ps],
-    })
+    return pd.DataFrame(
+        {
+            "station": [names[p.station_index] if p.station_index < len(names) else str(p.station_index) for p in ps],
+            "rise_s": [p.start_s for p in ps],
+            "culmination_s": culm,
+            "set_s": [p.end_s for p in ps],
+            "max_elevation_deg": [p.max_elevation_deg for p in ps],
+            "duration_s": [p.end_s - p.start_s for p in ps],
+            "in_eclipse": [p.in_eclipse for p in ps],
+        }
+    )
 
 
 def _hold_weights(t: np.ndarray, end: float, a: float, b: float) -> np.ndarray:
@@ -85,8 +86,7 @@ def _hold_weights(t: np.ndarray, end: float, a: float, b: float) -> np.ndarray:
     return np.clip(np.minimum(right, b) - np.maximum(t, a), 0.0, None)
 
 
-def pass_metrics(passes: pd.DataFrame, timeline: pd.DataFrame, scenario: Scenario, controllers: Sequence[str],
-                 duration_s: float) -> pd.DataFrame:
+def pass_metrics(passes: pd.DataFrame, timeline: pd.DataFrame, scenario: Scenario, controllers: Sequence[str], duration_s: float) -> pd.DataFrame:
     """Per pass and controller: pairs delivered into the fibre and the share of the pass at >= 90 % of nominal.
 
     The pair rate at a sample is ``photon_rate(brightness) * coupling_efficiency`` (the
@@ -101,8 +101,7 @@ def pass_metrics(passes: pd.DataFrame, timeline: pd.DataFrame, scenario: Scenari
         if tl.empty:
             continue
         t = tl.time_s.to_numpy(float)
-        rate = np.asarray(model.photon_rate_for_brightness(tl.brightness_rel.to_numpy(float)), float) \
-            * tl.coupling_efficiency.to_numpy(float)
+        rate = np.asarray(model.photon_rate_for_brightness(tl.brightness_rel.to_numpy(float)), float) * tl.coupling_efficiency.to_numpy(float)
         ok = tl.pair_rate_rel.to_numpy(float) >= UPTIME_THRESHOLD
         for i, rise, set_ in zip(passes.index, passes.rise_s.to_numpy(float), passes.set_s.to_numpy(float), strict=True):
             end = min(set_, duration_s)
@@ -112,8 +111,14 @@ def pass_metrics(passes: pd.DataFrame, timeline: pd.DataFrame, scenario: Scenari
             hi = max(int(np.searchsorted(t, end, side="left")), lo + 1)
             w = _hold_weights(t[lo:hi], duration_s if hi >= len(t) else float(t[hi]), rise, end)
             covered = float(w.sum())
-            rows.append({"pass": i, "controller": name, "pairs": float(np.dot(w, rate[lo:hi])),
-                         "uptime": float(np.dot(w, ok[lo:hi])) / covered if covered > 0 else float("nan")})
+            rows.append(
+                {
+                    "pass": i,
+                    "controller": name,
+                    "pairs": float(np.dot(w, rate[lo:hi])),
+                    "uptime": float(np.dot(w, ok[lo:hi])) / covered if covered > 0 else float("nan"),
+                }
+            )
     return pd.DataFrame(rows, columns=["pass", "controller", "pairs", "uptime"])
 
 
@@ -128,8 +133,7 @@ def merge_intervals(intervals: list[tuple[float, float]]) -> list[tuple[float, f
     return out
 
 
-def pairs_in_any_pass(passes: pd.DataFrame, timeline: pd.DataFrame, scenario: Scenario, controller: str,
-                      duration_s: float) -> float:
+def pairs_in_any_pass(passes: pd.DataFrame, timeline: pd.DataFrame, scenario: Scenario, controller: str, duration_s: float) -> float:
     """Pairs delivered while at least one station sees the satellite, from the timeline.
 
     Passes of neighbouring stations overlap (their visibility circles do), so the sum over
@@ -142,8 +146,7 @@ def pairs_in_any_pass(passes: pd.DataFrame, timeline: pd.DataFrame, scenario: Sc
     return float(m.pairs.sum())
 
 
-def pass_table(scenario: Scenario, orbit: OrbitData, timeline: pd.DataFrame, controllers: Sequence[str],
-               duration_s: float) -> pd.DataFrame:
+def pass_table(scenario: Scenario, orbit: OrbitData, timeline: pd.DataFrame, controllers: Sequence[str], duration_s: float) -> pd.DataFrame:
     """The pass list with, per controller, ``pairs_<name>`` and ``uptime_<name>`` columns (numbers, not text);
     :func:`mission.reporting.key.pass_table_with_key` adds the link and key columns."""
     passes = pass_frame(scenario, orbit, duration_s)
@@ -157,16 +160,18 @@ def pass_table(scenario: Scenario, orbit: OrbitData, timeline: pd.DataFrame, con
 
 def display_passes(table: pd.DataFrame, start: datetime | None, controllers: Sequence[str]) -> pd.DataFrame:
     """The pass table as the report shows it: UTC beside mission time, units, one pair of columns per controller."""
-    out = pd.DataFrame({
-        "station": table.station,
-        "rise (UTC)": [fmt.utc(start, t) for t in table.rise_s],
-        "mission time": [fmt.mission_time(t) for t in table.rise_s],
-        "culmination (UTC)": [fmt.utc(start, t)[11:] for t in table.culmination_s],
-        "set (UTC)": [fmt.utc(start, t)[11:] for t in table.set_s],
-        "max elevation": [fmt.quantity(v, "°") for v in table.max_elevation_deg],
-        "duration": fmt.durations(table.duration_s.tolist()),
-        "satellite in": ["eclipse" if v else "sunlight" for v in table.in_eclipse],
-    })
+    out = pd.DataFrame(
+        {
+            "station": table.station,
+            "rise (UTC)": [fmt.utc(start, t) for t in table.rise_s],
+            "mission time": [fmt.mission_time(t) for t in table.rise_s],
+            "culmination (UTC)": [fmt.utc(start, t)[11:] for t in table.culmination_s],
+            "set (UTC)": [fmt.utc(start, t)[11:] for t in table.set_s],
+            "max elevation": [fmt.quantity(v, "°") for v in table.max_elevation_deg],
+            "duration": fmt.durations(table.duration_s.tolist()),
+            "satellite in": ["eclipse" if v else "sunlight" for v in table.in_eclipse],
+        }
+    )
     if "arm_loss_culmination_dB" in table:
         out["link loss at culmination"] = [fmt.quantity(v, "dB", 3) for v in table.arm_loss_culmination_dB]
     for name in controllers:

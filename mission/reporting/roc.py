@@ -36,8 +36,9 @@ def draw_roc(ax, times_s, horizon_s: float, name: str, n_label: bool = True, **s
     ax.step(grid / 60.0, accuracy_curve(t, grid), where="post", label=style.pop("label", label), **style)
 
 
-def plot_roc_curves(curves: Sequence[tuple[str, np.ndarray, dict]], out: Path, horizon_s: float, title: str,
-                    ylabel: str = "A(t): share aligned within t") -> Path:
+def plot_roc_curves(
+    curves: Sequence[tuple[str, np.ndarray, dict]], out: Path, horizon_s: float, title: str, ylabel: str = "A(t): share aligned within t"
+) -> Path:
     """Draw ``(name, times_s, style)`` curves on one axes, the legend below the plot (never over a curve)."""
     import matplotlib
 
@@ -50,7 +51,6 @@ def plot_roc_curves(curves: Sequence[tuple[str, np.ndarray, dict]], out: Path, h
     ax.set(xlim=(0, horizon_s / 60), ylim=(0, 1.02), xlabel="alignment time t [min]", ylabel=ylabel, title=title)
     ax.grid(alpha=0.3)
     if curves:
-        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=1 if len(curves) > 3 else len(curves),
-                  fontsize=9, frameon=False)
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), ncol=1 if len(curves) > 3 else len(curves), fontsize=9, frameon=False)
     fig.tight_layout()
     return save_figure(out, fig)

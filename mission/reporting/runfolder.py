@@ -114,8 +114,7 @@ def read_folder(folder: Path) -> RunFolder | None:
     if kind == "compare":
         info = _read_json(folder / COMPARED_FILE)
         names = [str(n) for n in info.get("scenarios", [])]
-        return RunFolder(folder, kind, " vs ".join(dict.fromkeys(names)), [str(c) for c in info.get("controllers", [])],
-                         _stamp(folder, info), None, info, {})
+        return RunFolder(folder, kind, " vs ".join(dict.fromkeys(names)), [str(c) for c in info.get("controllers", [])], _stamp(folder, info), None, info, {})
     prov = _read_json(folder / "provenance.json")
     scen = _read_yaml(folder / "scenario.resolved.yaml")
     if kind == "sweep":
@@ -128,8 +127,16 @@ def read_folder(folder: Path) -> RunFolder | None:
 
         controllers = pd.read_csv(folder / "summary.csv", usecols=["controller"]).controller.astype(str).tolist()
     seed = prov.get("seed")
-    return RunFolder(folder, kind, str(scen.get("name", "") or folder.parent.name), [str(c) for c in controllers or []],
-                     _stamp(folder, prov), int(seed) if isinstance(seed, int) else None, prov, scen)
+    return RunFolder(
+        folder,
+        kind,
+        str(scen.get("name", "") or folder.parent.name),
+        [str(c) for c in controllers or []],
+        _stamp(folder, prov),
+        int(seed) if isinstance(seed, int) else None,
+        prov,
+        scen,
+    )
 
 
 def set_overrides(command: str) -> list[str]:
@@ -145,7 +152,7 @@ def set_overrides(command: str) -> list[str]:
         if w == "--set" and i + 1 < len(words):
             out.append(words[i + 1])
         elif w.startswith("--set="):
-            out.append(w[len("--set="):])
+            out.append(w[len("--set=") :])
     return out
 
 
@@ -153,13 +160,10 @@ def read_mission_run(folder: Path) -> RunFolder:
     """A mission run folder, or a one-line :class:`MissionError` saying what the folder is instead."""
     folder = Path(folder)
     if not folder.is_dir():
-        raise MissionError(f"{folder}: no such folder; give a run folder written by `mission run`, e.g. "
-                           "reports/leo/20260101T000000Z")
+        raise MissionError(f"{folder}: no such folder; give a run folder written by `mission run`, e.g. reports/leo/20260101T000000Z")
     info = read_folder(folder)
     if info is None:
-        raise MissionError(f"{folder}: not a mission run folder (no summary.csv and timeline.parquet); give a folder "
-                           "written by `mission run`")
+        raise MissionError(f"{folder}: not a mission run folder (no summary.csv and timeline.parquet); give a folder written by `mission run`")
     if info.kind != "run":
-        raise MissionError(f"{folder}: is a {info.kind} folder, not a mission run; compare takes two folders written by "
-                           "`mission run`")
+        raise MissionError(f"{folder}: is a {info.kind} folder, not a mission run; compare takes two folders written by `mission run`")
     return info

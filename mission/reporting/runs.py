@@ -74,8 +74,10 @@ def headline(info: RunFolder) -> tuple[str, str]:
         return "", f"A {a} vs B {b}"
     numbers = _json(f / "headline.json")
     if "degeneracy_temperature_C" in numbers and "peak_brightness_temperature_C" in numbers:  # as the report says
-        return "0–100 °C", (f"collinear from {fmt.quantity(numbers['degeneracy_temperature_C'], '°C', 4)}; brightest at "
-                            f"{fmt.quantity(numbers['peak_brightness_temperature_C'], '°C', 4)}")
+        return "0–100 °C", (
+            f"collinear from {fmt.quantity(numbers['degeneracy_temperature_C'], '°C', 4)}; brightest at "
+            f"{fmt.quantity(numbers['peak_brightness_temperature_C'], '°C', 4)}"
+        )
     t = _csv(f / "source_vs_temperature.csv")  # a folder from before headline.json: the table's grid
     if "signal_nm" not in t or t.empty:
         return "", ""
@@ -108,11 +110,21 @@ def index_runs(root: Path) -> pd.DataFrame:
             if state in ("unfinished", "running"):  # a killed run's folder is not a result (issue 24)
                 head = f"[{state.upper()}: {'killed or failed' if state == 'unfinished' else 'being written'}] {head}"
             rel = Path(here).relative_to(root).as_posix()
-            report = (Path(here) / "report.html")
-            rows.append({"path": rel, "kind": info.kind, "scenario": info.scenario,
-                         "controllers": ",".join(info.controllers), "stamp": info.stamp, "seed": info.seed,
-                         "overrides": " ".join(set_overrides(str(info.provenance.get("command", "")))), "span": span, "headline": head,
-                         "report": report.relative_to(root).as_posix() if report.is_file() else ""})
+            report = Path(here) / "report.html"
+            rows.append(
+                {
+                    "path": rel,
+                    "kind": info.kind,
+                    "scenario": info.scenario,
+                    "controllers": ",".join(info.controllers),
+                    "stamp": info.stamp,
+                    "seed": info.seed,
+                    "overrides": " ".join(set_overrides(str(info.provenance.get("command", "")))),
+                    "span": span,
+                    "headline": head,
+                    "report": report.relative_to(root).as_posix() if report.is_file() else "",
+                }
+            )
     frame = pd.DataFrame(rows, columns=INDEX_COLUMNS)
     return frame.sort_values(["stamp", "path"], ascending=[False, True], kind="stable").reset_index(drop=True)
 
@@ -131,16 +143,30 @@ def write_runs_index(frame: pd.DataFrame, out: Path, title: str = "Runs") -> Pat
         link = f'<a href="{html.escape(r.report)}">{folder}</a>' if r.report else folder
         when = html.escape(str(r.stamp).replace("T", " ").replace("Z", ""))
         seed = "" if pd.isna(r.seed) else str(int(r.seed))
-        cells = [link, html.escape(r.kind), html.escape(r.scenario), html.escape(r.controllers.replace(",", ", ")),
-                 when, seed, html.escape(r.overrides), html.escape(r.span), html.escape(r.headline)]
+        cells = [
+            link,
+            html.escape(r.kind),
+            html.escape(r.scenario),
+            html.escape(r.controllers.replace(",", ", ")),
+            when,
+            seed,
+            html.escape(r.overrides),
+            html.escape(r.span),
+            html.escape(r.headline),
+        ]
         rows.append("<tr>" + "".join(f'<td class="text">{c}</td>' for c in cells) + "</tr>")
     if not rows:
         rows.append(f'<tr><td class="text" colspan="{len(head)}">(no run folders found)</td></tr>')
-    body = (f"<!doctype html><html lang='en'><head><meta charset='utf-8'><title>{html.escape(title)}</title>"
-            f"<style>{CSS}</style></head><body><h1>{html.escape(title)}</h1>"
-            f"<p>{len(frame)} output folder(s), newest first. Each folder links to its report.</p>"
-            '<div class="box"><table id="runs"><thead><tr>' + "".join(f"<th>{h}</th>" for h in head)
-            + "</tr></thead><tbody>" + "".join(rows) + "</tbody></table></div></body></html>")
+    body = (
+        f"<!doctype html><html lang='en'><head><meta charset='utf-8'><title>{html.escape(title)}</title>"
+        f"<style>{CSS}</style></head><body><h1>{html.escape(title)}</h1>"
+        f"<p>{len(frame)} output folder(s), newest first. Each folder links to its report.</p>"
+        '<div class="box"><table id="runs"><thead><tr>'
+        + "".join(f"<th>{h}</th>" for h in head)
+        + "</tr></thead><tbody>"
+        + "".join(rows)
+        + "</tbody></table></div></body></html>"
+    )
     return write_text(out, body)
 
 

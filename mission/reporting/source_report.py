@@ -27,12 +27,19 @@ from .provenance import write_provenance  # noqa: E402
 if TYPE_CHECKING:
     from ..scenario import Scenario
 
-__all__ = ["TABLE_COLUMNS", "crystal_table", "plot_crystal", "coupling_table", "plot_coupling", "summary_lines",
-           "headline_table", "write_source_report"]
+__all__ = ["TABLE_COLUMNS", "crystal_table", "plot_crystal", "coupling_table", "plot_coupling", "summary_lines", "headline_table", "write_source_report"]
 
 TABLE_COLUMNS = (
-    "temperature_C", "delta_k_per_m", "signal_nm", "idler_nm", "opening_angle_deg",
-    "spectrum_mean_nm", "spectrum_mode_nm", "spectrum_std_nm", "spectrum_fwhm_nm", "brightness_rel",
+    "temperature_C",
+    "delta_k_per_m",
+    "signal_nm",
+    "idler_nm",
+    "opening_angle_deg",
+    "spectrum_mean_nm",
+    "spectrum_mode_nm",
+    "spectrum_std_nm",
+    "spectrum_fwhm_nm",
+    "brightness_rel",
 )
 
 
@@ -51,18 +58,20 @@ def crystal_table(crystal: Crystal, temperatures_C: ArrayLike) -> pd.DataFrame:
     t = np.atleast_1d(np.asarray(temperatures_C, dtype=float))
     signal_nm, idler_nm = crystal.collinear_wavelengths_nm(t)
     stats = crystal.spectrum_stats(t)
-    table = pd.DataFrame({
-        "temperature_C": t,
-        "delta_k_per_m": crystal.delta_k_degenerate_per_m(t),
-        "signal_nm": signal_nm,
-        "idler_nm": idler_nm,
-        "opening_angle_deg": crystal.opening_angle_deg(t),
-        "spectrum_mean_nm": stats["mean_nm"],
-        "spectrum_mode_nm": stats["mode_nm"],
-        "spectrum_std_nm": stats["std_nm"],
-        "spectrum_fwhm_nm": stats["fwhm_nm"],
-        "brightness_rel": crystal.brightness_rel(t),
-    })
+    table = pd.DataFrame(
+        {
+            "temperature_C": t,
+            "delta_k_per_m": crystal.delta_k_degenerate_per_m(t),
+            "signal_nm": signal_nm,
+            "idler_nm": idler_nm,
+            "opening_angle_deg": crystal.opening_angle_deg(t),
+            "spectrum_mean_nm": stats["mean_nm"],
+            "spectrum_mode_nm": stats["mode_nm"],
+            "spectrum_std_nm": stats["std_nm"],
+            "spectrum_fwhm_nm": stats["fwhm_nm"],
+            "brightness_rel": crystal.brightness_rel(t),
+        }
+    )
     return table[list(TABLE_COLUMNS)]
 
 
@@ -82,14 +91,12 @@ def _geometry(crystal: Crystal) -> str:
     if not crystal.focused:
         return "plane-wave collinear"
     xp, xs, xi = crystal.focusing_parameters()
-    return (f"focused, waists {crystal.pump_waist_um:g} / {crystal.signal_waist_um:g} / {crystal.idler_waist_um:g} µm "
-            f"(ξ = {xp:.2f} / {xs:.2f} / {xi:.2f})")
+    return f"focused, waists {crystal.pump_waist_um:g} / {crystal.signal_waist_um:g} / {crystal.idler_waist_um:g} µm (ξ = {xp:.2f} / {xs:.2f} / {xi:.2f})"
 
 
 def _describe(crystal: Crystal) -> str:
     filt = "no filter" if crystal.filter_fwhm_nm is None else f"{crystal.filter_fwhm_nm:g} nm band-pass ({crystal.filter_counts})"
-    return (f"MgO:PPLN, L = {crystal.length_m * 1e3:g} mm, Λ = {crystal.period_um:g} µm, "
-            f"pump {crystal.pump_nm:g} nm, {_geometry(crystal)}, {filt}")
+    return f"MgO:PPLN, L = {crystal.length_m * 1e3:g} mm, Λ = {crystal.period_um:g} µm, pump {crystal.pump_nm:g} nm, {_geometry(crystal)}, {filt}"
 
 
 def _fibre_rates(model: SourceModel) -> tuple[float, float | None]:
@@ -115,9 +122,11 @@ def plot_crystal(crystal: Crystal, table: pd.DataFrame, out_dir: str | Path) -> 
     t = table["temperature_C"].to_numpy()
     t_deg = crystal.degeneracy_temperature_C()
     t_peak = crystal.peak_brightness_temperature_C()
-    paths = [_plot_wavelengths_angle_dk(crystal, table, t, t_deg, out),
-             _plot_spectrum_brightness(crystal, table, t, t_deg, t_peak, out),
-             _plot_biphoton(crystal, t_peak, out)]
+    paths = [
+        _plot_wavelengths_angle_dk(crystal, table, t, t_deg, out),
+        _plot_spectrum_brightness(crystal, table, t, t_deg, t_peak, out),
+        _plot_biphoton(crystal, t_peak, out),
+    ]
     return paths
 
 
@@ -153,16 +162,16 @@ def _plot_wavelengths_angle_dk(crystal: Crystal, table: pd.DataFrame, t: np.ndar
     return save_figure(path, fig)  # atomic: never a half-written PNG
 
 
-def _plot_spectrum_brightness(crystal: Crystal, table: pd.DataFrame, t: np.ndarray, t_deg: float,
-                              t_peak: float, out: Path) -> Path:
+def _plot_spectrum_brightness(crystal: Crystal, table: pd.DataFrame, t: np.ndarray, t_deg: float, t_peak: float, out: Path) -> Path:
     fig, axes = plt.subplots(3, 1, figsize=(7, 9), sharex=True)
     ax = axes[0]
     ax.plot(t, table["spectrum_mean_nm"], label="mean")
     ax.plot(t, table["spectrum_mode_nm"], label="mode (peak of density per nm)")
     _mark_t_deg(ax, t_deg)
     ax.set_ylabel("wavelength (nm)")
-    ax.set_title(f"Pair spectrum (window {crystal.window_signal_min_nm:g}–"
-                 f"{1 / (1 / crystal.pump_nm - 1 / crystal.window_signal_min_nm):.0f} nm): mean and mode")
+    ax.set_title(
+        f"Pair spectrum (window {crystal.window_signal_min_nm:g}–{1 / (1 / crystal.pump_nm - 1 / crystal.window_signal_min_nm):.0f} nm): mean and mode"
+    )
     _legend(ax)
 
     ax = axes[1]
@@ -185,8 +194,11 @@ def _plot_spectrum_brightness(crystal: Crystal, table: pd.DataFrame, t: np.ndarr
     ax.set_ylim(0, 1.05)
     ax.set_ylabel("brightness / max")
     ax.set_xlabel("crystal temperature (°C)")
-    ax.set_title(r"Brightness into the fibres $\propto \int |G(\Delta k L/2)|^2\, d\omega$" if crystal.focused
-                 else r"Brightness $\propto \int \mathrm{sinc}^2(\Delta k L/2)\, d\omega$")
+    ax.set_title(
+        r"Brightness into the fibres $\propto \int |G(\Delta k L/2)|^2\, d\omega$"
+        if crystal.focused
+        else r"Brightness $\propto \int \mathrm{sinc}^2(\Delta k L/2)\, d\omega$"
+    )
     _legend(ax)
     fig.suptitle(_describe(crystal), fontsize=9)
     fig.tight_layout()
@@ -201,8 +213,7 @@ def _plot_biphoton(crystal: Crystal, t_peak: float, out: Path) -> Path:
         ax.plot(lam, crystal.biphoton_amplitude(lam, tc), style, label=f"{tc:.2f} °C")
     ax.axhline(0, color="k", lw=0.5)
     ax.set_xlabel("signal wavelength (nm)")
-    ax.set_ylabel(r"$|G(\Delta k L/2)|$ into the fibres" if crystal.focused
-                  else r"Re $\phi$ = sinc($\Delta k L/2$)  (Im $\phi$ = 0)")
+    ax.set_ylabel(r"$|G(\Delta k L/2)|$ into the fibres" if crystal.focused else r"Re $\phi$ = sinc($\Delta k L/2$)  (Im $\phi$ = 0)")
     ax.set_title("Biphoton amplitude (monochromatic pump, 1-D)\nat 25 °C and at the peak-brightness temperature", fontsize=10)
     _legend(ax)
     fig.suptitle(_describe(crystal), fontsize=9)
@@ -211,8 +222,7 @@ def _plot_biphoton(crystal: Crystal, t_peak: float, out: Path) -> Path:
     return save_figure(path, fig)  # atomic: never a half-written PNG
 
 
-def coupling_table(model: SourceModel, r_max_um: float = 150.0, z_max_um: float = 4000.0,
-                   r_step_um: float = 1.0, z_step_um: float = 20.0) -> pd.DataFrame:
+def coupling_table(model: SourceModel, r_max_um: float = 150.0, z_max_um: float = 4000.0, r_step_um: float = 1.0, z_step_um: float = 20.0) -> pd.DataFrame:
     """The coupling efficiency on a grid of lateral offset ``r_um`` and lens separation ``z_um``."""
     r = np.arange(0.0, r_max_um + r_step_um / 2, r_step_um)
     z = np.arange(0.0, z_max_um + z_step_um / 2, z_step_um)
@@ -232,8 +242,7 @@ def plot_coupling(model: SourceModel, table: pd.DataFrame, out_dir: Path) -> Pat
     im = axes[0].pcolormesh(z, r, grid, shading="auto", cmap="viridis", vmin=0, vmax=1)
     axes[0].contour(z, r, grid, levels=[np.exp(-2), 0.5, 0.9], colors="w", linewidths=0.8)
     axes[0].axvline(z0, color="r", ls="--", lw=0.8)
-    axes[0].set(xlabel="lens separation z [µm]", ylabel="lateral offset r [µm]",
-                title=f"coupling efficiency (contours 1/e², 0.5, 0.9); Z0 = {z0:.0f} µm")
+    axes[0].set(xlabel="lens separation z [µm]", ylabel="lateral offset r [µm]", title=f"coupling efficiency (contours 1/e², 0.5, 0.9); Z0 = {z0:.0f} µm")
     bar = fig.colorbar(im, ax=axes[0], pad=0.02)
     bar.set_label("η", labelpad=2)
     rr = np.linspace(0, r.max(), 400)
@@ -259,8 +268,7 @@ def summary_lines(model: SourceModel) -> list[str]:
     t_peak = cr.peak_brightness_temperature_C()
     bench = model.bench(t_peak)
     rate, share = _fibre_rates(model)
-    share_text = "plane-wave limit: no collection geometry" if share is None else (
-        f"{share:.2f} of the optimally focused rate, ξ = 2.84")
+    share_text = "plane-wave limit: no collection geometry" if share is None else (f"{share:.2f} of the optimally focused rate, ξ = 2.84")
     return [
         f"degeneracy temperature        {t_deg:8.2f} °C   (collinear degenerate SPDC; none below)",
         f"peak brightness at            {t_peak:8.2f} °C   ({t_peak - t_deg:+.2f} K from degeneracy)",
@@ -288,12 +296,14 @@ def headline_table(model: SourceModel) -> pd.DataFrame:
     rows = [
         ("degeneracy temperature", q(t_deg, "°C", 4), "collinear degenerate SPDC; no collinear pairs below it"),
         ("peak brightness at", q(t_peak, "°C", 4), f"{t_peak - t_deg:+.2f} K from degeneracy"),
-        ("temperature acceptance (FWHM)", q(cr.temperature_acceptance_K(), "K"),
-         "fibre-coupled brightness ≥ half its peak, for this geometry"),
+        ("temperature acceptance (FWHM)", q(cr.temperature_acceptance_K(), "K"), "fibre-coupled brightness ≥ half its peak, for this geometry"),
         ("collection geometry", _geometry(cr), "pump / signal / idler waists at the crystal's centre"),
-        ("pair rate into the fibres", q(rate, "/s"), "at peak: source.pair_rate_per_mW_hz × pump power; " + (
-            "plane-wave limit" if share is None else f"this geometry collects {share:.2f} of the optimally focused "
-            "rate (ξ = 2.84, Boyd & Kleinman 1968)")),
+        (
+            "pair rate into the fibres",
+            q(rate, "/s"),
+            "at peak: source.pair_rate_per_mW_hz × pump power; "
+            + ("plane-wave limit" if share is None else f"this geometry collects {share:.2f} of the optimally focused rate (ξ = 2.84, Boyd & Kleinman 1968)"),
+        ),
         ("free-space waists", f"{q(c.waists_um[0], 'µm')} / {q(c.waists_um[1], 'µm')}", "input / output fibre"),
         ("coupling optimum Z0", q(c.optimum_z_um, "µm", 4), f"peak coupling efficiency η = {c.peak_efficiency:.4f}"),
         ("lateral tolerance", q(c.lateral_tolerance_um(), "µm"), f"1/e²; {q(c.lateral_tolerance_um(0.9), 'µm')} at 90 %"),
@@ -319,8 +329,7 @@ _SOURCE_CAPTIONS = {
 }
 
 
-def _write_source_page(out: Path, scenario: Scenario, model: SourceModel, table: pd.DataFrame, step_K: float,
-                       figures: list[Path]) -> Path:
+def _write_source_page(out: Path, scenario: Scenario, model: SourceModel, table: pd.DataFrame, step_K: float, figures: list[Path]) -> Path:
     from .html import Page
 
     cr = model.crystal
@@ -334,10 +343,13 @@ def _write_source_page(out: Path, scenario: Scenario, model: SourceModel, table:
     page.heading("Headline numbers")
     page.table(headline_table(model), "The numbers a designer checks first.", table_id="headline", formatted=True)
     page.heading("Crystal against temperature")
-    page.table(shown, f"{grid} from 0 to 100 °C, plus the degeneracy ({t_deg:.2f} °C) and peak-brightness "
-                      f"({t_peak:.2f} °C) temperatures; source_vs_temperature.csv has every {step_K:g} K. Collinear "
-                      "wavelengths are blank (—) below the degeneracy temperature, where no collinear solution exists.",
-               table_id="crystal")
+    page.table(
+        shown,
+        f"{grid} from 0 to 100 °C, plus the degeneracy ({t_deg:.2f} °C) and peak-brightness "
+        f"({t_peak:.2f} °C) temperatures; source_vs_temperature.csv has every {step_K:g} K. Collinear "
+        "wavelengths are blank (—) below the degeneracy temperature, where no collinear solution exists.",
+        table_id="crystal",
+    )
     page.heading("Figures")
     for path in figures:
         page.figure(path, _SOURCE_CAPTIONS.get(path.name, path.stem.replace("_", " ")))
@@ -354,16 +366,17 @@ def write_headline(out: Path, model: SourceModel) -> Path:
     from .files import write_text
 
     cr = model.crystal
-    numbers = {"degeneracy_temperature_C": float(cr.degeneracy_temperature_C()),
-               "peak_brightness_temperature_C": float(cr.peak_brightness_temperature_C()),
-               "temperature_acceptance_K": float(cr.temperature_acceptance_K()),
-               "coupling_optimum_z_um": float(model.coupling.optimum_z_um),
-               "peak_coupling_efficiency": float(model.coupling.peak_efficiency)}
+    numbers = {
+        "degeneracy_temperature_C": float(cr.degeneracy_temperature_C()),
+        "peak_brightness_temperature_C": float(cr.peak_brightness_temperature_C()),
+        "temperature_acceptance_K": float(cr.temperature_acceptance_K()),
+        "coupling_optimum_z_um": float(model.coupling.optimum_z_um),
+        "peak_coupling_efficiency": float(model.coupling.peak_efficiency),
+    }
     return write_text(out / HEADLINE, json.dumps(numbers, indent=2) + "\n")
 
 
-def write_source_report(out: Path, scenario: Scenario, step_K: float = 0.5, argv: list[str] | tuple[str, ...] = ()
-                        ) -> tuple[list[str], list[Path]]:
+def write_source_report(out: Path, scenario: Scenario, step_K: float = 0.5, argv: list[str] | tuple[str, ...] = ()) -> tuple[list[str], list[Path]]:
     """Tabulate and draw a source design into ``out``; return the headline lines and the figures.
 
     Writes ``source_vs_temperature.csv`` (0-100 C in ``step_K`` steps), ``coupling_map.csv``

@@ -100,8 +100,7 @@ def busiest_orbit(recal: pd.DataFrame, orbits: float) -> int:
 
 def _same(frames: list[pd.DataFrame], column: str, tol: float) -> bool:
     ref = frames[0][column].to_numpy(float)
-    return all(len(f) == len(ref) and np.nanmax(np.abs(f[column].to_numpy(float) - ref), initial=0.0) <= tol
-               for f in frames[1:])
+    return all(len(f) == len(ref) and np.nanmax(np.abs(f[column].to_numpy(float) - ref), initial=0.0) <= tol for f in frames[1:])
 
 
 def _utc_axis(ax, start: datetime | None) -> None:
@@ -118,9 +117,17 @@ def _utc_axis(ax, start: datetime | None) -> None:
     sec.tick_params(labelsize=8)
 
 
-def plot_mission_timeline(timeline: pd.DataFrame, recal: pd.DataFrame, orbit, controllers: Sequence[str],
-                          stations: Sequence[str], out: Path, span_s: tuple[float, float], title: str,
-                          start: datetime | None = None) -> Path:
+def plot_mission_timeline(
+    timeline: pd.DataFrame,
+    recal: pd.DataFrame,
+    orbit,
+    controllers: Sequence[str],
+    stations: Sequence[str],
+    out: Path,
+    span_s: tuple[float, float],
+    title: str,
+    start: datetime | None = None,
+) -> Path:
     """Draw the timeline of ``span_s`` with all ``controllers`` overlaid (see the module notes)."""
     import matplotlib
 
@@ -130,13 +137,13 @@ def plot_mission_timeline(timeline: pd.DataFrame, recal: pd.DataFrame, orbit, co
     t0, t1 = span_s
     pixel_s = max(t1 - t0, 1.0) / MAX_POINTS  # what one pixel column of the axes spans, about
     colors = _colors(controllers)
-    per = {n: timeline[(timeline.controller == n) & (timeline.time_s >= t0) & (timeline.time_s <= t1)]
-           for n in controllers}
+    per = {n: timeline[(timeline.controller == n) & (timeline.time_s >= t0) & (timeline.time_s <= t1)] for n in controllers}
     per = {n: f for n, f in per.items() if len(f)}
     names = list(per)
     frames = list(per.values())
-    fig, axes = plt.subplots(6, 1, figsize=(11, 13), sharex=True,
-                             gridspec_kw={"height_ratios": [0.4 + 0.2 * (len(names) + len(stations) + 1), 2, 1.4, 1.4, 1.4, 1.2]})
+    fig, axes = plt.subplots(
+        6, 1, figsize=(11, 13), sharex=True, gridspec_kw={"height_ratios": [0.4 + 0.2 * (len(names) + len(stations) + 1), 2, 1.4, 1.4, 1.4, 1.2]}
+    )
     ev = axes[0]
 
     def bars(spans, min_width_s: float = 0.0):
@@ -165,8 +172,7 @@ def plot_mission_timeline(timeline: pd.DataFrame, recal: pd.DataFrame, orbit, co
     ax.axhline(UPTIME_THRESHOLD, color="grey", ls=":", lw=1, label=f"{UPTIME_THRESHOLD:.0%} (uptime threshold)")
     ax.set_ylim(0, 1.05)
     ax = axes[2]
-    lines(ax, "optimum_dx_um", "lateral offset of\nthe optimum [µm]",
-          transform=lambda f: np.hypot(f.optimum_dx_um, f.optimum_dy_um), shared_tol=0.05, lw=1.0)
+    lines(ax, "optimum_dx_um", "lateral offset of\nthe optimum [µm]", transform=lambda f: np.hypot(f.optimum_dx_um, f.optimum_dy_um), shared_tol=0.05, lw=1.0)
     ax = axes[3]
     lines(ax, "optimum_dz_um", "axial offset of\nthe optimum [µm]", shared_tol=0.05, lw=1.0)
     ax = axes[4]
@@ -188,8 +194,7 @@ def _finish_panels(fig, axes, eclipses: list[tuple[float, float]], t0: float, t1
     verts = [[(a, 0.0), (a, 1.0), (a + w, 1.0), (a + w, 0.0)] for a, w in eclipses]
     for i, ax in enumerate(axes[1:], start=1):
         if verts:
-            ax.add_collection(PolyCollection(verts, facecolor="#445", alpha=0.10, lw=0,
-                                             transform=ax.get_xaxis_transform()), autolim=False)
+            ax.add_collection(PolyCollection(verts, facecolor="#445", alpha=0.10, lw=0, transform=ax.get_xaxis_transform()), autolim=False)
         ax.grid(alpha=0.25)
         if i != 4 and ax.get_legend_handles_labels()[0]:
             ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False)
@@ -198,8 +203,9 @@ def _finish_panels(fig, axes, eclipses: list[tuple[float, float]], t0: float, t1
     fig.subplots_adjust(left=0.085, right=0.765, bottom=0.045, top=0.935, hspace=0.12)
 
 
-def _event_rows(ev, orbit, recal: pd.DataFrame, names: Sequence[str], stations: Sequence[str], colors: dict, bars,
-                title: str, start: datetime | None) -> list[tuple[float, float]]:
+def _event_rows(
+    ev, orbit, recal: pd.DataFrame, names: Sequence[str], stations: Sequence[str], colors: dict, bars, title: str, start: datetime | None
+) -> list[tuple[float, float]]:
     """The top panel: one row each for eclipses, each station's passes, each controller's windows; the eclipse bars."""
     # One row each: eclipses, each station's passes, each controller's recalibration windows.
     rows = ["eclipse"] + [f"pass {s}" for s in stations] + [f"recal. {n}" for n in names]

@@ -89,32 +89,39 @@ def _levels(t: np.ndarray, y: np.ndarray) -> list[dict]:
     return out
 
 
-def write_zoom_page(out: Path, title: str, timeline: pd.DataFrame, recal: pd.DataFrame, eclipses: Sequence,
-                    controllers: Sequence[str], colors: dict[str, str], duration_s: float) -> Path:
+def write_zoom_page(
+    out: Path,
+    title: str,
+    timeline: pd.DataFrame,
+    recal: pd.DataFrame,
+    eclipses: Sequence,
+    controllers: Sequence[str],
+    colors: dict[str, str],
+    duration_s: float,
+) -> Path:
     """Write ``out`` (``timeline.html``): each controller's pair rate, the eclipses and the windows, zoomable."""
     finest = (duration_s or 1.0) / LEVELS[-1]
     series: list[dict] = []
-    rows: list[dict] = [{"label": "eclipse", "color": "#445",
-                         "spans": [[round(a), round(b)] for a, b in merge_spans(eclipses, 0.0, duration_s, finest)]}]
+    rows: list[dict] = [{"label": "eclipse", "color": "#445", "spans": [[round(a), round(b)] for a, b in merge_spans(eclipses, 0.0, duration_s, finest)]}]
     for name in controllers:
         f = timeline[timeline.controller == name]
         if f.empty:
             continue
-        series.append({"name": name, "color": colors[name],
-                       "levels": _levels(f.time_s.to_numpy(float), f.pair_rate_rel.to_numpy(float))})
+        series.append({"name": name, "color": colors[name], "levels": _levels(f.time_s.to_numpy(float), f.pair_rate_rel.to_numpy(float))})
         rc = recal[recal.controller == name] if len(recal) else recal
         spans = list(zip(rc.start_s, rc.end_s, strict=True)) if len(rc) else []
-        rows.append({"label": f"recal. {name}", "color": colors[name],
-                     "spans": [[round(a), round(b)] for a, b in merge_spans(spans, 0.0, duration_s, finest)]})
+        rows.append({"label": f"recal. {name}", "color": colors[name], "spans": [[round(a), round(b)] for a, b in merge_spans(spans, 0.0, duration_s, finest)]})
     data = {"t0": 0, "t1": round(duration_s), "series": series, "rows": rows}
     legend = " ".join(f'<span style="color:{s["color"]}">━ {html.escape(s["name"])}</span>' for s in series)
-    body = (f"<!doctype html><html lang='en'><head><meta charset='utf-8'><title>{html.escape(title)}</title>"
-            "<style>body{font-family:sans-serif;margin:1.5em;max-width:1400px}canvas{width:100%;display:block;"
-            "cursor:grab;border:1px solid #ddd}</style></head><body>"
-            f"<h1>{html.escape(title)}</h1><p>The delivered pair rate relative to nominal (dashed: the 90 % uptime "
-            "threshold), eclipses shaded, each controller's recalibration windows below. Drawn from min-max envelopes "
-            "(every dip shows); the samples themselves are in timeline.parquet. " + legend + "</p>"
-            "<canvas id='view'></canvas>"
-            f"<script type='application/json' id='data'>{json.dumps(data, separators=(',', ':'))}</script>"
-            f"<script>{_SCRIPT}</script></body></html>")
+    body = (
+        f"<!doctype html><html lang='en'><head><meta charset='utf-8'><title>{html.escape(title)}</title>"
+        "<style>body{font-family:sans-serif;margin:1.5em;max-width:1400px}canvas{width:100%;display:block;"
+        "cursor:grab;border:1px solid #ddd}</style></head><body>"
+        f"<h1>{html.escape(title)}</h1><p>The delivered pair rate relative to nominal (dashed: the 90 % uptime "
+        "threshold), eclipses shaded, each controller's recalibration windows below. Drawn from min-max envelopes "
+        "(every dip shows); the samples themselves are in timeline.parquet. " + legend + "</p>"
+        "<canvas id='view'></canvas>"
+        f"<script type='application/json' id='data'>{json.dumps(data, separators=(',', ':'))}</script>"
+        f"<script>{_SCRIPT}</script></body></html>"
+    )
     return write_text(out, body)

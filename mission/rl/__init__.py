@@ -28,8 +28,7 @@ def register() -> None:
     except ImportError:
         from ..errors import MissionError
 
-        raise MissionError("the training environment needs the 'rl' extra: "
-                           "pip install torch==2.13.0 && pip install -e '.[rl]'") from None
+        raise MissionError("the training environment needs the 'rl' extra: pip install torch==2.13.0 && pip install -e '.[rl]'") from None
     if ENV_ID not in gym.registry:
         gym.register(id=ENV_ID, entry_point="mission.rl.env:FiberAlignEnv")
     if MISSION_ENV_ID not in gym.registry:

@@ -41,8 +41,7 @@ from ..source.model import SourceModel
 from . import ENV_ID, MISSION_ENV_ID
 from .mission_env import KickModel, draw_mission_start
 
-__all__ = ["Agent", "SACAgent", "SACMissionAgent", "AGENTS", "make_agent", "evaluate_policy", "held_out_sets",
-           "evaluate_mission_policy", "POLICY_FORMAT"]
+__all__ = ["Agent", "SACAgent", "SACMissionAgent", "AGENTS", "make_agent", "evaluate_policy", "held_out_sets", "evaluate_mission_policy", "POLICY_FORMAT"]
 
 POLICY_FORMAT = "mission SAC actor v1: latent_pi.0, latent_pi.2 (ReLU), mu (tanh squashed)"
 
@@ -76,9 +75,16 @@ class Agent:
         if self.sb3_defaults:
             return {}
         c = self.cfg
-        return dict(batch_size=c.batch_size, learning_rate=c.learning_rate, gamma=c.gamma, buffer_size=c.buffer_size,
-                    learning_starts=c.learning_starts, **self._extra_kwargs(), tau=c.tau,
-                    policy_kwargs=dict(net_arch=[c.hidden_units, c.hidden_units]))
+        return dict(
+            batch_size=c.batch_size,
+            learning_rate=c.learning_rate,
+            gamma=c.gamma,
+            buffer_size=c.buffer_size,
+            learning_starts=c.learning_starts,
+            **self._extra_kwargs(),
+            tau=c.tau,
+            policy_kwargs=dict(net_arch=[c.hidden_units, c.hidden_units]),
+        )
 
     def _extra_kwargs(self) -> dict[str, Any]:
         return {}
@@ -109,10 +115,18 @@ class Agent:
     def meta(self, argv: Sequence[str], prog: str, seed: int, steps: int, extra: dict[str, Any]) -> dict[str, Any]:
         """The policy file's description (its ``.json``): the MDP it needs and the command that made it."""
         return {
-            "format": POLICY_FORMAT, "agent": self.name, "observation_size": self.observation_size(), "action_size": 3,
-            "mdp": {k: getattr(self.cfg, k) for k in self.mdp_keys}, self.name: to_plain(self.cfg),
-            "scenario": self.scenario.name, "seed": seed, "steps": int(steps),
-            "command": " ".join([prog, *argv]), "mission_version": __version__, **extra,
+            "format": POLICY_FORMAT,
+            "agent": self.name,
+            "observation_size": self.observation_size(),
+            "action_size": 3,
+            "mdp": {k: getattr(self.cfg, k) for k in self.mdp_keys},
+            self.name: to_plain(self.cfg),
+            "scenario": self.scenario.name,
+            "seed": seed,
+            "steps": int(steps),
+            "command": " ".join([prog, *argv]),
+            "mission_version": __version__,
+            **extra,
         }
 
     def observation_size(self) -> int:
@@ -155,8 +169,10 @@ class SACAgent(Agent):
         return res, 0.5 * (float(res["auc"]) + float(fixed["auc"]))
 
     def report(self, row: dict[str, Any], best: float) -> str:
-        return (f"step {row['steps']}: eval AUC {row['auc']:.4f} drifting, {row['fixed_auc']:.4f} fixed "
-                f"(best score {best:.4f}), aligned {row['aligned_fraction']:.2f}/{row['fixed_aligned_fraction']:.2f}")
+        return (
+            f"step {row['steps']}: eval AUC {row['auc']:.4f} drifting, {row['fixed_auc']:.4f} fixed "
+            f"(best score {best:.4f}), aligned {row['aligned_fraction']:.2f}/{row['fixed_aligned_fraction']:.2f}"
+        )
 
 
 def held_out_sets(scenario: Scenario, trials: int, seed: int) -> dict[str, list[dict]]:
@@ -167,13 +183,22 @@ def held_out_sets(scenario: Scenario, trials: int, seed: int) -> dict[str, list[
     for i in range(trials):
         rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(7, i)))
         (r, th, z), (dx, dy, dz), rate = draw_mission_start(scenario, 1.0, z0, rng, kicks)
-        mission_rows.append({"trial": i, "start_r_um": r, "start_theta_rad": th, "start_z_um": z,
-                             "optimum_dx_um": dx, "optimum_dy_um": dy, "optimum_dz_um": dz, "rate_factor": rate})
+        mission_rows.append(
+            {
+                "trial": i,
+                "start_r_um": r,
+                "start_theta_rad": th,
+                "start_z_um": z,
+                "optimum_dx_um": dx,
+                "optimum_dy_um": dy,
+                "optimum_dz_um": dz,
+                "rate_factor": rate,
+            }
+        )
     return {"benchmark": bench_rows, "mission": mission_rows}
 
 
-def evaluate_mission_policy(scenario: Scenario, controller, rows: list[dict], seed: int,
-                            success_fraction: float | None = None) -> dict[str, float]:
+def evaluate_mission_policy(scenario: Scenario, controller, rows: list[dict], seed: int, success_fraction: float | None = None) -> dict[str, float]:
     """AUC, aligned share and fallback share of a controller on trial rows (with their source-rate factors).
 
     ``success_fraction``: the share of the peak rate that counts as aligned (default: the benchmark's).
@@ -224,15 +249,16 @@ class SACMissionAgent(Agent):
     def evaluate(self, policy: Policy, env: Any) -> tuple[dict[str, float], float]:
         ctrl = SACMissionController(policy, dataclasses.replace(self.cfg, on_stall="stop"), self.scenario.controllers.ha)
         fractions = {"benchmark": None, "mission": self.cfg.train_success_fraction}
-        res = {k: evaluate_mission_policy(self.scenario, ctrl, rows, self.eval_seed, fractions[k])
-               for k, rows in self.sets.items()}
+        res = {k: evaluate_mission_policy(self.scenario, ctrl, rows, self.eval_seed, fractions[k]) for k, rows in self.sets.items()}
         row = {"difficulty": round(env.unwrapped.difficulty, 3), **{f"{k}_{m}": v for k, r in res.items() for m, v in r.items()}}
         return row, 0.5 * (res["benchmark"]["auc"] + res["mission"]["auc"])
 
     def report(self, row: dict[str, Any], best: float) -> str:
-        return (f"step {row['steps']}: benchmark AUC {row['benchmark_auc']:.3f}, mission AUC {row['mission_auc']:.3f}, "
-                f"fallback {row['benchmark_fallback_fraction']:.2f}/{row['mission_fallback_fraction']:.2f} "
-                f"(best score {best:.3f}, {row['wall_s']:.0f} s)")
+        return (
+            f"step {row['steps']}: benchmark AUC {row['benchmark_auc']:.3f}, mission AUC {row['mission_auc']:.3f}, "
+            f"fallback {row['benchmark_fallback_fraction']:.2f}/{row['mission_fallback_fraction']:.2f} "
+            f"(best score {best:.3f}, {row['wall_s']:.0f} s)"
+        )
 
 
 AGENTS: dict[str, type[Agent]] = {"sac": SACAgent, "sac_mission": SACMissionAgent}
@@ -245,4 +271,3 @@ def make_agent(name: str, scenario: Scenario, sb3_defaults: bool = False) -> Age
     if name not in AGENTS:
         raise MissionError(f"--agent {name!r}: unknown agent; choose from {', '.join(AGENTS)}")
     return AGENTS[name](scenario, sb3_defaults)
-

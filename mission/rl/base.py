@@ -104,8 +104,7 @@ class AlignmentEnv(gym.Env):
         return None
 
     def _info(self) -> dict:
-        return {"time_s": self.clock_s, "rate_hz": self._rate, "efficiency": self.bench.efficiency(),
-                "aligned": self._rate >= self.target_rate_hz}
+        return {"time_s": self.clock_s, "rate_hz": self._rate, "efficiency": self.bench.efficiency(), "aligned": self._rate >= self.target_rate_hz}
 
     # -- the loop, once --------------------------------------------------------------------------
     def _count(self) -> float:

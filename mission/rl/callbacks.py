@@ -31,8 +31,7 @@ from stable_baselines3.common.callbacks import BaseCallback, EventCallback
 from ..controllers.sac import Policy
 from .checkpoint import BEST, EVAL, save_checkpoint, write_errors
 
-__all__ = ["FingerprintCallback", "CurriculumCallback", "HeldOutEvalCallback", "CheckpointCallback",
-           "FINGERPRINT_STEPS", "weights_sha256"]
+__all__ = ["FingerprintCallback", "CurriculumCallback", "HeldOutEvalCallback", "CheckpointCallback", "FINGERPRINT_STEPS", "weights_sha256"]
 
 #: Steps at which the actor's weights SHA-256 is recorded (in the policy's ``.json``).
 FINGERPRINT_STEPS = (1000, 3000, 10000)
@@ -99,10 +98,18 @@ class HeldOutEvalCallback(EventCallback):
         rows, best, best_score: the table, the best policy and its score.
     """
 
-    def __init__(self, evaluate: Callable[[Policy], tuple[dict[str, Any], float]],
-                 make_meta: Callable[[int], dict[str, Any]], report: Callable[[dict[str, Any], float], str],
-                 eval_freq: int, total: int, rows: list[dict[str, Any]], best: Policy | None = None,
-                 callback_after_eval: BaseCallback | None = None, quiet: bool = False):
+    def __init__(
+        self,
+        evaluate: Callable[[Policy], tuple[dict[str, Any], float]],
+        make_meta: Callable[[int], dict[str, Any]],
+        report: Callable[[dict[str, Any], float], str],
+        eval_freq: int,
+        total: int,
+        rows: list[dict[str, Any]],
+        best: Policy | None = None,
+        callback_after_eval: BaseCallback | None = None,
+        quiet: bool = False,
+    ):
         super().__init__(callback_after_eval)
         self.evaluate, self.make_meta, self.report = evaluate, make_meta, report
         self.eval_freq, self.total = eval_freq, total
@@ -128,9 +135,14 @@ class HeldOutEvalCallback(EventCallback):
         fields, score = self.evaluate(policy)
         now = time.perf_counter()
         wall = now - self.t0
-        row = {"steps": self.num_timesteps, **fields, "score": score, "wall_s": round(wall, 1),
-               "eval_s": round(now - t_eval, 1),
-               "steps_per_s": round((self.num_timesteps - self.start_steps) / max(wall, 1e-9), 1)}
+        row = {
+            "steps": self.num_timesteps,
+            **fields,
+            "score": score,
+            "wall_s": round(wall, 1),
+            "eval_s": round(now - t_eval, 1),
+            "steps_per_s": round((self.num_timesteps - self.start_steps) / max(wall, 1e-9), 1),
+        }
         self.rows.append(row)
         if score > self.best_score:
             self.best_score, self.best = score, policy

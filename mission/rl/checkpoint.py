@@ -40,8 +40,20 @@ import numpy as np
 
 from ..errors import MissionError
 
-__all__ = ["save_checkpoint", "load_checkpoint", "verify_checkpoint", "Restored", "write_errors", "FOLDER", "CHECKPOINT", "BUFFER",
-           "META", "EVAL", "BEST", "FORMAT"]
+__all__ = [
+    "save_checkpoint",
+    "load_checkpoint",
+    "verify_checkpoint",
+    "Restored",
+    "write_errors",
+    "FOLDER",
+    "CHECKPOINT",
+    "BUFFER",
+    "META",
+    "EVAL",
+    "BEST",
+    "FORMAT",
+]
 
 FOLDER, PARTIAL, PREVIOUS = "checkpoint", ".checkpoint.partial", ".checkpoint.previous"
 CHECKPOINT, BUFFER, META, EVAL, BEST = "checkpoint.pt", "replay_buffer.npz", "checkpoint.json", "eval.csv", "policy.safetensors"
@@ -72,11 +84,13 @@ def write_errors(path: Path, what: str) -> Iterator[None]:
     except MissionError:
         raise
     except _write_error_types() as exc:
-        text = (exc.strerror if isinstance(exc, OSError) and exc.strerror else " ".join(str(exc).split()))
+        text = exc.strerror if isinstance(exc, OSError) and exc.strerror else " ".join(str(exc).split())
         why = text[-100:] or type(exc).__name__
-        raise MissionError(f"{path}: cannot write {what} ({type(exc).__name__}: {why}); free some space or choose "
-                           "another folder with --out (the last complete checkpoint is kept: --resume continues "
-                           "from it)") from None
+        raise MissionError(
+            f"{path}: cannot write {what} ({type(exc).__name__}: {why}); free some space or choose "
+            "another folder with --out (the last complete checkpoint is kept: --resume continues "
+            "from it)"
+        ) from None
 
 
 def _sha256(path: Path) -> str:
@@ -105,8 +119,9 @@ def _model_state(model: Any) -> dict[str, Any]:
     }
 
 
-def save_checkpoint(model: Any, out: Path, hyper: dict[str, Any], seed: int, rows: list[dict[str, Any]],
-                    best: Any = None, extra: dict[str, Any] | None = None) -> Path:
+def save_checkpoint(
+    model: Any, out: Path, hyper: dict[str, Any], seed: int, rows: list[dict[str, Any]], best: Any = None, extra: dict[str, Any] | None = None
+) -> Path:
     """Write the checkpoint folder ``out/checkpoint`` as one unit (see the module docstring).
 
     Args:
@@ -146,9 +161,16 @@ def save_checkpoint(model: Any, out: Path, hyper: dict[str, Any], seed: int, row
             _fsync(partial / name)
         manifest = {name: {"sha256": _sha256(partial / name), "bytes": (partial / name).stat().st_size} for name in names}
         meta = {
-            "format": FORMAT, "num_timesteps": int(model.num_timesteps), "n_updates": int(model._n_updates),
-            "buffer_pos": int(buf.pos), "buffer_full": bool(buf.full), "buffer_size": int(buf.buffer_size),
-            "hyper": hyper, "seed": int(seed), "extra": extra or {}, "files": manifest,
+            "format": FORMAT,
+            "num_timesteps": int(model.num_timesteps),
+            "n_updates": int(model._n_updates),
+            "buffer_pos": int(buf.pos),
+            "buffer_full": bool(buf.full),
+            "buffer_size": int(buf.buffer_size),
+            "hyper": hyper,
+            "seed": int(seed),
+            "extra": extra or {},
+            "files": manifest,
         }
         (partial / META).write_text(json.dumps(meta, indent=2, sort_keys=True) + "\n", encoding="utf-8")
         _fsync(partial / META)
@@ -180,11 +202,9 @@ def _folder_of(out: Path, where: str) -> Path:
         if (out / name).is_dir():
             return out / name
     if (out / CHECKPOINT).is_file() or (out / META).is_file():
-        raise MissionError(f"{where}: the checkpoint there is in the older one-file-at-a-time layout, which a kill can "
-                           "leave torn; start a new run")
+        raise MissionError(f"{where}: the checkpoint there is in the older one-file-at-a-time layout, which a kill can leave torn; start a new run")
     if (out / PARTIAL).is_dir():
-        raise MissionError(f"{where}: the run was stopped while writing its first checkpoint (only {PARTIAL} is "
-                           "there); start a new run")
+        raise MissionError(f"{where}: the run was stopped while writing its first checkpoint (only {PARTIAL} is there); start a new run")
     raise MissionError(f"{where}: no {FOLDER}/ there; start a run with --out {out} first")
 
 
@@ -203,11 +223,15 @@ def _verified_meta(folder: Path, where: str) -> dict[str, Any]:
             raise MissionError(f"{where}: the checkpoint is torn ({name} is not in its manifest); start a new run")
     for name, entry in files.items():
         path = folder / str(name)
-        ok = (isinstance(entry, dict) and path.is_file() and path.parent == folder
-              and path.stat().st_size == entry.get("bytes") and _sha256(path) == entry.get("sha256"))
+        ok = (
+            isinstance(entry, dict)
+            and path.is_file()
+            and path.parent == folder
+            and path.stat().st_size == entry.get("bytes")
+            and _sha256(path) == entry.get("sha256")
+        )
         if not ok:
-            raise MissionError(f"{where}: the checkpoint is torn or altered ({FOLDER}/{name} does not match its "
-                               "manifest); start a new run")
+            raise MissionError(f"{where}: the checkpoint is torn or altered ({FOLDER}/{name} does not match its manifest); start a new run")
     return meta
 
 
@@ -225,8 +249,10 @@ def verify_checkpoint(out: Path, hyper: dict[str, Any]) -> tuple[Path, dict[str,
         got = meta.get("hyper")
         theirs: dict[str, Any] = got if isinstance(got, dict) else {}
         diff = sorted(k for k in set(hyper) | set(theirs) if theirs.get(k) != hyper.get(k))
-        raise MissionError(f"{where}: the checkpoint was trained with other settings ({', '.join(diff[:4]) or 'format'}); "
-                           "resume with the same scenario, --agent and --set options")
+        raise MissionError(
+            f"{where}: the checkpoint was trained with other settings ({', '.join(diff[:4]) or 'format'}); "
+            "resume with the same scenario, --agent and --set options"
+        )
     return folder, meta
 
 
@@ -267,9 +293,9 @@ def load_checkpoint(model: Any, out: Path, hyper: dict[str, Any]) -> Restored:
         model.num_timesteps = int(meta["num_timesteps"])
         model._n_updates = int(meta["n_updates"])
         rows = pd.read_csv(folder / EVAL).to_dict("records") if (folder / EVAL).stat().st_size > 1 else []
-        restored = Restored(folder, int(meta["seed"]), rows, folder / BEST if (folder / BEST).is_file() else None,
-                            dict(meta.get("extra") or {}))
+        restored = Restored(folder, int(meta["seed"]), rows, folder / BEST if (folder / BEST).is_file() else None, dict(meta.get("extra") or {}))
     except Exception as exc:  # noqa: BLE001 - a damaged or crafted file: one line, and nothing of it ran
-        raise MissionError(f"{where}: the checkpoint cannot be restored ({type(exc).__name__}: "
-                           f"{str(exc).splitlines()[0][:120] if str(exc) else ''}); start a new run") from None
+        raise MissionError(
+            f"{where}: the checkpoint cannot be restored ({type(exc).__name__}: {str(exc).splitlines()[0][:120] if str(exc) else ''}); start a new run"
+        ) from None
     return restored

@@ -88,15 +88,13 @@ class KickModel:
     """
 
     def __init__(self, cfg: SACMissionConfig, disturbances: DisturbanceConfig, orbit_period_s: float):
-        per_day = [e.rate_per_day if e.trigger == "poisson" else e.probability * 86400.0 / orbit_period_s
-                   for e in disturbances.events]
+        per_day = [e.rate_per_day if e.trigger == "poisson" else e.probability * 86400.0 / orbit_period_s for e in disturbances.events]
         if cfg.train_kicks == "fixed" or sum(per_day) <= 0.0:
             lat, ax = cfg.train_kick_lateral_sigma_um, cfg.train_kick_axial_sigma_um
             self.weights, self.sigmas_um = np.ones(1), np.array([[lat, lat, ax]])
         else:
             self.weights = np.asarray(per_day, dtype=float) / sum(per_day)
-            self.sigmas_um = np.array([[e.lateral_sigma_um, e.lateral_sigma_um, e.axial_sigma_um]
-                                       for e in disturbances.events])
+            self.sigmas_um = np.array([[e.lateral_sigma_um, e.lateral_sigma_um, e.axial_sigma_um] for e in disturbances.events])
 
     @classmethod
     def of(cls, scenario: Scenario) -> KickModel:
@@ -109,9 +107,9 @@ class KickModel:
         return rng.normal(0.0, 1.0, 3) * self.sigmas_um[k]
 
 
-def draw_mission_start(scenario: Scenario, difficulty: float, z0_um: float, rng: np.random.Generator,
-                       kicks: KickModel | None = None
-                       ) -> tuple[tuple[float, float, float], tuple[float, float, float], float]:
+def draw_mission_start(
+    scenario: Scenario, difficulty: float, z0_um: float, rng: np.random.Generator, kicks: KickModel | None = None
+) -> tuple[tuple[float, float, float], tuple[float, float, float], float]:
     """One training start: the fibre's ``(r, theta, z)``, the optimum's ``(dx, dy, dz)``, the rate factor.
 
     ``kicks`` defaults to :meth:`KickModel.of` the scenario (pass it to avoid recomputing it).
@@ -132,8 +130,9 @@ def draw_mission_start(scenario: Scenario, difficulty: float, z0_um: float, rng:
     return (float(r), float(th), float(z)), (float(ox), float(oy), float(oz)), rate
 
 
-def draw_limit_start(stage: Stage, cfg: SACMissionConfig, z0_um: float, rng: np.random.Generator, kicks: KickModel
-                     ) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+def draw_limit_start(
+    stage: Stage, cfg: SACMissionConfig, z0_um: float, rng: np.random.Generator, kicks: KickModel
+) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
     """A start by a travel limit: the optimum within one full step of the lateral edge, the near or the far
     axial end (equally likely), the fibre a kick from it; returns the start ``(r, theta, z)`` and the offset."""
     kind = int(rng.integers(3))
@@ -192,8 +191,7 @@ class FiberAlignMissionEnv(AlignmentEnv):
         if d > 0 and rng.random() < d:
             lenses = self._lenses()
             self.bench.world = lenses[int(rng.integers(len(lenses)))]
-            tx, ty = cartesian(d * c.train_tilt_max_mrad * 1e-3 * float(np.sqrt(rng.random())),
-                               float(rng.uniform(-np.pi, np.pi)))
+            tx, ty = cartesian(d * c.train_tilt_max_mrad * 1e-3 * float(np.sqrt(rng.random())), float(rng.uniform(-np.pi, np.pi)))
             self.bench.tilt_rad = (float(tx), float(ty))
         bias = d * c.train_bias_max * float(rng.uniform(-1.0, 1.0))
         self.bench.position = self.bench.stage.clip(*start)
@@ -205,8 +203,7 @@ class FiberAlignMissionEnv(AlignmentEnv):
         if self._worlds is None:
             c, rng = self.cfg, self.np_random
             m = c.train_aberration_max_waves
-            self._worlds = [WorldCoupling(self.model.coupling, float(rng.uniform(0.0, m)), float(rng.uniform(-m, m)))
-                            for _ in range(c.train_worlds)]
+            self._worlds = [WorldCoupling(self.model.coupling, float(rng.uniform(0.0, m)), float(rng.uniform(-m, m))) for _ in range(c.train_worlds)]
         return self._worlds
 
     def _first_state(self) -> np.ndarray:
@@ -216,8 +213,7 @@ class FiberAlignMissionEnv(AlignmentEnv):
         """The optimum drifts by a random walk of ``difficulty x train_drift_*_um`` per step."""
         c, d = self.cfg, self.difficulty
         if d > 0 and (c.train_drift_lateral_um > 0 or c.train_drift_axial_um > 0):
-            kick = self.np_random.normal(0.0, 1.0, 3) * d * np.array(
-                [c.train_drift_lateral_um, c.train_drift_lateral_um, c.train_drift_axial_um])
+            kick = self.np_random.normal(0.0, 1.0, 3) * d * np.array([c.train_drift_lateral_um, c.train_drift_lateral_um, c.train_drift_axial_um])
             ox, oy, oz = (float(v) for v in np.add(self.bench.optimum_offset_um, kick))
             self.bench.optimum_offset_um = (ox, oy, oz)
 

@@ -43,10 +43,20 @@ def _check_tensorboard(tensorboard: Path | None) -> None:
             raise MissionError("--tensorboard needs the 'tensorboard' extra: pip install -e '.[tensorboard]'") from None
 
 
-def train(scenario: Scenario, agent: str = "sac", steps: int | None = None, seed: int | None = None,
-          out: Path | None = None, resume: bool = False, export: Path | None = None, sb3_defaults: bool = False,
-          progress: bool = True, tensorboard: Path | None = None, argv: Sequence[str] = (),
-          prog: str = "mission train") -> dict[str, Any]:
+def train(
+    scenario: Scenario,
+    agent: str = "sac",
+    steps: int | None = None,
+    seed: int | None = None,
+    out: Path | None = None,
+    resume: bool = False,
+    export: Path | None = None,
+    sb3_defaults: bool = False,
+    progress: bool = True,
+    tensorboard: Path | None = None,
+    argv: Sequence[str] = (),
+    prog: str = "mission train",
+) -> dict[str, Any]:
     """Train ``agent`` on ``scenario``: evaluate, checkpoint (one unit), keep and export the best policy.
 
     Args:
@@ -85,8 +95,9 @@ def train(scenario: Scenario, agent: str = "sac", steps: int | None = None, seed
         out_.mkdir(parents=True, exist_ok=True)
     env = gym.make(ag.env_id, scenario=scenario)
     hyper = ag.hyper()
-    model: Any = SAC("MlpPolicy", env, seed=seed_, device="cpu", verbose=0,
-                     tensorboard_log=str(tensorboard) if tensorboard is not None else None, **ag.sb3_kwargs())
+    model: Any = SAC(
+        "MlpPolicy", env, seed=seed_, device="cpu", verbose=0, tensorboard_log=str(tensorboard) if tensorboard is not None else None, **ag.sb3_kwargs()
+    )
     fingerprints: dict[str, str] = {}
     scenario_yaml = dump_scenario(scenario)
     if resume:
@@ -95,13 +106,15 @@ def train(scenario: Scenario, agent: str = "sac", steps: int | None = None, seed
         rows, best = [], None
         _start(out_, scenario_yaml, [*prog.removeprefix("python -m ").split(), *argv], seed_, ag.name)
     ag.prepare_evaluation(seed_ + EVAL_SEED_OFFSET)
-    extra = {"scenario_sha256": hashlib.sha256(scenario_yaml.encode()).hexdigest(), "weights_sha256_at_step": fingerprints,
-             **({"resumed": True} if resume else {})}
+    extra = {
+        "scenario_sha256": hashlib.sha256(scenario_yaml.encode()).hexdigest(),
+        "weights_sha256_at_step": fingerprints,
+        **({"resumed": True} if resume else {}),
+    }
     make_meta = lambda n: ag.meta(argv, prog, seed_, n, extra)  # noqa: E731
     evaluation, callbacks = _callbacks(ag, env, make_meta, total, rows, best, out_, seed_, fingerprints, progress)
     if total > model.num_timesteps:
-        model.learn(total_timesteps=total - model.num_timesteps, callback=callbacks, progress_bar=progress,
-                    reset_num_timesteps=not resume)
+        model.learn(total_timesteps=total - model.num_timesteps, callback=callbacks, progress_bar=progress, reset_num_timesteps=not resume)
     return _finish(model, evaluation, make_meta, ag, out_, export)
 
 
@@ -121,16 +134,23 @@ def _rl_stack():
     return SAC, gym
 
 
-def _callbacks(ag: Agent, env, make_meta, total: int, rows: list, best, out: Path, seed: int,
-               fingerprints: dict[str, str], progress: bool):
+def _callbacks(ag: Agent, env, make_meta, total: int, rows: list, best, out: Path, seed: int, fingerprints: dict[str, str], progress: bool):
     """The held-out evaluation (with its checkpoint) and the run's :class:`CallbackList`."""
     from stable_baselines3.common.callbacks import CallbackList
 
     from .callbacks import CheckpointCallback, FingerprintCallback, HeldOutEvalCallback
 
     evaluation = HeldOutEvalCallback(
-        lambda policy: ag.evaluate(policy, env), make_meta, ag.report, ag.cfg.eval_every_steps, total, rows, best,
-        CheckpointCallback(out, ag.hyper(), seed, lambda: {"fingerprints": fingerprints}), quiet=not progress)
+        lambda policy: ag.evaluate(policy, env),
+        make_meta,
+        ag.report,
+        ag.cfg.eval_every_steps,
+        total,
+        rows,
+        best,
+        CheckpointCallback(out, ag.hyper(), seed, lambda: {"fingerprints": fingerprints}),
+        quiet=not progress,
+    )
     return evaluation, CallbackList([FingerprintCallback(fingerprints), *ag.callbacks(env), evaluation])
 
 
@@ -152,9 +172,15 @@ def _finish(model, evaluation, make_meta, ag: Agent, out: Path, export: Path | N
             actor_policy(model, make_meta(model.num_timesteps)).save(best_path)
     if export:
         _export(out, Path(export))
-    return {"agent": ag.name, "steps": int(model.num_timesteps), "best_score": round(float(evaluation.best_score), 4),
-            "best_steps": int((evaluation.best or _load(best_path)).meta.get("steps", model.num_timesteps)),
-            "score": ag.score_is, "out": str(out), "export": str(export) if export else None}
+    return {
+        "agent": ag.name,
+        "steps": int(model.num_timesteps),
+        "best_score": round(float(evaluation.best_score), 4),
+        "best_steps": int((evaluation.best or _load(best_path)).meta.get("steps", model.num_timesteps)),
+        "score": ag.score_is,
+        "out": str(out),
+        "export": str(export) if export else None,
+    }
 
 
 def _resume(model, out: Path, hyper: dict, fingerprints: dict[str, str]) -> tuple[int, list[dict[str, Any]], Any]:

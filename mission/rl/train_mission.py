@@ -19,13 +19,19 @@ from .agents import evaluate_mission_policy, held_out_sets
 __all__ = ["train_mission", "evaluate_mission_policy", "held_out_sets", "main", "as_train_argv"]
 
 
-def train_mission(scenario: Scenario, steps: int | None = None, seed: int | None = None, out: Path | None = None,
-                  export: Path | None = None, argv: Sequence[str] = (), resume: bool = False) -> dict[str, Any]:
+def train_mission(
+    scenario: Scenario,
+    steps: int | None = None,
+    seed: int | None = None,
+    out: Path | None = None,
+    export: Path | None = None,
+    argv: Sequence[str] = (),
+    resume: bool = False,
+) -> dict[str, Any]:
     """:func:`mission.rl.train.train` with ``agent="sac_mission"`` and no progress bar."""
     from .train import train
 
-    return train(scenario, agent="sac_mission", steps=steps, seed=seed, out=out, resume=resume, export=export,
-                 progress=False, argv=argv)
+    return train(scenario, agent="sac_mission", steps=steps, seed=seed, out=out, resume=resume, export=export, progress=False, argv=argv)
 
 
 def as_train_argv(argv: Sequence[str]) -> list[str]:
@@ -33,14 +39,14 @@ def as_train_argv(argv: Sequence[str]) -> list[str]:
     args = [a for a in argv if a not in ("--agent=sac_mission",)]
     for i in range(len(args) - 1):
         if args[i] == "--agent" and args[i + 1] == "sac_mission":
-            del args[i:i + 2]
+            del args[i : i + 2]
             break
     if "--resume" in args:  # the old flag continued the run in --out
         args.remove("--resume")
         out = next((args[i + 1] for i, a in enumerate(args[:-1]) if a == "--out"), None)
         if out is not None:
             j = args.index("--out")
-            del args[j:j + 2]
+            del args[j : j + 2]
             args += ["--resume", out]
         else:
             args += ["--resume"]  # mission train says what --resume needs

@@ -7,8 +7,7 @@ from dataclasses import dataclass
 from ..errors import ScenarioError
 from ..schema import spec
 
-__all__ = ["CrystalConfig", "PumpConfig", "DetectorConfig", "SourceConfig", "FocuserConfig", "StageConfig", "BenchConfig",
-           "TiltConfig", "AberrationConfig"]
+__all__ = ["CrystalConfig", "PumpConfig", "DetectorConfig", "SourceConfig", "FocuserConfig", "StageConfig", "BenchConfig", "TiltConfig", "AberrationConfig"]
 
 
 @dataclass(frozen=True)
@@ -22,25 +21,26 @@ class CrystalConfig:
     expansion_beta_per_K2: float = spec(5.3e-9, doc="quadratic thermal expansion of the poling period [1/K^2]", ge=0, lt=1e-5)
     filter_fwhm_nm: float | None = spec(None, doc="optional rectangular band-pass filter width centred on 2x the pump [nm]; null = none", gt=0)
     pump_waist_um: float | None = spec(
-        35.4, doc="pump 1/e^2 intensity radius at the crystal's centre [um]; null (with the two collection "
+        35.4,
+        doc="pump 1/e^2 intensity radius at the crystal's centre [um]; null (with the two collection "
         "waists) = the plane-wave limit. Default: equal focusing xi = L/(k w^2) = 0.46 with 50-um collection",
-        gt=1, le=10_000)
+        gt=1,
+        le=10_000,
+    )
     signal_waist_um: float | None = spec(
-        50.0, doc="signal collection mode (the fibre's mode imaged into the crystal), 1/e^2 radius at the "
-        "crystal's centre [um]", gt=1, le=10_000)
-    idler_waist_um: float | None = spec(
-        50.0, doc="idler collection mode, 1/e^2 radius at the crystal's centre [um]", gt=1, le=10_000)
+        50.0, doc="signal collection mode (the fibre's mode imaged into the crystal), 1/e^2 radius at the crystal's centre [um]", gt=1, le=10_000
+    )
+    idler_waist_um: float | None = spec(50.0, doc="idler collection mode, 1/e^2 radius at the crystal's centre [um]", gt=1, le=10_000)
 
     def validate(self, path: str) -> None:
         """The collection geometry is all three waists or none."""
-        waists = {"pump_waist_um": self.pump_waist_um, "signal_waist_um": self.signal_waist_um,
-                  "idler_waist_um": self.idler_waist_um}
+        waists = {"pump_waist_um": self.pump_waist_um, "signal_waist_um": self.signal_waist_um, "idler_waist_um": self.idler_waist_um}
         given = [k for k, v in waists.items() if v is not None]
         if given and len(given) < 3:
             missing = next(k for k, v in waists.items() if v is None)
-            raise ScenarioError(f"{path}.{missing}" if path else missing, None,
-                                "give all three waists (pump, signal, idler) or set all three to null "
-                                "for the plane-wave limit")
+            raise ScenarioError(
+                f"{path}.{missing}" if path else missing, None, "give all three waists (pump, signal, idler) or set all three to null for the plane-wave limit"
+            )
 
 
 @dataclass(frozen=True)
@@ -50,8 +50,12 @@ class PumpConfig:
     wavelength_nm: float = spec(775.0, doc="pump wavelength [nm] (paper: 775 nm)", gt=300, lt=1200)
     power_mW: float = spec(0.2, doc="pump power at the crystal [mW] (attenuated for alignment)", gt=0, le=1000)
     ageing_percent_per_year: float = spec(
-        0.0, doc="world: loss of pump power per year of mission [%/year], unknown to the on-board estimate (0: none; leo "
-                 "assumes 2 %/year, the order of SHG-pumped and diode lasers' output decline at constant current)", ge=0, le=100)
+        0.0,
+        doc="world: loss of pump power per year of mission [%/year], unknown to the on-board estimate (0: none; leo "
+        "assumes 2 %/year, the order of SHG-pumped and diode lasers' output decline at constant current)",
+        ge=0,
+        le=100,
+    )
 
 
 @dataclass(frozen=True)
@@ -69,9 +73,12 @@ class DetectorConfig:
     background_rate_hz: float = spec(100.0, doc="stray light / pump leakage count rate [1/s]", ge=0, le=1e7)
     dead_time_us: float = spec(5.0, doc="non-paralysable dead time [us]", ge=0, le=1e4)
     efficiency_change_percent_per_year: float = spec(
-        0.0, doc="world: relative change of the detection efficiency per year of mission [%/year] (negative: it falls), "
-                 "unknown to the on-board estimate (leo assumes -1 %/year: radiation damage of the avalanche diode)",
-        ge=-100, le=100)
+        0.0,
+        doc="world: relative change of the detection efficiency per year of mission [%/year] (negative: it falls), "
+        "unknown to the on-board estimate (leo assumes -1 %/year: radiation damage of the avalanche diode)",
+        ge=-100,
+        le=100,
+    )
 
 
 @dataclass(frozen=True)
@@ -83,9 +90,9 @@ class SourceConfig:
     detector: DetectorConfig = spec(doc="the detector", factory=DetectorConfig)
     pair_rate_per_mW_hz: float = spec(
         1.0e6,
-        doc="photons per second per mW of pump entering the input fibre's mode at peak brightness [1/(s mW)] "
-        "(order of bulk type-0 sources)",
-        gt=0, le=1e12,
+        doc="photons per second per mW of pump entering the input fibre's mode at peak brightness [1/(s mW)] (order of bulk type-0 sources)",
+        gt=0,
+        le=1e12,
     )
 
 
@@ -105,7 +112,8 @@ class FocuserConfig:
     def validate(self, path: str) -> None:
         if self.fibre_to_lens_um <= self.focal_length_um:
             raise ScenarioError(
-                f"{path}.fibre_to_lens_um", self.fibre_to_lens_um,
+                f"{path}.fibre_to_lens_um",
+                self.fibre_to_lens_um,
                 f"must exceed focal_length_um={self.focal_length_um:g} so that the lens forms a real waist",
             )
 
@@ -134,15 +142,22 @@ class TiltConfig:
     mismatch_strong: ``design/onboard_knowledge.md``.
     """
 
-    static_mrad: tuple[float, float] = spec((0.0, 0.0), doc="tilt left after assembly, about x and y [mrad]",
-                                            ge=-50, le=50)
+    static_mrad: tuple[float, float] = spec((0.0, 0.0), doc="tilt left after assembly, about x and y [mrad]", ge=-50, le=50)
     bending_urad_per_K: tuple[float, float] = spec(
-        (0.0, 0.0), doc="tilt per kelvin of bench temperature away from thermal.bench.reference_C, about x and y: the "
-                        "bench bending (bimetal-like) with temperature [urad/K]", ge=-1e4, le=1e4)
+        (0.0, 0.0),
+        doc="tilt per kelvin of bench temperature away from thermal.bench.reference_C, about x and y: the "
+        "bench bending (bimetal-like) with temperature [urad/K]",
+        ge=-1e4,
+        le=1e4,
+    )
     knock_lever_arm_mm: float | None = spec(
-        None, doc="a displacement d of the mount (creep and knocks) also tilts the fibre by d / this lever arm "
-                  "[mm]; null = knocks do not tilt; at least 1 mm (the small-angle law d / arm; a fibre ferrule alone "
-                  "is 2.5 mm across)", ge=1, le=1e4)
+        None,
+        doc="a displacement d of the mount (creep and knocks) also tilts the fibre by d / this lever arm "
+        "[mm]; null = knocks do not tilt; at least 1 mm (the small-angle law d / arm; a fibre ferrule alone "
+        "is 2.5 mm across)",
+        ge=1,
+        le=1e4,
+    )
 
 
 @dataclass(frozen=True)
@@ -154,12 +169,14 @@ class AberrationConfig:
     (:class:`mission.source.coupling.AberrationTable`). Defaults 0: the paper's ideal bench.
     """
 
-    spherical_waves: float = spec(0.0, doc="primary spherical aberration W040 [waves] (lambda/14 rms is Marechal's "
-                                           "'diffraction limited')", ge=-2, le=2)
+    spherical_waves: float = spec(0.0, doc="primary spherical aberration W040 [waves] (lambda/14 rms is Marechal's 'diffraction limited')", ge=-2, le=2)
     astigmatism_waves: float = spec(0.0, doc="astigmatism W22 (ux^2 - uy^2) [waves]", ge=-2, le=2)
     focus_shift_um_per_K: float = spec(
-        0.0, doc="axial shift of the lens's focus per kelvin of bench temperature away from thermal.bench.reference_C "
-                 "(thermo-optic change of the lens) [um/K]", ge=-1e3, le=1e3)
+        0.0,
+        doc="axial shift of the lens's focus per kelvin of bench temperature away from thermal.bench.reference_C (thermo-optic change of the lens) [um/K]",
+        ge=-1e3,
+        le=1e3,
+    )
 
 
 @dataclass(frozen=True)

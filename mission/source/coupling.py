@@ -32,8 +32,18 @@ import numpy as np
 
 from ..cache import cached_arrays
 
-__all__ = ["FocusedMode", "Coupling", "WorldCoupling", "AberrationTable", "aberrated_overlap", "aberration_phase",
-           "aberration_table", "image_waist", "mode_overlap", "tilt_overlap"]
+__all__ = [
+    "FocusedMode",
+    "Coupling",
+    "WorldCoupling",
+    "AberrationTable",
+    "aberrated_overlap",
+    "aberration_phase",
+    "aberration_table",
+    "image_waist",
+    "mode_overlap",
+    "tilt_overlap",
+]
 
 
 def image_waist(waist_um: float, distance_um: float, focal_um: float, wavelength_um: float) -> tuple[float, float]:
@@ -189,7 +199,9 @@ class Coupling:
         span = 20 * np.pi * max(w1, w2) ** 2 / self._lam_um
         res = minimize_scalar(
             lambda z: -float(self.efficiency(0.0, 0.0, z)),
-            bounds=(guess - span, guess + span), method="bounded", options={"xatol": 1e-6},
+            bounds=(guess - span, guess + span),
+            method="bounded",
+            options={"xatol": 1e-6},
         )
         return float(res.x)
 
@@ -237,8 +249,7 @@ class Coupling:
 # assume. See design/onboard_knowledge.md.
 
 
-def tilt_overlap(waist1_um: float, waist2_um: float, axial_um, x_um, y_um, tilt_x_rad, tilt_y_rad,
-                 wavelength_um: float) -> np.ndarray:
+def tilt_overlap(waist1_um: float, waist2_um: float, axial_um, x_um, y_um, tilt_x_rad, tilt_y_rad, wavelength_um: float) -> np.ndarray:
     """Power coupling between two fundamental Gaussian modes with axial, lateral *and angular* offsets.
 
     Beam 1 (waist ``waist1_um``, its waist ``axial_um`` before beam 2's waist plane) crosses beam
@@ -266,8 +277,7 @@ def tilt_overlap(waist1_um: float, waist2_um: float, axial_um, x_um, y_um, tilt_
     a2c = np.conj(1j * k / (2 * (1j * z2)))
     s = a1 + a2c
     amplitude = (2 * np.sqrt(a1.real * a2c.real) / np.abs(s)) ** 2
-    exponent = (-2 * (a1 * a2c / s).real * (x * x + y * y) + 2 * k * (a2c / s).imag * (tx * x + ty * y)
-                - 0.5 * k * k * (1 / s).real * (tx * tx + ty * ty))
+    exponent = -2 * (a1 * a2c / s).real * (x * x + y * y) + 2 * k * (a2c / s).imag * (tx * x + ty * y) - 0.5 * k * k * (1 / s).real * (tx * tx + ty * ty)
     return amplitude * np.exp(exponent)
 
 
@@ -284,9 +294,18 @@ def aberration_phase(ux, uy, spherical_waves: float, astigmatism_waves: float):
     return 2 * np.pi * (spherical_waves * u2 * u2 + astigmatism_waves * (ux * ux - uy * uy))
 
 
-def aberrated_overlap(waist1_um: float, waist2_um: float, axial_um, x_um, y_um, wavelength_um: float,
-                      spherical_waves: float = 0.0, astigmatism_waves: float = 0.0, grid: int = 96,
-                      span: float = 6.0) -> np.ndarray:
+def aberrated_overlap(
+    waist1_um: float,
+    waist2_um: float,
+    axial_um,
+    x_um,
+    y_um,
+    wavelength_um: float,
+    spherical_waves: float = 0.0,
+    astigmatism_waves: float = 0.0,
+    grid: int = 96,
+    span: float = 6.0,
+) -> np.ndarray:
     """The coupling of an aberrated beam 1 into Gaussian mode 2, by numerical overlap in k-space.
 
     Beam 1's angular spectrum ``exp(-q^2 w1^2 / 4)`` carries the lens's phase
@@ -333,14 +352,23 @@ class AberrationTable:
     factor is already negligible (the lateral grid spans 3x the coupling's 1/e^2 radius).
     """
 
-    d_um: tuple[float, float, int]   # first, step, count
+    d_um: tuple[float, float, int]  # first, step, count
     xy_um: tuple[float, float, int]
-    values: tuple[float, ...]        # flattened (d, x, y), C order
+    values: tuple[float, ...]  # flattened (d, x, y), C order
 
     @classmethod
-    def build(cls, waist1_um: float, waist2_um: float, wavelength_um: float, spherical_waves: float,
-              astigmatism_waves: float, d_half_um: float = 5000.0, d_step_um: float = 125.0,
-              xy_half_um: float | None = None, xy_step_um: float = 2.5) -> AberrationTable:
+    def build(
+        cls,
+        waist1_um: float,
+        waist2_um: float,
+        wavelength_um: float,
+        spherical_waves: float,
+        astigmatism_waves: float,
+        d_half_um: float = 5000.0,
+        d_step_um: float = 125.0,
+        xy_half_um: float | None = None,
+        xy_step_um: float = 2.5,
+    ) -> AberrationTable:
         """Tabulate over ``|d| <= d_half_um`` and ``|x|, |y| <= xy_half_um`` (default: 3x the 1/e^2 lateral radius)."""
         w = max(waist1_um, waist2_um)
         half = 3.0 * math.sqrt(2.0) * w if xy_half_um is None else xy_half_um
@@ -352,12 +380,10 @@ class AberrationTable:
         quad = aberrated_overlap(waist1_um, waist2_um, ds, pos, pos, wavelength_um, spherical_waves, astigmatism_waves)
         full_x = np.concatenate([quad[:, :0:-1, :], quad], axis=1)
         num = np.concatenate([full_x[:, :, :0:-1], full_x], axis=2)
-        den = mode_overlap(waist1_um, waist2_um, ds[:, None, None], np.hypot(xy[None, :, None], xy[None, None, :]),
-                           wavelength_um)
+        den = mode_overlap(waist1_um, waist2_um, ds[:, None, None], np.hypot(xy[None, :, None], xy[None, None, :]), wavelength_um)
         ratio = np.where(den > 1e-12, num / np.maximum(den, 1e-300), 1.0)
         ratio = np.clip(ratio, 0.0, 10.0)
-        return cls((float(ds[0]), float(ds[1] - ds[0]), nd), (float(xy[0]), float(xy_step_um), int(xy.size)),
-                   tuple(ratio.ravel().tolist()))
+        return cls((float(ds[0]), float(ds[1] - ds[0]), nd), (float(xy[0]), float(xy_step_um), int(xy.size)), tuple(ratio.ravel().tolist()))
 
     def ratio_scalar(self, d_um: float, x_um: float, y_um: float) -> float:
         """The tabulated ratio at one point (trilinear; edge values outside the grid)."""
@@ -384,8 +410,7 @@ class AberrationTable:
 
 
 @functools.lru_cache(maxsize=8)
-def aberration_table(waist1_um: float, waist2_um: float, wavelength_um: float, spherical_waves: float,
-                     astigmatism_waves: float) -> AberrationTable:
+def aberration_table(waist1_um: float, waist2_um: float, wavelength_um: float, spherical_waves: float, astigmatism_waves: float) -> AberrationTable:
     """:meth:`AberrationTable.build`, once per process and optics (~0.1 s; kept in the disk cache, :mod:`mission.cache`)."""
     args = (waist1_um, waist2_um, wavelength_um, spherical_waves, astigmatism_waves)
 
@@ -433,8 +458,7 @@ class WorldCoupling:
     def _consts(self) -> tuple[float, float, float, float]:
         return self.gaussian._scalar_constants
 
-    def efficiency_scalar(self, x_um: float, y_um: float, z_um: float, tilt_x_rad: float = 0.0,
-                          tilt_y_rad: float = 0.0) -> float:
+    def efficiency_scalar(self, x_um: float, y_um: float, z_um: float, tilt_x_rad: float = 0.0, tilt_y_rad: float = 0.0) -> float:
         """The true coupling at lateral offset (x, y), lens separation z and tilt (plain floats)."""
         if tilt_x_rad == 0.0 and tilt_y_rad == 0.0:
             eta = self.gaussian.efficiency_scalar(x_um, y_um, z_um)
@@ -444,8 +468,7 @@ class WorldCoupling:
             k = 2.0 * half_k
             cross = -2.0 * k * beta * im / s2  # 2 k Im(a2* / s)
             tilt2 = tilt_x_rad * tilt_x_rad + tilt_y_rad * tilt_y_rad
-            eta = amplitude * math.exp(-kappa * (x_um * x_um + y_um * y_um) + cross * (tilt_x_rad * x_um + tilt_y_rad * y_um)
-                                       - 0.5 * k * k * sr / s2 * tilt2)
+            eta = amplitude * math.exp(-kappa * (x_um * x_um + y_um * y_um) + cross * (tilt_x_rad * x_um + tilt_y_rad * y_um) - 0.5 * k * k * sr / s2 * tilt2)
         table = self.table
         if table is None:
             return eta
@@ -489,8 +512,7 @@ class WorldCoupling:
             x0, y0, zn, _ = self.nominal_optimum
             starts = [(x0, y0, (zn - z0) / zs)]
         for start in starts:
-            res = minimize(neg, np.array(start), method="Nelder-Mead",
-                           options={"xatol": 1e-4, "fatol": 1e-12, "maxiter": 2000})
+            res = minimize(neg, np.array(start), method="Nelder-Mead", options={"xatol": 1e-4, "fatol": 1e-12, "maxiter": 2000})
             if best is None or res.fun < best.fun:
                 best = res
         assert best is not None

@@ -81,8 +81,7 @@ def n_e_gayer(wavelength_um: ArrayLike, temperature_C: ArrayLike) -> NDArray:
     a1, a2, a3, a4, a5, a6 = _GAYER_A
     b1, b2, b3, b4 = _GAYER_B
     f = (t - 24.5) * (t + 570.82)
-    n2 = (a1 + b1 * f + (a2 + b2 * f) / (lam2 - (a3 + b3 * f) ** 2)
-          + (a4 + b4 * f) / (lam2 - a5**2) - a6 * lam2)
+    n2 = a1 + b1 * f + (a2 + b2 * f) / (lam2 - (a3 + b3 * f) ** 2) + (a4 + b4 * f) / (lam2 - a5**2) - a6 * lam2
     return np.sqrt(n2)
 
 
@@ -195,8 +194,7 @@ class Crystal:
         xp, xs, xi = self.focusing_parameters()
         wp, ws, wi = (float(v) for v in (self.pump_waist_um, self.signal_waist_um, self.idler_waist_um))  # type: ignore[arg-type]
         ap, as_, ai = 1 / wp**2, 1 / ws**2, 1 / wi**2
-        p = ((1 - 1j * xs * u) * (1 - 1j * xi * u) * ap + (1 + 1j * xp * u) * (1 - 1j * xi * u) * as_
-             + (1 + 1j * xp * u) * (1 - 1j * xs * u) * ai)
+        p = (1 - 1j * xs * u) * (1 - 1j * xi * u) * ap + (1 + 1j * xp * u) * (1 - 1j * xi * u) * as_ + (1 + 1j * xp * u) * (1 - 1j * xs * u) * ai
         return (ap + as_ + ai) / p
 
     def focused_amplitude(self, x: ArrayLike) -> NDArray:
@@ -234,7 +232,7 @@ class Crystal:
             chunk = max(1, 4_000_000 // u.size)
             vals = np.empty(near.shape, dtype=complex)
             for s0 in range(0, near.size, chunk):
-                vals[s0:s0 + chunk] = np.exp(1j * np.outer(near[s0:s0 + chunk], u)) @ weight
+                vals[s0 : s0 + chunk] = np.exp(1j * np.outer(near[s0 : s0 + chunk], u)) @ weight
             out[~far] = vals
         return out.reshape(xa.shape)
 
@@ -322,10 +320,12 @@ class Crystal:
         """
         lam_s = np.asarray(signal_nm, dtype=float)
         lam_i = 1.0 / (1.0 / self.pump_nm - 1.0 / lam_s)
-        return (self.wavenumber_per_m(self.pump_nm, temperature_C)
-                - self.wavenumber_per_m(lam_s, temperature_C)
-                - self.wavenumber_per_m(lam_i, temperature_C)
-                - self.grating_per_m(temperature_C))
+        return (
+            self.wavenumber_per_m(self.pump_nm, temperature_C)
+            - self.wavenumber_per_m(lam_s, temperature_C)
+            - self.wavenumber_per_m(lam_i, temperature_C)
+            - self.grating_per_m(temperature_C)
+        )
 
     def delta_k_detuning_per_m(self, detuning_rad_s: ArrayLike, temperature_C: ArrayLike) -> NDArray:
         """Collinear Delta k as a function of detuning Omega (signal at omega_p/2 + Omega).
@@ -338,14 +338,12 @@ class Crystal:
         two_pi_c_nm = 2 * np.pi * SPEED_OF_LIGHT_M_PER_S * 1e9
         lam_s = two_pi_c_nm / (w0 + om)
         lam_i = two_pi_c_nm / (w0 - om)
-        return (self.wavenumber_per_m(self.pump_nm, t) - self.wavenumber_per_m(lam_s, t)
-                - self.wavenumber_per_m(lam_i, t) - self.grating_per_m(t))
+        return self.wavenumber_per_m(self.pump_nm, t) - self.wavenumber_per_m(lam_s, t) - self.wavenumber_per_m(lam_i, t) - self.grating_per_m(t)
 
     def delta_k_degenerate_per_m(self, temperature_C: ArrayLike) -> NDArray:
         """Collinear Delta k at degeneracy (lam_s = lam_i = 2 lam_p), in rad/m."""
         t = np.asarray(temperature_C, dtype=float)
-        return (self.wavenumber_per_m(self.pump_nm, t)
-                - 2 * self.wavenumber_per_m(self.degenerate_nm, t) - self.grating_per_m(t))
+        return self.wavenumber_per_m(self.pump_nm, t) - 2 * self.wavenumber_per_m(self.degenerate_nm, t) - self.grating_per_m(t)
 
     def degeneracy_temperature_C(self) -> float:
         """Temperature where the degenerate collinear mismatch crosses zero (brentq)."""
@@ -488,8 +486,8 @@ class Crystal:
             vals = np.empty(flat.shape)
             chunk = max(1, 2_000_000 // grid.size)  # bound the temporary (T x Omega) arrays
             for s in range(0, flat.size, chunk):
-                dens = self.spectral_density(grid[None, :], flat[s:s + chunk, None])
-                vals[s:s + chunk] = _simpson_uniform(dens, grid[1] - grid[0])
+                dens = self.spectral_density(grid[None, :], flat[s : s + chunk, None])
+                vals[s : s + chunk] = _simpson_uniform(dens, grid[1] - grid[0])
             total = total + weight * vals.reshape(t.shape)
         return total
 
@@ -527,8 +525,7 @@ class Crystal:
         if np.all(inside):
             rel = spline(t) / b_max
         else:
-            rel = np.where(inside, spline(np.clip(t, *TABLE_RANGE_C)) / b_max,
-                           self.brightness_raw(np.where(inside, TABLE_RANGE_C[0], t)) / b_max)
+            rel = np.where(inside, spline(np.clip(t, *TABLE_RANGE_C)) / b_max, self.brightness_raw(np.where(inside, TABLE_RANGE_C[0], t)) / b_max)
         rel = np.clip(rel, 0.0, 1.0)  # spline overshoot near the peak is < 1e-9
         return float(rel) if t.ndim == 0 else rel
 
@@ -631,8 +628,7 @@ def _focus_table(crystal: Crystal):
     n = int(round(2 * half / _FOCUS_TABLE_STEP))
     x = np.linspace(-half, half, n + 1)
     # The quadrature (~0.3 s) is kept in the disk cache, keyed by the crystal, the grid and this module's code.
-    g2 = cached_arrays("focus", repr((crystal, half, _FOCUS_TABLE_STEP)), (__name__,),
-                       lambda: {"g2": np.abs(crystal.focused_amplitude(x)) ** 2})["g2"]
+    g2 = cached_arrays("focus", repr((crystal, half, _FOCUS_TABLE_STEP)), (__name__,), lambda: {"g2": np.abs(crystal.focused_amplitude(x)) ** 2})["g2"]
     return CubicSpline(x, g2), half
 
 
@@ -691,8 +687,7 @@ def _brightness_grid(crystal: Crystal) -> tuple[NDArray, NDArray]:
     n = int(round((TABLE_RANGE_C[1] - TABLE_RANGE_C[0]) / TABLE_STEP_K))
     t_grid = np.linspace(*TABLE_RANGE_C, n + 1)
     # ~0.2 s of quadrature, kept in the disk cache (the crystal and this module's code are its key).
-    b = cached_arrays("brightness", repr((crystal, TABLE_RANGE_C, TABLE_STEP_K)), (__name__,),
-                      lambda: {"b": crystal.brightness_raw(t_grid)})["b"]
+    b = cached_arrays("brightness", repr((crystal, TABLE_RANGE_C, TABLE_STEP_K)), (__name__,), lambda: {"b": crystal.brightness_raw(t_grid)})["b"]
     return t_grid, b
 
 
@@ -704,8 +699,7 @@ def _brightness_peak(crystal: Crystal) -> tuple[float, float]:
     lo, hi = t_grid[max(k - 1, 0)], t_grid[min(k + 1, len(t_grid) - 1)]
     from scipy.optimize import minimize_scalar
 
-    res = minimize_scalar(lambda tc: -float(crystal.brightness_raw(tc)), bounds=(lo, hi),
-                          method="bounded", options={"xatol": 1e-6})
+    res = minimize_scalar(lambda tc: -float(crystal.brightness_raw(tc)), bounds=(lo, hi), method="bounded", options={"xatol": 1e-6})
     return float(res.x), float(-res.fun)
 
 

@@ -56,9 +56,7 @@ class Detector:
         """Poisson counts registered over ``integration_s`` seconds."""
         return rng.poisson(self.rate(photon_rate_hz) * np.asarray(integration_s, dtype=float))
 
-    def count_until(
-        self, rng: np.random.Generator, photon_rate_hz: float, min_counts: int, max_s: float
-    ) -> tuple[int, float]:
+    def count_until(self, rng: np.random.Generator, photon_rate_hz: float, min_counts: int, max_s: float) -> tuple[int, float]:
         """Count until ``min_counts`` are registered or ``max_s`` has passed.
 
         Returns:

@@ -70,9 +70,18 @@ class SourceModel:
         ab = bench.aberration
         world = WorldCoupling(coupling, ab.spherical_waves, ab.astigmatism_waves)
         year_s = 365.25 * 86400.0
-        return cls(crystal, coupling, detector, stage, source.pair_rate_per_mW_hz, source.pump.power_mW, world, bench,
-                   -source.pump.ageing_percent_per_year / 100.0 / year_s,
-                   d.efficiency_change_percent_per_year / 100.0 / year_s)
+        return cls(
+            crystal,
+            coupling,
+            detector,
+            stage,
+            source.pair_rate_per_mW_hz,
+            source.pump.power_mW,
+            world,
+            bench,
+            -source.pump.ageing_percent_per_year / 100.0 / year_s,
+            d.efficiency_change_percent_per_year / 100.0 / year_s,
+        )
 
     def world_rate_factor(self, t_s: float) -> float:
         """The world's drift of the registered signal by mission time ``t_s``: pump ageing x detector change (linear)."""
@@ -105,8 +114,14 @@ class SourceModel:
         if b is None:
             return False
         t, a = b.tilt, b.aberration
-        return bool(any(t.static_mrad) or any(t.bending_urad_per_K) or t.knock_lever_arm_mm is not None
-                    or a.spherical_waves or a.astigmatism_waves or a.focus_shift_um_per_K)
+        return bool(
+            any(t.static_mrad)
+            or any(t.bending_urad_per_K)
+            or t.knock_lever_arm_mm is not None
+            or a.spherical_waves
+            or a.astigmatism_waves
+            or a.focus_shift_um_per_K
+        )
 
     def photon_rate_hz(self, temperature_C):
         """Photons per second entering the input fibre's mode at crystal temperature ``temperature_C``."""

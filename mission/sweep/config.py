@@ -35,13 +35,13 @@ FORBIDDEN = {
     "mission.controllers": "use --controllers: every variant runs every controller",
 }
 
+
 @dataclass(frozen=True)
 class SweepAxis:
     """One axis of the grid: a scenario field and the values it takes."""
 
     path: str = spec(doc="dotted YAML path of the field to vary, e.g. power.capacity_Wh or disturbances.events[0].rate_per_day")
-    values: tuple[float | bool | str | None, ...] = spec(
-        doc="the values to try, all numbers, all strings or all booleans (null allowed)")
+    values: tuple[float | bool | str | None, ...] = spec(doc="the values to try, all numbers, all strings or all booleans (null allowed)")
 
     def validate(self, path: str) -> None:
         check_sweepable(self.path, f"{path}.path")  # the schema walk: Scenario.validate (it knows the root)
@@ -49,8 +49,7 @@ class SweepAxis:
             raise ScenarioError(f"{path}.values", [], "give at least one value to try")
         kinds = {_kind(v) for v in self.values if v is not None}
         if len(kinds) > 1:
-            raise ScenarioError(f"{path}.values", list(self.values),
-                                "mixes numbers, strings and booleans; one axis takes one kind of value (null allowed)")
+            raise ScenarioError(f"{path}.values", list(self.values), "mixes numbers, strings and booleans; one axis takes one kind of value (null allowed)")
         for i, v in enumerate(self.values):
             if self.values.index(v) != i:
                 raise ScenarioError(f"{path}.values[{i}]", v, "appears twice; each value is tried once")
@@ -60,12 +59,16 @@ class SweepAxis:
 class SweepConfig:
     """A sweep over scenario variants, seeds and chunks of orbits (``python -m mission.run`` with sweep options)."""
 
-    grid: tuple[SweepAxis, ...] = spec(doc="the fields to vary and their values; the variants are every combination",
-                                       factory=tuple)
+    grid: tuple[SweepAxis, ...] = spec(doc="the fields to vary and their values; the variants are every combination", factory=tuple)
     seeds: int = spec(1, doc="replicates: independent seeds per variant and controller (--seeds overrides)", ge=1, le=100_000)
-    chunk_orbits: float | None = spec(None, doc="null: each task is one continuous mission of the requested length; a "
-                                                "number cuts it into independent segments this long, each from the "
-                                                "initial state (--chunk-orbits overrides)", ge=0.1, le=100_000)
+    chunk_orbits: float | None = spec(
+        None,
+        doc="null: each task is one continuous mission of the requested length; a "
+        "number cuts it into independent segments this long, each from the "
+        "initial state (--chunk-orbits overrides)",
+        ge=0.1,
+        le=100_000,
+    )
 
     def validate(self, path: str) -> None:
         paths = [a.path for a in self.grid]

@@ -38,8 +38,20 @@ from ..errors import MissionError
 from ..parallel import InProcessExecutor, process_context
 from .tasks import CRASH_ENV, Task, init_worker, run_task
 
-__all__ = ["Lane", "Backend", "SerialBackend", "PoolBackend", "DaskBackend", "make_backend", "run_tasks", "scheduler_address",
-           "ClusterError", "check_address", "CLUSTER_TIMEOUT_S", "TASK_TIMEOUT_S"]
+__all__ = [
+    "Lane",
+    "Backend",
+    "SerialBackend",
+    "PoolBackend",
+    "DaskBackend",
+    "make_backend",
+    "run_tasks",
+    "scheduler_address",
+    "ClusterError",
+    "check_address",
+    "CLUSTER_TIMEOUT_S",
+    "TASK_TIMEOUT_S",
+]
 
 #: The deadline of each network step with a Dask cluster [s] (connect, handshake, heartbeat; --cluster-timeout-s).
 CLUSTER_TIMEOUT_S = 10.0
@@ -61,8 +73,7 @@ def scheduler_address(arg: str | None) -> str | None:
 
 
 def _named(address: str, arg: str | None = None) -> str:
-    return f"--scheduler {address}" if arg is not None or os.environ.get("DASK_SCHEDULER_ADDRESS") != address \
-        else f"DASK_SCHEDULER_ADDRESS={address}"
+    return f"--scheduler {address}" if arg is not None or os.environ.get("DASK_SCHEDULER_ADDRESS") != address else f"DASK_SCHEDULER_ADDRESS={address}"
 
 
 def check_address(address: str, where: str | None = None) -> tuple[str, int]:
@@ -71,20 +82,21 @@ def check_address(address: str, where: str | None = None) -> tuple[str, int]:
     m = _ADDRESS.match(address.strip())
     scheme = (m.group("scheme") or "tcp").lower() if m else None
     if scheme in ("http", "https"):
-        raise ClusterError(f"{where}: a web address; a Dask scheduler listens on tcp://HOST:8786 (its dashboard, "
-                           "http://HOST:8787, is not it)")
+        raise ClusterError(f"{where}: a web address; a Dask scheduler listens on tcp://HOST:8786 (its dashboard, http://HOST:8787, is not it)")
     if scheme == "tls":
-        raise ClusterError(f"{where}: TLS needs certificates, which mission does not configure; give the scheduler's "
-                           "tcp://HOST:PORT address (through an SSH tunnel if the network is not trusted)")
+        raise ClusterError(
+            f"{where}: TLS needs certificates, which mission does not configure; give the scheduler's "
+            "tcp://HOST:PORT address (through an SSH tunnel if the network is not trusted)"
+        )
     if m is None or scheme != "tcp":
-        raise ClusterError(f"{where}: not a Dask scheduler address; write tcp://HOST:PORT, e.g. tcp://10.0.0.5:8786 "
-                           "(or --scheduler local for this machine's processes)")
+        raise ClusterError(
+            f"{where}: not a Dask scheduler address; write tcp://HOST:PORT, e.g. tcp://10.0.0.5:8786 (or --scheduler local for this machine's processes)"
+        )
     port_text = m.group("port")
     if port_text is None:
         raise ClusterError(f"{where}: no port; write tcp://HOST:PORT (the scheduler's default port is 8786)")
     if not port_text.isdigit() or not 1 <= int(port_text) <= 65535:
-        raise ClusterError(f"{where}: the port {port_text!r} is not a number between 1 and 65535; write tcp://HOST:PORT, "
-                           "e.g. tcp://10.0.0.5:8786")
+        raise ClusterError(f"{where}: the port {port_text!r} is not a number between 1 and 65535; write tcp://HOST:PORT, e.g. tcp://10.0.0.5:8786")
     return m.group("host").strip("[]"), int(port_text)
 
 
@@ -221,8 +233,7 @@ class DaskBackend(Backend):
 
     name = "Dask cluster"
 
-    def __init__(self, address: str, retries: int = 1, timeout_s: float = CLUSTER_TIMEOUT_S,
-                 task_timeout_s: float = TASK_TIMEOUT_S):
+    def __init__(self, address: str, retries: int = 1, timeout_s: float = CLUSTER_TIMEOUT_S, task_timeout_s: float = TASK_TIMEOUT_S):
         try:
             from distributed import Client
         except ImportError:  # pragma: no cover - the 'cluster' extra
@@ -235,43 +246,49 @@ class DaskBackend(Backend):
         except socket.gaierror:
             raise ClusterError(f"{where}: unknown host {host!r}; check the scheduler's host name or IP address") from None
         except ConnectionRefusedError:
-            raise ClusterError(f"{where}: nothing listens on port {port} of {host}; is the scheduler running (dask "
-                               f"scheduler --port {port})?") from None
+            raise ClusterError(f"{where}: nothing listens on port {port} of {host}; is the scheduler running (dask scheduler --port {port})?") from None
         except TimeoutError:
-            raise ClusterError(f"{where}: no TCP connection within {timeout_s:g} s; check the host, the port and any "
-                               "firewall between here and the scheduler") from None
+            raise ClusterError(
+                f"{where}: no TCP connection within {timeout_s:g} s; check the host, the port and any firewall between here and the scheduler"
+            ) from None
         except OSError as exc:
-            raise ClusterError(f"{where}: cannot connect ({exc.strerror or type(exc).__name__}); check the host and "
-                               "the port") from None
-        hang = (f"{where}: connected, but no Dask handshake within {timeout_s:g} s; is it a Dask scheduler (not its "
-                "dashboard or another server), and is it running (not stopped or overloaded)?")
+            raise ClusterError(f"{where}: cannot connect ({exc.strerror or type(exc).__name__}); check the host and the port") from None
+        hang = (
+            f"{where}: connected, but no Dask handshake within {timeout_s:g} s; is it a Dask scheduler (not its "
+            "dashboard or another server), and is it running (not stopped or overloaded)?"
+        )
         try:
             self.client = _within(timeout_s + 1.0, lambda: Client(address, timeout=timeout_s, set_as_default=False), hang)
         except ClusterError:
             raise
         except Exception as exc:  # noqa: BLE001 - whatever the client raises, one line
-            raise ClusterError(f"{where}: the Dask handshake failed ({type(exc).__name__}: {' '.join(str(exc).split())[:120]}); "
-                               "is it a Dask scheduler of a compatible version?") from None
+            raise ClusterError(
+                f"{where}: the Dask handshake failed ({type(exc).__name__}: {' '.join(str(exc).split())[:120]}); "
+                "is it a Dask scheduler of a compatible version?"
+            ) from None
         self.address = address
         self.lanes = [Lane(lambda: self.client.get_executor(retries=retries, pure=False))]
-        self.workers = int(_within(timeout_s, lambda: sum(self.client.nthreads().values()),
-                                   f"{where}: the scheduler did not say how many workers it has within {timeout_s:g} s"))
+        self.workers = int(
+            _within(
+                timeout_s, lambda: sum(self.client.nthreads().values()), f"{where}: the scheduler did not say how many workers it has within {timeout_s:g} s"
+            )
+        )
         self.capacity = max(8, 4 * self.workers)
 
     def lost(self, exc: BaseException) -> bool:
         return type(exc).__name__ == "KilledWorker"
 
     def broken(self, exc: BaseException) -> ClusterError | None:
-        if isinstance(exc, (cf.CancelledError, OSError, TimeoutError)) or type(exc).__name__ in (
-                "CommClosedError", "CancelledError", "FutureCancelledError"):
-            return ClusterError(f"{self.where}: the cluster was lost while the sweep ran ({type(exc).__name__}); check the "
-                                "scheduler and its workers")
+        if isinstance(exc, (cf.CancelledError, OSError, TimeoutError)) or type(exc).__name__ in ("CommClosedError", "CancelledError", "FutureCancelledError"):
+            return ClusterError(f"{self.where}: the cluster was lost while the sweep ran ({type(exc).__name__}); check the scheduler and its workers")
         return None
 
     def heartbeat(self) -> None:
-        _within(self.heartbeat_s or CLUSTER_TIMEOUT_S, lambda: self.client.nthreads(),
-                f"{self.where}: the scheduler stopped answering (no heartbeat within {self.heartbeat_s:g} s); check "
-                "that it is running and reachable")
+        _within(
+            self.heartbeat_s or CLUSTER_TIMEOUT_S,
+            lambda: self.client.nthreads(),
+            f"{self.where}: the scheduler stopped answering (no heartbeat within {self.heartbeat_s:g} s); check that it is running and reachable",
+        )
 
     def recover(self, lane: Lane) -> None:
         pass  # the cluster goes on; the task is simply submitted again
@@ -287,8 +304,7 @@ class DaskBackend(Backend):
             pass
 
 
-def make_backend(workers: int | None, scheduler: str | None, timeout_s: float = CLUSTER_TIMEOUT_S,
-                 task_timeout_s: float = TASK_TIMEOUT_S) -> Backend:
+def make_backend(workers: int | None, scheduler: str | None, timeout_s: float = CLUSTER_TIMEOUT_S, task_timeout_s: float = TASK_TIMEOUT_S) -> Backend:
     """The backend for ``--workers`` and ``--scheduler`` (see the module docstring)."""
     if scheduler:
         return DaskBackend(scheduler, timeout_s=timeout_s, task_timeout_s=task_timeout_s)
@@ -363,8 +379,7 @@ class _Run:
         """Queue a task whose worker was lost again at the front (up to ``retries`` more times)."""
         self.attempts[task.id] = self.attempts.get(task.id, 0) + 1
         if self.attempts[task.id] > self.retries:
-            raise MissionError(f"task {task.id}: its worker was lost {self.attempts[task.id]} times; giving up "
-                               "(rerun with --resume to try again)")
+            raise MissionError(f"task {task.id}: its worker was lost {self.attempts[task.id]} times; giving up (rerun with --resume to try again)")
         self.queue.push_front(task)
         self.resubmitted += 1
 
@@ -401,8 +416,9 @@ class _Run:
             oldest = min(self.sent[f] for f in inflight)
             if backend.task_timeout_s is not None and time.monotonic() - oldest > backend.task_timeout_s:
                 late = next(t for f, (t, _) in inflight.items() if self.sent[f] == oldest)
-                raise ClusterError(f"task {late.id} has been out for over {backend.task_timeout_s:g} s on the "
-                                   f"{backend.name} (--task-timeout-s); check its workers")
+                raise ClusterError(
+                    f"task {late.id} has been out for over {backend.task_timeout_s:g} s on the {backend.name} (--task-timeout-s); check its workers"
+                )
         return done
 
     def collect(self, done: set[cf.Future], broken: list[Lane]) -> None:

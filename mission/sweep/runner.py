@@ -43,10 +43,23 @@ PLAN_NOTICE_TASKS = 2000
 PLAN_NOTICE_VARIANTS = 20
 
 
-def run_sweep(scenario, controllers: list[str], seeds: int, orbits: float, chunk_orbits: float | None, base_seed: int, out: Path,
-              workers: int | None = None, scheduler: str | None = None, resume: bool = False, quiet: bool = False,
-              argv: list[str] | None = None, retries: int = 2, cluster_timeout_s: float | None = None,
-              task_timeout_s: float | None = None) -> dict:
+def run_sweep(
+    scenario,
+    controllers: list[str],
+    seeds: int,
+    orbits: float,
+    chunk_orbits: float | None,
+    base_seed: int,
+    out: Path,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    resume: bool = False,
+    quiet: bool = False,
+    argv: list[str] | None = None,
+    retries: int = 2,
+    cluster_timeout_s: float | None = None,
+    task_timeout_s: float | None = None,
+) -> dict:
     """Run (or continue) a sweep in ``out``; returns what was done (paths, counts, timings).
 
     ``chunk_orbits`` None: every task is one continuous mission of ``orbits``; a number cuts
@@ -79,8 +92,17 @@ def run_sweep(scenario, controllers: list[str], seeds: int, orbits: float, chunk
         if not resume:
             store.create(plan.manifest)
             stack.callback(store.close)
-            write_provenance(out, dump_scenario(scenario), command, base_seed, controllers=controllers,
-                             orbits=orbits, seeds=seeds, chunk_orbits=chunk_orbits, tasks=len(plan.tasks))
+            write_provenance(
+                out,
+                dump_scenario(scenario),
+                command,
+                base_seed,
+                controllers=controllers,
+                orbits=orbits,
+                seeds=seeds,
+                chunk_orbits=chunk_orbits,
+                tasks=len(plan.tasks),
+            )
         timeouts = {k: v for k, v in (("timeout_s", cluster_timeout_s), ("task_timeout_s", task_timeout_s)) if v is not None}
         _execute(todo, plan, store, stats, out, quiet, retries, (lambda: make_backend(workers, scheduler, **timeouts)) if todo else None)
         t2 = time.perf_counter()
@@ -93,8 +115,7 @@ def run_sweep(scenario, controllers: list[str], seeds: int, orbits: float, chunk
     return {"out": out, "files": files, **stats}
 
 
-def _plan(scenario, controllers: list[str], seeds: int, orbits: float, chunk_orbits: float | None, base_seed: int,
-          quiet: bool) -> Plan:
+def _plan(scenario, controllers: list[str], seeds: int, orbits: float, chunk_orbits: float | None, base_seed: int, quiet: bool) -> Plan:
     """The sweep's tasks; a line first when planning them takes a while."""
     variants = math.prod(len(a.values) for a in scenario.sweep.grid)
     planned = variants * seeds * len(controllers) * (math.ceil(orbits / chunk_orbits - 1e-9) if chunk_orbits else 1)
@@ -106,8 +127,18 @@ def _plan(scenario, controllers: list[str], seeds: int, orbits: float, chunk_orb
 
 def _new_stats(tasks: int, already_done: int) -> dict:
     """The run's counters and timings (``run_stats.json``), before anything ran."""
-    return {"tasks": tasks, "already_done": already_done, "ran": 0, "resubmitted": 0, "tasks_phase_s": 0.0,
-            "task_wall_s": 0.0, "task_cpu_s": 0.0, "worker_peak_rss_MB": 0.0, "backend": None, "workers": None}
+    return {
+        "tasks": tasks,
+        "already_done": already_done,
+        "ran": 0,
+        "resubmitted": 0,
+        "tasks_phase_s": 0.0,
+        "task_wall_s": 0.0,
+        "task_cpu_s": 0.0,
+        "worker_peak_rss_MB": 0.0,
+        "backend": None,
+        "workers": None,
+    }
 
 
 def _execute(todo, plan, store: RunStore, stats: dict, out: Path, quiet: bool, retries: int, open_backend) -> None:
@@ -120,8 +151,7 @@ def _execute(todo, plan, store: RunStore, stats: dict, out: Path, quiet: bool, r
                 _run(backend, todo, plan, store, stats, out, quiet, retries)
     except ClusterError as exc:
         stored = len(store.done() & ids)
-        raise MissionError(f"{exc}; {stored}/{len(ids)} tasks stored: continue with --resume {out} (any cluster, or "
-                           "--scheduler local)") from None
+        raise MissionError(f"{exc}; {stored}/{len(ids)} tasks stored: continue with --resume {out} (any cluster, or --scheduler local)") from None
 
 
 def _run(backend, todo, plan, store: RunStore, stats: dict, out: Path, quiet: bool, retries: int) -> None:
@@ -132,10 +162,12 @@ def _run(backend, todo, plan, store: RunStore, stats: dict, out: Path, quiet: bo
     done = len(plan.tasks) - len(todo)
     name = plan.manifest["scenario"]["name"]
     stats["backend"], stats["workers"] = backend.name, backend.workers
-    print(f"{name}: {len(plan.tasks)} tasks ({done} done, {len(todo)} to run) on the {backend.name} "
-          f"({backend.workers} worker{'s' if backend.workers != 1 else ''})", file=sys.stderr)
-    bar = tqdm(total=len(plan.tasks), initial=done, unit="task", desc="sweep", disable=quiet, file=sys.stderr,
-               dynamic_ncols=True)
+    print(
+        f"{name}: {len(plan.tasks)} tasks ({done} done, {len(todo)} to run) on the {backend.name} "
+        f"({backend.workers} worker{'s' if backend.workers != 1 else ''})",
+        file=sys.stderr,
+    )
+    bar = tqdm(total=len(plan.tasks), initial=done, unit="task", desc="sweep", disable=quiet, file=sys.stderr, dynamic_ncols=True)
 
     def on_result(result: dict) -> None:
         store.write(result)
@@ -153,8 +185,9 @@ def _run(backend, todo, plan, store: RunStore, stats: dict, out: Path, quiet: bo
     except KeyboardInterrupt:
         bar.close()
         # The command's one line (mission.cli.guarded prints a KeyboardInterrupt's message when it has one).
-        raise KeyboardInterrupt(f"interrupted: {len(store.done() & ids)} of {len(ids)} tasks are stored; continue with: "
-                                f"{command('run')} --resume {out}") from None
+        raise KeyboardInterrupt(
+            f"interrupted: {len(store.done() & ids)} of {len(ids)} tasks are stored; continue with: {command('run')} --resume {out}"
+        ) from None
     bar.close()
     stats["tasks_phase_s"] = time.perf_counter() - t1
 
@@ -162,8 +195,7 @@ def _run(backend, todo, plan, store: RunStore, stats: dict, out: Path, quiet: bo
 def _append_resume(out: Path, command: list[str]) -> None:
     path = out / "resumes.json"
     past = json.loads(path.read_text(encoding="utf-8")) if path.is_file() else []
-    past.append({"command": command_line(command),
-                 "utc": datetime.now(timezone.utc).isoformat(timespec="seconds")})
+    past.append({"command": command_line(command), "utc": datetime.now(timezone.utc).isoformat(timespec="seconds")})
     write_text(path, json.dumps(past, indent=1) + "\n")
 
 
@@ -182,8 +214,12 @@ def finalize(out: Path, plan, store: RunStore) -> list[Path]:
     recal = sort_recalibrations(store.load("recalibrations", done), controllers)
     seeds = per_seed(tasks, recal, values)
     comp = comparison(tasks, values, manifest["base_seed"], controllers)
-    files = [write_csv(out / "tasks.csv", tasks), write_csv(out / "summary.csv", seeds),
-             write_csv(out / "comparison.csv", comp), write_csv(out / "recalibrations.csv", recal)]
+    files = [
+        write_csv(out / "tasks.csv", tasks),
+        write_csv(out / "summary.csv", seeds),
+        write_csv(out / "comparison.csv", comp),
+        write_csv(out / "recalibrations.csv", recal),
+    ]
     horizons = {v.index: float(v.plain["benchmark"]["time_limit_s"]) for v in plan.variants}
     files += write_report(out, manifest, comp, seeds, recal, values, horizons)
     return files + [out / "report.html"]

@@ -59,7 +59,7 @@ def bootstrap_ratio(num, den, rng: np.random.Generator, n_boot: int = 2000, leve
         idx = rng.integers(0, n, size=(min(block, n_boot - a), n))
         d = den[idx].sum(axis=1)
         with np.errstate(invalid="ignore", divide="ignore"):
-            ratios[a:a + len(idx)] = np.where(d > 0, num[idx].sum(axis=1) / d, np.nan)
+            ratios[a : a + len(idx)] = np.where(d > 0, num[idx].sum(axis=1) / d, np.nan)
     tail = 100 * (1 - level) / 2
     lo, hi = np.nanpercentile(ratios, [tail, 100 - tail])
     return est, float(lo), float(hi)
@@ -120,12 +120,22 @@ def per_seed(tasks: pd.DataFrame, recal: pd.DataFrame, values: list[str]) -> pd.
     for key, g in tasks.groupby(keys, sort=False):
         r = groups.get_group(key) if groups is not None and key in groups.groups else recal.iloc[0:0]
         first = g.iloc[0]
-        row = {"scenario": first["scenario"], "variant": key[0], **{v: first[v] for v in values},
-               "controller": key[1], "seed_index": key[2], "segments": len(g), "orbits": float(g["orbits"].sum()),
-               "recalibrations": int(g["recalibrations"].sum()), **_recal_stats(r),
-               "alignment_auc": _ratio(g, "alignment_auc"), "uptime": _ratio(g, "uptime"), "pass_uptime": _ratio(g, "pass_uptime"),
-               "pass_time_s": float(g["pass_time_s"].sum()),
-               "pairs_delivered_in_passes": float(g["pairs_delivered_in_passes"].sum())}
+        row = {
+            "scenario": first["scenario"],
+            "variant": key[0],
+            **{v: first[v] for v in values},
+            "controller": key[1],
+            "seed_index": key[2],
+            "segments": len(g),
+            "orbits": float(g["orbits"].sum()),
+            "recalibrations": int(g["recalibrations"].sum()),
+            **_recal_stats(r),
+            "alignment_auc": _ratio(g, "alignment_auc"),
+            "uptime": _ratio(g, "uptime"),
+            "pass_uptime": _ratio(g, "pass_uptime"),
+            "pass_time_s": float(g["pass_time_s"].sum()),
+            "pairs_delivered_in_passes": float(g["pairs_delivered_in_passes"].sum()),
+        }
         for col in ("alignment_energy_Wh", "heater_energy_Wh", "energy_deficit_Wh"):
             row[col] = float(g[col].sum())
         row["min_state_of_charge"] = float(g["min_state_of_charge"].min())
@@ -134,8 +144,7 @@ def per_seed(tasks: pd.DataFrame, recal: pd.DataFrame, values: list[str]) -> pd.
     return pd.DataFrame(rows)
 
 
-def comparison(tasks: pd.DataFrame, values: list[str], base_seed: int, controllers: list[str],
-               n_boot: int = 2000, level: float = 0.95) -> pd.DataFrame:
+def comparison(tasks: pd.DataFrame, values: list[str], base_seed: int, controllers: list[str], n_boot: int = 2000, level: float = 0.95) -> pd.DataFrame:
     """One row per (variant, controller): each metric with its bootstrap interval over seeds and segments."""
     if tasks.empty:
         return pd.DataFrame()
@@ -143,11 +152,16 @@ def comparison(tasks: pd.DataFrame, values: list[str], base_seed: int, controlle
     rows = []
     for (variant, controller), g in tasks.groupby(["variant", "controller"], sort=False):
         first = g.iloc[0]
-        row = {"variant": variant, **{v: first[v] for v in values}, "controller": controller,
-               "seeds": int(g["seed_index"].nunique()), "segments": len(g), "orbits": float(g["orbits"].sum())}
+        row = {
+            "variant": variant,
+            **{v: first[v] for v in values},
+            "controller": controller,
+            "seeds": int(g["seed_index"].nunique()),
+            "segments": len(g),
+            "orbits": float(g["orbits"].sum()),
+        }
         for i, (metric, (num, den)) in enumerate(METRICS.items()):
-            rng = np.random.default_rng(np.random.SeedSequence(base_seed, spawn_key=(1_000_003, int(variant),
-                                                                                 controllers.index(controller), i)))
+            rng = np.random.default_rng(np.random.SeedSequence(base_seed, spawn_key=(1_000_003, int(variant), controllers.index(controller), i)))
             est, lo, hi = bootstrap_ratio(g[num].to_numpy(), g[den].to_numpy(), rng, n_boot, level)
             row.update({metric: est, f"{metric}_lo": lo, f"{metric}_hi": hi})
         rows.append(row)

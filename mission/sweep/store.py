@@ -81,8 +81,7 @@ class RunStore:
     def check_new(self) -> None:
         """Raise unless a new sweep may start here (the folder must not hold one already)."""
         if self.manifest_path.exists() or (self.parts / "summary").exists():
-            raise MissionError(f"--out {self.root}: already holds a sweep; continue it with --resume {self.root} "
-                               "or choose a new folder")
+            raise MissionError(f"--out {self.root}: already holds a sweep; continue it with --resume {self.root} or choose a new folder")
 
     def create(self, manifest: dict) -> None:
         """Start a new sweep here."""
@@ -107,8 +106,10 @@ class RunStore:
         old = self.read_manifest()
         diff = manifest_difference(old, manifest)
         if diff:
-            raise MissionError(f"--resume {self.root}: this command's sweep differs from the one there ({diff}); "
-                               "repeat its command (see provenance.json), or start a new --out folder")
+            raise MissionError(
+                f"--resume {self.root}: this command's sweep differs from the one there ({diff}); "
+                "repeat its command (see provenance.json), or start a new --out folder"
+            )
         self.lock()
         for kind in (*KINDS, RECEIPTS):
             (self.parts / kind).mkdir(parents=True, exist_ok=True)

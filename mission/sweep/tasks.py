@@ -92,8 +92,16 @@ class Task:
 
     def describe(self) -> dict:
         """The task as the manifest lists it."""
-        return {"id": self.id, "variant": self.variant, "controller": self.controller, "seed_index": self.seed_index,
-                "segment": self.segment, "start_orbit": self.start_orbit, "orbits": self.orbits, "seed": self.seed}
+        return {
+            "id": self.id,
+            "variant": self.variant,
+            "controller": self.controller,
+            "seed_index": self.seed_index,
+            "segment": self.segment,
+            "start_orbit": self.start_orbit,
+            "orbits": self.orbits,
+            "seed": self.seed,
+        }
 
 
 @dataclass(frozen=True)
@@ -194,11 +202,12 @@ def _check_inputs(task: Task) -> None:
     for name, digest in task.inputs:
         p = _model_file(name)
         if not p.is_file():
-            raise ModelFileError(f"{name}: missing on this worker; give every worker the file the sweep was planned "
-                                 f"with (sha256 {digest[:12]}...)")
+            raise ModelFileError(f"{name}: missing on this worker; give every worker the file the sweep was planned with (sha256 {digest[:12]}...)")
         if _sha256(p) != digest:
-            raise ModelFileError(f"{name}: not the file the sweep was planned with (sha256 {digest[:12]}...) on this "
-                                 "worker; give every worker the same file, or start a new sweep")
+            raise ModelFileError(
+                f"{name}: not the file the sweep was planned with (sha256 {digest[:12]}...) on this "
+                "worker; give every worker the same file, or start a new sweep"
+            )
 
 
 def derive_seed(base_seed: int, seed_index: int, segment: int) -> int:
@@ -221,8 +230,7 @@ def segments(orbits: float, chunk_orbits: float | None) -> list[tuple[float, flo
     return out
 
 
-def plan(scenario, controllers: list[str], seeds: int, orbits: float, chunk_orbits: float | None,
-         base_seed: int) -> Plan:
+def plan(scenario, controllers: list[str], seeds: int, orbits: float, chunk_orbits: float | None, base_seed: int) -> Plan:
     """Variants x seeds x segments x controllers, one task each (``chunk_orbits`` None: one continuous segment).
 
     The queue runs segment by segment (then variant, seed, controller): neighbours in it share
@@ -241,8 +249,7 @@ def plan(scenario, controllers: list[str], seeds: int, orbits: float, chunk_orbi
         for v in variants:
             for s in range(seeds):
                 for c, name in enumerate(names):
-                    tasks.append(Task(v.index, s, g, start, length, derive_seed(base_seed, s, g), name, c, v.values,
-                                      v.plain, input_files(v.plain, (name,))))
+                    tasks.append(Task(v.index, s, g, start, length, derive_seed(base_seed, s, g), name, c, v.values, v.plain, input_files(v.plain, (name,))))
     manifest = {
         "format": "mission-sweep/2",  # 2: a task per controller; continuous unless chunk_orbits
         "mission": __version__,
@@ -358,16 +365,29 @@ def _run_task(task: Task) -> dict:
     name = task.controller
     # No timeline: a continuous task's would grow with the mission (a year at 60 s is ~10^6 rows).
     res = run_mission(scenario, name, seed=task.seed, orbits=task.orbits, orbit=orbit, timeline=False)
-    ident = {"task": task.id, "variant": task.variant, **{p: v for p, v in task.values},
-             "controller": name, "seed_index": task.seed_index, "segment": task.segment}
+    ident = {
+        "task": task.id,
+        "variant": task.variant,
+        **{p: v for p, v in task.values},
+        "controller": name,
+        "seed_index": task.seed_index,
+        "segment": task.segment,
+    }
     rest = {k: v for k, v in res.summary.items() if k not in ("scenario", "controller", "orbits", "seed")}
-    summary = [{"scenario": res.scenario, **ident, "start_orbit": task.start_orbit, "orbits": task.orbits,
-                "seed": task.seed, "duration_s": res.duration_s, **rest}]
-    recal = [{"task": task.id, "variant": task.variant, "seed_index": task.seed_index, "segment": task.segment,
-              **r, "mission_start_s": offset_s + r["start_s"]} for r in res.recalibrations]
+    summary = [
+        {"scenario": res.scenario, **ident, "start_orbit": task.start_orbit, "orbits": task.orbits, "seed": task.seed, "duration_s": res.duration_s, **rest}
+    ]
+    recal = [
+        {"task": task.id, "variant": task.variant, "seed_index": task.seed_index, "segment": task.segment, **r, "mission_start_s": offset_s + r["start_s"]}
+        for r in res.recalibrations
+    ]
     # A run leaves reference cycles (SimPy processes and the satellite refer to each other) holding its
     # arrays; the collector's oldest generation runs rarely, so collect now: flat memory over any task count.
     gc.collect()
-    stats = {"wall_s": time.perf_counter() - t0, "cpu_s": time.process_time() - c0,
-             "maxrss_kb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, "pid": os.getpid()}
+    stats = {
+        "wall_s": time.perf_counter() - t0,
+        "cpu_s": time.process_time() - c0,
+        "maxrss_kb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss,
+        "pid": os.getpid(),
+    }
     return {"task": task.id, "summary": summary, "recalibrations": recal, "stats": stats}

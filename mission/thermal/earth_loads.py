@@ -83,8 +83,7 @@ def subsatellite_zenith_rad(position_m, sun_position_m):
     return np.arccos(np.clip(cos_z, -1.0, 1.0))
 
 
-def albedo_view_factor_cap(zenith_rad, altitude_m, earth_radius_m: float = EARTH_MEAN_RADIUS_M,
-                           n_ring: int = _N_RING, sunlit_only: bool = True) -> np.ndarray:
+def albedo_view_factor_cap(zenith_rad, altitude_m, earth_radius_m: float = EARTH_MEAN_RADIUS_M, n_ring: int = _N_RING, sunlit_only: bool = True) -> np.ndarray:
     """The albedo view factor ``K`` by quadrature over the visible cap (module doc).
 
     The satellite is on the z axis at ``r = R + h``; the Sun is in the x-z plane at
@@ -129,13 +128,13 @@ def albedo_view_factor_cap(zenith_rad, altitude_m, earth_radius_m: float = EARTH
     b = cl[None, :] * np.cos(zf)
     with np.errstate(divide="ignore", invalid="ignore"):
         phi0 = np.arccos(np.clip(-b / a, -1.0, 1.0))
-    ring = np.where(b >= a, 2.0 * math.pi * b,
-                    np.where(b <= -a, 0.0, 2.0 * (b * phi0 + a * np.sqrt(np.maximum(1.0 - (b / np.where(a > 0, a, 1.0)) ** 2, 0.0)))))
+    ring = np.where(
+        b >= a, 2.0 * math.pi * b, np.where(b <= -a, 0.0, 2.0 * (b * phi0 + a * np.sqrt(np.maximum(1.0 - (b / np.where(a > 0, a, 1.0)) ** 2, 0.0))))
+    )
     return (ring @ kern).reshape(z.shape)
 
 
-def albedo_view_factor(position_m, sun_position_m,
-                       earth_radius_m: float = EARTH_MEAN_RADIUS_M) -> np.ndarray:
+def albedo_view_factor(position_m, sun_position_m, earth_radius_m: float = EARTH_MEAN_RADIUS_M) -> np.ndarray:
     """``K`` along a track: the cap integral tabulated in (altitude, zenith) and interpolated.
 
     The table has fixed nodes (every 10 km, every 0.25 deg), each altitude row computed once
@@ -179,8 +178,7 @@ def _table_row(altitude_node: int, earth_radius_m: float) -> np.ndarray:
     return row
 
 
-def albedo_view_factor_cosine(position_m, sun_position_m,
-                              earth_radius_m: float = EARTH_MEAN_RADIUS_M) -> np.ndarray:
+def albedo_view_factor_cosine(position_m, sun_position_m, earth_radius_m: float = EARTH_MEAN_RADIUS_M) -> np.ndarray:
     """The cheap approximation ``K ~ F max(0, cos zeta_ss)`` (Gilmore 2002, ch. 2).
 
     It is exact at the sub-solar point only in the limit ``h -> 0`` and drops the sunlit

@@ -51,9 +51,9 @@ class EnvironmentLoads:
     earth_ir_W: np.ndarray
 
     @classmethod
-    def from_geometry(cls, t_s, sunlit_fraction, albedo_view_factor, earth_view_factor,
-                      cfg: ThermalConfig, sun_area_m2=None, earth_area_view_m2=None,
-                      distance_factor=1.0) -> EnvironmentLoads:
+    def from_geometry(
+        cls, t_s, sunlit_fraction, albedo_view_factor, earth_view_factor, cfg: ThermalConfig, sun_area_m2=None, earth_area_view_m2=None, distance_factor=1.0
+    ) -> EnvironmentLoads:
         """The loads for an orbit's geometry.
 
         ``Q_sun = alpha S d A_sun(t) f_sun``, ``Q_albedo = alpha S d a K (sum_i A_i F_i) / F`` and
@@ -85,20 +85,16 @@ class EnvironmentLoads:
         k = np.broadcast_to(np.asarray(albedo_view_factor, dtype=float), t.shape)
         f = np.broadcast_to(np.asarray(earth_view_factor, dtype=float), t.shape)
         d = np.broadcast_to(np.asarray(distance_factor, dtype=float), t.shape)
-        a_view = (st.earth_facing_area_m2 * f if earth_area_view_m2 is None
-                  else np.broadcast_to(np.asarray(earth_area_view_m2, dtype=float), t.shape))
+        a_view = st.earth_facing_area_m2 * f if earth_area_view_m2 is None else np.broadcast_to(np.asarray(earth_area_view_m2, dtype=float), t.shape)
         # The albedo per unit sum_i A_i F_i is K / F of the nadir plate, a ratio of the orbit's own geometry
         # (F > 0 at any altitude). A fixed environment.earth_view_factor scales K and F alike, so the ratio
         # stays (K and F below are the orbit's), and only sum_i A_i F_i scales: F = 0 (no Earth in view)
         # gives no albedo and no IR, not 0/0.
         if env.earth_view_factor is not None:  # a fixed F for a nadir plate: the faces scale with it
             a_view = a_view * (env.earth_view_factor / f)
-        a_sun = (np.full(t.shape, st.sun_facing_area_m2) if sun_area_m2 is None
-                 else np.broadcast_to(np.asarray(sun_area_m2, dtype=float), t.shape))
+        a_sun = np.full(t.shape, st.sun_facing_area_m2) if sun_area_m2 is None else np.broadcast_to(np.asarray(sun_area_m2, dtype=float), t.shape)
         sun_W = st.absorptivity * env.solar_constant_W_per_m2 * d
-        return cls(t, sun_W * a_sun * f_sun,
-                   sun_W * env.albedo_fraction * a_view * k / f,
-                   st.emissivity * env.earth_ir_W_per_m2 * a_view)
+        return cls(t, sun_W * a_sun * f_sun, sun_W * env.albedo_fraction * a_view * k / f, st.emissivity * env.earth_ir_W_per_m2 * a_view)
 
     def absorbed_W(self, t_s):
         """Total absorbed load at time(s) ``t_s`` [W] (linear between samples, held outside)."""
@@ -114,8 +110,7 @@ class EnvironmentLoads:
     def mean_W(self) -> dict[str, float]:
         """Time means over the grid (trapezoid) of each load [W]."""
         span = self.t_s[-1] - self.t_s[0]
-        return {k: float(np.trapezoid(getattr(self, k), self.t_s) / span)
-                for k in ("solar_W", "albedo_W", "earth_ir_W")}
+        return {k: float(np.trapezoid(getattr(self, k), self.t_s) / span) for k in ("solar_W", "albedo_W", "earth_ir_W")}
 
 
 def structure_load_W(sunlit_fraction, cfg: ThermalConfig):
@@ -141,8 +136,7 @@ def sun_tracking_terms_W(cfg: ThermalConfig) -> tuple[float, float]:
     f = SUN_TRACKING_VIEW_FACTOR if env.earth_view_factor is None else env.earth_view_factor
     solar_W = st.absorptivity * env.solar_constant_W_per_m2 * st.sun_facing_area_m2
     # Albedo is sunlight reflected by Earth: same absorptivity, same on/off as the sun.
-    albedo_W = (st.absorptivity * env.solar_constant_W_per_m2 * env.albedo_fraction * f
-                * st.earth_facing_area_m2)
+    albedo_W = st.absorptivity * env.solar_constant_W_per_m2 * env.albedo_fraction * f * st.earth_facing_area_m2
     # Kirchhoff: a grey surface absorbs IR with its IR emissivity.
     earth_ir_W = st.emissivity * env.earth_ir_W_per_m2 * f * st.earth_facing_area_m2
     return solar_W + albedo_W, earth_ir_W

@@ -39,8 +39,7 @@ from .config import ThermalConfig
 from .heater import OvenHeater, heater_limit_W
 from .loads import structure_load_W, sun_tracking_terms_W
 
-__all__ = ["NODES", "ThermalState", "ThermalNetwork", "fibre_offset_um", "heat_balance_W",
-           "structure_load_W"]
+__all__ = ["NODES", "ThermalState", "ThermalNetwork", "fibre_offset_um", "heat_balance_W", "structure_load_W"]
 
 #: Node names, in the order of the chain (structure -- bench -- oven).
 NODES = ("structure", "bench", "oven")
@@ -55,8 +54,7 @@ class ThermalState:
     oven_C: float
 
 
-def heat_balance_W(cfg: ThermalConfig, temperatures_K, absorbed_W: float, structure_W: float,
-                   bench_W: float, heater_W: float) -> np.ndarray:
+def heat_balance_W(cfg: ThermalConfig, temperatures_K, absorbed_W: float, structure_W: float, bench_W: float, heater_W: float) -> np.ndarray:
     """Net heat flow into each node, ``C_i dT_i/dt`` (module doc), for any integrator [W].
 
     Args:
@@ -74,14 +72,11 @@ def heat_balance_W(cfg: ThermalConfig, temperatures_K, absorbed_W: float, struct
     g_sb = cfg.bench.conductance_to_structure_W_per_K
     g_bo = cfg.oven.conductance_to_bench_W_per_K
     esa = st.emissivity * STEFAN_BOLTZMANN_W_PER_M2_K4 * st.area_m2
-    rad = esa * (ts ** 4 - cfg.environment.deep_space_K ** 4)
-    return np.array([absorbed_W + structure_W - rad + g_sb * (tb - ts),
-                     bench_W + g_sb * (ts - tb) + g_bo * (to - tb),
-                     heater_W + g_bo * (tb - to)])
+    rad = esa * (ts**4 - cfg.environment.deep_space_K**4)
+    return np.array([absorbed_W + structure_W - rad + g_sb * (tb - ts), bench_W + g_sb * (ts - tb) + g_bo * (to - tb), heater_W + g_bo * (tb - to)])
 
 
-def fibre_offset_um(bench_temperature_C, reference_C: float,
-                    expansion_um_per_K: Sequence[float]):
+def fibre_offset_um(bench_temperature_C, reference_C: float, expansion_um_per_K: Sequence[float]):
     """Displacement of the input fibre's tip by the bench's thermal expansion [um].
 
     Linear expansion, ``d_k = k_k (T_bench - T_ref)`` per axis, with ``k_k`` the CTE of the
@@ -140,9 +135,17 @@ class ThermalNetwork:
         self.dissipated_J = {"structure": 0.0, "bench": 0.0, "oven": 0.0}
         self._per_sun_W, self._always_W = sun_tracking_terms_W(cfg)
 
-    def step(self, dt_s: float, sunlit_fraction: float | None = None, heater_W: float | None = None,
-             available_W: float | None = None, *, absorbed_W: float | None = None,
-             structure_W: float | None = None, bench_W: float | None = None) -> ThermalState:
+    def step(
+        self,
+        dt_s: float,
+        sunlit_fraction: float | None = None,
+        heater_W: float | None = None,
+        available_W: float | None = None,
+        *,
+        absorbed_W: float | None = None,
+        structure_W: float | None = None,
+        bench_W: float | None = None,
+    ) -> ThermalState:
         """Advance the network by one step (backward Euler: the inputs hold over the step).
 
         Args:
@@ -183,12 +186,11 @@ class ThermalNetwork:
         return self._per_sun_W * sun + self._always_W
 
     def _dissipation_W(self, structure_W, bench_W):
-        return (self.cfg.structure.dissipation_W if structure_W is None else structure_W,
-                self.cfg.bench.dissipation_W if bench_W is None else bench_W)
+        return (self.cfg.structure.dissipation_W if structure_W is None else structure_W, self.cfg.bench.dissipation_W if bench_W is None else bench_W)
 
-    def simulate(self, t_s, sunlit_fraction=None, available_W=None,
-                 heater_W: float | None = None, *, absorbed_W=None, structure_W=None,
-                 bench_W=None) -> dict[str, np.ndarray]:
+    def simulate(
+        self, t_s, sunlit_fraction=None, available_W=None, heater_W: float | None = None, *, absorbed_W=None, structure_W=None, bench_W=None
+    ) -> dict[str, np.ndarray]:
         """Run the network over a time grid, with the heater controller inside.
 
         Starts from (and leaves the network at) the current state, so a long run can be fed
@@ -217,10 +219,8 @@ class ThermalNetwork:
         n = t.size
         if n and np.any(np.diff(t) <= 0):
             raise ValueError("simulate: t_s must be strictly increasing")
-        env = np.broadcast_to(np.asarray(self._environment_W(sunlit_fraction, absorbed_W, "simulate"),
-                                         dtype=float), t.shape)
-        d_s, q_b = (np.broadcast_to(np.asarray(v, dtype=float), t.shape)
-                    for v in self._dissipation_W(structure_W, bench_W))
+        env = np.broadcast_to(np.asarray(self._environment_W(sunlit_fraction, absorbed_W, "simulate"), dtype=float), t.shape)
+        d_s, q_b = (np.broadcast_to(np.asarray(v, dtype=float), t.shape) for v in self._dissipation_W(structure_W, bench_W))
         q_s = env + d_s
         if available_W is None:
             caps = [None] * (n - 1 if n else 0)
@@ -229,13 +229,15 @@ class ThermalNetwork:
         s0 = self.state
         ts0 = s0.structure_C + ZERO_CELSIUS_K
         first = {
-            "structure_C": s0.structure_C, "bench_C": s0.bench_C, "oven_C": s0.oven_C,
-            "heater_W": self.heater_W, "heater_saturated": self.heater_saturated,
+            "structure_C": s0.structure_C,
+            "bench_C": s0.bench_C,
+            "oven_C": s0.oven_C,
+            "heater_W": self.heater_W,
+            "heater_saturated": self.heater_saturated,
             "heat_in_W": float(q_s[0] + q_b[0]) + self.heater_W if n else 0.0,
-            "radiated_W": self._eps_sigma_A() * (ts0 ** 4 - self._space4()),
+            "radiated_W": self._eps_sigma_A() * (ts0**4 - self._space4()),
         }
-        rec = self._run(np.diff(t).tolist(), q_s[1:].tolist(), q_b[1:].tolist(), caps, heater_W,
-                        record=True)
+        rec = self._run(np.diff(t).tolist(), q_s[1:].tolist(), q_b[1:].tolist(), caps, heater_W, record=True)
         out = {"t_s": t}
         for key, values in rec.items():
             dtype = bool if key == "heater_saturated" else float
@@ -253,7 +255,7 @@ class ThermalNetwork:
         return st.emissivity * STEFAN_BOLTZMANN_W_PER_M2_K4 * st.area_m2
 
     def _space4(self) -> float:
-        return self.cfg.environment.deep_space_K ** 4
+        return self.cfg.environment.deep_space_K**4
 
     def _run(self, dts, q_structure, q_bench_list, caps, fixed_W, record=False):
         """The integrator: one linearly implicit Euler step per element (see module doc).
@@ -277,8 +279,7 @@ class ThermalNetwork:
         set_K = heater.setpoint_C + ZERO_CELSIUS_K
         p_W, saturated = self.heater_W, self.heater_saturated
         s = self.state
-        ts, tb, to = (s.structure_C + ZERO_CELSIUS_K, s.bench_C + ZERO_CELSIUS_K,
-                      s.oven_C + ZERO_CELSIUS_K)
+        ts, tb, to = (s.structure_C + ZERO_CELSIUS_K, s.bench_C + ZERO_CELSIUS_K, s.oven_C + ZERO_CELSIUS_K)
         if record:
             r_s, r_b, r_o, r_p, r_sat, r_in, r_rad = [], [], [], [], [], [], []
         for dt, q_s, q_bench, avail in zip(dts, q_structure, q_bench_list, caps):
@@ -332,6 +333,5 @@ class ThermalNetwork:
         self.heater_W, self.heater_saturated = p_W, saturated
         self.state = ThermalState(ts - ZERO_CELSIUS_K, tb - ZERO_CELSIUS_K, to - ZERO_CELSIUS_K)
         if record:
-            return {"structure_C": r_s, "bench_C": r_b, "oven_C": r_o, "heater_W": r_p,
-                    "heater_saturated": r_sat, "heat_in_W": r_in, "radiated_W": r_rad}
+            return {"structure_C": r_s, "bench_C": r_b, "oven_C": r_o, "heater_W": r_p, "heater_saturated": r_sat, "heat_in_W": r_in, "radiated_W": r_rad}
         return None

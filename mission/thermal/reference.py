@@ -56,10 +56,19 @@ class IntegrationStats:
         return f"IntegrationStats(steps={self.steps}, rejected={self.rejected}, evaluations={self.evaluations})"
 
 
-def integrate(rhs: Callable[[float, np.ndarray], np.ndarray], jac: Callable[[float, np.ndarray], np.ndarray],
-              t0: float, y0: ArrayLike, t_out: ArrayLike, breakpoints: ArrayLike = (),
-              rtol: float = 1e-6, atol: ArrayLike = 1e-6, first_step_s: float = 1.0,
-              max_step_s: float = math.inf, stats: IntegrationStats | None = None) -> np.ndarray:
+def integrate(
+    rhs: Callable[[float, np.ndarray], np.ndarray],
+    jac: Callable[[float, np.ndarray], np.ndarray],
+    t0: float,
+    y0: ArrayLike,
+    t_out: ArrayLike,
+    breakpoints: ArrayLike = (),
+    rtol: float = 1e-6,
+    atol: ArrayLike = 1e-6,
+    first_step_s: float = 1.0,
+    max_step_s: float = math.inf,
+    stats: IntegrationStats | None = None,
+) -> np.ndarray:
     """Integrate ``y' = rhs(t, y)`` from ``(t0, y0)`` and return ``y`` at each of ``t_out``.
 
     Args:
@@ -145,8 +154,7 @@ def _rosenbrock_step(rhs, jac, t: float, y: np.ndarray, f0: np.ndarray, h: float
     return y_new, k1, k2, f2, (h / 6.0) * (k1 - 2.0 * k2 + k3)
 
 
-def _dense_output(out: np.ndarray, times: np.ndarray, j_out: int, t: float, t_new: float, y: np.ndarray,
-                  k1: np.ndarray, k2: np.ndarray) -> int:
+def _dense_output(out: np.ndarray, times: np.ndarray, j_out: int, t: float, t_new: float, y: np.ndarray, k1: np.ndarray, k2: np.ndarray) -> int:
     """Fill the outputs on ``(t, t_new]`` from the step's continuous extension; the next output's index.
 
     ``y(t + s h) = y + h [s (1 - s) k1 + s (s - 2d) k2] / (1 - 2d)`` (Shampine & Reichelt 1997, eq. 3.2).
@@ -171,8 +179,13 @@ def heater_power_W(cfg: ThermalConfig, oven_K: float, integral_W: float, limit_W
     return p, False
 
 
-def network_rhs(cfg: ThermalConfig, structure_W: Callable[[float], float], bench_W: Callable[[float], float],
-                heater_limit_W: Callable[[float], float], oven_W: Callable[[float], float] | None = None):
+def network_rhs(
+    cfg: ThermalConfig,
+    structure_W: Callable[[float], float],
+    bench_W: Callable[[float], float],
+    heater_limit_W: Callable[[float], float],
+    oven_W: Callable[[float], float] | None = None,
+):
     """The three-node network with its PI heater as ``(rhs, jac)`` for :func:`integrate`.
 
     Args:
@@ -190,7 +203,7 @@ def network_rhs(cfg: ThermalConfig, structure_W: Callable[[float], float], bench
     c_s, c_b, c_o = st.heat_capacity_J_per_K, be.heat_capacity_J_per_K, ov.heat_capacity_J_per_K
     g_sb, g_bo = be.conductance_to_structure_W_per_K, ov.conductance_to_bench_W_per_K
     esa = st.emissivity * STEFAN_BOLTZMANN_W_PER_M2_K4 * st.area_m2
-    space4 = cfg.environment.deep_space_K ** 4
+    space4 = cfg.environment.deep_space_K**4
     kp, ki = ov.proportional_gain_W_per_K, ov.integral_gain_W_per_K_s
     set_K = ov.setpoint_C + ZERO_CELSIUS_K
     max_W = ov.max_power_W
@@ -209,23 +222,27 @@ def network_rhs(cfg: ThermalConfig, structure_W: Callable[[float], float], bench
             d_int = ki * e
         if (integral >= max_W and d_int > 0.0) or (integral <= 0.0 and d_int < 0.0):
             d_int = 0.0  # the integral stays within [0, max_power_W], as the engine's
-        return np.array([
-            (structure_W(t) - esa * (ts ** 4 - space4) + g_sb * (tb - ts)) / c_s,
-            (bench_W(t) + g_sb * (ts - tb) + g_bo * (to - tb)) / c_b,
-            (p + q_oven(t) + g_bo * (tb - to)) / c_o,
-            d_int,
-        ])
+        return np.array(
+            [
+                (structure_W(t) - esa * (ts**4 - space4) + g_sb * (tb - ts)) / c_s,
+                (bench_W(t) + g_sb * (ts - tb) + g_bo * (to - tb)) / c_b,
+                (p + q_oven(t) + g_bo * (tb - to)) / c_o,
+                d_int,
+            ]
+        )
 
     def jac(t: float, y: np.ndarray) -> np.ndarray:
         ts, tb, to, integral = y
         limit = min(max_W, max(0.0, heater_limit_W(t)))
         p = kp * (set_K - to) + integral
         free = 0.0 < p < limit
-        return np.array([
-            [(-4.0 * esa * ts ** 3 - g_sb) / c_s, g_sb / c_s, 0.0, 0.0],
-            [g_sb / c_b, -(g_sb + g_bo) / c_b, g_bo / c_b, 0.0],
-            [0.0, g_bo / c_o, (-(kp if free else 0.0) - g_bo) / c_o, (1.0 / c_o) if free else 0.0],
-            [0.0, 0.0, -ki if free else 0.0, 0.0],
-        ])
+        return np.array(
+            [
+                [(-4.0 * esa * ts**3 - g_sb) / c_s, g_sb / c_s, 0.0, 0.0],
+                [g_sb / c_b, -(g_sb + g_bo) / c_b, g_bo / c_b, 0.0],
+                [0.0, g_bo / c_o, (-(kp if free else 0.0) - g_bo) / c_o, (1.0 / c_o) if free else 0.0],
+                [0.0, 0.0, -ki if free else 0.0, 0.0],
+            ]
+        )
 
     return rhs, jac

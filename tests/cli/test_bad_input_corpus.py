@@ -74,7 +74,7 @@ RAW_YAML = {
     "binary": b"\x00\x01\x02\xff\xfe".decode("latin-1"),
     "unknown_top": "sede: 3\n",
     "unknown_nested": "thermal:\n  oven:\n    setpint_C: 30\n",
-    "nul_name": "name: \"a\\0b\"\n",
+    "nul_name": 'name: "a\\0b"\n',
     "traversal_name": "name: ../../x\n",
     "long_name": "name: " + "x" * 100 + "\n",
     "controllers_unknown": "mission:\n  controllers: [ha, magic]\n",
@@ -95,27 +95,63 @@ RAW_YAML = {
 }
 
 FLAG_CASES = [
-    ["run", "{smoke}", "--orbits", "inf"], ["run", "{smoke}", "--orbits", "nan"], ["run", "{smoke}", "--orbits", "-1"],
-    ["run", "{smoke}", "--orbits", "1e9"], ["run", "{smoke}", "--orbits", "abc"], ["run", "{smoke}", "--seed", "-5"],
-    ["run", "{smoke}", "--seed", "1.5"], ["run", "{smoke}", "--seeds", "0"], ["run", "{smoke}", "--seeds", "-3"],
-    ["run", "{smoke}", "--chunk-orbits", "1e-9"], ["run", "{smoke}", "--chunk-orbits", "0"], ["run", "{smoke}", "--workers", "-1"],
-    ["run", "{smoke}", "--workers", "100000"], ["run", "{smoke}", "--controllers", ","], ["run", "{smoke}", "--controllers", ""],
-    ["run", "{smoke}", "--controllers", "magic"], ["run", "{smoke}", "--controllers", "ha,,sac"], ["run", "{smoke}", "--bogus"],
-    ["run"], ["run", "{missing}"], ["run", "{smoke}", "--set", "nope"], ["run", "{smoke}", "--set", "power.capacity_W=1"],
-    ["run", "{smoke}", "--set", "power.capacity_Wh=-1"], ["run", "{smoke}", "--set", "stations[9].name=x"],
-    ["run", "{smoke}", "--set", "a..b=1"], ["run", "{smoke}", "--out", "{file}"], ["run", "{smoke}", "--resume", "{out}/none"],
-    ["run", "--resume", "{notasweep}"], ["run", "{smoke}", "--scheduler", "tcp://127.0.0.1:1", "--seeds", "2", "--out", "{out}/x"],
-    ["benchmark", "{smoke}", "--trials", "0"], ["benchmark", "{smoke}", "--trials", "-5"], ["benchmark", "{smoke}", "--trials", "1e12"],
-    ["benchmark", "{smoke}", "--seed", "-1"], ["benchmark", "{smoke}", "--workers", "-2"], ["benchmark", "{smoke}", "--controllers", "x"],
-    ["benchmark", "{smoke}", "--controllers", ","], ["benchmark", "{smoke}", "--out", "{file}"],
-    ["source", "{smoke}", "--step-K", "0"], ["source", "{smoke}", "--step-K", "-1"], ["source", "{smoke}", "--step-K", "nan"],
-    ["source", "{missing}"], ["source", "{smoke}", "--out", "{file}"],
-    ["train", "{smoke}", "--steps", "0"], ["train", "{smoke}", "--steps", "-1"], ["train", "{smoke}", "--set", "gamma=2"],
-    ["train", "{smoke}", "--resume", "{out}/none"], ["train", "{smoke}", "--resume", "{crafted}"],
-    ["validate", "{missing}"], ["validate", "{smoke}", "--set", "mission.orbits=inf"], ["validate"],
-    ["compare", "{out}/a", "{out}/b"], ["compare", "{file}", "{file}"], ["runs", "{out}/nothing-here"],
-    ["frobnicate"], ["run", "{smoke}", "--controllers", "sac", "--set", "controllers.sac.model_path={out}/none.safetensors"],
-    ["run", "{binaryfile}"], ["run", "{dir}"],
+    ["run", "{smoke}", "--orbits", "inf"],
+    ["run", "{smoke}", "--orbits", "nan"],
+    ["run", "{smoke}", "--orbits", "-1"],
+    ["run", "{smoke}", "--orbits", "1e9"],
+    ["run", "{smoke}", "--orbits", "abc"],
+    ["run", "{smoke}", "--seed", "-5"],
+    ["run", "{smoke}", "--seed", "1.5"],
+    ["run", "{smoke}", "--seeds", "0"],
+    ["run", "{smoke}", "--seeds", "-3"],
+    ["run", "{smoke}", "--chunk-orbits", "1e-9"],
+    ["run", "{smoke}", "--chunk-orbits", "0"],
+    ["run", "{smoke}", "--workers", "-1"],
+    ["run", "{smoke}", "--workers", "100000"],
+    ["run", "{smoke}", "--controllers", ","],
+    ["run", "{smoke}", "--controllers", ""],
+    ["run", "{smoke}", "--controllers", "magic"],
+    ["run", "{smoke}", "--controllers", "ha,,sac"],
+    ["run", "{smoke}", "--bogus"],
+    ["run"],
+    ["run", "{missing}"],
+    ["run", "{smoke}", "--set", "nope"],
+    ["run", "{smoke}", "--set", "power.capacity_W=1"],
+    ["run", "{smoke}", "--set", "power.capacity_Wh=-1"],
+    ["run", "{smoke}", "--set", "stations[9].name=x"],
+    ["run", "{smoke}", "--set", "a..b=1"],
+    ["run", "{smoke}", "--out", "{file}"],
+    ["run", "{smoke}", "--resume", "{out}/none"],
+    ["run", "--resume", "{notasweep}"],
+    ["run", "{smoke}", "--scheduler", "tcp://127.0.0.1:1", "--seeds", "2", "--out", "{out}/x"],
+    ["benchmark", "{smoke}", "--trials", "0"],
+    ["benchmark", "{smoke}", "--trials", "-5"],
+    ["benchmark", "{smoke}", "--trials", "1e12"],
+    ["benchmark", "{smoke}", "--seed", "-1"],
+    ["benchmark", "{smoke}", "--workers", "-2"],
+    ["benchmark", "{smoke}", "--controllers", "x"],
+    ["benchmark", "{smoke}", "--controllers", ","],
+    ["benchmark", "{smoke}", "--out", "{file}"],
+    ["source", "{smoke}", "--step-K", "0"],
+    ["source", "{smoke}", "--step-K", "-1"],
+    ["source", "{smoke}", "--step-K", "nan"],
+    ["source", "{missing}"],
+    ["source", "{smoke}", "--out", "{file}"],
+    ["train", "{smoke}", "--steps", "0"],
+    ["train", "{smoke}", "--steps", "-1"],
+    ["train", "{smoke}", "--set", "gamma=2"],
+    ["train", "{smoke}", "--resume", "{out}/none"],
+    ["train", "{smoke}", "--resume", "{crafted}"],
+    ["validate", "{missing}"],
+    ["validate", "{smoke}", "--set", "mission.orbits=inf"],
+    ["validate"],
+    ["compare", "{out}/a", "{out}/b"],
+    ["compare", "{file}", "{file}"],
+    ["runs", "{out}/nothing-here"],
+    ["frobnicate"],
+    ["run", "{smoke}", "--controllers", "sac", "--set", "controllers.sac.model_path={out}/none.safetensors"],
+    ["run", "{binaryfile}"],
+    ["run", "{dir}"],
 ]
 
 
@@ -125,9 +161,16 @@ def sandbox(tmp_path, monkeypatch):
     work = tmp_path / "work"
     work.mkdir()
     monkeypatch.chdir(work)
-    paths = {"smoke": str(SMOKE), "missing": str(tmp_path / "missing.yaml"), "out": str(tmp_path / "out"),
-             "file": str(tmp_path / "a_file.txt"), "dir": str(tmp_path), "binaryfile": str(tmp_path / "bin.yaml"),
-             "notasweep": str(tmp_path / "notasweep"), "crafted": str(tmp_path / "crafted")}
+    paths = {
+        "smoke": str(SMOKE),
+        "missing": str(tmp_path / "missing.yaml"),
+        "out": str(tmp_path / "out"),
+        "file": str(tmp_path / "a_file.txt"),
+        "dir": str(tmp_path),
+        "binaryfile": str(tmp_path / "bin.yaml"),
+        "notasweep": str(tmp_path / "notasweep"),
+        "crafted": str(tmp_path / "crafted"),
+    }
     Path(paths["file"]).write_text("not a folder")
     Path(paths["binaryfile"]).write_bytes(b"\x89PNG\r\n\x1a\n\x00\x00")
     Path(paths["notasweep"]).mkdir()
@@ -177,8 +220,7 @@ def test_a_bad_field_value_is_one_line(path, value, sandbox, capsys, tmp_path):
 def test_a_malformed_scenario_file_is_one_line(name, sandbox, capsys, tmp_path):
     work, paths = sandbox
     bad = tmp_path / f"{name}.yaml"
-    bad.write_text(SMOKE.read_text() + "\n" + RAW_YAML[name] if name in ("controllers_unknown", "controllers_empty")
-                   else RAW_YAML[name], encoding="utf-8")
+    bad.write_text(SMOKE.read_text() + "\n" + RAW_YAML[name] if name in ("controllers_unknown", "controllers_empty") else RAW_YAML[name], encoding="utf-8")
     _run_main(["run", str(bad), "--quiet", "--out", paths["out"] + "/" + name], capsys, work)
 
 

@@ -19,9 +19,18 @@ def test_source_characterisation_end_to_end(tmp_path):
     proc = _run("mission.source", "scenarios/smoke.yaml", "--out", str(out))
     assert proc.returncode == 0, proc.stderr
     table = pd.read_csv(out / "source_vs_temperature.csv")
-    assert list(table.columns[:10]) == ["temperature_C", "delta_k_per_m", "signal_nm", "idler_nm", "opening_angle_deg",
-                                        "spectrum_mean_nm", "spectrum_mode_nm", "spectrum_std_nm", "spectrum_fwhm_nm",
-                                        "brightness_rel"]
+    assert list(table.columns[:10]) == [
+        "temperature_C",
+        "delta_k_per_m",
+        "signal_nm",
+        "idler_nm",
+        "opening_angle_deg",
+        "spectrum_mean_nm",
+        "spectrum_mode_nm",
+        "spectrum_std_nm",
+        "spectrum_fwhm_nm",
+        "brightness_rel",
+    ]
     assert len(table) == 201 and table["temperature_C"].iloc[-1] == 100.0
     # Collinear wavelengths exist only above the degeneracy temperature (empty below).
     assert table.loc[table.temperature_C < 25, "signal_nm"].isna().all()
@@ -63,8 +72,7 @@ def test_benchmark_end_to_end_auc_agrees_with_its_trials(tmp_path):
     import numpy as np
 
     out = tmp_path / "bench"
-    proc = _run("mission.benchmark", "scenarios/smoke.yaml", "--trials", "6", "--controllers", "oracle,ha",
-                "--quiet", "--out", str(out))
+    proc = _run("mission.benchmark", "scenarios/smoke.yaml", "--trials", "6", "--controllers", "oracle,ha", "--quiet", "--out", str(out))
     assert proc.returncode == 0, proc.stderr
     trials = pd.read_csv(out / "trials.csv")
     auc = pd.read_csv(out / "auc.csv")
@@ -86,9 +94,22 @@ def test_mission_run_end_to_end(tmp_path):
     proc = _run("mission.run", "scenarios/smoke.yaml", "--orbits", "1.5", "--quiet", "--out", str(out))
     assert proc.returncode == 0, proc.stderr
     summary = pd.read_csv(out / "summary.csv")
-    for col in ["scenario", "controller", "orbits", "seed", "recalibrations", "aligned_fraction", "alignment_auc", "median_time_to_align_s",
-                "uptime", "pass_uptime", "pairs_delivered_in_passes", "alignment_energy_Wh", "heater_energy_Wh",
-                "min_state_of_charge"]:
+    for col in [
+        "scenario",
+        "controller",
+        "orbits",
+        "seed",
+        "recalibrations",
+        "aligned_fraction",
+        "alignment_auc",
+        "median_time_to_align_s",
+        "uptime",
+        "pass_uptime",
+        "pairs_delivered_in_passes",
+        "alignment_energy_Wh",
+        "heater_energy_Wh",
+        "min_state_of_charge",
+    ]:
         assert col in summary.columns
     assert list(summary.controller) == ["ha", "oracle"] and (summary.orbits == 1.5).all()
     assert summary.uptime.between(0, 1).all() and summary.min_state_of_charge.between(0, 1).all()
@@ -96,8 +117,20 @@ def test_mission_run_end_to_end(tmp_path):
     for col in ["controller", "orbit", "start_s", "end_s", "trigger", "aligned", "time_to_align_s", "energy_Wh"]:
         assert col in recal.columns
     tl = pd.read_parquet(out / "timeline.parquet")
-    for col in ["time_s", "sunlit_fraction", "in_pass", "structure_C", "bench_C", "oven_C", "heater_W", "state_of_charge",
-                "coupling_efficiency", "brightness_rel", "pair_rate_rel", "mode"]:
+    for col in [
+        "time_s",
+        "sunlit_fraction",
+        "in_pass",
+        "structure_C",
+        "bench_C",
+        "oven_C",
+        "heater_W",
+        "state_of_charge",
+        "coupling_efficiency",
+        "brightness_rel",
+        "pair_rate_rel",
+        "mode",
+    ]:
         assert col in tl.columns
     page = (out / "report.html").read_text()
     assert page.count("data:image/png;base64,") >= 3 and "<table" in page  # timelines (run, orbit) and ground track
@@ -127,9 +160,13 @@ def test_ctrl_c_keeps_what_was_finished(tmp_path):
     import time
 
     out = tmp_path / "run"
-    proc = subprocess.Popen([sys.executable, "-m", "mission.run", "scenarios/smoke.yaml", "--orbits", "40",
-                             "--controllers", "oracle,ha", "--quiet", "--out", str(out)],
-                            cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "mission.run", "scenarios/smoke.yaml", "--orbits", "40", "--controllers", "oracle,ha", "--quiet", "--out", str(out)],
+        cwd=ROOT,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     deadline = time.time() + 240
     while not (out / "summary.csv").exists() and proc.poll() is None and time.time() < deadline:
         time.sleep(0.05)

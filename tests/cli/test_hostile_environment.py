@@ -23,8 +23,9 @@ ROOT = Path(__file__).resolve().parents[2]
 
 
 def _mission(*args: str, env: dict | None = None, timeout: float = 300) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "mission", *args], cwd=ROOT, capture_output=True, text=True,
-                          timeout=timeout, env={**os.environ, **(env or {})})
+    return subprocess.run(
+        [sys.executable, "-m", "mission", *args], cwd=ROOT, capture_output=True, text=True, timeout=timeout, env={**os.environ, **(env or {})}
+    )
 
 
 def test_unicode_paths_and_units_on_an_ascii_terminal(tmp_path):
@@ -62,9 +63,12 @@ def test_two_commands_in_the_same_second_get_two_folders(tmp_path, monkeypatch, 
 
 def test_a_killed_run_is_marked_by_runs_and_compare(tmp_path):
     killed = tmp_path / "reports" / "killed"
-    proc = subprocess.Popen([sys.executable, "-m", "mission", "run", "scenarios/smoke.yaml", "--orbits", "2",
-                             "--controllers", "oracle,ha", "--quiet", "--out", str(killed)], cwd=ROOT,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "mission", "run", "scenarios/smoke.yaml", "--orbits", "2", "--controllers", "oracle,ha", "--quiet", "--out", str(killed)],
+        cwd=ROOT,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
     deadline = time.monotonic() + 240
     while not (killed / "timeline.parquet").exists() and proc.poll() is None and time.monotonic() < deadline:
         time.sleep(0.02)
@@ -105,14 +109,30 @@ def _tampered_policy(tmp_path: Path, edit) -> Path:
     return dst
 
 
-@pytest.mark.parametrize("edit, fragment", [
-    (lambda m: json.dumps({**m, "mdp": {**m["mdp"], "t_step_s": "abc"}}), "mdp.t_step_s='abc', not a finite number"),
-    (lambda m: json.dumps(m)[:-1] + ', "deep": ' + "[" * 100_000 + "]" * 100_000 + "}", "not valid JSON (RecursionError)"),
-], ids=["mdp-not-a-number", "nested-100000-deep"])
+@pytest.mark.parametrize(
+    "edit, fragment",
+    [
+        (lambda m: json.dumps({**m, "mdp": {**m["mdp"], "t_step_s": "abc"}}), "mdp.t_step_s='abc', not a finite number"),
+        (lambda m: json.dumps(m)[:-1] + ', "deep": ' + "[" * 100_000 + "]" * 100_000 + "}", "not valid JSON (RecursionError)"),
+    ],
+    ids=["mdp-not-a-number", "nested-100000-deep"],
+)
 def test_a_tampered_policy_sidecar_with_a_valid_sha_is_one_line(tmp_path, capsys, edit, fragment):
     policy = _tampered_policy(tmp_path, edit)
-    code = benchmark_main(["scenarios/smoke.yaml", "--trials", "1", "--controllers", "sac", "--quiet", "--set",
-                           f"controllers.sac.model_path={policy}", "--out", str(tmp_path / "o")])
+    code = benchmark_main(
+        [
+            "scenarios/smoke.yaml",
+            "--trials",
+            "1",
+            "--controllers",
+            "sac",
+            "--quiet",
+            "--set",
+            f"controllers.sac.model_path={policy}",
+            "--out",
+            str(tmp_path / "o"),
+        ]
+    )
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 2 and len(err) == 1, err
     assert fragment in err[0]

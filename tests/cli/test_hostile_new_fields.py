@@ -24,8 +24,7 @@ VALUES = [".nan", "inf", "-.inf", "1e309", "1e-320", "abc", "[1, 2]", "{a: 1}", 
 
 
 def _fields() -> list[str]:
-    return [d.path.replace("[]", "[0]") for d in describe(Scenario)
-            if d.path.startswith(SECTIONS) and d.type not in ("mapping", "list of mappings")]
+    return [d.path.replace("[]", "[0]") for d in describe(Scenario) if d.path.startswith(SECTIONS) and d.type not in ("mapping", "list of mappings")]
 
 
 def _value_at(obj, path: str):
@@ -65,11 +64,26 @@ def test_every_new_field_takes_hostile_values_or_refuses_them_in_one_line():
     print(f"{tried} tried, {refused} refused in one line, {tried - refused} accepted (finite)")
 
 
-@pytest.mark.parametrize("item", ["onboard=5", "onboard=[]", "link=abc", "link.qkd=1", "link.stations=[{}]",
-                                  "link.stations=[{name: Nowhere}]", "link.stations=[{name: Nanshan}, {name: Nanshan}]",
-                                  "link.dual_stations=[Nanshan, Nanshan]", "link.dual_stations=[Nanshan]",
-                                  "link.mode=DUAL", "bench.tilt.static_mrad=[1, 2, 3]", "bench.aberration=5",
-                                  "onboard..peak_rate_bias=1", "onboard.nope=1", "onboard.peak_rate_bias.x=1"])
+@pytest.mark.parametrize(
+    "item",
+    [
+        "onboard=5",
+        "onboard=[]",
+        "link=abc",
+        "link.qkd=1",
+        "link.stations=[{}]",
+        "link.stations=[{name: Nowhere}]",
+        "link.stations=[{name: Nanshan}, {name: Nanshan}]",
+        "link.dual_stations=[Nanshan, Nanshan]",
+        "link.dual_stations=[Nanshan]",
+        "link.mode=DUAL",
+        "bench.tilt.static_mrad=[1, 2, 3]",
+        "bench.aberration=5",
+        "onboard..peak_rate_bias=1",
+        "onboard.nope=1",
+        "onboard.peak_rate_bias.x=1",
+    ],
+)
 def test_a_malformed_section_or_path_is_one_line(item):
     base = load_scenario("scenarios/mismatch_strong.yaml")
     with pytest.raises(MissionError) as err:

@@ -25,9 +25,16 @@ def _as_from_a_terminal() -> None:
 
 
 def _start(*args: str, env: dict | None = None) -> subprocess.Popen:
-    return subprocess.Popen([sys.executable, "-m", "mission", *args], cwd=ROOT, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, start_new_session=True, env={**os.environ, **(env or {})},
-                            preexec_fn=_as_from_a_terminal)
+    return subprocess.Popen(
+        [sys.executable, "-m", "mission", *args],
+        cwd=ROOT,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+        env={**os.environ, **(env or {})},
+        preexec_fn=_as_from_a_terminal,
+    )
 
 
 def _wait_for(proc: subprocess.Popen, test, limit_s: float = 120.0) -> None:
@@ -62,8 +69,7 @@ def _reap(proc: subprocess.Popen) -> None:
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
 def test_one_signal_stops_a_benchmark_with_queued_chunks(tmp_path, sig):
     out = tmp_path / "b"
-    proc = _start("benchmark", "scenarios/smoke.yaml", "--trials", "4000", "--controllers", "ha", "--workers", "2",
-                  "--out", str(out))
+    proc = _start("benchmark", "scenarios/smoke.yaml", "--trials", "4000", "--controllers", "ha", "--workers", "2", "--out", str(out))
     try:
         _wait_for(proc, lambda: b"benchmark:" in _peek(proc))
         time.sleep(1.0)  # the workers are inside their chunks, most chunks still queued
@@ -96,8 +102,7 @@ def _peek(proc: subprocess.Popen) -> bytes:
 
 def test_a_second_ctrl_c_exits_at_once(tmp_path):
     out = tmp_path / "b"
-    proc = _start("benchmark", "scenarios/smoke.yaml", "--trials", "4000", "--controllers", "ha", "--workers", "2",
-                  "--out", str(out))
+    proc = _start("benchmark", "scenarios/smoke.yaml", "--trials", "4000", "--controllers", "ha", "--workers", "2", "--out", str(out))
     try:
         _wait_for(proc, lambda: b"benchmark:" in _peek(proc))
         time.sleep(0.5)
@@ -116,8 +121,7 @@ def test_a_second_ctrl_c_exits_at_once(tmp_path):
 #: CPython wraps one raised in ``__set_name__`` in a RuntimeError, and one raised in a ``__del__`` or a
 #: weakref callback (the import system's module-lock callbacks) is printed as "Exception ignored" and lost.
 _ODD_PLACES = {
-    "set_name": "class D:\n    def __set_name__(self, owner, name):\n        os.kill(os.getpid(), signal.SIGINT)\n"
-                "class C:\n    d = D()\n",
+    "set_name": "class D:\n    def __set_name__(self, owner, name):\n        os.kill(os.getpid(), signal.SIGINT)\nclass C:\n    d = D()\n",
     "del": "class A:\n    def __del__(self):\n        os.kill(os.getpid(), signal.SIGINT)\na = A()\ndel a\n",
     "import": "sys.path.insert(0, sys.argv[1])\nimport selfkill\n",
 }
@@ -125,14 +129,16 @@ _ODD_PLACES = {
 
 @pytest.mark.parametrize("where", sorted(_ODD_PLACES))
 def test_a_signal_where_python_cannot_raise_is_still_one_line_at_once(tmp_path, where):
-    (tmp_path / "selfkill.py").write_text("import os, signal\nclass D:\n    def __set_name__(self, o, n):\n"
-                                          "        os.kill(os.getpid(), signal.SIGINT)\nclass C:\n    d = D()\n")
+    (tmp_path / "selfkill.py").write_text(
+        "import os, signal\nclass D:\n    def __set_name__(self, o, n):\n        os.kill(os.getpid(), signal.SIGINT)\nclass C:\n    d = D()\n"
+    )
     body = "".join("        " + line + "\n" for line in _ODD_PLACES[where].splitlines())
-    code = ("import os, signal, sys, time\nfrom mission.cli import guarded\n@guarded\ndef main(argv, prog=None):\n"
-            "    if True:\n" + body + "        time.sleep(10)\n    return 0\nsys.exit(main([]))\n")
+    code = (
+        "import os, signal, sys, time\nfrom mission.cli import guarded\n@guarded\ndef main(argv, prog=None):\n"
+        "    if True:\n" + body + "        time.sleep(10)\n    return 0\nsys.exit(main([]))\n"
+    )
     t0 = time.monotonic()
-    proc = subprocess.run([sys.executable, "-c", code, str(tmp_path)], cwd=ROOT, capture_output=True, text=True, timeout=60,
-                          preexec_fn=_as_from_a_terminal)
+    proc = subprocess.run([sys.executable, "-c", code, str(tmp_path)], cwd=ROOT, capture_output=True, text=True, timeout=60, preexec_fn=_as_from_a_terminal)
     took = time.monotonic() - t0
     assert proc.returncode == 130, proc.stderr
     assert "Traceback" not in proc.stderr and "Exception ignored" not in proc.stderr, proc.stderr
@@ -147,8 +153,9 @@ def test_ctrl_c_during_start_up_is_one_line(tmp_path, delay_s):
     (Before 0.1 s CPython is still importing its own ``site`` module, before any of mission runs:
     docs/reliability.md lists that as out of reach.)
     """
-    proc = _start("run", "scenarios/smoke.yaml", "--orbits", "2", "--seeds", "2", "--controllers", "ha",
-                  "--workers", "2", "--quiet", "--out", str(tmp_path / "s"))
+    proc = _start(
+        "run", "scenarios/smoke.yaml", "--orbits", "2", "--seeds", "2", "--controllers", "ha", "--workers", "2", "--quiet", "--out", str(tmp_path / "s")
+    )
     try:
         time.sleep(delay_s)
         took, err = _stop(proc)
@@ -162,8 +169,7 @@ def test_ctrl_c_during_start_up_is_one_line(tmp_path, delay_s):
 
 def test_ctrl_c_mid_sweep_is_one_line_that_says_how_to_resume(tmp_path):
     out = tmp_path / "s"
-    proc = _start("run", "scenarios/smoke.yaml", "--orbits", "3", "--seeds", "4", "--controllers", "ha", "--workers", "2",
-                  "--out", str(out))
+    proc = _start("run", "scenarios/smoke.yaml", "--orbits", "3", "--seeds", "4", "--controllers", "ha", "--workers", "2", "--out", str(out))
     try:
         _wait_for(proc, lambda: b"sweep:" in _peek(proc))
         time.sleep(1.0)  # the workers are inside their missions

@@ -11,9 +11,18 @@ from mission.cli.run import main as run_main
 from mission.cli.validate import main as validate_main
 from mission.limits import MAX_STEPS, MAX_TRIAL_ROWS, MAX_VARIANTS
 
-GRID_PATHS = ["benchmark.start.start_lateral_max_um", "benchmark.start.start_axial_max_um", "power.capacity_Wh",
-              "power.base_load_W", "monitor.interval_s", "monitor.gate_s", "schedule.retry_s", "schedule.pass_guard_s",
-              "thermal.oven.max_power_W", "disturbances.relaxation_time_h"]
+GRID_PATHS = [
+    "benchmark.start.start_lateral_max_um",
+    "benchmark.start.start_axial_max_um",
+    "power.capacity_Wh",
+    "power.base_load_W",
+    "monitor.interval_s",
+    "monitor.gate_s",
+    "schedule.retry_s",
+    "schedule.pass_guard_s",
+    "thermal.oven.max_power_W",
+    "disturbances.relaxation_time_h",
+]
 
 
 def _line(capsys) -> str:
@@ -74,9 +83,34 @@ def test_a_long_plan_is_announced_within_two_seconds(tmp_path):
     from pathlib import Path
 
     root = Path(__file__).resolve().parents[2]
-    proc = subprocess.Popen([sys.executable, "-m", "mission", "run", "scenarios/smoke.yaml", "--orbits", "0.1", "--seeds",
-                             "1500", "--controllers", "oracle,ha", "--workers", "0", "--out", str(tmp_path / "s")],
-                            cwd=root, stderr=subprocess.PIPE, text=True, env=os.environ.copy())
+    # The bound is the start-up of the same command that stops right after reading the scenario
+    # (``validate``), measured here and now, plus 2 s: a loaded machine slows both alike.
+    t0 = time.monotonic()
+    subprocess.run([sys.executable, "-m", "mission", "validate", "scenarios/smoke.yaml"], cwd=root, capture_output=True, check=True)
+    startup = time.monotonic() - t0
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "mission",
+            "run",
+            "scenarios/smoke.yaml",
+            "--orbits",
+            "0.1",
+            "--seeds",
+            "1500",
+            "--controllers",
+            "oracle,ha",
+            "--workers",
+            "0",
+            "--out",
+            str(tmp_path / "s"),
+        ],
+        cwd=root,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=os.environ.copy(),
+    )
     try:
         t0 = time.monotonic()
         assert proc.stderr is not None
@@ -86,4 +120,4 @@ def test_a_long_plan_is_announced_within_two_seconds(tmp_path):
         proc.kill()
         proc.communicate()
     assert "planning 3000 tasks" in first
-    assert took < 2.0 + 1.5, f"{took:.1f} s"  # (the interpreter's own start-up and imports: ~1 s of it)
+    assert took < startup + 2.0, f"{took:.1f} s (the start-up alone: {startup:.1f} s)"

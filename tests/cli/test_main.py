@@ -40,21 +40,23 @@ def test_each_subcommand_has_plain_text_help_with_an_example(name):
 
 
 def test_validate_prints_the_resolved_scenario_with_the_set_values():
-    proc = _mission("validate", "scenarios/smoke.yaml", "--resolved", "--set", "thermal.oven.setpoint_C=31.5", "--set",
-                    "mission.controllers=[ha]")
+    proc = _mission("validate", "scenarios/smoke.yaml", "--resolved", "--set", "thermal.oven.setpoint_C=31.5", "--set", "mission.controllers=[ha]")
     assert proc.returncode == 0, proc.stderr
     resolved = yaml.safe_load(proc.stdout)
     assert resolved["thermal"]["oven"]["setpoint_C"] == 31.5 and resolved["mission"]["controllers"] == ["ha"]
     assert resolved["power"]["capacity_Wh"] > 0  # every default filled in
 
 
-@pytest.mark.parametrize("args, message", [
-    (("validate", "scenarios/smoke.yaml", "--set", "power.capacity_W=80"), "did you mean 'capacity_Wh'?"),
-    (("validate", "scenarios/smoke.yaml", "--set", "power.capacity_Wh"), "write PATH=VALUE"),
-    (("validate", "scenarios/smoke.yaml", "--set", "power.capacity_Wh=-1"), "power.capacity_Wh=-1.0: must be > 0"),
-    (("rnu", "scenarios/smoke.yaml"), "unknown command 'rnu' (did you mean 'run'?)"),
-    (("run", "scenarios/smoke.yaml", "--controllers", ","), "a comma-separated list of controller names"),
-])
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (("validate", "scenarios/smoke.yaml", "--set", "power.capacity_W=80"), "did you mean 'capacity_Wh'?"),
+        (("validate", "scenarios/smoke.yaml", "--set", "power.capacity_Wh"), "write PATH=VALUE"),
+        (("validate", "scenarios/smoke.yaml", "--set", "power.capacity_Wh=-1"), "power.capacity_Wh=-1.0: must be > 0"),
+        (("rnu", "scenarios/smoke.yaml"), "unknown command 'rnu' (did you mean 'run'?)"),
+        (("run", "scenarios/smoke.yaml", "--controllers", ","), "a comma-separated list of controller names"),
+    ],
+)
 def test_bad_input_is_one_line_and_exit_2(args, message):
     proc = _mission(*args)
     assert proc.returncode == 2
@@ -64,15 +66,15 @@ def test_bad_input_is_one_line_and_exit_2(args, message):
 
 def test_set_reaches_the_run(tmp_path):
     out = tmp_path / "run"
-    proc = _mission("run", "scenarios/smoke.yaml", "--orbits", "0.5", "--controllers", "oracle", "--quiet", "--out", str(out),
-                    "--set", "thermal.oven.setpoint_C=31")
+    proc = _mission(
+        "run", "scenarios/smoke.yaml", "--orbits", "0.5", "--controllers", "oracle", "--quiet", "--out", str(out), "--set", "thermal.oven.setpoint_C=31"
+    )
     assert proc.returncode == 0, proc.stderr
     assert yaml.safe_load((out / "scenario.resolved.yaml").read_text())["thermal"]["oven"]["setpoint_C"] == 31.0
 
 
 def test_reference_prints_the_table_and_survives_a_closed_pipe():
-    proc = subprocess.run(f"{sys.executable} -m mission reference | head -n 2", shell=True, capture_output=True, text=True,
-                          timeout=60)
+    proc = subprocess.run(f"{sys.executable} -m mission reference | head -n 2", shell=True, capture_output=True, text=True, timeout=60)
     assert proc.stdout.splitlines()[0].startswith("| field | type | default | meaning |")
     assert "Traceback" not in proc.stderr and "BrokenPipe" not in proc.stderr
 
@@ -119,11 +121,14 @@ def test_top_level_help_lists_version():
     assert version.returncode == 0 and version.stdout.startswith("mission ")
 
 
-@pytest.mark.parametrize("args, hint", [
-    (("benchmark", "scenarios/smoke.yaml", "--trails", "3"), "unrecognized option --trails (did you mean --trials?)"),
-    (("run", "scenarios/smoke.yaml", "--controler", "ha"), "(did you mean --controllers?)"),
-    (("run", "scenarios/smoke.yaml", "--xyzzy"), "unrecognized option --xyzzy; see python -m mission run --help"),
-])
+@pytest.mark.parametrize(
+    "args, hint",
+    [
+        (("benchmark", "scenarios/smoke.yaml", "--trails", "3"), "unrecognized option --trails (did you mean --trials?)"),
+        (("run", "scenarios/smoke.yaml", "--controler", "ha"), "(did you mean --controllers?)"),
+        (("run", "scenarios/smoke.yaml", "--xyzzy"), "unrecognized option --xyzzy; see python -m mission run --help"),
+    ],
+)
 def test_a_mistyped_option_says_which_one_was_meant(args, hint):
     proc = _mission(*args)
     lines = proc.stderr.strip().splitlines()
@@ -158,8 +163,7 @@ def test_messages_name_the_command_as_it_was_typed(tmp_path):
 
 
 def test_quiet_prints_no_progress_and_the_summary_has_units(tmp_path):
-    proc = _mission("run", "scenarios/smoke.yaml", "--orbits", "0.2", "--controllers", "oracle", "--quiet", "--out",
-                    str(tmp_path / "run"))
+    proc = _mission("run", "scenarios/smoke.yaml", "--orbits", "0.2", "--controllers", "oracle", "--quiet", "--out", str(tmp_path / "run"))
     assert proc.returncode == 0, proc.stderr
     assert proc.stderr.strip() == "", proc.stderr  # no "propagating N orbits", no bar
     header, row = proc.stdout.splitlines()[:2]
@@ -191,8 +195,9 @@ def test_a_scenario_name_in_any_script_is_a_label_with_a_slug_folder(name, folde
     assert f"valid scenario {name!r}" in proc.stdout
     slug = folder_name(name)
     assert slug == folder if folder else re.fullmatch(r"scenario-[0-9a-f]{8}", slug)
-    run = _mission("run", str(ROOT / "scenarios" / "smoke.yaml"), "--set", f"name={name}", "--orbits", "0.1",
-                   "--controllers", "oracle", "--quiet", cwd=tmp_path)
+    run = _mission(
+        "run", str(ROOT / "scenarios" / "smoke.yaml"), "--set", f"name={name}", "--orbits", "0.1", "--controllers", "oracle", "--quiet", cwd=tmp_path
+    )
     assert run.returncode == 0, run.stderr
     made = [p.name for p in (tmp_path / "reports").iterdir()]
     assert made == [slug]
@@ -209,6 +214,5 @@ def test_train_ends_with_a_readable_summary_not_a_json_dict():
     from mission.cli.train import _summary
 
     text = _summary({"steps": 150000, "best_eval_auc": 0.9123, "out": "reports/leo/train-x"})
-    assert text.splitlines() == ["training finished:", "  steps: 150000", "  best evaluation AUC: 0.9123",
-                                 "  run folder: reports/leo/train-x"]
+    assert text.splitlines() == ["training finished:", "  steps: 150000", "  best evaluation AUC: 0.9123", "  run folder: reports/leo/train-x"]
     assert "{" not in text

@@ -17,5 +17,6 @@ def make_bench(source, offset=(0.0, 0.0, 0.0), start=None, stage=None):
 def make_task(bench, **kw):
     """What a controller may know on ``bench`` (no truth unless given)."""
     kw.setdefault("truth", None)
-    return AlignTask(max_rate_hz=bench.max_rate_hz, noise_rate_hz=float(bench.detector.rate(0.0)), z0_um=bench.z0_um,
-                     stage=bench.stage, start=bench.position, **kw)
+    return AlignTask(
+        max_rate_hz=bench.max_rate_hz, noise_rate_hz=float(bench.detector.rate(0.0)), z0_um=bench.z0_um, stage=bench.stage, start=bench.position, **kw
+    )

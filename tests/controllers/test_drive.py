@@ -19,8 +19,7 @@ def _setup(offset=(10.0, -5.0, 200.0)):
     bench = model.bench(model.crystal.peak_brightness_temperature_C())
     bench.optimum_offset_um = offset
     bench.position = (40.0, 1.0, 1000.0)
-    task = AlignTask(bench.max_rate_hz, float(bench.detector.rate(0.0)), bench.z0_um, bench.stage, bench.position,
-                     truth=bench.optimum_position())
+    task = AlignTask(bench.max_rate_hz, float(bench.detector.rate(0.0)), bench.z0_um, bench.stage, bench.position, truth=bench.optimum_position())
     return bench, task
 
 
@@ -112,8 +111,7 @@ def test_the_next_gate_is_known_before_it_runs_and_runs_unchanged():
     # The mission's scheduler asks how long the next count takes (so that a window ends before a count that
     # would overrun it); asking fetches the request without executing it, and the next step executes exactly it.
     bench, task = _setup()
-    episode = Episode(Scripted([Measure(10.0), MoveTo(40.0, 1.0, 1100.0), Measure(5.0)]), bench, task,
-                      np.random.default_rng(0))
+    episode = Episode(Scripted([Measure(10.0), MoveTo(40.0, 1.0, 1100.0), Measure(5.0)]), bench, task, np.random.default_rng(0))
     assert episode.next_gate_s() == 10.0 and episode.next_gate_s() == 10.0  # asking twice fetches once
     assert episode.result.measurements == 0 and episode.clock_s == 0.0  # nothing ran
     assert episode.step() == pytest.approx(10.0) and episode.result.measurements == 1

@@ -36,8 +36,13 @@ def _setup(offset=(0.0, 0.0, 0.0), start_xy=(0.0, 0.0), start_dz=0.0, success_fr
     r, th = cylindrical(*start_xy)
     bench.position = bench.stage.clip(r, th, bench.z0_um + start_dz)
     task = AlignTask(
-        max_rate_hz=bench.max_rate_hz, noise_rate_hz=float(bench.detector.rate(0.0)), z0_um=bench.z0_um,
-        stage=bench.stage, start=bench.position, success_fraction=success_fraction, time_limit_s=time_limit_s,
+        max_rate_hz=bench.max_rate_hz,
+        noise_rate_hz=float(bench.detector.rate(0.0)),
+        z0_um=bench.z0_um,
+        stage=bench.stage,
+        start=bench.position,
+        success_fraction=success_fraction,
+        time_limit_s=time_limit_s,
     )
     return bench, task
 
@@ -62,8 +67,13 @@ def _bright_background(bench):
 
 def _task(bench, success_fraction=2.0, time_limit_s=3600.0):
     return AlignTask(
-        max_rate_hz=bench.max_rate_hz, noise_rate_hz=float(bench.detector.rate(0.0)), z0_um=bench.z0_um,
-        stage=bench.stage, start=bench.position, success_fraction=success_fraction, time_limit_s=time_limit_s,
+        max_rate_hz=bench.max_rate_hz,
+        noise_rate_hz=float(bench.detector.rate(0.0)),
+        z0_um=bench.z0_um,
+        stage=bench.stage,
+        start=bench.position,
+        success_fraction=success_fraction,
+        time_limit_s=time_limit_s,
     )
 
 
@@ -336,8 +346,7 @@ def test_the_radial_count_floor_binds_within_the_time_limit_on_a_dim_source():
         bench, _ = _setup(offset=(0.0, 20.0, 0.0))
         bench = _dim(bench)
         ha = HeuristicController(HAConfig(radial_min_counts=min_counts))
-        _drive(ha, bench, _task(bench), max_requests=200,
-               until=lambda ev: any(e[0] in ("accept_radial", "inconclusive_radial") for e in ev))
+        _drive(ha, bench, _task(bench), max_requests=200, until=lambda ev: any(e[0] in ("accept_radial", "inconclusive_radial") for e in ev))
         return next(e for e in ha.events if e[0] in ("accept_radial", "inconclusive_radial"))
 
     assert first_radial(1000)[0] == "accept_radial"
@@ -373,8 +382,7 @@ def test_counting_on_decides_what_a_short_gate_cannot_under_a_bright_background(
             if background:
                 bench = _bright_background(bench)
             ha = HeuristicController(HAConfig(axial_step_um=300.0, axial_gate_s=gate_s))
-            _drive(ha, bench, _task(bench), seed=seed,
-                   until=lambda ev: any(e[0] in ("overshoot", "inconclusive_axial", "accept_axial") for e in ev))
+            _drive(ha, bench, _task(bench), seed=seed, until=lambda ev: any(e[0] in ("overshoot", "inconclusive_axial", "accept_axial") for e in ev))
             kinds.append(next(e[0] for e in ha.events if e[0] in ("overshoot", "inconclusive_axial", "accept_axial")))
         return kinds
 
@@ -392,8 +400,7 @@ def test_repeated_failed_cycles_reinitialise_at_z0_with_the_initial_steps():
     bench, task = _setup(offset=(0.0, 0.0, 0.0), success_fraction=2.0)
     cfg = HAConfig(failed_cycles_to_reinit=2, axial_step_um=50.0, radial_step_um=2.0)
     ha = HeuristicController(cfg)
-    log = _drive(ha, bench, task, max_requests=800,
-                 until=lambda ev: any(e[0] == "reinit" for e in ev) and len(ev) > 1 + _first(ev, "reinit"))
+    log = _drive(ha, bench, task, max_requests=800, until=lambda ev: any(e[0] == "reinit" for e in ev) and len(ev) > 1 + _first(ev, "reinit"))
     assert [e for e in ha.events if e[0] == "cycle_failed"][:2] == [("cycle_failed", 1), ("cycle_failed", 2)]
     i = _first(ha.events, "reinit")
     assert ha.events[i - 1] == ("cycle_failed", 2)
@@ -419,7 +426,7 @@ def test_an_improving_cycle_resets_the_failure_count():
 
     def improved_then_failed(events):
         kinds = [e[0] for e in events]
-        return "accept_axial" in kinds and "cycle_failed" in kinds[kinds.index("accept_axial"):]
+        return "accept_axial" in kinds and "cycle_failed" in kinds[kinds.index("accept_axial") :]
 
     ha = HeuristicController(HAConfig(failed_cycles_to_reinit=5))
     _drive(ha, bench, task, max_requests=1500, before=drift, until=improved_then_failed)
@@ -470,9 +477,14 @@ def test_the_worse_floor_changes_the_benchmark_where_it_binds_and_only_there():
         return run_benchmark(sc, ["ha"], 6, seed=4, progress=False)
 
     src = _SCENARIO.source
-    dim = dataclasses.replace(_SCENARIO, source=dataclasses.replace(
-        src, pump=dataclasses.replace(src.pump, power_mW=src.pump.power_mW / 500),
-        detector=dataclasses.replace(src.detector, dark_count_rate_hz=5.0, background_rate_hz=0.0)))
+    dim = dataclasses.replace(
+        _SCENARIO,
+        source=dataclasses.replace(
+            src,
+            pump=dataclasses.replace(src.pump, power_mW=src.pump.power_mW / 500),
+            detector=dataclasses.replace(src.detector, dark_count_rate_hz=5.0, background_rate_hz=0.0),
+        ),
+    )
     # leo: >= 18 500 counts in every 31 s gate, so a floor of 1 or 5000 cannot matter (the same trials).
     assert trials(_SCENARIO, 1).equals(trials(_SCENARIO, 5000))
     a, b = trials(dim, 1), trials(dim, 5000)

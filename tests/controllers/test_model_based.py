@@ -219,8 +219,7 @@ def test_fit_reaches_the_map_that_slsqp_reaches(source, model):
     for _ in range(60):
         truth = np.array([rng.normal(0, 6), rng.normal(0, 6), z0 + rng.normal(0, 200), rng.normal(0, 0.1)])
         n = int(rng.integers(3, 41))
-        pts = np.column_stack([truth[0] + rng.normal(0, 8, n), truth[1] + rng.normal(0, 8, n),
-                               truth[2] + rng.normal(0, 300, n)])
+        pts = np.column_stack([truth[0] + rng.normal(0, 8, n), truth[1] + rng.normal(0, 8, n), truth[2] + rng.normal(0, 300, n)])
         gates = rng.uniform(0.01, 2.0, n)
         counts = rng.poisson(model.rate(pts, truth) * gates)
         mean = np.array([0.0, 0.0, z0, 0.0])
@@ -235,8 +234,7 @@ def test_fit_reaches_the_map_that_slsqp_reaches(source, model):
             return float(np.sum(gates * m - counts * np.log(gates * m)) + 0.5 * z @ z)
 
         scale = np.array([1.0, 1.0, 0.1 * model.rayleigh_um, 0.05])
-        ref = minimize(lambda u: posterior(u * scale), start / scale, method="SLSQP",
-                       bounds=[(lo / s, hi / s) for (lo, hi), s in zip(bounds, scale)])
+        ref = minimize(lambda u: posterior(u * scale), start / scale, method="SLSQP", bounds=[(lo / s, hi / s) for (lo, hi), s in zip(bounds, scale)])
         worse.append(ours - ref.fun)
     assert max(worse) < 1e-6, f"scoring ended above SLSQP's optimum by up to {max(worse):.3g}"
 

@@ -27,8 +27,7 @@ def _flat(_t):
 def test_estimate_starts_biased_and_scales_with_the_calibration():
     cfg = OnboardConfig(peak_rate_bias=0.10)
     crystal = SourceModel.from_config(LEO.source, LEO.bench).crystal
-    est = OnboardEstimate.start(cfg, crystal.brightness_rel_scalar, 5e-6, 18676.0, 28.4, noise_counts=18000,
-                                noise_gate_s=30.0)
+    est = OnboardEstimate.start(cfg, crystal.brightness_rel_scalar, 5e-6, 18676.0, 28.4, noise_counts=18000, noise_gate_s=30.0)
     assert est.max_rate_hz(28.4) == pytest.approx(1.1 * 18676.0)
     assert est.noise_rate_hz == pytest.approx(600.0) and est.noise_sigma_hz == pytest.approx(np.sqrt(18000) / 30)
     # Away from the peak temperature the signal (before dead time) scales by the calibration's brightness ratio.
@@ -109,8 +108,7 @@ def test_the_local_peak_rule_refuses_a_point_off_the_peak(theta):
     res = run_trial(GiveUp(), bench, task, np.random.default_rng(2))
     assert not res.aligned and not res.local_peak
     bench.position = (0.5, 0.0, bench.z0_um)  # at the peak (the estimate 20 % high: no ordinary success): accepted
-    res = run_trial(GiveUp(), bench, task_for(bench, LEO.benchmark, 1.2 * truth, local_peak=rule,
-                                              controller=GiveUp()), np.random.default_rng(2))
+    res = run_trial(GiveUp(), bench, task_for(bench, LEO.benchmark, 1.2 * truth, local_peak=rule, controller=GiveUp()), np.random.default_rng(2))
     assert res.aligned and res.local_peak
 
 
@@ -137,8 +135,7 @@ def test_the_local_peak_rule_refuses_an_oblique_point_at_ninety_percent_and_leav
 
     def accepted(r, seed):
         bench.position = start
-        res = run_trial(_GiveUp(), bench, task_for(bench, LEO.benchmark, 1.2 * truth, local_peak=r, controller=_GiveUp()),
-                        np.random.default_rng(seed))
+        res = run_trial(_GiveUp(), bench, task_for(bench, LEO.benchmark, 1.2 * truth, local_peak=r, controller=_GiveUp()), np.random.default_rng(seed))
         assert bench.position == start  # refused or not, the fibre ends at the controller's best point
         return res.local_peak
 

@@ -36,8 +36,7 @@ def test_the_success_rule_on_the_measured_rate_needs_88_75_percent_coupling():
     # Without dead time it would be 0.9 (the rule is linear in the rate then, up to the noise share).
     no_dead = dataclasses.replace(bench.detector, dead_time_s=0.0)
     bench.detector = no_dead
-    assert success_coupling(bench, dataclasses.replace(task, max_rate_hz=bench.max_rate_hz)) == pytest.approx(
-        (0.9 * 20_600 - 600) / 20_000, abs=1e-9)
+    assert success_coupling(bench, dataclasses.replace(task, max_rate_hz=bench.max_rate_hz)) == pytest.approx((0.9 * 20_600 - 600) / 20_000, abs=1e-9)
 
 
 def test_the_margin_lowers_the_region_by_sigma_over_root_n():
@@ -83,8 +82,7 @@ def test_no_point_of_the_region_is_nearer_than_the_bounds_point():
         bx, by = cartesian(b.position[0], b.position[1])
         assert max(abs(bx - x0), abs(by - y0), abs(b.position[2] - bench.position[2])) == pytest.approx(d_best, abs=1e-3)
         assert b.coupling >= b.threshold_coupling - 1e-6
-        pts = np.column_stack([x0 + rng.uniform(-60, 60, 200_000), y0 + rng.uniform(-60, 60, 200_000),
-                               bench.position[2] + rng.uniform(-1500, 1500, 200_000)])
+        pts = np.column_stack([x0 + rng.uniform(-60, 60, 200_000), y0 + rng.uniform(-60, 60, 200_000), bench.position[2] + rng.uniform(-1500, 1500, 200_000)])
         eta = bench.coupling.efficiency(pts[:, 0] - off[0], pts[:, 1] - off[1], pts[:, 2] - off[2])
         inside = pts[eta >= b.threshold_coupling * bench.coupling.peak_efficiency]
         cheb = np.max(np.abs(inside - [x0, y0, bench.position[2]]), axis=1)

@@ -124,23 +124,26 @@ def _huge(p: Path) -> None:
         f.truncate(60_000_000)
 
 
-@pytest.mark.parametrize("tamper, message", [
-    (_flip_byte, "do not match the sha256"),
-    (_nan_weight, "NaN or infinite weights"),
-    (_inf_bias, "NaN or infinite weights"),
-    (_wrong_shapes, "do not chain"),
-    (_missing_layer, "not the actor's"),
-    (_four_actions, "gives 4 actions, not 3"),
-    (_truncate, "do not match the sha256"),
-    (_not_safetensors, "not a safetensors file"),
-    (_json_is_a_list, "must be an object with an 'mdp' section"),
-    (_json_without_mdp, "must be an object with an 'mdp' section"),
-    (_json_not_json, "is not valid JSON"),
-    (_json_missing, "not found"),
-    (_json_binary, "not UTF-8"),
-    (_no_hash, "do not match the sha256"),
-    (_huge, "more than a policy"),
-])
+@pytest.mark.parametrize(
+    "tamper, message",
+    [
+        (_flip_byte, "do not match the sha256"),
+        (_nan_weight, "NaN or infinite weights"),
+        (_inf_bias, "NaN or infinite weights"),
+        (_wrong_shapes, "do not chain"),
+        (_missing_layer, "not the actor's"),
+        (_four_actions, "gives 4 actions, not 3"),
+        (_truncate, "do not match the sha256"),
+        (_not_safetensors, "not a safetensors file"),
+        (_json_is_a_list, "must be an object with an 'mdp' section"),
+        (_json_without_mdp, "must be an object with an 'mdp' section"),
+        (_json_not_json, "is not valid JSON"),
+        (_json_missing, "not found"),
+        (_json_binary, "not UTF-8"),
+        (_no_hash, "do not match the sha256"),
+        (_huge, "more than a policy"),
+    ],
+)
 def test_a_bad_policy_file_is_one_line(tmp_path, tamper, message):
     path = _copy(tmp_path)
     tamper(path)
@@ -153,9 +156,27 @@ def test_a_bad_policy_file_is_one_line(tmp_path, tamper, message):
 def test_the_cli_refuses_a_tampered_policy_before_any_work(tmp_path, root):
     path = _copy(tmp_path)
     _flip_byte(path)
-    proc = subprocess.run([sys.executable, "-m", "mission", "benchmark", "scenarios/smoke.yaml", "--controllers", "sac",
-                           "--trials", "2", "--out", str(tmp_path / "out"), "--set", f"controllers.sac.model_path={path}"],
-                          capture_output=True, text=True, timeout=120, cwd=root)
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "mission",
+            "benchmark",
+            "scenarios/smoke.yaml",
+            "--controllers",
+            "sac",
+            "--trials",
+            "2",
+            "--out",
+            str(tmp_path / "out"),
+            "--set",
+            f"controllers.sac.model_path={path}",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        cwd=root,
+    )
     assert proc.returncode == 2 and "Traceback" not in proc.stderr
     assert len(proc.stderr.strip().splitlines()) == 1 and "sha256" in proc.stderr
     assert not (tmp_path / "out").exists()  # nothing written

@@ -1,6 +1,5 @@
 """The SAC policy file: weights only, numpy inference equal to SB3's, clear errors."""
 
-
 import numpy as np
 import pytest
 
@@ -12,9 +11,12 @@ from mission.scenario import load_scenario
 
 def _random_policy(rng, obs=20, hidden=8):
     state = {
-        "latent_pi.0.weight": rng.normal(size=(hidden, obs)), "latent_pi.0.bias": rng.normal(size=hidden),
-        "latent_pi.2.weight": rng.normal(size=(hidden, hidden)), "latent_pi.2.bias": rng.normal(size=hidden),
-        "mu.weight": rng.normal(size=(3, hidden)), "mu.bias": rng.normal(size=3),
+        "latent_pi.0.weight": rng.normal(size=(hidden, obs)),
+        "latent_pi.0.bias": rng.normal(size=hidden),
+        "latent_pi.2.weight": rng.normal(size=(hidden, hidden)),
+        "latent_pi.2.bias": rng.normal(size=hidden),
+        "mu.weight": rng.normal(size=(3, hidden)),
+        "mu.bias": rng.normal(size=3),
     }
     cfg = SACConfig()
     meta = {"mdp": {k: getattr(cfg, k) for k in ("t_step_s", "r_step_max_um", "observations")}}

@@ -29,9 +29,14 @@ SOURCE = SourceModel.from_config(LEO.source, LEO.bench)
 def _policy(obs, rng=None, scale=0.3, hidden=16, meta=None):
     """A random (or, with ``rng=None``, all-zero: it never moves) actor of the right shape."""
     draw = (lambda *s: scale * rng.normal(size=s)) if rng is not None else (lambda *s: np.zeros(s))
-    state = {"latent_pi.0.weight": draw(hidden, obs), "latent_pi.0.bias": draw(hidden),
-             "latent_pi.2.weight": draw(hidden, hidden), "latent_pi.2.bias": draw(hidden),
-             "mu.weight": draw(3, hidden), "mu.bias": draw(3)}
+    state = {
+        "latent_pi.0.weight": draw(hidden, obs),
+        "latent_pi.0.bias": draw(hidden),
+        "latent_pi.2.weight": draw(hidden, hidden),
+        "latent_pi.2.bias": draw(hidden),
+        "mu.weight": draw(3, hidden),
+        "mu.bias": draw(3),
+    }
     return Policy.from_state_dict(state, meta or {})
 
 
@@ -304,7 +309,6 @@ def test_the_shipped_policy_is_not_trapped_at_a_travel_limit(kind):
         bench = make_bench(SOURCE, offset=offset, start=start)
         res = run_trial(ctrl, bench, make_task(bench, time_limit_s=900.0), np.random.default_rng(seed), record_trace=True)
         aligned += res.aligned
-        at_stop = sum(r >= st.r_max_um - 1.0 or z >= st.z_max_um - 1.0 or z <= st.z_min_um + 1.0
-                      for _, r, _, z, _ in res.trace)
+        at_stop = sum(r >= st.r_max_um - 1.0 or z >= st.z_max_um - 1.0 or z <= st.z_min_um + 1.0 for _, r, _, z, _ in res.trace)
         assert at_stop <= len(res.trace) // 2, f"{kind}, start {seed}: {at_stop} of {len(res.trace)} readings at a stop"
     assert aligned >= 4, f"{kind}: aligned from {aligned} of 6 starts"

@@ -116,8 +116,7 @@ def test_improves_the_count_rate_from_a_moderate_misalignment(source):
 def test_same_seed_same_trace(source):
     def trace(seed):
         bench = _bench(source, (12.0, -5.0, 150.0), (30.0, 2.0, 1100.0))
-        return run_trial(SPSAController(), bench, _task(bench, success_fraction=1.0, time_limit_s=100.0), np.random.default_rng(seed),
-                         record_trace=True).trace
+        return run_trial(SPSAController(), bench, _task(bench, success_fraction=1.0, time_limit_s=100.0), np.random.default_rng(seed), record_trace=True).trace
 
     a = trace(6)
     assert len(a) > 4 and a == trace(6)

@@ -15,9 +15,13 @@ from mission.source.model import SourceModel
 SMOKE = load_scenario("scenarios/smoke.yaml")
 DAY_ORBITS = 15
 ORBIT = orbit_for(SMOKE, DAY_ORBITS)
-STARVED = scenario_from_dict({  # a battery that runs empty in eclipse: unserved load, shed heater
-    "seed": 7, "mission": {"orbits": DAY_ORBITS, "controllers": ["oracle"]},
-    "power": {"capacity_Wh": 25, "initial_soc": 0.5, "min_soc": 0.2, "array_area_m2": 0.3}})
+STARVED = scenario_from_dict(
+    {  # a battery that runs empty in eclipse: unserved load, shed heater
+        "seed": 7,
+        "mission": {"orbits": DAY_ORBITS, "controllers": ["oracle"]},
+        "power": {"capacity_Wh": 25, "initial_soc": 0.5, "min_soc": 0.2, "array_area_m2": 0.3},
+    }
+)
 
 
 def fly(scenario):

@@ -7,8 +7,7 @@ import pytest
 from mission.engine.job import mission_job
 from mission.scenario import load_scenario
 
-FILES = ("summary.csv", "recalibrations.csv", "vibrations.csv", "passes.csv", "timeline.parquet", "report.html",
-         "timeline.png", "ground_track.png")
+FILES = ("summary.csv", "recalibrations.csv", "vibrations.csv", "passes.csv", "timeline.parquet", "report.html", "timeline.png", "ground_track.png")
 
 
 @pytest.mark.parametrize("workers", [2, 3])

@@ -29,8 +29,7 @@ def test_a_low_prepass_count_recalibrates_before_the_pass(smoke):
         nxt = min(t for t in starts if t > r["start_s"])
         assert nxt - s.prepass_lead_s - 1e-6 <= r["start_s"] <= nxt - s.pass_guard_s  # asked for at the lead time
     for r in res.recalibrations:  # no window runs into a pass (the budgets hold)
-        assert not any(p.start_s < r["end_s"] - 1e-6 and r["start_s"] < p.end_s for p in orbit.passes
-                       if r["windows"] == 1)
+        assert not any(p.start_s < r["end_s"] - 1e-6 and r["start_s"] < p.end_s for p in orbit.passes if r["windows"] == 1)
     off = run_mission(sc, "ha", sc.seed, ORBITS, orbit, timeline=False)
     assert not [r for r in off.recalibrations if r["trigger"] == "pre-pass"]
 

@@ -1,6 +1,5 @@
 """The mission engine: determinism, budgets, energy bookkeeping, windows that resume."""
 
-
 import numpy as np
 import pandas as pd
 import pytest
@@ -46,9 +45,14 @@ def test_alignment_energy_is_power_times_working_time():
 
 def test_no_alignment_during_ground_passes():
     def overlap(allow, seed):
-        sc = scenario_from_dict({"seed": 7, "mission": {"orbits": 3, "controllers": ["ha"], "timeline_step_s": 30.0},
-                                 "disturbances": {"creep_lateral_sigma_um": 20.0, "relaxation_time_h": 2.0},  # frequent recalibrations
-                                 "schedule": {"align_during_passes": allow, "pass_guard_s": 0.0 if allow else 120.0}})
+        sc = scenario_from_dict(
+            {
+                "seed": 7,
+                "mission": {"orbits": 3, "controllers": ["ha"], "timeline_step_s": 30.0},
+                "disturbances": {"creep_lateral_sigma_um": 20.0, "relaxation_time_h": 2.0},  # frequent recalibrations
+                "schedule": {"align_during_passes": allow, "pass_guard_s": 0.0 if allow else 120.0},
+            }
+        )
         tl = pd.DataFrame(run_mission(sc, "ha", seed=seed, orbits=3, orbit=ORBIT).timeline)
         assert (tl["mode"] == "aligning").sum() > 0 and tl.in_pass.sum() > 0
         return int((tl.in_pass & (tl["mode"] == "aligning")).sum())
@@ -61,8 +65,7 @@ def test_no_alignment_during_ground_passes():
 
 
 def test_windows_that_run_out_resume_where_they_stopped():
-    short = scenario_from_dict({"mission": {"orbits": 3, "controllers": ["ha"]}, "seed": 7,
-                                "schedule": {"max_window_s": 60.0}})
+    short = scenario_from_dict({"mission": {"orbits": 3, "controllers": ["ha"]}, "seed": 7, "schedule": {"max_window_s": 60.0}})
     res = run_mission(short, "ha", seed=11, orbits=3, orbit=ORBIT)
     multi = [r for r in res.recalibrations if r["windows"] > 1]
     assert multi, "with 60 s windows the heuristic's 120 s verification alone needs a second window"
@@ -72,10 +75,13 @@ def test_windows_that_run_out_resume_where_they_stopped():
 
 
 def test_power_starved_satellite_sheds_the_heater_and_waits():
-    starved = scenario_from_dict({
-        "seed": 7, "mission": {"orbits": 3, "controllers": ["ha"]},
-        "power": {"array_area_m2": 0.25, "initial_soc": 0.35, "min_soc": 0.3, "heater_shed_soc": 0.2},
-    })
+    starved = scenario_from_dict(
+        {
+            "seed": 7,
+            "mission": {"orbits": 3, "controllers": ["ha"]},
+            "power": {"array_area_m2": 0.25, "initial_soc": 0.35, "min_soc": 0.3, "heater_shed_soc": 0.2},
+        }
+    )
     res = run_mission(starved, "ha", seed=11, orbits=3, orbit=ORBIT)
     tl = pd.DataFrame(res.timeline)
     assert tl.state_of_charge.min() >= 0.0 and tl.state_of_charge.max() <= 1.0
@@ -97,11 +103,14 @@ def test_uptime_agrees_with_the_timeline():
 
 def test_windows_close_when_the_charge_reaches_the_floor():
     # A battery so small that an hour of alignment would empty it: windows must stop at the floor.
-    tight = scenario_from_dict({
-        "seed": 7, "mission": {"orbits": 3, "controllers": ["spsa"]},
-        "power": {"capacity_Wh": 20, "initial_soc": 0.9, "min_soc": 0.5, "alignment_power_W": 400},
-        "schedule": {"max_window_s": 3600, "max_alignment_s_per_orbit": 5000},
-    })
+    tight = scenario_from_dict(
+        {
+            "seed": 7,
+            "mission": {"orbits": 3, "controllers": ["spsa"]},
+            "power": {"capacity_Wh": 20, "initial_soc": 0.9, "min_soc": 0.5, "alignment_power_W": 400},
+            "schedule": {"max_window_s": 3600, "max_alignment_s_per_orbit": 5000},
+        }
+    )
     res = run_mission(tight, "ha", seed=11, orbits=3, orbit=ORBIT)
     tl = pd.DataFrame(res.timeline)
     aligning = tl[tl["mode"] == "aligning"]
@@ -170,10 +179,12 @@ def test_an_orbit_that_decays_mid_mission_is_refused_before_it_flies():
     l1 = MICIUS_TLE_LINE1[:53] + "+99999-1" + MICIUS_TLE_LINE1[61:68]
     l2 = MICIUS_TLE_LINE2[:52] + "16.30000000" + MICIUS_TLE_LINE2[63:68]
     sc = scenario_from_dict({"orbit": {"tle_line1": l1 + str(compute_checksum(l1)), "tle_line2": l2 + str(compute_checksum(l2))}})
-    with pytest.raises(ScenarioError, match=r"^orbit\.tle_line2=.*SGP4 cannot carry the orbit through the mission: it fails or "
-                                            r"falls below 100 km after"):
+    with pytest.raises(
+        ScenarioError,
+        match=r"^orbit\.tle_line2=.*SGP4 cannot carry the orbit through the mission: it fails or "
+        r"falls below 100 km after",
+    ):
         orbit_for(sc, 60)
-
 
 
 def test_pass_time_is_the_exact_union_of_the_passes_not_whole_steps():

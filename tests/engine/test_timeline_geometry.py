@@ -58,11 +58,9 @@ def test_the_engine_flies_the_attitude_and_the_suns_distance():
     def satellite(**changes):
         sc = base.replace(**changes)
         orbit = orbit_for(sc, 1)
-        return sc, orbit, Satellite(simpy.Environment(), sc, orbit, SourceModel.from_config(sc.source, sc.bench), 1,
-                                    orbit.period_s)
+        return sc, orbit, Satellite(simpy.Environment(), sc, orbit, SourceModel.from_config(sc.source, sc.bench), 1, orbit.period_s)
 
-    sc, orbit, sun = satellite(**{"orbit.attitude": "sun", "power.array.pointing": "fixed",
-                                  "power.array.normal_body": [0, 0, -1]})
+    sc, orbit, sun = satellite(**{"orbit.attitude": "sun", "power.array.pointing": "fixed", "power.array.normal_body": [0, 0, -1]})
     _, _, tracking = satellite(**{"power.array.pointing": "two_axis"})
     _, _, fixed_nadir = satellite(**{"power.array.pointing": "fixed", "power.array.normal_body": [0, 0, -1]})
     nu, d = orbit.sunlit_fraction, orbit.sun_distance_factor
@@ -73,6 +71,5 @@ def test_the_engine_flies_the_attitude_and_the_suns_distance():
     assert np.max(np.array(fixed_nadir._generation_W)[lit] / (p0 * d[lit])) < 0.999
     st, env = sc.thermal.structure, sc.thermal.environment
     a_zenith = st.face_areas_m2[5]
-    np.testing.assert_allclose(sun.loads.solar_W, st.absorptivity * env.solar_constant_W_per_m2 * d * a_zenith * nu,
-                               rtol=1e-12, atol=1e-9)
+    np.testing.assert_allclose(sun.loads.solar_W, st.absorptivity * env.solar_constant_W_per_m2 * d * a_zenith * nu, rtol=1e-12, atol=1e-9)
     assert 0.95 < d.mean() < 0.99  # late May: the Sun is 1.2 % farther than 1 AU

@@ -27,7 +27,7 @@ def test_diffraction_loss_matches_the_far_field_friis_formula(range_km):
     # (pi D_R / lambda)^2: eta = pi^2 w0^2 D_R^2 / (2 lambda^2 L^2). The exact 1 - exp(-2 a^2 / w^2) is
     # below it by ~x/2 for x = 2 a^2 / w^2 (~1.8 % at 1000 km, 0.5 % at 2000 km for a 1 m telescope).
     L, d_r = range_km * 1e3, 1.0
-    friis = np.pi ** 2 * W0 ** 2 * d_r ** 2 / (2 * LAM ** 2 * L ** 2)
+    friis = np.pi**2 * W0**2 * d_r**2 / (2 * LAM**2 * L**2)
     exact = float(collected_fraction(L, W0, LAM, d_r))
     x = 2 * (d_r / 2) ** 2 / float(beam_radius_m(L, W0, LAM)) ** 2
     assert float(loss_dB(exact)) == pytest.approx(float(loss_dB(friis)) - 10 * np.log10(1 - x / 2), abs=HUNDREDTH_DB)
@@ -36,7 +36,7 @@ def test_diffraction_loss_matches_the_far_field_friis_formula(range_km):
 
 def test_klein_degnan_waist_clips_eight_percent():
     # a / w0 = 1.12: 1 - exp(-2 x 1.12^2) = 0.9187 (Klein & Degnan 1974: the optimum truncation passes 91.9 %).
-    assert clipping_transmission(0.3, W0) == pytest.approx(1 - np.exp(-2 * 1.12 ** 2), rel=1e-12)
+    assert clipping_transmission(0.3, W0) == pytest.approx(1 - np.exp(-2 * 1.12**2), rel=1e-12)
     assert clipping_transmission(0.3, W0) == pytest.approx(0.9187, abs=1e-4)
 
 
@@ -59,7 +59,7 @@ def test_atmosphere_at_zenith_and_30_degrees():
     t_z = 0.86
     assert float(slant_transmittance(90.0, t_z)) == pytest.approx(t_z, rel=1e-4)
     # at 30 deg the transmittance is the zenith's squared to 0.01 dB
-    assert abs(float(loss_dB(slant_transmittance(30.0, t_z))) - float(loss_dB(t_z ** 2))) < HUNDREDTH_DB
+    assert abs(float(loss_dB(slant_transmittance(30.0, t_z))) - float(loss_dB(t_z**2))) < HUNDREDTH_DB
     assert float(slant_transmittance(-1.0, t_z)) == 0.0
 
 
@@ -86,8 +86,7 @@ def test_background_rate_is_the_radiometric_count():
     # L A Omega d_lambda eta / (h c / lambda) by hand: 1e-7 W/m2/sr/nm, 1 m, 100 urad, 1 nm, 0.5, 1550 nm.
     area, omega = np.pi * 0.25, np.pi * (50e-6) ** 2
     photon = 6.62607015e-34 * 299792458.0 / 1550e-9
-    assert float(background_rate_hz(1e-7, 1.0, 100.0, 1.0, 0.5, 1550.0)) == pytest.approx(
-        1e-7 * area * omega * 0.5 / photon, rel=1e-12)
+    assert float(background_rate_hz(1e-7, 1.0, 100.0, 1.0, 0.5, 1550.0)) == pytest.approx(1e-7 * area * omega * 0.5 / photon, rel=1e-12)
 
 
 def test_station_overrides_and_the_elevation_mask():
@@ -106,8 +105,7 @@ def test_station_overrides_and_the_elevation_mask():
 
 
 @settings(max_examples=200, deadline=None)
-@given(st.floats(1e3, 1e8), st.floats(1e-3, 1.0), st.floats(400e-9, 2e-6), st.floats(1e-3, 10.0),
-       st.floats(0.0, 1e-4), st.floats(0.0, 1e-4))
+@given(st.floats(1e3, 1e8), st.floats(1e-3, 1.0), st.floats(400e-9, 2e-6), st.floats(1e-3, 10.0), st.floats(0.0, 1e-4), st.floats(0.0, 1e-4))
 def test_collected_fraction_is_a_share(L, w0, lam, d_r, jitter, bias):
     eta = float(collected_fraction(L, w0, lam, d_r, jitter, bias))
     assert 0.0 <= eta <= 1.0

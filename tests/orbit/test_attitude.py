@@ -123,8 +123,7 @@ def test_face_areas_towards_the_earth_nadir_pointing(leo_track):
     axes = body_axes(tr.position_m, tr.velocity_m_s, tr.sun_position_m, "nadir")
     r = np.linalg.norm(tr.position_m, axis=1)
     faces = np.array([0.2, 0.2, 0.2, 0.2, 0.3, 0.5])
-    _, earth = face_areas_towards_m2(faces, sun_in_body(axes, tr.position_m, tr.sun_position_m),
-                                     nadir_in_body(axes, tr.position_m), r, EARTH_MEAN_RADIUS_M)
+    _, earth = face_areas_towards_m2(faces, sun_in_body(axes, tr.position_m, tr.sun_position_m), nadir_in_body(axes, tr.position_m), r, EARTH_MEAN_RADIUS_M)
     h = r / EARTH_MEAN_RADIUS_M
     side = np.array([plate_view_factor_to_sphere(x, math.pi / 2) for x in h])
     np.testing.assert_allclose(earth, 0.3 / h**2 + 0.8 * side, rtol=1e-10)

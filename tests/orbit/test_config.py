@@ -61,8 +61,7 @@ def test_altitude_below_150_km_would_decay():
 def test_eccentricity_with_perigee_inside_the_earth():
     # a = 6878 km, e = 0.1: perigee radius 6190 km, 188 km below the surface.
     with pytest.raises(ScenarioError, match=r"orbit\.eccentricity=0\.1: puts perigee at -188 km altitude \(inside the Earth\)"):
-        parse(OrbitConfig, {"altitude_km": 500, "inclination_deg": 97.4, "eccentricity": 0.1,
-                            "start_utc": MICIUS_START_UTC}, "orbit")
+        parse(OrbitConfig, {"altitude_km": 500, "inclination_deg": 97.4, "eccentricity": 0.1, "start_utc": MICIUS_START_UTC}, "orbit")
 
 
 def test_eccentricity_one_is_rejected_by_its_bound():

@@ -77,9 +77,7 @@ def test_half_penumbra_sits_on_the_cylinder_edge():
     assert half[0] < 0
 
 
-positions = st.tuples(
-    st.floats(-1, 1), st.floats(-1, 1), st.floats(-1, 1), st.floats(EARTH_RADIUS_M + 100e3, 5e8)
-).filter(lambda p: math.hypot(*p[:3]) > 1e-3)
+positions = st.tuples(st.floats(-1, 1), st.floats(-1, 1), st.floats(-1, 1), st.floats(EARTH_RADIUS_M + 100e3, 5e8)).filter(lambda p: math.hypot(*p[:3]) > 1e-3)
 
 
 @settings(max_examples=300, deadline=None)
@@ -146,8 +144,9 @@ def test_raan_for_beta_reaches_the_requested_beta():
         raan = raan_for_beta_deg(inc, beta, sun_ra_deg=60.0, sun_dec_deg=20.0)
         i, o = math.radians(inc), math.radians(raan)
         normal = np.array([math.sin(i) * math.sin(o), -math.sin(i) * math.cos(o), math.cos(i)])
-        sun = np.array([math.cos(math.radians(20)) * math.cos(math.radians(60)),
-                        math.cos(math.radians(20)) * math.sin(math.radians(60)), math.sin(math.radians(20))])
+        sun = np.array(
+            [math.cos(math.radians(20)) * math.cos(math.radians(60)), math.cos(math.radians(20)) * math.sin(math.radians(60)), math.sin(math.radians(20))]
+        )
         assert math.isclose(math.degrees(math.asin(normal @ sun)), beta, abs_tol=1e-9)
 
 
@@ -198,8 +197,7 @@ def test_geodetic_from_fixed_of_points_on_the_ellipsoid():
     from mission.orbit.geometry import geodetic_from_fixed
 
     b = EARTH_RADIUS_M * (1.0 - 1.0 / WGS84_INVERSE_FLATTENING)
-    lat, lon, h = geodetic_from_fixed(np.array([[EARTH_RADIUS_M + 5e5, 0.0, 0.0], [0.0, 0.0, b + 5e5],
-                                                [0.0, -(EARTH_RADIUS_M + 1e3), 0.0]]))
+    lat, lon, h = geodetic_from_fixed(np.array([[EARTH_RADIUS_M + 5e5, 0.0, 0.0], [0.0, 0.0, b + 5e5], [0.0, -(EARTH_RADIUS_M + 1e3), 0.0]]))
     np.testing.assert_allclose(lat, [0.0, 90.0, 0.0], atol=1e-12)
     np.testing.assert_allclose(lon[[0, 2]], [0.0, -90.0], atol=1e-12)
     np.testing.assert_allclose(h, [5e5, 5e5, 1e3], atol=1e-6)

@@ -41,7 +41,7 @@ def _nodal_period_s(tr: track.OrbitTrack) -> float:
     """The mean time between ascending-node crossings (z from - to +, refined by interpolation)."""
     z = tr.position_m[:, 2]
     rising = np.flatnonzero((z[:-1] < 0) & (z[1:] >= 0))
-    times = [np.interp(0.0, z[i:i + 2], tr.t_s[i:i + 2]) for i in rising]
+    times = [np.interp(0.0, z[i : i + 2], tr.t_s[i : i + 2]) for i in rising]
     return float(np.mean(np.diff(times)))
 
 
@@ -167,8 +167,7 @@ def test_iss_like_orbit_eclipses_up_to_36_minutes():
     # ISS, 420 km at 51.6 deg with the Sun in the orbit plane: 35.9 min of a 92.6 min orbit
     # (cylindrical formula; NASA quotes ~36 min of night per ISS orbit at its longest).
     ra, dec = ephemeris.sun_ra_dec_deg(START)
-    cfg = OrbitConfig(altitude_km=420.0, inclination_deg=51.6, raan_deg=geometry.raan_for_beta_deg(51.6, 0.0, ra, dec),
-                      start_utc=MICIUS_START_UTC)
+    cfg = OrbitConfig(altitude_km=420.0, inclination_deg=51.6, raan_deg=geometry.raan_for_beta_deg(51.6, 0.0, ra, dec), start_utc=MICIUS_START_UTC)
     tr = track.compute_track(cfg, (), DAY_S, 30.0)
     durations_min = np.array([e - s for s, e in _full(track.eclipse_intervals(tr), tr)]) / 60.0
     assert 35.5 < durations_min.max() < 36.5
@@ -176,6 +175,7 @@ def test_iss_like_orbit_eclipses_up_to_36_minutes():
 
 
 # --- passes ---------------------------------------------------------------------------------
+
 
 def test_passes_match_skyfield_find_events(micius_day):
     # The independent reference: skyfield's own EarthSatellite.find_events (bisection to 0.5 s,
@@ -229,6 +229,7 @@ def test_micius_passes_are_a_few_minutes(micius_day):
 
 # --- events, chunks, speed ------------------------------------------------------------------
 
+
 def test_events_are_sorted_and_alternate(micius_day):
     evs = track.events(micius_day, MICIUS_STATIONS)
     assert [e.t_s for e in evs] == sorted(e.t_s for e in evs)
@@ -246,8 +247,7 @@ def test_chunks_reproduce_the_whole_track():
     chunks = list(track.iter_tracks(MICIUS, MICIUS_STATIONS, 2 * DAY_S, 30.0, chunk_s=DAY_S / 2))
     assert len(chunks) == 4
     assert all(a.t_s[-1] == b.t_s[0] for a, b in zip(chunks, chunks[1:]))  # shared boundary samples
-    np.testing.assert_allclose(np.concatenate([c.position_m[:-1] for c in chunks] + [chunks[-1].position_m[-1:]]),
-                               whole.position_m, atol=1e-6)
+    np.testing.assert_allclose(np.concatenate([c.position_m[:-1] for c in chunks] + [chunks[-1].position_m[-1:]]), whole.position_m, atol=1e-6)
     joined = [e for c in chunks for e in track.events(c)]
     reference = track.events(whole)
     assert [(e.kind, e.detail) for e in joined] == [(e.kind, e.detail) for e in reference]

@@ -34,8 +34,7 @@ def test_qber_is_one_half_with_only_background():
     assert float(c.true) == 0.0 and float(c.accidental) > 0
     assert float(qber(c.total, c.errors)) == 0.5
     # and tends to it as the background swamps the pairs
-    qs = [float(qber(cc.total, cc.errors)) for cc in (counts(1e5, 1e-3, 1e-3, n, n, 1e-9, 1e-10, 0.01)
-                                                       for n in (1e2, 1e4, 1e6, 1e8))]
+    qs = [float(qber(cc.total, cc.errors)) for cc in (counts(1e5, 1e-3, 1e-3, n, n, 1e-9, 1e-10, 0.01) for n in (1e2, 1e4, 1e6, 1e8))]
     assert all(a < b for a, b in zip(qs, qs[1:], strict=False)) and qs[-1] == pytest.approx(0.5, abs=1e-3)
 
 
@@ -67,14 +66,14 @@ def test_window_and_dead_time_limits():
     # non-paralysable: at a rate of 1/tau per detector, half the clicks survive
     assert float(dead_time_factor(4e6, 1e-6, 4)) == pytest.approx(0.5)
 
+
 _rate = st.floats(0.0, 1e8)
 _eta = st.floats(1e-9, 1.0)
 _noise = st.floats(0.0, 1e8)
 
 
 @settings(max_examples=200, deadline=None)
-@given(_rate, _eta, _eta, _noise, _noise, st.floats(1e-11, 1e-7), st.floats(0.0, 1e-9), st.floats(0.0, 0.49),
-       st.floats(0.0, 1e-5))
+@given(_rate, _eta, _eta, _noise, _noise, st.floats(1e-11, 1e-7), st.floats(0.0, 1e-9), st.floats(0.0, 0.49), st.floats(0.0, 1e-5))
 def test_counts_and_key_stay_physical(R, ea, eb, na, nb, w, j, e, dead):
     c = counts(R, ea, eb, na, nb, w, j, e, dead, dead, 4, 4)
     assert float(c.true) >= 0 and float(c.accidental) >= 0

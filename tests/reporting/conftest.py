@@ -37,8 +37,7 @@ def report_folders(tmp_path_factory) -> dict[str, Path]:
     folders = {k: root / k for k in ("run", "sweep", "benchmark", "source")}
     commands = {
         "run": ("mission.run", SMOKE, "--orbits", "2", "--controllers", "ha,oracle", "--quiet"),
-        "sweep": ("mission.run", SMOKE, "--orbits", "1", "--seeds", "1", "--workers", "0", "--controllers", "oracle",
-                  "--quiet"),
+        "sweep": ("mission.run", SMOKE, "--orbits", "1", "--seeds", "1", "--workers", "0", "--controllers", "oracle", "--quiet"),
         "benchmark": ("mission.benchmark", SMOKE, "--trials", "4", "--controllers", "oracle,ha", "--quiet"),
         "source": ("mission.source", SMOKE, "--step-K", "2"),
     }

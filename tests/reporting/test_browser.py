@@ -22,8 +22,7 @@ from pathlib import Path
 
 import pytest
 
-sync_api = pytest.importorskip("playwright.sync_api", reason="playwright is not installed (pip install playwright, "
-                                                              "or the project's 'browser' extra)")
+sync_api = pytest.importorskip("playwright.sync_api", reason="playwright is not installed (pip install playwright, or the project's 'browser' extra)")
 
 VIEWPORT = {"width": 1280, "height": 860}
 KINDS = ("run", "sweep", "benchmark", "source")
@@ -89,8 +88,11 @@ def test_report_in_chromium(browser, report_folders, tmp_path, kind):
     page.screenshot(path=str(shot))
     _save_small_png(shot, os.environ.get("MISSION_SCREENSHOTS"))
     if kind == "run":
-        for name, locator in (("passes", page.locator("#passes").locator("xpath=..")),
-                              ("timeline", page.locator("figure").first), ("ground_track", page.locator("figure").nth(2))):
+        for name, locator in (
+            ("passes", page.locator("#passes").locator("xpath=..")),
+            ("timeline", page.locator("figure").first),
+            ("ground_track", page.locator("figure").nth(2)),
+        ):
             part = tmp_path / f"run_report_{name}.png"
             locator.screenshot(path=str(part))
             _save_small_png(part, os.environ.get("MISSION_SCREENSHOTS"))

@@ -57,8 +57,9 @@ def test_the_mission_pages_tables_keep_one_unit_per_column(report_folders):
 
 
 def test_terminal_tables_format_seconds_and_fractions():
-    frame = pd.DataFrame({"controller": ["ha", "oracle"], "median_time_to_align_s": [1168.866, 4.2],
-                          "uptime": [0.9172, 0.99], "alignment_auc": [0.8868, float("nan")]})
+    frame = pd.DataFrame(
+        {"controller": ["ha", "oracle"], "median_time_to_align_s": [1168.866, 4.2], "uptime": [0.9172, 0.99], "alignment_auc": [0.8868, float("nan")]}
+    )
     text = fmt.text_table(frame)
     assert "1168.866" not in text and "1169 s" in text and "4.20 s" in text
     assert "91.7 %" in text and "0.887" in text and " - " in text + " "  # a blank prints as '-'

@@ -48,12 +48,21 @@ def test_the_timeline_figure_draws_no_more_than_its_budget_for_a_year(tmp_path, 
     """plot_mission_timeline (what every mission run draws) on a year of samples: every line within MAX_POINTS."""
     n = 365 * 1440  # a year at the default 60 s timeline step
     t = np.arange(n) * 60.0
-    frame = pd.DataFrame({"controller": "oracle", "time_s": t, "pair_rate_rel": 0.95 + 0.05 * np.sin(t / 5e3),
-                          "optimum_dx_um": np.sin(t / 7e4), "optimum_dy_um": np.cos(t / 7e4), "optimum_dz_um": t / 1e5,
-                          "structure_C": np.sin(t / 5670.0), "bench_C": 10.0, "oven_C": 28.4,
-                          "state_of_charge": 0.9})
-    recal = pd.DataFrame({"controller": ["oracle"] * 3000, "start_s": np.linspace(0, t[-1] - 100, 3000),
-                          "end_s": np.linspace(0, t[-1] - 100, 3000) + 60.0})
+    frame = pd.DataFrame(
+        {
+            "controller": "oracle",
+            "time_s": t,
+            "pair_rate_rel": 0.95 + 0.05 * np.sin(t / 5e3),
+            "optimum_dx_um": np.sin(t / 7e4),
+            "optimum_dy_um": np.cos(t / 7e4),
+            "optimum_dz_um": t / 1e5,
+            "structure_C": np.sin(t / 5670.0),
+            "bench_C": 10.0,
+            "oven_C": 28.4,
+            "state_of_charge": 0.9,
+        }
+    )
+    recal = pd.DataFrame({"controller": ["oracle"] * 3000, "start_s": np.linspace(0, t[-1] - 100, 3000), "end_s": np.linspace(0, t[-1] - 100, 3000) + 60.0})
     orbit = SimpleNamespace(eclipses=[(k * 5670.0, k * 5670.0 + 2100.0) for k in range(5563)], passes=[])
     drawn = {}
 
@@ -78,8 +87,7 @@ def _year(n_controllers: int = 2):
         rate = np.full(len(t), 0.97)
         rate[200_000 + k] = 0.0  # one sample of a lost alignment
         frames.append(pd.DataFrame({"controller": f"c{k}", "time_s": t, "pair_rate_rel": rate}))
-    recal = pd.DataFrame({"controller": ["c0"] * 3000, "start_s": np.linspace(0, t[-1] - 100, 3000),
-                          "end_s": np.linspace(0, t[-1] - 100, 3000) + 60.0})
+    recal = pd.DataFrame({"controller": ["c0"] * 3000, "start_s": np.linspace(0, t[-1] - 100, 3000), "end_s": np.linspace(0, t[-1] - 100, 3000) + 60.0})
     eclipses = [(k * 5670.0, k * 5670.0 + 2100.0) for k in range(5563)]
     return pd.concat(frames, ignore_index=True), recal, eclipses, float(t[-1])
 
@@ -91,8 +99,7 @@ def test_the_zoomable_view_of_a_year_is_bounded_and_keeps_every_dip(tmp_path):
     from mission.reporting.zoom import LEVELS, write_zoom_page
 
     timeline, recal, eclipses, end = _year()
-    page = write_zoom_page(tmp_path / "timeline.html", "a year", timeline, recal, eclipses, ["c0", "c1"],
-                           {"c0": "C0", "c1": "C1"}, end)
+    page = write_zoom_page(tmp_path / "timeline.html", "a year", timeline, recal, eclipses, ["c0", "c1"], {"c0": "C0", "c1": "C1"}, end)
     assert page.stat().st_size < 2_000_000  # the same size for a year as for a week: bounded by LEVELS
     found = re.search(r"id='data'>(.*?)</script>", page.read_text(), re.S)
     assert found is not None, "the page embeds no data"

@@ -14,17 +14,20 @@ from mission.reporting import fmt
 NB = fmt.NBSP
 
 
-@pytest.mark.parametrize("value, text", [
-    (4.782e8, f"4.78{NB}×{NB}10⁸"),     # the count
-    (9.996e5, f"1.00{NB}×{NB}10⁶"),     # rounding carries into the exponent
-    (2.5e-5, f"2.50{NB}×{NB}10⁻⁵"),
-    (1234.6, "1235"),                   # positional below 10^4, 3 significant figures at least
-    (0.9238, "0.924"),
-    (-0.02786, "−0.0279"),
-    (0.0, "0"),
-    (float("inf"), "∞"),
-    (float("nan"), "—"),
-])
+@pytest.mark.parametrize(
+    "value, text",
+    [
+        (4.782e8, f"4.78{NB}×{NB}10⁸"),  # the count
+        (9.996e5, f"1.00{NB}×{NB}10⁶"),  # rounding carries into the exponent
+        (2.5e-5, f"2.50{NB}×{NB}10⁻⁵"),
+        (1234.6, "1235"),  # positional below 10^4, 3 significant figures at least
+        (0.9238, "0.924"),
+        (-0.02786, "−0.0279"),
+        (0.0, "0"),
+        (float("inf"), "∞"),
+        (float("nan"), "—"),
+    ],
+)
 def test_sig(value, text):
     assert fmt.sig(value) == text
 
@@ -35,13 +38,16 @@ def test_no_exponent_notation_ever(x):
         assert "e+" not in text and "e-" not in text and "E" not in text
 
 
-@pytest.mark.parametrize("seconds, text", [
-    (1.5e4, f"4.17{NB}h"),       # the "1.5e+04": 15 000 s
-    (12.3 * 60, f"12.3{NB}min"),
-    (2.471, f"2.47{NB}s"),
-    (3 * 86400, f"3.00{NB}d"),
-    (float("inf"), "not reached"),
-])
+@pytest.mark.parametrize(
+    "seconds, text",
+    [
+        (1.5e4, f"4.17{NB}h"),  # the "1.5e+04": 15 000 s
+        (12.3 * 60, f"12.3{NB}min"),
+        (2.471, f"2.47{NB}s"),
+        (3 * 86400, f"3.00{NB}d"),
+        (float("inf"), "not reached"),
+    ],
+)
 def test_duration_picks_its_unit(seconds, text):
     assert fmt.duration(seconds) == text
 
@@ -62,12 +68,25 @@ def test_utc_beside_mission_time():
 
 
 def test_table_headers_are_words_with_units_in_cells():
-    frame = pd.DataFrame({"controller": ["ha"], "alignment_auc": [0.92377], "median_time_to_align_s": [274.4],
-                          "alignment_energy_Wh": [0.00686], "pairs_delivered_in_passes": [7.09e7],
-                          "max_elevation_deg": [27.48]})
+    frame = pd.DataFrame(
+        {
+            "controller": ["ha"],
+            "alignment_auc": [0.92377],
+            "median_time_to_align_s": [274.4],
+            "alignment_energy_Wh": [0.00686],
+            "pairs_delivered_in_passes": [7.09e7],
+            "max_elevation_deg": [27.48],
+        }
+    )
     out = fmt.format_table(frame)
-    assert list(out.columns) == ["controller", "modified AUC of alignment times", "median time to align",
-                                 "alignment energy", "pairs delivered in passes", "max elevation"]
+    assert list(out.columns) == [
+        "controller",
+        "modified AUC of alignment times",
+        "median time to align",
+        "alignment energy",
+        "pairs delivered in passes",
+        "max elevation",
+    ]
     assert out.iloc[0].tolist() == ["ha", "0.924", f"4.57{NB}min", f"6.86{NB}mWh", f"7.09{NB}×{NB}10⁷{NB}pairs", "27.5°"]
 
 

@@ -19,15 +19,21 @@ def _limited(limit_bytes: int):
     def pre() -> None:
         signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
         resource.setrlimit(resource.RLIMIT_FSIZE, (limit_bytes, limit_bytes))
+
     return pre
 
 
 @pytest.mark.skipif(not hasattr(resource, "RLIMIT_FSIZE"), reason="needs POSIX file-size limits")
 def test_a_full_disk_is_one_line_and_leaves_no_partial_file(tmp_path, root):
     out = tmp_path / "run"
-    proc = subprocess.run([sys.executable, "-m", "mission", "run", "scenarios/smoke.yaml", "--orbits", "1", "--controllers",
-                           "oracle", "--quiet", "--out", str(out)], cwd=root, capture_output=True, text=True, timeout=300,
-                          preexec_fn=_limited(20_000))
+    proc = subprocess.run(
+        [sys.executable, "-m", "mission", "run", "scenarios/smoke.yaml", "--orbits", "1", "--controllers", "oracle", "--quiet", "--out", str(out)],
+        cwd=root,
+        capture_output=True,
+        text=True,
+        timeout=300,
+        preexec_fn=_limited(20_000),
+    )
     assert proc.returncode == 2, proc.stderr[-2000:]
     lines = proc.stderr.strip().splitlines()
     assert lines and "Traceback" not in proc.stderr

@@ -80,8 +80,7 @@ def test_the_api_and_the_summary_carry_the_key():
     import mission
 
     res = mission.simulate(SMOKE, controllers=["ha"], orbits=2)
-    for col in ("arm_loss_culmination_dB", "arm_loss_mean_dB", "coincidences_ha", "qber_ha", "sifted_bits_ha",
-                "secure_bits_asymptotic_ha", "secure_bits_ha"):
+    for col in ("arm_loss_culmination_dB", "arm_loss_mean_dB", "coincidences_ha", "qber_ha", "sifted_bits_ha", "secure_bits_asymptotic_ha", "secure_bits_ha"):
         assert col in res.passes, col
     assert len(res.passes) > 0 and (res.passes.arm_loss_culmination_dB > 10).all()  # a LEO downlink loses > 10 dB
     from mission.engine import orbit_period_s
@@ -89,3 +88,24 @@ def test_the_api_and_the_summary_carry_the_key():
     day = float(res.summary.secure_bits_per_day.iloc[0])
     duration = 2 * orbit_period_s(load_scenario(SMOKE).orbit)
     assert day == pytest.approx(res.passes.secure_bits_ha.sum() * 86400 / duration, rel=1e-9)
+
+
+def test_the_report_reads_each_runs_own_key_table(smoke_orbit):
+    # The pass table's key columns come from the runs (each run's summary made them): the same frame
+    # as computing every block again for all controllers together, and the summary is their sum.
+    import dataclasses
+
+    from mission.engine.run import run_mission
+    from mission.reporting.key import pass_table_with_key
+    from mission.reporting.mission_page import mission_frames
+
+    sc, orbit, duration = smoke_orbit
+    results = [run_mission(sc, name, sc.seed, ORBITS, orbit) for name in ("ha", "oracle")]
+    timeline = mission_frames(results)[2]
+    reused = pass_table_with_key(sc, orbit, timeline, results, duration)
+    bare = [dataclasses.replace(r, pass_key=None) for r in results]
+    computed = pass_table_with_key(sc, orbit, timeline, bare, duration)
+    pd.testing.assert_frame_equal(reused, computed)
+    assert reused.secure_bits_oracle.sum() > 0
+    for r in results:
+        assert r.summary["secure_bits"] == pytest.approx(float(np.nansum(reused[f"secure_bits_{r.controller}"])), rel=1e-12)

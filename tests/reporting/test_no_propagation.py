@@ -69,3 +69,20 @@ def test_the_ground_track_and_czml_are_the_orbit_samples(flown, monkeypatch, tmp
     tc, xyz = fixed_positions_m(orbit, 7200.0, 60.0)
     assert np.allclose(np.diff(tc)[:-1], 60.0) and tc[-1] == orbit.t_s[orbit.t_s <= 7200.0][-1]
     np.testing.assert_array_equal(xyz, orbit.fixed_position_m[np.searchsorted(orbit.t_s, tc)])
+
+
+def test_the_key_reads_the_passes_from_the_record(monkeypatch):
+    # leo over a day has passes: the link's samples across them come from the orbit's own samples.
+    from mission.reporting.key import pass_geometry
+    from mission.reporting.passes import pass_frame
+
+    scenario = load_scenario("scenarios/leo.yaml")
+    orbit = orbit_for(scenario, 16.0)
+    passes = pass_frame(scenario, orbit)
+    assert len(passes) > 0
+    _no_sgp4(monkeypatch)
+    geo = pass_geometry(scenario, orbit, passes)
+    idx = [[s.name for s in scenario.stations].index(n) for n in passes.station]
+    # At culmination the pass's station sees the satellite at the pass's own maximum elevation.
+    np.testing.assert_allclose(geo.culmination_elevation_deg, passes.max_elevation_deg, atol=0.01)
+    assert len(geo.t_s) > 0 and np.all(geo.elevation_deg[idx[0], slice(*geo.bounds[0])] > -1.0)

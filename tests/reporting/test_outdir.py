@@ -28,8 +28,10 @@ def test_a_folder_being_written_is_refused(tmp_path):
     first = claim(out, "run")
     try:
         # Another process tries the same folder while the first holds its lock.
-        code = (f"from mission.reporting.outdir import claim\nfrom mission.errors import MissionError\n"
-                f"try:\n    claim({str(out)!r}, 'run', force=True)\nexcept MissionError as e:\n    print(e)\n")
+        code = (
+            f"from mission.reporting.outdir import claim\nfrom mission.errors import MissionError\n"
+            f"try:\n    claim({str(out)!r}, 'run', force=True)\nexcept MissionError as e:\n    print(e)\n"
+        )
         proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
         assert "another mission command is writing there right now" in proc.stdout
     finally:
@@ -60,8 +62,7 @@ def test_resume_needs_a_folder_of_the_same_kind(tmp_path):
 
 def test_the_cli_refuses_a_second_run_into_one_folder(tmp_path, root):
     out = tmp_path / "o"
-    run = [sys.executable, "-m", "mission.run", "scenarios/smoke.yaml", "--orbits", "0.3", "--controllers", "oracle",
-           "--quiet", "--out", str(out)]
+    run = [sys.executable, "-m", "mission.run", "scenarios/smoke.yaml", "--orbits", "0.3", "--controllers", "oracle", "--quiet", "--out", str(out)]
     assert subprocess.run(run, capture_output=True, text=True, timeout=300, cwd=root).returncode == 0
     again = subprocess.run(run, capture_output=True, text=True, timeout=300, cwd=root)
     assert again.returncode == 2 and "already holds the outputs of another run" in again.stderr

@@ -49,8 +49,8 @@ def test_culmination_is_the_highest_point_of_each_pass(smoke):
     # culmination and 2 s and 20 s either side.
     t = np.concatenate([[c - 20.0, c - 2.0, c, c + 2.0, c + 20.0] for c in table.culmination_s])
     el = track_at_times(smoke.orbit, smoke.stations, t).elevation_deg
-    for k, p in enumerate(orbit.passes[:len(table)]):
-        far_before, before, peak, after, far_after = el[p.station_index, 5 * k:5 * k + 5]
+    for k, p in enumerate(orbit.passes[: len(table)]):
+        far_before, before, peak, after, far_after = el[p.station_index, 5 * k : 5 * k + 5]
         assert peak == pytest.approx(p.max_elevation_deg, abs=0.02)  # the orbit's own refined peak [deg]
         assert peak > before > far_before and peak > after > far_after  # the peak to better than 2 s
         # A LEO pass is nearly symmetric about culmination: within 20 s of the rise/set midpoint.
@@ -61,8 +61,7 @@ def test_pairs_and_uptime_per_pass_integrate_the_held_samples(smoke):
     rate = float(SourceModel.from_config(smoke.source, smoke.bench).photon_rate_for_brightness(1.0))
     t = np.arange(0.0, 1200.0, 60.0)
     rel = np.where((t >= 300) & (t < 420), 0.5, 0.95)  # two samples below 90 %: 120 s of the pass
-    timeline = pd.DataFrame({"controller": "ha", "time_s": t, "brightness_rel": 1.0, "coupling_efficiency": 0.8,
-                             "pair_rate_rel": rel})
+    timeline = pd.DataFrame({"controller": "ha", "time_s": t, "brightness_rel": 1.0, "coupling_efficiency": 0.8, "pair_rate_rel": rel})
     passes = pd.DataFrame({"rise_s": [240.0], "set_s": [600.0]})
     m = pass_metrics(passes, timeline, smoke, ["ha"], duration_s=1200.0)
     assert m.pairs[0] == pytest.approx(rate * 0.8 * 360.0, rel=1e-12)  # rate x efficiency x 360 s

@@ -78,8 +78,7 @@ def test_mission_page_has_the_pass_table_with_utc_and_station(report_folders):
     folder = report_folders["run"]
     page = _read(folder / "report.html")
     header, *rows = page.tables["passes"]
-    assert header[:8] == ["station", "rise (UTC)", "mission time", "culmination (UTC)", "set (UTC)", "max elevation",
-                          "duration", "satellite in"]
+    assert header[:8] == ["station", "rise (UTC)", "mission time", "culmination (UTC)", "set (UTC)", "max elevation", "duration", "satellite in"]
     assert {"pairs delivered, ha", "uptime, oracle"} <= set(header)
     passes = pd.read_csv(folder / "passes.csv")
     assert len(rows) == len(passes) >= 1
@@ -99,8 +98,7 @@ def test_mission_page_has_the_pass_table_with_utc_and_station(report_folders):
     summary = pd.read_csv(folder / "summary.csv").set_index("controller")
     tolerance = 2 * scenario.mission.step_s * len(passes) / passes.duration_s.sum()
     for name in ("ha", "oracle"):
-        assert pairs_in_any_pass(passes, timeline, scenario, name, 1e12) == pytest.approx(
-            summary.pairs_delivered_in_passes[name], rel=tolerance)
+        assert pairs_in_any_pass(passes, timeline, scenario, name, 1e12) == pytest.approx(summary.pairs_delivered_in_passes[name], rel=tolerance)
 
 
 def test_mission_summary_is_one_column_per_controller_with_units(report_folders):

@@ -29,8 +29,7 @@ def test_coupling_map_labels_do_not_overlap(smoke_path, tmp_path, monkeypatch):
     label = bar.yaxis.label.get_window_extent(renderer)
     ticks = [t.get_window_extent(renderer) for t in bar.get_yticklabels() if t.get_text()]
     right = fig.axes[1]
-    neighbour = [right.yaxis.label.get_window_extent(renderer)] + [t.get_window_extent(renderer)
-                                                                   for t in right.get_yticklabels() if t.get_text()]
+    neighbour = [right.yaxis.label.get_window_extent(renderer)] + [t.get_window_extent(renderer) for t in right.get_yticklabels() if t.get_text()]
     # Clear of each other by a few pixels (the old layout left the two "η" labels 1 px apart: they read as one).
     gap = min(other.x0 for other in neighbour) - max(box.x1 for box in [label, *ticks])
     assert gap >= 8, gap

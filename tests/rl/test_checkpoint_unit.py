@@ -25,8 +25,19 @@ from mission.cli.train import main  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 SMOKE = str(ROOT / "scenarios" / "smoke.yaml")
-TINY = ["--quiet", "--set", "eval_every_steps=150", "--set", "eval_trials=3", "--set", "learning_starts=50",
-        "--set", "batch_size=32", "--set", "hidden_units=32"]
+TINY = [
+    "--quiet",
+    "--set",
+    "eval_every_steps=150",
+    "--set",
+    "eval_trials=3",
+    "--set",
+    "learning_starts=50",
+    "--set",
+    "batch_size=32",
+    "--set",
+    "hidden_units=32",
+]
 
 
 def _train(*args):
@@ -87,24 +98,22 @@ def test_a_checkpoint_without_its_manifest_is_refused(tmp_path, capsys):
 
 
 def _full_disk_torch(*args, **kwargs):
-    raise RuntimeError("[enforce fail at inline_container.cc:778] . PytorchStreamWriter failed writing file "
-                       "data/3: file write failed")
+    raise RuntimeError("[enforce fail at inline_container.cc:778] . PytorchStreamWriter failed writing file data/3: file write failed")
 
 
 def _full_disk_safetensors(*args, **kwargs):
     from safetensors import SafetensorError
 
-    raise SafetensorError('Error while serializing: IoError(Os { code: 28, kind: StorageFull, message: '
-                          '"No space left on device" })')
+    raise SafetensorError('Error while serializing: IoError(Os { code: 28, kind: StorageFull, message: "No space left on device" })')
 
 
 def _full_disk_numpy(*args, **kwargs):
     raise OSError(errno.ENOSPC, "No space left on device")
 
 
-@pytest.mark.parametrize("target, fake", [("torch.save", _full_disk_torch),
-                                          ("safetensors.numpy.save_file", _full_disk_safetensors),
-                                          ("numpy.savez", _full_disk_numpy)])
+@pytest.mark.parametrize(
+    "target, fake", [("torch.save", _full_disk_torch), ("safetensors.numpy.save_file", _full_disk_safetensors), ("numpy.savez", _full_disk_numpy)]
+)
 def test_a_full_disk_is_one_line_whatever_reports_it(tmp_path, monkeypatch, capsys, target, fake):
     monkeypatch.setattr(target, fake)
     rc = _train("--steps", "150", "--seed", "3", "--out", str(tmp_path / "run"))
@@ -138,9 +147,14 @@ def test_a_real_file_size_limit_is_one_line(tmp_path):
         signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
         resource.setrlimit(resource.RLIMIT_FSIZE, (20_000, 20_000))
 
-    proc = subprocess.run([sys.executable, "-m", "mission.train", SMOKE, *TINY, "--steps", "150", "--out",
-                           str(tmp_path / "run")], cwd=ROOT, capture_output=True, text=True, timeout=600,
-                          preexec_fn=limit)
+    proc = subprocess.run(
+        [sys.executable, "-m", "mission.train", SMOKE, *TINY, "--steps", "150", "--out", str(tmp_path / "run")],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=600,
+        preexec_fn=limit,
+    )
     err = proc.stderr.strip()
     assert proc.returncode == 2 and "Traceback" not in err and len(err.splitlines()) == 1, err[-1500:]
     assert "cannot write" in err

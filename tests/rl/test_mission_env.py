@@ -65,12 +65,11 @@ def test_kicks_follow_the_scenarios_own_events():
     assert np.allclose(kicks.weights, np.array(per_day) / sum(per_day))
     draws = np.array([kicks.draw(np.random.default_rng(s)) for s in range(4000)])
     # A mixture of zero-mean normals: its variance per axis is the weighted mean of the kinds' variances.
-    expected = np.sqrt(kicks.weights @ kicks.sigmas_um ** 2)
+    expected = np.sqrt(kicks.weights @ kicks.sigmas_um**2)
     assert np.allclose(draws.std(axis=0), expected, rtol=0.08)
     fixed = KickModel.of(LEO.replace(**{"controllers.sac_mission.train_kicks": "fixed"}))
     cfg = LEO.controllers.sac_mission
     assert np.allclose(fixed.sigmas_um, [[cfg.train_kick_lateral_sigma_um] * 2 + [cfg.train_kick_axial_sigma_um]])
-
 
 
 def test_training_episodes_end_at_their_own_target():
@@ -118,8 +117,7 @@ def test_limit_starts_put_the_optimum_within_one_step_of_a_travel_limit():
         rng = np.random.default_rng(seed)
         _, (ox, oy, oz) = draw_limit_start(stage, cfg, z0, rng, KickModel.of(LEO))
         r, z = float(np.hypot(ox, oy)), z0 + oz
-        near = [stage.r_max_um - r <= cfg.xy_step_max_um + 1e-9, z - stage.z_min_um <= cfg.z_step_max_um + 1e-9,
-                stage.z_max_um - z <= cfg.z_step_max_um + 1e-9]
+        near = [stage.r_max_um - r <= cfg.xy_step_max_um + 1e-9, z - stage.z_min_um <= cfg.z_step_max_um + 1e-9, stage.z_max_um - z <= cfg.z_step_max_um + 1e-9]
         assert any(near) and r <= stage.r_max_um and stage.z_min_um <= z <= stage.z_max_um  # reachable, by a limit
         kinds.add(near.index(True))
     assert kinds == {0, 1, 2}  # all three limits

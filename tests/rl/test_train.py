@@ -13,10 +13,30 @@ ROOT = Path(__file__).resolve().parents[2]
 
 
 def _train(*args):
-    return subprocess.run([sys.executable, "-m", "mission.train", "scenarios/smoke.yaml", "--quiet",
-                           "--set", "eval_every_steps=150", "--set", "eval_trials=3", "--set", "learning_starts=50",
-                           "--set", "batch_size=32", "--set", "hidden_units=32", *args],
-                          cwd=ROOT, capture_output=True, text=True, timeout=600)
+    return subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "mission.train",
+            "scenarios/smoke.yaml",
+            "--quiet",
+            "--set",
+            "eval_every_steps=150",
+            "--set",
+            "eval_trials=3",
+            "--set",
+            "learning_starts=50",
+            "--set",
+            "batch_size=32",
+            "--set",
+            "hidden_units=32",
+            *args,
+        ],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
 
 
 def test_train_checkpoint_resume_export(tmp_path):
@@ -24,8 +44,14 @@ def test_train_checkpoint_resume_export(tmp_path):
     first = _train("--steps", "150", "--seed", "3", "--out", str(out))
     assert first.returncode == 0, first.stderr
     unit = out / "checkpoint"  # one folder, renamed into place at once (issue 24 item 5)
-    assert {p.name for p in unit.iterdir()} == {"checkpoint.pt", "replay_buffer.npz", "checkpoint.json", "eval.csv",
-                                                  "policy.safetensors", "policy.safetensors.json"}
+    assert {p.name for p in unit.iterdir()} == {
+        "checkpoint.pt",
+        "replay_buffer.npz",
+        "checkpoint.json",
+        "eval.csv",
+        "policy.safetensors",
+        "policy.safetensors.json",
+    }
     assert not list(out.rglob("*.pkl")) and not list(out.rglob("*.zip"))  # nothing that would need unpickling
     assert json.loads((out / "provenance.json").read_text())["seed"] == 3
     assert list(pd.read_csv(out / "eval.csv").steps) == [150]
@@ -77,17 +103,15 @@ def test_a_crafted_checkpoint_folder_runs_no_code(tmp_path):
         (unit / name).write_bytes(pickle.dumps(_Payload(sentinel)))
     with open(unit / "replay_buffer.npz", "wb") as f:
         np.savez(f, rewards=np.array([_Payload(sentinel)], dtype=object))
-    files = {p.name: {"sha256": hashlib.sha256(p.read_bytes()).hexdigest(), "bytes": p.stat().st_size}
-             for p in unit.iterdir()}
+    files = {p.name: {"sha256": hashlib.sha256(p.read_bytes()).hexdigest(), "bytes": p.stat().st_size} for p in unit.iterdir()}
     from mission.cli import scenario_with_sets
     from mission.rl.agents import make_agent
 
     tiny = ["eval_every_steps=150", "eval_trials=3", "learning_starts=50", "batch_size=32", "hidden_units=32"]
-    hyper = make_agent("sac", scenario_with_sets(str(ROOT / "scenarios/smoke.yaml"),
-                                                 [f"controllers.sac.{t}" for t in tiny])).hyper()
-    (unit / "checkpoint.json").write_text(json.dumps({"format": FORMAT, "hyper": hyper, "num_timesteps": 1,
-                                                      "n_updates": 0, "buffer_pos": 0, "buffer_full": False,
-                                                      "files": files}))
+    hyper = make_agent("sac", scenario_with_sets(str(ROOT / "scenarios/smoke.yaml"), [f"controllers.sac.{t}" for t in tiny])).hyper()
+    (unit / "checkpoint.json").write_text(
+        json.dumps({"format": FORMAT, "hyper": hyper, "num_timesteps": 1, "n_updates": 0, "buffer_pos": 0, "buffer_full": False, "files": files})
+    )
     proc = _train("--steps", "10", "--resume", str(out))
     assert proc.returncode == 2 and "Traceback" not in proc.stderr
     assert not sentinel.exists()
@@ -97,10 +121,32 @@ def test_a_crafted_checkpoint_folder_runs_no_code(tmp_path):
 
 def test_train_with_its_progress_bar(tmp_path):
     # SB3's progress bar needs tqdm and rich (the rl extra installs both): the README's command, not --quiet.
-    proc = subprocess.run([sys.executable, "-m", "mission.train", "scenarios/smoke.yaml", "--steps", "60",
-                           "--set", "eval_every_steps=60", "--set", "eval_trials=2", "--set", "learning_starts=20",
-                           "--set", "batch_size=16", "--set", "hidden_units=16", "--out", str(tmp_path / "bar")],
-                          cwd=ROOT, capture_output=True, text=True, timeout=600)
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "mission.train",
+            "scenarios/smoke.yaml",
+            "--steps",
+            "60",
+            "--set",
+            "eval_every_steps=60",
+            "--set",
+            "eval_trials=2",
+            "--set",
+            "learning_starts=20",
+            "--set",
+            "batch_size=16",
+            "--set",
+            "hidden_units=16",
+            "--out",
+            str(tmp_path / "bar"),
+        ],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert proc.returncode == 0, proc.stderr[-2000:]
     assert "  steps: 60" in proc.stdout.splitlines()  # the readable summary train ends with
 

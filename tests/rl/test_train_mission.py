@@ -15,8 +15,9 @@ from mission.scenario import load_scenario  # noqa: E402
 
 def test_train_mission_checkpoint_resume_export(tmp_path):
     sc = load_scenario("scenarios/smoke.yaml")
-    cfg = dataclasses.replace(sc.controllers.sac_mission, eval_every_steps=150, eval_trials=3, learning_starts=50,
-                              batch_size=32, hidden_units=32, curriculum_steps=300)
+    cfg = dataclasses.replace(
+        sc.controllers.sac_mission, eval_every_steps=150, eval_trials=3, learning_starts=50, batch_size=32, hidden_units=32, curriculum_steps=300
+    )
     sc = dataclasses.replace(sc, controllers=dataclasses.replace(sc.controllers, sac_mission=cfg))
     out, export = tmp_path / "run", tmp_path / "p.safetensors"
     train_mission(sc, steps=150, seed=3, out=out, argv=["tiny"])
@@ -40,9 +41,28 @@ def test_every_flag_holds_for_sac_mission(tmp_path):
 
     root = Path(__file__).resolve().parents[2]
     out, export = tmp_path / "run", tmp_path / "p.safetensors"
-    args = [sys.executable, "-m", "mission", "train", "scenarios/smoke.yaml", "--agent", "sac_mission", "--steps", "60",
-            "--set", "eval_every_steps=60", "--set", "eval_trials=2", "--set", "curriculum_steps=60", "--out", str(out),
-            "--export", str(export), "--sb3-defaults"]
+    args = [
+        sys.executable,
+        "-m",
+        "mission",
+        "train",
+        "scenarios/smoke.yaml",
+        "--agent",
+        "sac_mission",
+        "--steps",
+        "60",
+        "--set",
+        "eval_every_steps=60",
+        "--set",
+        "eval_trials=2",
+        "--set",
+        "curriculum_steps=60",
+        "--out",
+        str(out),
+        "--export",
+        str(export),
+        "--sb3-defaults",
+    ]
     try:
         import tensorboard  # noqa: F401
 
@@ -63,8 +83,9 @@ def test_every_flag_holds_for_sac_mission(tmp_path):
     assert prov["agent"] == "sac_mission" and "--agent sac_mission" in prov["command"]
     if "--tensorboard" in args:
         assert list((tmp_path / "tb").rglob("events.out.tfevents.*"))
-    quiet = subprocess.run(args[:-2] + ["--quiet", "--force"] if "--tensorboard" in args else args + ["--quiet", "--force"],
-                           cwd=root, capture_output=True, text=True, timeout=600)
+    quiet = subprocess.run(
+        args[:-2] + ["--quiet", "--force"] if "--tensorboard" in args else args + ["--quiet", "--force"], cwd=root, capture_output=True, text=True, timeout=600
+    )
     assert quiet.returncode == 0 and "step 60" not in quiet.stderr, quiet.stderr[-2000:]
 
 

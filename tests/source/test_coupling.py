@@ -86,8 +86,12 @@ def _leo():
 
 @settings(max_examples=200, deadline=None)
 @given(
-    x=st.floats(-500, 500), y=st.floats(-500, 500), z=st.floats(0, 6000),
-    mfd=st.floats(3, 20), f=st.floats(100, 2000), extra=st.floats(1, 500),
+    x=st.floats(-500, 500),
+    y=st.floats(-500, 500),
+    z=st.floats(0, 6000),
+    mfd=st.floats(3, 20),
+    f=st.floats(100, 2000),
+    extra=st.floats(1, 500),
 )
 def test_efficiency_is_a_probability(x, y, z, mfd, f, extra):
     m = FocusedMode(mfd, f, f + extra)

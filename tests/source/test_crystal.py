@@ -28,8 +28,7 @@ def _jundt_n_e(wavelength_um: float, temperature_C: float) -> float:
     a = (5.35583, 0.100473, 0.20692, 100.0, 11.34927, 1.5334e-2)
     b = (4.629e-7, 3.862e-8, -0.89e-8, 2.657e-5)
     lam2 = wavelength_um**2
-    return float(np.sqrt(a[0] + b[0] * f + (a[1] + b[1] * f) / (lam2 - (a[2] + b[2] * f) ** 2)
-                         + (a[3] + b[3] * f) / (lam2 - a[4] ** 2) - a[5] * lam2))
+    return float(np.sqrt(a[0] + b[0] * f + (a[1] + b[1] * f) / (lam2 - (a[2] + b[2] * f) ** 2) + (a[3] + b[3] * f) / (lam2 - a[4] ** 2) - a[5] * lam2))
 
 
 # ------------------------------------------------------------------------ Sellmeier
@@ -53,10 +52,12 @@ def test_sellmeier_physical_checks():
     for lam_nm in (775.0, 1064.0, 1550.0):
         dndt = (CRYSTAL.n_e(lam_nm, 25.5) - CRYSTAL.n_e(lam_nm, 24.5)) / 1.0
         assert 1e-5 < dndt < 5e-4
+
     # What phase matching feels: d(k_p - 2 k_s)/dT from the indices alone. Gayer 52.4 rad/m/K,
     # Jundt (undoped CLN) 55.0 rad/m/K; MgO doping may shift it, so agree to 15 %.
     def dk_index(n):
         return 2 * np.pi * ((n(0.775, 25.5) - n(0.775, 24.5)) / 0.775e-6 - 2 * (n(1.55, 25.5) - n(1.55, 24.5)) / 1.55e-6)
+
     gayer = dk_index(lambda lam, t: float(n_e_gayer(lam, t)))
     assert gayer == pytest.approx(dk_index(_jundt_n_e), rel=0.15)
 
@@ -97,6 +98,7 @@ def test_split_grows_like_sqrt():
     def split(dt):
         s, i = CRYSTAL.collinear_wavelengths_nm(T_DEG + dt)
         return float(i - s)
+
     # Delta k0 ~ (T - T_deg) and Delta k(Omega) ~ Delta k0 - k'' Omega^2 => Omega ~ sqrt(T - T_deg).
     assert split(0.04) / split(0.01) == pytest.approx(2.0, rel=0.01)
     assert split(4.0) / split(1.0) == pytest.approx(2.0, rel=0.03)
@@ -275,9 +277,22 @@ def test_crystal_table():
     table = crystal_table(Crystal(length_m=0.0100001), t)  # a fresh crystal: no cached table
     assert time.perf_counter() - start < 5.0
     assert isinstance(table, pd.DataFrame)
-    assert list(table.columns) == list(TABLE_COLUMNS) == [
-        "temperature_C", "delta_k_per_m", "signal_nm", "idler_nm", "opening_angle_deg",
-        "spectrum_mean_nm", "spectrum_mode_nm", "spectrum_std_nm", "spectrum_fwhm_nm", "brightness_rel"]
+    assert (
+        list(table.columns)
+        == list(TABLE_COLUMNS)
+        == [
+            "temperature_C",
+            "delta_k_per_m",
+            "signal_nm",
+            "idler_nm",
+            "opening_angle_deg",
+            "spectrum_mean_nm",
+            "spectrum_mode_nm",
+            "spectrum_std_nm",
+            "spectrum_fwhm_nm",
+            "brightness_rel",
+        ]
+    )
     assert len(table) == 201
     t_deg = Crystal(length_m=0.0100001).degeneracy_temperature_C()
     below = table["temperature_C"] < t_deg
@@ -305,7 +320,7 @@ def _gaussian_mode(r_um, z_um, w0_um, k_per_um, conjugate):
     (the slowly varying envelope of exp(i(kz - wt)); Siegman, Lasers, 1986, ch. 17)."""
     q = 1 + 1j * z_um / (k_per_um * w0_um**2 / 2)
     q = np.conj(q) if conjugate else q
-    return np.exp(-r_um**2 / (w0_um**2 * q)) / q
+    return np.exp(-(r_um**2) / (w0_um**2 * q)) / q
 
 
 def test_overlap_weight_is_the_transverse_overlap_of_the_three_modes():
@@ -321,8 +336,7 @@ def test_overlap_weight_is_the_transverse_overlap_of_the_three_modes():
         z = u * cr.length_m * 1e6 / 2
 
         def integrand(r, part):
-            v = (_gaussian_mode(r, z, 14.0, k_p, False) * _gaussian_mode(r, z, 22.0, k_s, True)
-                 * _gaussian_mode(r, z, 18.0, k_s, True) * 2 * np.pi * r)
+            v = _gaussian_mode(r, z, 14.0, k_p, False) * _gaussian_mode(r, z, 22.0, k_s, True) * _gaussian_mode(r, z, 18.0, k_s, True) * 2 * np.pi * r
             return v.real if part == 0 else v.imag
 
         direct = complex(quad(integrand, 0, 200, args=(0,), limit=200)[0], quad(integrand, 0, 200, args=(1,), limit=200)[0])
@@ -339,8 +353,7 @@ def test_boyd_kleinman_optimum():
 
     def h(xi):
         cr = CRYSTAL.optimally_focused(xi)
-        res = minimize_scalar(lambda x: -abs(cr.focused_amplitude(np.array([x]))[0]) ** 2, bounds=(-4, 0),
-                              method="bounded", options={"xatol": 1e-6})
+        res = minimize_scalar(lambda x: -(abs(cr.focused_amplitude(np.array([x]))[0]) ** 2), bounds=(-4, 0), method="bounded", options={"xatol": 1e-6})
         return xi * -res.fun, res.x / xi
 
     h_opt, sigma = h(2.84)
@@ -400,8 +413,9 @@ def test_a_long_crystal_builds_its_tables_in_seconds():
     """The fuzz test's 100 mm crystal (the schema's longest): the brightness curve within a few seconds; its
     temperature acceptance scales ~1/L (Boyd, Nonlinear Optics, Sec. 2.9: 10x the length, ~1/10 the FWHM)."""
     t0 = time.process_time()
-    long = Crystal(length_m=0.1, pump_waist_um=30.5 * 10**0.5, signal_waist_um=50.0 * 10**0.5,
-                   idler_waist_um=50.0 * 10**0.5)  # the same focusing xi = L / (k w^2) as the default
+    long = Crystal(
+        length_m=0.1, pump_waist_um=30.5 * 10**0.5, signal_waist_um=50.0 * 10**0.5, idler_waist_um=50.0 * 10**0.5
+    )  # the same focusing xi = L / (k w^2) as the default
     base = Crystal(pump_waist_um=30.5, signal_waist_um=50.0, idler_waist_um=50.0)
     ratio = long.temperature_acceptance_K() / base.temperature_acceptance_K()
     assert time.process_time() - t0 < 30.0

@@ -43,8 +43,7 @@ def test_tilt_lowers_the_peak_as_marcuse(theta_mrad):
 def test_tilt_overlap_unequal_waists_joyce_deloach():
     """Unequal waists at a common plane: [2 w1 w2 / (w1^2 + w2^2)]^2 exp(-2 pi^2 th^2 w1^2 w2^2 / (lam^2 (w1^2 + w2^2)))."""
     w1, w2, th = 18.0, 24.0, 3e-3
-    expected = (2 * w1 * w2 / (w1**2 + w2**2)) ** 2 * math.exp(
-        -2 * math.pi**2 * th**2 * w1**2 * w2**2 / (LAM**2 * (w1**2 + w2**2)))
+    expected = (2 * w1 * w2 / (w1**2 + w2**2)) ** 2 * math.exp(-2 * math.pi**2 * th**2 * w1**2 * w2**2 / (LAM**2 * (w1**2 + w2**2)))
     assert tilt_overlap(w1, w2, 0.0, 0.0, 0.0, th, 0.0, LAM) == pytest.approx(expected, abs=1e-12)
 
 
@@ -92,8 +91,7 @@ def test_astigmatism_breaks_the_rotational_symmetry():
 
 
 def test_world_bench_is_the_scenario_bench_and_the_gaussian_one_without_mismatch():
-    bench_cfg = dataclasses.replace(BenchConfig(), tilt=TiltConfig(static_mrad=(3.0, 0.0)),
-                                    aberration=AberrationConfig(spherical_waves=0.05))
+    bench_cfg = dataclasses.replace(BenchConfig(), tilt=TiltConfig(static_mrad=(3.0, 0.0)), aberration=AberrationConfig(spherical_waves=0.05))
     model = SourceModel.from_config(SourceConfig(), bench_cfg)
     ideal = model.bench(28.4)
     world = model.bench(28.4, world=True)
@@ -112,8 +110,7 @@ def test_the_payloads_fast_tilt_law_is_the_models():
     model = SourceModel.from_config(sc.source, sc.bench)
     payload = Payload(model, sc.thermal.bench, 28.4, 28.4)
     for bench_C, shock in [(20.0, (0.0, 0.0, 0.0)), (9.5, (12.0, -4.0, 300.0)), (31.0, (-3.0, 7.0, 0.0))]:
-        assert payload.tilt_rad(bench_C, shock) == pytest.approx(model.tilt_rad(bench_C, sc.thermal.bench.reference_C, shock),
-                                                                 abs=1e-15)
+        assert payload.tilt_rad(bench_C, shock) == pytest.approx(model.tilt_rad(bench_C, sc.thermal.bench.reference_C, shock), abs=1e-15)
     assert payload.tilt_rad(9.5, (0.0, 0.0, 0.0))[0] == pytest.approx(3e-3 + 150e-6 * 10.5)
 
 

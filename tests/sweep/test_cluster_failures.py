@@ -25,16 +25,19 @@ ROOT = Path(__file__).resolve().parents[2]
 SWEEP = ["scenarios/smoke.yaml", "--orbits", "0.2", "--seeds", "2", "--controllers", "oracle", "--quiet"]
 
 
-@pytest.mark.parametrize("address, fragment", [
-    ("tcp://127.0.0.1:notaport", "the port 'notaport' is not a number"),
-    ("tcp://127.0.0.1:99999", "the port '99999' is not a number between 1 and 65535"),
-    ("http://127.0.0.1:8787", "a web address"),
-    ("https://cluster.example:8786", "a web address"),
-    ("tls://127.0.0.1:8786", "TLS needs certificates"),
-    ("ws://127.0.0.1:8786", "not a Dask scheduler address"),
-    ("tcp://127.0.0.1", "no port"),
-    ("tcp://", "not a Dask scheduler address"),
-])
+@pytest.mark.parametrize(
+    "address, fragment",
+    [
+        ("tcp://127.0.0.1:notaport", "the port 'notaport' is not a number"),
+        ("tcp://127.0.0.1:99999", "the port '99999' is not a number between 1 and 65535"),
+        ("http://127.0.0.1:8787", "a web address"),
+        ("https://cluster.example:8786", "a web address"),
+        ("tls://127.0.0.1:8786", "TLS needs certificates"),
+        ("ws://127.0.0.1:8786", "not a Dask scheduler address"),
+        ("tcp://127.0.0.1", "no port"),
+        ("tcp://", "not a Dask scheduler address"),
+    ],
+)
 def test_a_malformed_address_is_one_line(address, fragment):
     with pytest.raises(ClusterError, match=fragment):
         check_address(address)
@@ -100,15 +103,13 @@ def test_a_closed_port_is_one_line_at_once(tmp_path, capsys):
     assert time.monotonic() - t0 < 10
 
 
-@pytest.mark.parametrize("reply", [None, b"HTTP/1.1 400 Bad Request\r\nContent-Length: 0\r\n\r\n"],
-                         ids=["silent", "not-dask"])
+@pytest.mark.parametrize("reply", [None, b"HTTP/1.1 400 Bad Request\r\nContent-Length: 0\r\n\r\n"], ids=["silent", "not-dask"])
 def test_a_server_that_never_answers_or_is_not_dask_is_one_line_within_the_deadline(tmp_path, capsys, reply):
     server = _Listener(reply)
     out = tmp_path / "s"
     try:
         t0 = time.monotonic()
-        code = run_main([*SWEEP, "--scheduler", f"tcp://127.0.0.1:{server.port}", "--cluster-timeout-s", "1.5",
-                         "--out", str(out)])
+        code = run_main([*SWEEP, "--scheduler", f"tcp://127.0.0.1:{server.port}", "--cluster-timeout-s", "1.5", "--out", str(out)])
         took = time.monotonic() - t0
     finally:
         server.close()
@@ -127,11 +128,19 @@ def test_a_scheduler_stopped_mid_sweep_is_one_line_and_the_sweep_resumes(tmp_pat
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    sched = subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1", "--port",
-                              str(port), "--no-dashboard"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env)
-    worker = subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_worker", f"tcp://127.0.0.1:{port}", "--nthreads",
-                               "1", "--nworkers", "1", "--no-dashboard"], cwd=ROOT, stdout=subprocess.DEVNULL,
-                              stderr=subprocess.DEVNULL, env=env)
+    sched = subprocess.Popen(
+        [sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        env=env,
+    )
+    worker = subprocess.Popen(
+        [sys.executable, "-m", "distributed.cli.dask_worker", f"tcp://127.0.0.1:{port}", "--nthreads", "1", "--nworkers", "1", "--no-dashboard"],
+        cwd=ROOT,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        env=env,
+    )
     out = tmp_path / "s"
     try:
         deadline = time.monotonic() + 60
@@ -141,10 +150,33 @@ def test_a_scheduler_stopped_mid_sweep_is_one_line_and_the_sweep_resumes(tmp_pat
                 break
             except OSError:
                 time.sleep(0.2)
-        cmd = subprocess.Popen([sys.executable, "-m", "mission", "run", "scenarios/smoke.yaml", "--orbits", "0.5",
-                                "--seeds", "8", "--controllers", "oracle", "--quiet", "--scheduler",
-                                f"tcp://127.0.0.1:{port}", "--cluster-timeout-s", "2", "--out", str(out)],
-                               cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+        cmd = subprocess.Popen(
+            [
+                sys.executable,
+                "-m",
+                "mission",
+                "run",
+                "scenarios/smoke.yaml",
+                "--orbits",
+                "0.5",
+                "--seeds",
+                "8",
+                "--controllers",
+                "oracle",
+                "--quiet",
+                "--scheduler",
+                f"tcp://127.0.0.1:{port}",
+                "--cluster-timeout-s",
+                "2",
+                "--out",
+                str(out),
+            ],
+            cwd=ROOT,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+            env=env,
+        )
         deadline = time.monotonic() + 120
         while not list((out / "parts").glob("**/*")) and cmd.poll() is None and time.monotonic() < deadline:
             time.sleep(0.1)
@@ -170,7 +202,13 @@ def test_a_scheduler_stopped_mid_sweep_is_one_line_and_the_sweep_resumes(tmp_pat
     line = err.strip().splitlines()[-1]
     assert f"tcp://127.0.0.1:{port}" in line and f"--resume {out}" in line, err
     assert took < 30, f"{took:.1f} s after the scheduler stopped"
-    resumed = subprocess.run([sys.executable, "-m", "mission", "run", "--resume", str(out), "--scheduler", "local",
-                              "--workers", "0", "--quiet"], cwd=ROOT, capture_output=True, text=True, timeout=300, env=env)
+    resumed = subprocess.run(
+        [sys.executable, "-m", "mission", "run", "--resume", str(out), "--scheduler", "local", "--workers", "0", "--quiet"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=300,
+        env=env,
+    )
     assert resumed.returncode == 0, resumed.stderr
     assert (out / "comparison.csv").is_file()

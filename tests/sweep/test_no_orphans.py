@@ -29,9 +29,29 @@ def _session_members(sid: int) -> list[int]:
 @pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs Linux /proc to list the session's processes")
 def test_sigkill_of_the_command_leaves_no_process_behind(tmp_path, root):
     out = tmp_path / "sweep"
-    proc = subprocess.Popen([sys.executable, "-m", "mission.run", "scenarios/smoke.yaml", "--orbits", "30", "--seeds", "2",
-                             "--controllers", "ha,oracle", "--workers", "2", "--quiet", "--out", str(out)],
-                            cwd=root, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "mission.run",
+            "scenarios/smoke.yaml",
+            "--orbits",
+            "30",
+            "--seeds",
+            "2",
+            "--controllers",
+            "ha,oracle",
+            "--workers",
+            "2",
+            "--quiet",
+            "--out",
+            str(out),
+        ],
+        cwd=root,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        start_new_session=True,
+    )
     try:
         deadline = time.monotonic() + 120
         while len(_session_members(proc.pid)) < 3 and time.monotonic() < deadline:  # the command, forkserver, workers

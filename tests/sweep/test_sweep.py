@@ -65,8 +65,7 @@ def _same_tables(a: Path, b: Path) -> None:
 
 
 def _cli(*args, env=None, **kw):
-    return subprocess.run([sys.executable, "-m", "mission.run", *args], cwd=ROOT, capture_output=True, text=True,
-                          timeout=240, env=env, **kw)
+    return subprocess.run([sys.executable, "-m", "mission.run", *args], cwd=ROOT, capture_output=True, text=True, timeout=240, env=env, **kw)
 
 
 # --- one table wherever the tasks run ---------------------------------------------------------
@@ -75,8 +74,16 @@ def _cli(*args, env=None, **kw):
 def test_reference_tables_are_whole_and_sorted(reference):
     tasks = pd.read_csv(reference / "tasks.csv")
     assert len(tasks) == N_ROWS and not tasks.duplicated(["task", "controller"]).any()
-    assert list(tasks.columns[:8]) == ["scenario", "task", "variant", "disturbances.events[0].rate_per_day", "controller",
-                                       "seed_index", "segment", "start_orbit"]
+    assert list(tasks.columns[:8]) == [
+        "scenario",
+        "task",
+        "variant",
+        "disturbances.events[0].rate_per_day",
+        "controller",
+        "seed_index",
+        "segment",
+        "start_orbit",
+    ]
     order = tasks.assign(c=tasks.controller.map({"ha": 0, "oracle": 1}))[["variant", "c", "seed_index", "segment"]]
     assert order.equals(order.sort_values(list(order.columns)))
     assert sorted(set(tasks["disturbances.events[0].rate_per_day"])) == [4.0, 60.0]
@@ -114,8 +121,7 @@ def test_local_pool_and_dask_cluster_give_the_same_tables_with_a_worker_lost(sce
     victim = "v0001-s0001-g00001-oracle"
     marker = tmp_path / "crashed"
     monkeypatch.setenv(CRASH_ENV, f"{victim}@{marker}")
-    with distributed.LocalCluster(n_workers=2, processes=True, threads_per_worker=1, host="127.0.0.1",
-                                  dashboard_address=None) as cluster:
+    with distributed.LocalCluster(n_workers=2, processes=True, threads_per_worker=1, host="127.0.0.1", dashboard_address=None) as cluster:
         dask = tmp_path / "dask"
         info = run_sweep(scenario, base_seed=scenario.seed, out=dask, scheduler=cluster.scheduler_address, quiet=True, **OPTS)
     assert info["backend"] == "Dask cluster" and info["workers"] == 2
@@ -143,9 +149,13 @@ def _stored(folder: Path) -> int:
 
 def test_killed_run_resumes_to_the_same_tables(grid_file, reference, tmp_path):
     out = tmp_path / "run"
-    proc = subprocess.Popen([sys.executable, "-m", "mission.run", str(grid_file), *CLI_OPTS, "--workers", "2",
-                             "--out", str(out)], cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                            start_new_session=True)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "mission.run", str(grid_file), *CLI_OPTS, "--workers", "2", "--out", str(out)],
+        cwd=ROOT,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        start_new_session=True,
+    )
     parts = out / "parts" / "summary"
     deadline = time.time() + 120
     while proc.poll() is None and time.time() < deadline:
@@ -217,8 +227,7 @@ def test_a_sweep_is_continuous_by_default_one_task_per_controller(scenario, tmp_
     for key in ("recalibrations", "uptime", "alignment_energy_Wh", "min_state_of_charge", "vibration_events"):
         assert row[key] == res.summary[key]
     # Cut into segments, the same seed flies a different mission: each segment restarts the battery.
-    seg = run_sweep(scenario, base_seed=scenario.seed, out=tmp_path / "seg", workers=0, quiet=True, chunk_orbits=0.5,
-                    **opts)
+    seg = run_sweep(scenario, base_seed=scenario.seed, out=tmp_path / "seg", workers=0, quiet=True, chunk_orbits=0.5, **opts)
     assert seg["ran"] == 2 * info["ran"]
     chunked = pd.read_csv(tmp_path / "seg" / "tasks.csv")
     first = chunked[(chunked.variant == 1) & (chunked.controller == "oracle") & (chunked.seed_index == 1)]
@@ -274,40 +283,55 @@ def test_interval_narrows_with_more_seeds_in_a_real_sweep(scenario, reference, t
 # --- the sweep section -------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("grid, message", [
-    ([{"path": "power.capacity_wh", "values": [1]}],
-     r"sweep\.grid\[0\]\.path='power\.capacity_wh': unknown field 'capacity_wh' in power; did you mean 'capacity_Wh'\?"),
-    ([{"path": "powr.capacity_Wh", "values": [1]}], r"unknown field 'powr' in the scenario; did you mean 'power'\?"),
-    ([{"path": "power", "values": [1]}], r"sweep\.grid\[0\]\.path='power': names a section, not a field"),
-    ([{"path": "stations", "values": [1]}], r"names a list of sections: pick one entry and field, e\.g\. stations\[0\]"),
-    ([{"path": "power.capacity_Wh.x", "values": [1]}], r"power\.capacity_Wh is a value, not a section"),
-    ([{"path": "power..capacity_Wh", "values": [1]}], r"expected a dotted path of field names"),
-    ([{"path": "power[0].capacity_Wh", "values": [1]}], r"power is not a list: drop the \[0\]"),
-    ([{"path": "mission.orbits", "values": [1]}], r"mission\.orbits'?: cannot be swept: use --orbits"),
-    ([{"path": "seed", "values": [1]}], r"cannot be swept: use --seeds"),
-    ([{"path": "power.capacity_Wh", "values": []}], r"sweep\.grid\[0\]\.values=\[\]: give at least one value"),
-    ([{"path": "power.capacity_Wh", "values": [1, "big"]}], r"mixes numbers, strings and booleans"),
-    ([{"path": "power.capacity_Wh", "values": [1, 1]}], r"sweep\.grid\[0\]\.values\[1\]=1\.0: appears twice"),
-    ([{"path": "power.capacity_Wh", "values": [1]}, {"path": "power.capacity_Wh", "values": [2]}],
-     r"sweep\.grid\[1\]\.path='power\.capacity_Wh': is swept twice"),
-    ([{"path": "power.capacity_Wh"}], r"sweep\.grid\[0\]\.values is missing"),
-])
+@pytest.mark.parametrize(
+    "grid, message",
+    [
+        (
+            [{"path": "power.capacity_wh", "values": [1]}],
+            r"sweep\.grid\[0\]\.path='power\.capacity_wh': unknown field 'capacity_wh' in power; did you mean 'capacity_Wh'\?",
+        ),
+        ([{"path": "powr.capacity_Wh", "values": [1]}], r"unknown field 'powr' in the scenario; did you mean 'power'\?"),
+        ([{"path": "power", "values": [1]}], r"sweep\.grid\[0\]\.path='power': names a section, not a field"),
+        ([{"path": "stations", "values": [1]}], r"names a list of sections: pick one entry and field, e\.g\. stations\[0\]"),
+        ([{"path": "power.capacity_Wh.x", "values": [1]}], r"power\.capacity_Wh is a value, not a section"),
+        ([{"path": "power..capacity_Wh", "values": [1]}], r"expected a dotted path of field names"),
+        ([{"path": "power[0].capacity_Wh", "values": [1]}], r"power is not a list: drop the \[0\]"),
+        ([{"path": "mission.orbits", "values": [1]}], r"mission\.orbits'?: cannot be swept: use --orbits"),
+        ([{"path": "seed", "values": [1]}], r"cannot be swept: use --seeds"),
+        ([{"path": "power.capacity_Wh", "values": []}], r"sweep\.grid\[0\]\.values=\[\]: give at least one value"),
+        ([{"path": "power.capacity_Wh", "values": [1, "big"]}], r"mixes numbers, strings and booleans"),
+        ([{"path": "power.capacity_Wh", "values": [1, 1]}], r"sweep\.grid\[0\]\.values\[1\]=1\.0: appears twice"),
+        (
+            [{"path": "power.capacity_Wh", "values": [1]}, {"path": "power.capacity_Wh", "values": [2]}],
+            r"sweep\.grid\[1\]\.path='power\.capacity_Wh': is swept twice",
+        ),
+        ([{"path": "power.capacity_Wh"}], r"sweep\.grid\[0\]\.values is missing"),
+    ],
+)
 def test_sweep_paths_are_checked_when_the_scenario_loads(grid, message):
     with pytest.raises(ScenarioError, match=message):
         scenario_from_dict({"sweep": {"grid": grid}})
 
 
-@pytest.mark.parametrize("grid, message", [
-    ([{"path": "power.capacity_Wh", "values": [100, -5]}],
-     r"^sweep\.grid\[0\]\.values\[1\]=-5\.0: power\.capacity_Wh must be > 0"),
-    ([{"path": "disturbances.events[7].rate_per_day", "values": [1]}],
-     r"sweep\.grid\[0\]\.path='disturbances\.events\[7\]\.rate_per_day': index 7 is out of range: events has 3 entries"),
-    ([{"path": "schedule.max_window_s", "values": [600, 0.5]}],
-     r"^sweep\.grid\[0\]\.values\[1\]=0\.5: schedule\.max_window_s shorter than one controller step"),
-    ([{"path": "controllers.sac.t_step_s", "values": [31, 5000]}],  # a cross-field check names the variant
-     r"^schedule\.max_window_s=1800\.0: shorter than one controller step \(5000 s\).*"
-     r"\(in the sweep variant controllers\.sac\.t_step_s=5000\.0\)$"),
-])
+@pytest.mark.parametrize(
+    "grid, message",
+    [
+        ([{"path": "power.capacity_Wh", "values": [100, -5]}], r"^sweep\.grid\[0\]\.values\[1\]=-5\.0: power\.capacity_Wh must be > 0"),
+        (
+            [{"path": "disturbances.events[7].rate_per_day", "values": [1]}],
+            r"sweep\.grid\[0\]\.path='disturbances\.events\[7\]\.rate_per_day': index 7 is out of range: events has 3 entries",
+        ),
+        (
+            [{"path": "schedule.max_window_s", "values": [600, 0.5]}],
+            r"^sweep\.grid\[0\]\.values\[1\]=0\.5: schedule\.max_window_s shorter than one controller step",
+        ),
+        (
+            [{"path": "controllers.sac.t_step_s", "values": [31, 5000]}],  # a cross-field check names the variant
+            r"^schedule\.max_window_s=1800\.0: shorter than one controller step \(5000 s\).*"
+            r"\(in the sweep variant controllers\.sac\.t_step_s=5000\.0\)$",
+        ),
+    ],
+)
 def test_every_variant_is_validated_as_a_scenario(grid, message):
     scenario = scenario_from_dict({"sweep": {"grid": grid}})
     with pytest.raises(ScenarioError, match=message):

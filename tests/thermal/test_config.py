@@ -45,8 +45,7 @@ def test_areas_follow_the_box():
     """A 0.8-m cube, a third of each face bare: 6 x 0.64 x 0.33 = 1.267 m^2 radiating."""
     cfg = parse(ThermalConfig, None, "thermal")
     assert cfg.structure.area_m2 == pytest.approx(6 * 0.64 * 0.33, abs=1e-9)
-    slab = parse(ThermalConfig, {"structure": {"size_m": [1.0, 0.5, 0.2],
-                                               "radiator_fraction": [1, 0, 0, 0, 0, 1]}}, "thermal")
+    slab = parse(ThermalConfig, {"structure": {"size_m": [1.0, 0.5, 0.2], "radiator_fraction": [1, 0, 0, 0, 0, 1]}}, "thermal")
     assert slab.structure.face_areas_m2 == pytest.approx((0.1, 0.0, 0.0, 0.0, 0.0, 0.5))
     assert slab.structure.area_m2 == pytest.approx(0.6)
 
@@ -65,8 +64,7 @@ def test_expansion_needs_three_axes():
 def test_controller_that_never_heats_is_rejected():
     match = r"^thermal\.oven\.proportional_gain_W_per_K=0\.0: .*never turns on"
     with pytest.raises(ScenarioError, match=match):
-        parse(ThermalConfig,
-              {"oven": {"proportional_gain_W_per_K": 0, "integral_gain_W_per_K_s": 0}}, "thermal")
+        parse(ThermalConfig, {"oven": {"proportional_gain_W_per_K": 0, "integral_gain_W_per_K_s": 0}}, "thermal")
 
 
 def test_unknown_key_suggests_the_field():

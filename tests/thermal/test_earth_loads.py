@@ -24,10 +24,16 @@ R = EARTH_MEAN_RADIUS_M
 one_percent = 0.01
 
 
-@pytest.mark.parametrize("altitude_km, golden", [
-    # (R/(R+h))^2 with R = 6371 km (Gilmore 2002, ch. 2): the 0.88 at 420 km, 0.81 at 700 km.
-    (420.0, 0.880), (500.0, 0.860), (700.0, 0.812), (35786.0, 0.0227),
-])
+@pytest.mark.parametrize(
+    "altitude_km, golden",
+    [
+        # (R/(R+h))^2 with R = 6371 km (Gilmore 2002, ch. 2): the 0.88 at 420 km, 0.81 at 700 km.
+        (420.0, 0.880),
+        (500.0, 0.860),
+        (700.0, 0.812),
+        (35786.0, 0.0227),
+    ],
+)
 def test_view_factor_is_the_plate_to_sphere_formula(altitude_km, golden):
     h = altitude_km * 1e3
     assert nadir_view_factor(h) == pytest.approx(golden, abs=5e-4)
@@ -113,8 +119,7 @@ def test_orbit_mean_albedo_matches_an_independent_cap_integral(name):
     track = compute_track(sc.orbit, (), period_s, step_s)
     reference = lattice_albedo_view_factor(track.position_m, track.sun_position_m)
     cfg = sc.thermal
-    loads = EnvironmentLoads.from_geometry(orbit.t_s, orbit.sunlit_fraction, orbit.albedo_view_factor,
-                                           orbit.earth_view_factor, cfg)
+    loads = EnvironmentLoads.from_geometry(orbit.t_s, orbit.sunlit_fraction, orbit.albedo_view_factor, orbit.earth_view_factor, cfg)
     st, env = cfg.structure, cfg.environment
     per_K_W = st.absorptivity * env.solar_constant_W_per_m2 * env.albedo_fraction * st.earth_facing_area_m2
     reference_W = per_K_W * np.mean(reference[:-1])  # uniform grid: the mean over one period

@@ -25,12 +25,10 @@ def sampled_command(heater: OvenHeater, temperature_C: float, dt_s: float, avail
     max_power_W=st.floats(0.01, 20.0),
     kp=st.floats(0.0, 100.0),
     ki=st.floats(1e-4, 10.0),
-    steps=st.lists(st.tuples(temperatures_C, st.floats(0.1, 600.0), grants_W),
-                   min_size=1, max_size=50),
+    steps=st.lists(st.tuples(temperatures_C, st.floats(0.1, 600.0), grants_W), min_size=1, max_size=50),
 )
 def test_sampled_command_stays_within_limits(max_power_W, kp, ki, steps):
-    heater = OvenHeater(OvenConfig(max_power_W=max_power_W, proportional_gain_W_per_K=kp,
-                                   integral_gain_W_per_K_s=ki))
+    heater = OvenHeater(OvenConfig(max_power_W=max_power_W, proportional_gain_W_per_K=kp, integral_gain_W_per_K_s=ki))
     for temperature_C, dt_s, available_W in steps:
         p = sampled_command(heater, temperature_C, dt_s, available_W)
         assert 0.0 <= p <= max_power_W
@@ -49,11 +47,9 @@ def test_sampled_command_stays_within_limits(max_power_W, kp, ki, steps):
     dt_s=st.floats(1.0, 600.0),
 )
 def test_network_heater_stays_within_limits(max_power_W, kp, ki, sun, grants, dt_s):
-    cfg = parse(ThermalConfig, {"oven": {"max_power_W": max_power_W,
-                                         "proportional_gain_W_per_K": kp,
-                                         "integral_gain_W_per_K_s": ki}}, "thermal")
+    cfg = parse(ThermalConfig, {"oven": {"max_power_W": max_power_W, "proportional_gain_W_per_K": kp, "integral_gain_W_per_K_s": ki}}, "thermal")
     t = dt_s * np.arange(len(sun))
-    available = np.array(grants[:len(sun)])
+    available = np.array(grants[: len(sun)])
     out = ThermalNetwork(cfg).simulate(t, np.array(sun), available_W=available)
     p = out["heater_W"][1:]
     assert np.all(p >= 0.0)
@@ -90,7 +86,7 @@ def _sampled_oven(dt_s, cfg=None, bench_C=14.0, span_s=3600.0):
         p = sampled_command(heater, temp_C, dt_s)
         temp_C = a * temp_C + (1 - a) * (bench_C + p / cfg.conductance_to_bench_W_per_K)
         temps.append(temp_C)
-    return np.array(temps[3 * len(temps) // 4:])
+    return np.array(temps[3 * len(temps) // 4 :])
 
 
 def test_sampled_controller_is_stable_only_for_short_samples():

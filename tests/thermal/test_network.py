@@ -41,8 +41,7 @@ def test_energy_balance_closes_over_orbits():
     net = ThermalNetwork(cfg)
     t = np.arange(0.0, 3 * 94.5 * 60, 30.0)
     out = net.simulate(t, square_orbit(t))
-    caps = {"structure": cfg.structure.heat_capacity_J_per_K,
-            "bench": cfg.bench.heat_capacity_J_per_K, "oven": cfg.oven.heat_capacity_J_per_K}
+    caps = {"structure": cfg.structure.heat_capacity_J_per_K, "bench": cfg.bench.heat_capacity_J_per_K, "oven": cfg.oven.heat_capacity_J_per_K}
     stored_J = sum(c * (out[f"{k}_C"][-1] - out[f"{k}_C"][0]) for k, c in caps.items())
     dt = np.diff(t)
     heat_in_J = float(np.sum(out["heat_in_W"][1:] * dt))
@@ -54,21 +53,23 @@ def test_energy_balance_closes_over_orbits():
     # Euler's first-order error, relative to the ~6 MJ that flowed through the network.
     st = cfg.structure
     ts_K = out["structure_C"] + ZERO_C_K
-    exact_W = st.emissivity * STEFAN_BOLTZMANN_W_PER_M2_K4 * st.area_m2 * (
-        ts_K ** 4 - cfg.environment.deep_space_K ** 4)
+    exact_W = st.emissivity * STEFAN_BOLTZMANN_W_PER_M2_K4 * st.area_m2 * (ts_K**4 - cfg.environment.deep_space_K**4)
     exact_radiated_J = float(np.sum(0.5 * (exact_W[1:] + exact_W[:-1]) * dt))
     assert stored_J == pytest.approx(heat_in_J - exact_radiated_J, abs=1e-3 * heat_in_J)
 
 
-@pytest.mark.parametrize("sunlit, golden_C", [
-    # T = (Q / (eps sigma A))^(1/4) with the default loads and F = 0.86, on the default box
-    # (0.8-m cube, a third of each face bare, 0.2112 m^2 a face): A_sun = 4 x 0.2112 / pi
-    # = 0.26891 m^2, A_earth = 0.2112 + 4 x 0.2112 x F_side/F_nadir (0.26729/0.85976 at 500 km)
-    # = 0.47384 m^2. Q = 403.445 W in sunlight (0.5*1361*A_sun + 0.5*1361*0.30*0.86*A_earth
-    # + 0.8*237*0.86*A_earth + 60 W), 137.262 W in eclipse; eps sigma A = 0.8 * 5.670374419e-8 * 1.2672.
-    (1.0, 16.29060468099766),
-    (0.0, -52.0946982907864),
-])
+@pytest.mark.parametrize(
+    "sunlit, golden_C",
+    [
+        # T = (Q / (eps sigma A))^(1/4) with the default loads and F = 0.86, on the default box
+        # (0.8-m cube, a third of each face bare, 0.2112 m^2 a face): A_sun = 4 x 0.2112 / pi
+        # = 0.26891 m^2, A_earth = 0.2112 + 4 x 0.2112 x F_side/F_nadir (0.26729/0.85976 at 500 km)
+        # = 0.47384 m^2. Q = 403.445 W in sunlight (0.5*1361*A_sun + 0.5*1361*0.30*0.86*A_earth
+        # + 0.8*237*0.86*A_earth + 60 W), 137.262 W in eclipse; eps sigma A = 0.8 * 5.670374419e-8 * 1.2672.
+        (1.0, 16.29060468099766),
+        (0.0, -52.0946982907864),
+    ],
+)
 def test_single_node_radiative_equilibrium(sunlit, golden_C):
     cfg = config(bench={"conductance_to_structure_W_per_K": 0.0}, environment={"earth_view_factor": 0.86})
     st = cfg.structure
@@ -120,8 +121,7 @@ def test_two_node_step_response_at_the_mission_step():
 def test_tiny_oven_with_stiff_controller_is_stable():
     # A 1-J/K oven with a 100-W/K controller at 10-min steps: an explicit step would blow up
     # (dt (G + Kp) / C ~ 6e4); the implicit one must hold the set point.
-    cfg = config(oven={"mass_kg": 1.0 / 385.0, "proportional_gain_W_per_K": 100.0,
-                       "integral_gain_W_per_K_s": 10.0})
+    cfg = config(oven={"mass_kg": 1.0 / 385.0, "proportional_gain_W_per_K": 100.0, "integral_gain_W_per_K_s": 10.0})
     net = ThermalNetwork(cfg)
     t = np.arange(0.0, 10 * 94.5 * 60, 600.0)
     out = net.simulate(t, square_orbit(t))

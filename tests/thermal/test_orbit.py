@@ -23,8 +23,7 @@ def square_orbit(t_s, ramp_s=8.0):
     0.53 deg disc crossed at the orbital rate of 0.064 deg/s)."""
     phase = np.mod(t_s, PERIOD_S)
     sunlit_end = PERIOD_S - ECLIPSE_S
-    return (np.clip((sunlit_end - phase) / ramp_s + 0.5, 0.0, 1.0)
-            * np.clip(phase / ramp_s + 0.5, 0.0, 1.0))
+    return np.clip((sunlit_end - phase) / ramp_s + 0.5, 0.0, 1.0) * np.clip(phase / ramp_s + 0.5, 0.0, 1.0)
 
 
 def run(orbits=20, **sections):
@@ -67,7 +66,7 @@ def test_structure_swing_within_published_leo_range(default_run):
 def test_orbit_reaches_a_periodic_state(default_run):
     _, t, out, _ = default_run
     n = int(round(PERIOD_S / DT_S))
-    means = [out["structure_C"][-(k + 1) * n:len(t) - k * n].mean() for k in range(2)]
+    means = [out["structure_C"][-(k + 1) * n : len(t) - k * n].mean() for k in range(2)]
     assert abs(means[0] - means[1]) < tenth_of_a_kelvin
 
 
@@ -89,11 +88,14 @@ def test_oven_holds_setpoint_while_heater_not_saturated(default_run):
     assert out["heater_W"][last].max() < cfg.oven.max_power_W
 
 
-@pytest.mark.parametrize("max_power_W, min_drop_K", [
-    # Holding 28 degC against the bench needs 0.63-0.73 W over the orbit (default run):
-    (0.7, 0.2),  # saturates in the cold half of the orbit only
-    (0.5, 2.0),  # saturated throughout: the oven settles well below the set point
-])
+@pytest.mark.parametrize(
+    "max_power_W, min_drop_K",
+    [
+        # Holding 28 degC against the bench needs 0.63-0.73 W over the orbit (default run):
+        (0.7, 0.2),  # saturates in the cold half of the orbit only
+        (0.5, 2.0),  # saturated throughout: the oven settles well below the set point
+    ],
+)
 def test_starved_heater_lets_the_crystal_drift(max_power_W, min_drop_K):
     cfg, _, out, last = run(oven={"max_power_W": max_power_W})
     oven = out["oven_C"][last]

@@ -40,8 +40,9 @@ def test_linear_chain_matches_the_matrix_exponential():
 def test_breakpoints_are_not_crossed():
     # A load that switches on at t = 100 s: y' = H(t - 100). Exact: max(0, t - 100).
     t = np.array([50.0, 100.0, 150.0, 300.0])
-    got = integrate(lambda s, y: np.array([1.0 if s >= 100.0 else 0.0]), lambda s, y: np.zeros((1, 1)),
-                    0.0, [0.0], t, breakpoints=[100.0], rtol=1e-10, atol=1e-10)
+    got = integrate(
+        lambda s, y: np.array([1.0 if s >= 100.0 else 0.0]), lambda s, y: np.zeros((1, 1)), 0.0, [0.0], t, breakpoints=[100.0], rtol=1e-10, atol=1e-10
+    )
     assert got[:, 0] == pytest.approx([0.0, 0.0, 50.0, 200.0], abs=1e-9)
 
 
@@ -82,8 +83,7 @@ def test_a_day_of_every_scenario_against_lsoda_and_the_30s_euler(name):
     def sun_at(t):
         return float(sun[min(int(math.floor(t / dt)), n)])
 
-    rhs, jac = network_rhs(cfg, lambda t: per_sun * sun_at(t) + always, lambda t: cfg.bench.dissipation_W,
-                           lambda t: cfg.oven.max_power_W)
+    rhs, jac = network_rhs(cfg, lambda t: per_sun * sun_at(t) + always, lambda t: cfg.bench.dissipation_W, lambda t: cfg.oven.max_power_W)
     breaks = (np.nonzero(np.diff(sun[:n]) != 0)[0] + 1) * dt
     grid = np.arange(n + 1) * dt
     fast = integrate(rhs, jac, 0.0, y0, grid, breaks, rtol=1e-6, atol=1e-4)[:, :3] - K0
@@ -92,8 +92,7 @@ def test_a_day_of_every_scenario_against_lsoda_and_the_30s_euler(name):
     y, path = np.array(y0), [np.array(y0)]
     for a, b in zip(edges[:-1], edges[1:]):
         mid = 0.5 * (a + b)
-        sol = solve_ivp(lambda t, yy: rhs(mid, yy), (a, b), y, method="LSODA", rtol=1e-10, atol=1e-8,
-                        t_eval=grid[(grid > a) & (grid <= b)])
+        sol = solve_ivp(lambda t, yy: rhs(mid, yy), (a, b), y, method="LSODA", rtol=1e-10, atol=1e-8, t_eval=grid[(grid > a) & (grid <= b)])
         path.extend(sol.y.T)
         y = sol.y[:, -1]
     lsoda = np.array(path)[:, :3] - K0
