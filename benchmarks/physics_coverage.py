@@ -2,7 +2,7 @@
 
 The unit tests pin physics functions (they import them from ``mission.source``, ``orbit``,
 ``thermal``, ``power``, ``disturbances``). This script runs one mission (``mission run``, every
-controller given, in this process, under ``coverage``) and prints, for each function a test
+controller given, in this process with the disk cache off, under ``coverage``) and prints, for each function a test
 imports, whether the mission executed it, and which other job calls it when it did not (the
 ``source`` command, the benchmark, scenario validation, the reference integrator). A function
 that only tests call is dead weight: use it or remove it (issue 19).
@@ -37,14 +37,33 @@ def pinned_functions() -> dict[str, set[str]]:
     return out
 
 
+def callers(qualname: str, sources: dict[Path, str]) -> list[str]:
+    """The other jobs that call a function the mission did not fly: the files (package or benchmarks) that call
+    ``name(`` other than where it is defined, at most three."""
+    import re
+
+    name = qualname.rsplit(".", 1)[-1]
+    call = re.compile(rf"(?<![\w]){re.escape(name)}\(")
+    found = [
+        str(p.relative_to(ROOT)) for p, text in sorted(sources.items()) if any(call.search(line) and f"def {name}(" not in line for line in text.splitlines())
+    ]
+    return found[:3] + ([f"+{len(found) - 3} more"] if len(found) > 3 else [])
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scenario", default=str(ROOT / "scenarios" / "leo.yaml"))
     ap.add_argument("--orbits", default="15")
     ap.add_argument("--controllers", default="ha,oracle,model,sac_mission")
     a = ap.parse_args(argv)
+    import os
+
     import coverage
 
+    # Everything in this process (coverage does not follow the forked workers) and computed, not read
+    # from the disk cache (mission/cache.py): what a mission executes, not what an earlier run stored.
+    os.environ["MISSION_WORKERS"] = "1"
+    os.environ["MISSION_CACHE_DIR"] = "off"
     cov = coverage.Coverage(source=list(PHYSICS))
     with tempfile.TemporaryDirectory() as tmp:
         cov.start()
@@ -78,8 +97,10 @@ def main(argv=None) -> int:
     rows = sorted(set(rows))
     flown = sum(ok for _, ok in rows)
     width = max(len(r[0]) for r in rows)
+    sources = {p: p.read_text() for p in [*(ROOT / "mission").rglob("*.py"), *(ROOT / "benchmarks").glob("*.py")]}
     for name, ok in rows:
-        print(f"{name:{width}s}  {'flown' if ok else '-'}")
+        others = "" if ok else ", ".join(callers(name, sources)) or "no caller outside the tests (a reference they check against)"
+        print(f"{name:{width}s}  {'flown' if ok else '-'}  {others}".rstrip())
     print(f"\n{flown} of {len(rows)} pinned physics functions and methods ran in the mission")
     return 0
 

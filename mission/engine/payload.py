@@ -53,17 +53,7 @@ class Payload:
         self._rate_per_brightness = float(model.photon_rate_for_brightness(1.0))
         self._drifts = model.pump_ageing_per_s != 0.0 or model.detector_change_per_s != 0.0
         self._tilt = self.bench.tilt_rad  # the tilt of the last state
-        if self.world is not None and model.bench_config is not None:  # the world's laws as plain floats (hot path)
-            t, ab = model.bench_config.tilt, model.bench_config.aberration
-            arm = t.knock_lever_arm_mm
-            self._tilt_law = (
-                t.static_mrad[0] * 1e-3,
-                t.static_mrad[1] * 1e-3,
-                t.bending_urad_per_K[0] * 1e-6,
-                t.bending_urad_per_K[1] * 1e-6,
-                0.0 if arm is None else 1.0 / (arm * 1e3),
-            )
-            self._focus_per_K = ab.focus_shift_um_per_K
+        if self.world is not None:
             self._world_efficiency = self.world.efficiency_scalar
         self.t_s = 0.0  # the time of the last step's state (the world's slow drifts)
         self.brightness = float(model.crystal.brightness_rel(oven_C))
@@ -75,15 +65,11 @@ class Payload:
         return brightness / self.nominal_brightness * efficiency / self._peak
 
     def tilt_rad(self, bench_C: float, shock_um) -> tuple[float, float]:
-        """The beam-to-fibre tilt for this bench temperature and mount offset [rad] (0 on the ideal bench).
-
-        :meth:`~mission.source.model.SourceModel.tilt_rad` in plain floats (the same law, pinned by the tests).
-        """
+        """The beam-to-fibre tilt for this bench temperature and mount offset [rad] (0 on the ideal bench):
+        :meth:`~mission.source.model.SourceModel.tilt_rad`."""
         if self.world is None:
             return 0.0, 0.0
-        sx, sy, bx, by, inv_arm = self._tilt_law
-        d = bench_C - self.thermal_bench.reference_C
-        return sx + bx * d + float(shock_um[1]) * inv_arm, sy + by * d + float(shock_um[0]) * inv_arm
+        return self.model.tilt_rad(bench_C, self.thermal_bench.reference_C, shock_um)
 
     def state(self, bench_C: float, oven_C: float, shock_um, t_s: float | None = None) -> BenchState:
         """The bench's state for these temperatures and mount offset, with the fibre where it is now.
@@ -97,7 +83,7 @@ class Payload:
         ex, ey, ez = fibre_offset_um(bench_C, th.reference_C, th.expansion_um_per_K)
         world = self.world
         if world is not None:
-            ez += self._focus_per_K * (bench_C - th.reference_C)
+            ez += self.model.focus_shift_um(bench_C, th.reference_C)
         offset = (ex + float(shock_um[0]), ey + float(shock_um[1]), ez + float(shock_um[2]))
         bench = self.bench
         st, z0 = bench.stage, bench.z0_um

@@ -20,7 +20,6 @@ if TYPE_CHECKING:  # the names as mypy and editors see them (typed); at run time
     from .ephemeris import start_time as start_time
     from .ephemeris import sun_ra_dec_deg as sun_ra_dec_deg
     from .geometry import beta_angle_deg as beta_angle_deg
-    from .geometry import cylindrical_eclipse_fraction as cylindrical_eclipse_fraction
     from .geometry import raan_for_beta_deg as raan_for_beta_deg
     from .geometry import sunlit_fraction as sunlit_fraction
     from .track import OrbitEvent as OrbitEvent
@@ -32,7 +31,6 @@ if TYPE_CHECKING:  # the names as mypy and editors see them (typed); at run time
     from .track import iter_tracks as iter_tracks
     from .track import passes as passes
     from .track import penumbra_intervals as penumbra_intervals
-    from .track import track_at_times as track_at_times
 
 #: Public names and the submodule each lives in, imported on first use so that importing
 #: the package (e.g. for its config) stays cheap.
@@ -45,7 +43,6 @@ _EXPORTS = {
     "StationConfig": "config",
     "beta_angle_deg": "geometry",
     "compute_track": "track",
-    "cylindrical_eclipse_fraction": "geometry",
     "eclipse_intervals": "track",
     "events": "track",
     "iter_tracks": "track",
@@ -58,7 +55,6 @@ _EXPORTS = {
     "start_time": "ephemeris",
     "sun_ra_dec_deg": "ephemeris",
     "sunlit_fraction": "geometry",
-    "track_at_times": "track",
 }
 
 __getattr__, __dir__, __all__ = lazy_exports(__name__, _EXPORTS, globals())

@@ -9,7 +9,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numpy.typing import ArrayLike
 
 from ..constants import EARTH_RADIUS_M, SUN_RADIUS_M, WGS84_INVERSE_FLATTENING
 
@@ -18,7 +17,6 @@ __all__ = [
     "visible_disc_fraction",
     "sunlit_fraction",
     "beta_angle_deg",
-    "cylindrical_eclipse_fraction",
     "raan_for_beta_deg",
     "enu_elevation_deg",
     "enu_basis",
@@ -156,28 +154,6 @@ def beta_angle_deg(r_m: np.ndarray, v_m_s: np.ndarray, sun_pos_m: np.ndarray) ->
     sin_beta = np.sum(h * s, axis=-1) / (_norm(h) * _norm(s))
     out = np.degrees(np.arcsin(np.clip(sin_beta, -1.0, 1.0)))
     return out if np.ndim(out) else float(out)
-
-
-def cylindrical_eclipse_fraction(altitude_m: ArrayLike, beta_deg: ArrayLike, earth_radius_m: float = EARTH_RADIUS_M) -> np.ndarray | float:
-    """The fraction of a circular orbit spent in a cylindrical Earth shadow.
-
-    ``f = (1/pi) acos( sqrt(h^2 + 2 R h) / ((R + h) cos beta) )`` for ``|beta| < beta*`` =
-    ``asin(R / (R + h))``, and 0 beyond: Rickman, *Introduction to Orbital Mechanics and
-    Spacecraft Attitudes for Thermal Engineers* (NASA Engineering and Safety Center, TFAWS
-    short course), "eclipse fraction"; the same cylinder geometry as Wertz & Larson, *Space
-    Mission Analysis and Design* (3rd ed.), ch. 5.
-
-    Args:
-        altitude_m: orbit altitude above the shadowing sphere [m].
-        beta_deg: beta angle [deg].
-        earth_radius_m: radius of the shadow cylinder [m].
-    """
-    h = np.asarray(altitude_m, dtype=float)
-    r = earth_radius_m
-    cos_beta = np.cos(np.radians(np.asarray(beta_deg, dtype=float)))
-    ratio = np.sqrt(h * h + 2.0 * r * h) / ((r + h) * np.where(cos_beta > 0, cos_beta, np.inf))
-    out = np.where(ratio < 1.0, np.arccos(np.clip(ratio, -1.0, 1.0)) / np.pi, 0.0)
-    return out if out.ndim else float(out)
 
 
 def raan_for_beta_deg(

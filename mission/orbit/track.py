@@ -39,7 +39,6 @@ __all__ = [
     "satellite_from_config",
     "start_time",
     "compute_track",
-    "track_at_times",
     "iter_tracks",
     "eclipse_intervals",
     "penumbra_intervals",
@@ -229,11 +228,6 @@ def compute_track(cfg: OrbitConfig, stations: Sequence[StationConfig] = (), dura
     """
     _check_grid(duration_s, step_s)
     return _Propagator(cfg, stations).track(_grid(0.0, duration_s, step_s))
-
-
-def track_at_times(cfg: OrbitConfig, stations: Sequence[StationConfig], t_s: np.ndarray) -> OrbitTrack:
-    """The track at arbitrary increasing times ``t_s`` from the start [s]."""
-    return _Propagator(cfg, stations).track(np.asarray(t_s, dtype=float))
 
 
 def iter_tracks(

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 
 from .bench import Bench, Stage
@@ -87,19 +88,25 @@ class SourceModel:
         """The world's drift of the registered signal by mission time ``t_s``: pump ageing x detector change (linear)."""
         return max(0.0, 1.0 + self.pump_ageing_per_s * t_s) * max(0.0, 1.0 + self.detector_change_per_s * t_s)
 
-    def tilt_rad(self, bench_C: float, reference_C: float, mount_um=(0.0, 0.0, 0.0)) -> tuple[float, float]:
-        """The beam-to-fibre tilt [rad]: static + bending with the bench temperature + the mount's displacement / lever arm."""
+    @functools.cached_property
+    def _tilt_law(self) -> tuple[float, float, float, float, float] | None:
+        """``(static x, static y [rad], bending x, y [rad/K], 1 / lever arm [1/um])`` as plain floats (the engine's hot path)."""
         if self.bench_config is None:
-            return 0.0, 0.0
+            return None
         t = self.bench_config.tilt
+        arm = t.knock_lever_arm_mm
+        inv_arm = 0.0 if arm is None else 1.0 / (arm * 1e3)
+        return (t.static_mrad[0] * 1e-3, t.static_mrad[1] * 1e-3, t.bending_urad_per_K[0] * 1e-6, t.bending_urad_per_K[1] * 1e-6, inv_arm)
+
+    def tilt_rad(self, bench_C: float, reference_C: float, mount_um=(0.0, 0.0, 0.0)) -> tuple[float, float]:
+        """The beam-to-fibre tilt [rad]: static + bending with the bench temperature + the mount's displacement / lever arm
+        (a displacement along y turns the fibre about x; no lever arm: knocks do not tilt)."""
+        law = self._tilt_law
+        if law is None:
+            return 0.0, 0.0
+        sx, sy, bx, by, inv_arm = law
         d = bench_C - reference_C
-        tx = t.static_mrad[0] * 1e-3 + t.bending_urad_per_K[0] * 1e-6 * d
-        ty = t.static_mrad[1] * 1e-3 + t.bending_urad_per_K[1] * 1e-6 * d
-        if t.knock_lever_arm_mm is not None:
-            arm_um = t.knock_lever_arm_mm * 1e3
-            tx += float(mount_um[1]) / arm_um  # a displacement along y turns the fibre about x
-            ty += float(mount_um[0]) / arm_um
-        return tx, ty
+        return sx + bx * d + float(mount_um[1]) * inv_arm, sy + by * d + float(mount_um[0]) * inv_arm
 
     def focus_shift_um(self, bench_C: float, reference_C: float) -> float:
         """The lens's axial focus shift with the bench temperature [um] (moves the optimum along z)."""

@@ -23,12 +23,10 @@ if TYPE_CHECKING:  # the names as mypy and editors see them (typed); at run time
     from .heater import OvenHeater as OvenHeater
     from .heater import heater_limit_W as heater_limit_W
     from .loads import EnvironmentLoads as EnvironmentLoads
-    from .loads import structure_load_W as structure_load_W
     from .network import NODES as NODES
     from .network import ThermalNetwork as ThermalNetwork
     from .network import ThermalState as ThermalState
     from .network import fibre_offset_um as fibre_offset_um
-    from .network import heat_balance_W as heat_balance_W
 
 #: Public names and the submodule each lives in, imported on first use so that importing
 #: the package (e.g. for its config) stays cheap.
@@ -46,10 +44,8 @@ _EXPORTS = {
     "ThermalState": "network",
     "albedo_view_factor": "earth_loads",
     "fibre_offset_um": "network",
-    "heat_balance_W": "network",
     "heater_limit_W": "heater",
     "nadir_view_factor": "earth_loads",
-    "structure_load_W": "loads",
 }
 
 __getattr__, __dir__, __all__ = lazy_exports(__name__, _EXPORTS, globals())

@@ -29,7 +29,7 @@ try:  # the compiled routine np.interp calls (the same numbers; ~3 us less per c
 except ImportError:  # pragma: no cover - another numpy layout
     _interp = np.interp
 
-__all__ = ["EnvironmentLoads", "structure_load_W", "SUN_TRACKING_VIEW_FACTOR"]
+__all__ = ["EnvironmentLoads", "sun_tracking_terms_W", "SUN_TRACKING_VIEW_FACTOR"]
 
 #: View factor of the sun-tracking approximation when the scenario leaves it to the altitude:
 #: a nadir plate at 500 km (the default orbit), ``(R/(R+h))^2``.
@@ -111,22 +111,6 @@ class EnvironmentLoads:
         """Time means over the grid (trapezoid) of each load [W]."""
         span = self.t_s[-1] - self.t_s[0]
         return {k: float(np.trapezoid(getattr(self, k), self.t_s) / span) for k in ("solar_W", "albedo_W", "earth_ir_W")}
-
-
-def structure_load_W(sunlit_fraction, cfg: ThermalConfig):
-    """Absorbed load in the sun-tracking approximation, plus the platform dissipation [W].
-
-    Without orbit geometry: albedo at full strength whenever the satellite is sunlit, with the
-    scenario's ``earth_view_factor`` (or :data:`SUN_TRACKING_VIEW_FACTOR`). This overstates the
-    orbit-mean albedo 1.6-12x (``design/earth_loads.md``); the engine uses
-    :class:`EnvironmentLoads` instead. Kept for networks run on a bare sunlit fraction.
-
-    Args:
-        sunlit_fraction: 0 in umbra, 1 in full sunlight, between in penumbra.
-        cfg: the thermal section.
-    """
-    per_sun_W, always_W = sun_tracking_terms_W(cfg)
-    return per_sun_W * np.asarray(sunlit_fraction, dtype=float) + always_W + cfg.structure.dissipation_W
 
 
 def sun_tracking_terms_W(cfg: ThermalConfig) -> tuple[float, float]:

@@ -7,7 +7,7 @@ Each node i obeys the lumped-parameter (nodal) heat balance of spacecraft therma
 
 Only the structure sees space. Its load is the absorbed sunlight, albedo and Earth IR
 (:class:`~mission.thermal.loads.EnvironmentLoads`, by orbit geometry; or, for a bare sunlit
-fraction, the sun-tracking approximation of :func:`~mission.thermal.loads.structure_load_W`)
+fraction, the sun-tracking approximation of :func:`~mission.thermal.loads.sun_tracking_terms_W`)
 plus the electrical dissipation inside the body. The bench carries the heat of the pump
 laser, detectors and, while aligning, the stage drivers; the oven carries the heater. The
 electrical dissipation of each node is an explicit input (``structure_W``, ``bench_W``), so
@@ -37,9 +37,9 @@ import numpy as np
 from ..constants import STEFAN_BOLTZMANN_W_PER_M2_K4, ZERO_CELSIUS_K
 from .config import ThermalConfig
 from .heater import OvenHeater, heater_limit_W
-from .loads import structure_load_W, sun_tracking_terms_W
+from .loads import sun_tracking_terms_W
 
-__all__ = ["NODES", "ThermalState", "ThermalNetwork", "fibre_offset_um", "heat_balance_W", "structure_load_W"]
+__all__ = ["NODES", "ThermalState", "ThermalNetwork", "fibre_offset_um"]
 
 #: Node names, in the order of the chain (structure -- bench -- oven).
 NODES = ("structure", "bench", "oven")
@@ -52,28 +52,6 @@ class ThermalState:
     structure_C: float
     bench_C: float
     oven_C: float
-
-
-def heat_balance_W(cfg: ThermalConfig, temperatures_K, absorbed_W: float, structure_W: float, bench_W: float, heater_W: float) -> np.ndarray:
-    """Net heat flow into each node, ``C_i dT_i/dt`` (module doc), for any integrator [W].
-
-    Args:
-        cfg: the thermal section.
-        temperatures_K: (structure, bench, oven) temperatures [K].
-        absorbed_W: environment load absorbed by the structure [W].
-        structure_W, bench_W: electrical dissipation in the structure and on the bench [W].
-        heater_W: the oven heater's power [W].
-
-    Returns:
-        ``[Q_structure, Q_bench, Q_oven]`` [W]; divide by the heat capacities for dT/dt.
-    """
-    ts, tb, to = (float(v) for v in temperatures_K)
-    st = cfg.structure
-    g_sb = cfg.bench.conductance_to_structure_W_per_K
-    g_bo = cfg.oven.conductance_to_bench_W_per_K
-    esa = st.emissivity * STEFAN_BOLTZMANN_W_PER_M2_K4 * st.area_m2
-    rad = esa * (ts**4 - cfg.environment.deep_space_K**4)
-    return np.array([absorbed_W + structure_W - rad + g_sb * (tb - ts), bench_W + g_sb * (ts - tb) + g_bo * (to - tb), heater_W + g_bo * (tb - to)])
 
 
 def fibre_offset_um(bench_temperature_C, reference_C: float, expansion_um_per_K: Sequence[float]):

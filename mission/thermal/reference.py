@@ -37,7 +37,7 @@ from numpy.typing import ArrayLike
 from ..constants import STEFAN_BOLTZMANN_W_PER_M2_K4, ZERO_CELSIUS_K
 from .config import ThermalConfig
 
-__all__ = ["IntegrationStats", "integrate", "network_rhs", "heater_power_W"]
+__all__ = ["IntegrationStats", "integrate", "network_rhs", "heater_power_W", "heat_balance_W"]
 
 _D = 1.0 / (2.0 + math.sqrt(2.0))  # ode23s: gamma = d
 _E32 = 6.0 + math.sqrt(2.0)
@@ -246,3 +246,26 @@ def network_rhs(
         )
 
     return rhs, jac
+
+
+def heat_balance_W(cfg: ThermalConfig, temperatures_K, absorbed_W: float, structure_W: float, bench_W: float, heater_W: float) -> np.ndarray:
+    """Net heat flow into each node, ``C_i dT_i/dt`` [W]: the network's balance written out, against which the tests
+    hold the engine's steady state (not flown: the engine's backward Euler, :mod:`mission.thermal.network`, has its own).
+
+    Args:
+        cfg: the thermal section.
+        temperatures_K: (structure, bench, oven) temperatures [K].
+        absorbed_W: environment load absorbed by the structure [W].
+        structure_W, bench_W: electrical dissipation in the structure and on the bench [W].
+        heater_W: the oven heater's power [W].
+
+    Returns:
+        ``[Q_structure, Q_bench, Q_oven]`` [W]; divide by the heat capacities for dT/dt.
+    """
+    ts, tb, to = (float(v) for v in temperatures_K)
+    st = cfg.structure
+    g_sb = cfg.bench.conductance_to_structure_W_per_K
+    g_bo = cfg.oven.conductance_to_bench_W_per_K
+    esa = st.emissivity * STEFAN_BOLTZMANN_W_PER_M2_K4 * st.area_m2
+    rad = esa * (ts**4 - cfg.environment.deep_space_K**4)
+    return np.array([absorbed_W + structure_W - rad + g_sb * (tb - ts), bench_W + g_sb * (ts - tb) + g_bo * (to - tb), heater_W + g_bo * (tb - to)])

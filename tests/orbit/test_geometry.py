@@ -12,7 +12,6 @@ from hypothesis import strategies as st
 from mission.constants import EARTH_RADIUS_M, SUN_RADIUS_M
 from mission.orbit.geometry import (
     beta_angle_deg,
-    cylindrical_eclipse_fraction,
     enu_basis,
     enu_elevation_deg,
     raan_for_beta_deg,
@@ -21,6 +20,8 @@ from mission.orbit.geometry import (
     topocentric_enu_m,
     visible_disc_fraction,
 )
+
+from .analytic import cylindrical_eclipse_fraction
 
 AU_M = 1.495978707e11  # IAU 2012 Resolution B2
 SUN_M = np.array([AU_M, 0.0, 0.0])

@@ -14,6 +14,8 @@ from mission.orbit import ephemeris, geometry, track
 from mission.orbit.config import MICIUS_START_UTC, MICIUS_STATIONS, OrbitConfig, StationConfig
 from mission.orbit.elements import kepler_period_s
 
+from .analytic import cylindrical_eclipse_fraction, sgp4_track_at
+
 DAY_S = 86400.0
 ONE_PERCENT = 0.01
 MICIUS = OrbitConfig()  # the Micius TLE of shared/reference/micius.md, start 2017-05-22 00:00 UTC
@@ -101,7 +103,7 @@ def _check_eclipses_against_cylinder(tr, eclipses):
         inside = (tr.t_s >= start_s) & (tr.t_s <= end_s)
         beta_deg = np.interp(0.5 * (start_s + end_s), tr.t_s, tr.beta_deg)
         altitude_m = radius_m[inside].mean() - EARTH_RADIUS_M
-        expected_s = geometry.cylindrical_eclipse_fraction(altitude_m, beta_deg) * tr.period_s
+        expected_s = cylindrical_eclipse_fraction(altitude_m, beta_deg) * tr.period_s
         assert abs((end_s - start_s) / expected_s - 1.0) < ONE_PERCENT, (start_s, end_s - start_s, expected_s)
 
 
@@ -134,7 +136,7 @@ def test_oblate_earth_shortens_the_micius_eclipse():
     # the WGS84 silhouette lies ~19 km inside the equatorial sphere; at 0.7 s/km the eclipse
     # is ~13 s shorter. Counted on a 0.5 s grid around the first eclipse (1050-3200 s).
     step_s = 0.5
-    fine = track.track_at_times(MICIUS, (), np.arange(900.0, 3400.0, step_s))
+    fine = sgp4_track_at(MICIUS, (), np.arange(900.0, 3400.0, step_s))
     oblate = geometry.sunlit_fraction(fine.position_m, fine.sun_position_m, earth_flattening=1 / 298.257223563)
     assert np.all(oblate >= fine.sunlit_fraction)
     shorter_s = step_s * (np.count_nonzero(fine.sunlit_fraction < 0.5) - np.count_nonzero(oblate < 0.5))

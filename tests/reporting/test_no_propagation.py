@@ -32,12 +32,12 @@ def _no_sgp4(monkeypatch):
 
 def test_the_guard_catches_a_propagation(flown, monkeypatch):
     # The check itself: with the guard on, a propagation fails.
-    from mission.orbit.track import track_at_times
+    from tests.orbit.analytic import sgp4_track_at
 
     scenario = flown[0]
     _no_sgp4(monkeypatch)
     with pytest.raises(AssertionError, match="propagated"):
-        track_at_times(scenario.orbit, scenario.stations, np.array([0.0, 60.0]))
+        sgp4_track_at(scenario.orbit, scenario.stations, np.array([0.0, 60.0]))
 
 
 def test_the_mission_report_propagates_nothing(flown, monkeypatch, tmp_path):

@@ -8,11 +8,11 @@ import pytest
 
 from mission.constants import EARTH_RADIUS_M
 from mission.engine.run import orbit_for
-from mission.orbit.track import track_at_times
 from mission.reporting.groundtrack import small_circle, visibility_radius_deg
 from mission.reporting.passes import pass_frame, pass_metrics
 from mission.scenario import load_scenario
 from mission.source.model import SourceModel
+from tests.orbit.analytic import sgp4_track_at
 
 from .conftest import SMOKE
 
@@ -48,7 +48,7 @@ def test_culmination_is_the_highest_point_of_each_pass(smoke):
     # Independent of the orbit's refinement (cubics between 30 s samples): SGP4's own elevations at the
     # culmination and 2 s and 20 s either side.
     t = np.concatenate([[c - 20.0, c - 2.0, c, c + 2.0, c + 20.0] for c in table.culmination_s])
-    el = track_at_times(smoke.orbit, smoke.stations, t).elevation_deg
+    el = sgp4_track_at(smoke.orbit, smoke.stations, t).elevation_deg
     for k, p in enumerate(orbit.passes[: len(table)]):
         far_before, before, peak, after, far_after = el[p.station_index, 5 * k : 5 * k + 5]
         assert peak == pytest.approx(p.max_elevation_deg, abs=0.02)  # the orbit's own refined peak [deg]

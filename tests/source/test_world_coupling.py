@@ -102,16 +102,25 @@ def test_world_bench_is_the_scenario_bench_and_the_gaussian_one_without_mismatch
     assert plain.bench(28.4, world=True).world is None  # no mismatch: the same bench as the paper's
 
 
-def test_the_payloads_fast_tilt_law_is_the_models():
+def test_the_tilt_and_focus_laws_the_engine_flies():
+    # mismatch_strong's bench (its YAML): 3 / 1.5 mrad static, -150 / -100 urad/K bending about the
+    # 20 C reference, a 20 mm lever arm for knocks (a y displacement turns the fibre about x), and a
+    # 1 um/K focus shift; the payload's state is what the engine steps.
     from mission.engine.payload import Payload
     from mission.scenario import load_scenario
 
     sc = load_scenario("scenarios/mismatch_strong.yaml")
     model = SourceModel.from_config(sc.source, sc.bench)
     payload = Payload(model, sc.thermal.bench, 28.4, 28.4)
-    for bench_C, shock in [(20.0, (0.0, 0.0, 0.0)), (9.5, (12.0, -4.0, 300.0)), (31.0, (-3.0, 7.0, 0.0))]:
-        assert payload.tilt_rad(bench_C, shock) == pytest.approx(model.tilt_rad(bench_C, sc.thermal.bench.reference_C, shock), abs=1e-15)
-    assert payload.tilt_rad(9.5, (0.0, 0.0, 0.0))[0] == pytest.approx(3e-3 + 150e-6 * 10.5)
+    ref = sc.thermal.bench.reference_C
+    for bench_C, (mx, my, mz) in [(20.0, (0.0, 0.0, 0.0)), (9.5, (12.0, -4.0, 300.0)), (31.0, (-3.0, 7.0, 0.0))]:
+        d = bench_C - ref
+        tx, ty = payload.tilt_rad(bench_C, (mx, my, mz))
+        assert tx == pytest.approx(3e-3 - 150e-6 * d + my / 20e3, abs=1e-12)
+        assert ty == pytest.approx(1.5e-3 - 100e-6 * d + mx / 20e3, abs=1e-12)
+        assert model.focus_shift_um(bench_C, ref) == pytest.approx(1.0 * d, abs=1e-12)
+    plain = SourceModel.from_config(SourceConfig(), BenchConfig())
+    assert plain.tilt_rad(9.5, 20.0, (5.0, 5.0, 0.0)) == (0.0, 0.0) and plain.focus_shift_um(9.5, 20.0) == 0.0
 
 
 def test_a_lever_arm_shorter_than_any_mount_is_refused_in_one_line():

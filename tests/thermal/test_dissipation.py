@@ -11,8 +11,8 @@ from mission.thermal import (
     ThermalConfig,
     ThermalNetwork,
     fibre_offset_um,
-    heat_balance_W,
 )
+from mission.thermal.reference import heat_balance_W
 
 tenth_of_a_kelvin = 0.1
 one_milliwatt = 1e-3

@@ -13,8 +13,8 @@ from mission.thermal import (
     ThermalNetwork,
     ThermalState,
     fibre_offset_um,
-    structure_load_W,
 )
+from mission.thermal.loads import sun_tracking_terms_W
 
 one_kelvin = 1.0
 tenth_of_a_kelvin = 0.1
@@ -73,7 +73,8 @@ def test_energy_balance_closes_over_orbits():
 def test_single_node_radiative_equilibrium(sunlit, golden_C):
     cfg = config(bench={"conductance_to_structure_W_per_K": 0.0}, environment={"earth_view_factor": 0.86})
     st = cfg.structure
-    q_W = float(structure_load_W(sunlit, cfg))
+    per_sun_W, always_W = sun_tracking_terms_W(cfg)
+    q_W = per_sun_W * sunlit + always_W + st.dissipation_W  # the sun-tracking loads and the platform's dissipation
     eps_sigma_A = st.emissivity * STEFAN_BOLTZMANN_W_PER_M2_K4 * st.area_m2
     analytic_C = (q_W / eps_sigma_A) ** 0.25 - ZERO_C_K
     assert analytic_C == pytest.approx(golden_C, abs=1e-9)
