@@ -118,7 +118,20 @@ def check(name: str, steps: int | None) -> dict:
             row["wall_s"] = round(wall + wall2, 1)
             row["expected"], row["got"] = fresh["weights_sha256"], again["weights_sha256"]
             row["result"] = "DETERMINISTIC (no recorded prefix to compare)" if row["got"] == row["expected"] else "NOT DETERMINISTIC"
+    if "DIFFERS" in str(row["result"]):
+        row["libraries"] = library_difference(meta.get("libraries"))
     return row
+
+
+def library_difference(recorded: dict | None) -> str:
+    """Which numeric libraries differ from the ones the policy was trained with (the weights follow every ulp)."""
+    from mission.reporting.provenance import library_versions
+
+    if not recorded:
+        return "not recorded in the policy's JSON (trained before they were): a different install may explain the difference"
+    now = library_versions()
+    diff = [f"{k} {recorded.get(k, '-')} -> {now.get(k, '-')}" for k in sorted(set(recorded) | set(now)) if recorded.get(k) != now.get(k)]
+    return "; ".join(diff) or "the same as the training's: the code changed"
 
 
 def main() -> int:

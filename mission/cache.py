@@ -31,7 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["cache_dir", "cached_arrays", "code_digest"]
+__all__ = ["cache_dir", "cached_arrays", "code_digest", "lookup", "store"]
 
 #: ``MISSION_CACHE_DIR`` values that turn the cache off.
 OFF = ("", "0", "off", "none", "false", "no")
@@ -73,17 +73,41 @@ def cached_arrays(name: str, inputs: str, modules: Sequence[str], compute: Calla
         modules: the modules whose code computes it (their source is part of the key).
         compute: computes the arrays (numeric or string dtypes; object arrays are refused).
     """
+    stored = lookup(name, inputs, modules)
+    if stored is not None:
+        return stored
+    value = compute()
+    store(name, inputs, modules, value)
+    return value
+
+
+def lookup(name: str, inputs: str, modules: Sequence[str]) -> dict[str, np.ndarray] | None:
+    """The arrays stored under this key (see :func:`cached_arrays`), or None (absent, unreadable, or the cache off)."""
     folder = cache_dir()
-    if folder is None:
-        return compute()
+    return None if folder is None else _load(_entry(folder, name, inputs, modules))
+
+
+def store(name: str, inputs: str, modules: Sequence[str], value: dict[str, np.ndarray]) -> None:
+    """Keep ``value`` under this key (written atomically; a folder that cannot be written is no error)."""
+    folder = cache_dir()
+    if folder is not None:
+        _store(folder, _entry(folder, name, inputs, modules), value)
+
+
+def _entry(folder: Path, name: str, inputs: str, modules: Sequence[str]) -> Path:
     key = hashlib.sha256("\0".join((name, inputs, code_digest(tuple(modules)))).encode()).hexdigest()[:40]
-    path = folder / f"{name}-{key}.npz"
+    return folder / f"{name}-{key}.npz"
+
+
+def _load(path: Path) -> dict[str, np.ndarray] | None:
     try:
         with np.load(path, allow_pickle=False) as stored:
             return {k: stored[k] for k in stored.files}
     except Exception:  # noqa: BLE001 - absent, torn or unreadable: compute it again
-        pass
-    value = compute()
+        return None
+
+
+def _store(folder: Path, path: Path, value: dict[str, np.ndarray]) -> None:
     with contextlib.suppress(OSError):
         folder.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".npz", dir=folder)
@@ -94,4 +118,3 @@ def cached_arrays(name: str, inputs: str, modules: Sequence[str], compute: Calla
         finally:
             with contextlib.suppress(OSError):
                 os.unlink(tmp)
-    return value

@@ -18,13 +18,14 @@ from __future__ import annotations
 import errno
 import os
 import tempfile
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from .errors import MissionError
 
 __all__ = [
     "atomic_write",
+    "cached_file",
     "write_text",
     "write_csv",
     "save_figure",
@@ -158,3 +159,26 @@ def save_figure(path: Path, fig, tight: bool = True) -> Path:
         return atomic_write(path, lambda p: fig.savefig(p, dpi=120, bbox_inches="tight" if tight else None, format="png", pil_kwargs={"compress_level": 1}))
     finally:
         plt.close(fig)
+
+
+def cached_file(name: str, inputs: str, modules: Sequence[str], path: Path, produce: Callable[[], str]) -> str:
+    """Make the file ``path`` with ``produce()`` (which writes it and returns a short text, e.g. its caption), or
+    write the bytes and the text that a run with the same key kept in the disk cache (:mod:`mission.cache`): an
+    output that depends on the orbit alone, the same file to the byte.
+
+    Args: ``name``, ``inputs``, ``modules``: the key, as :func:`mission.cache.cached_arrays` takes it; ``path``: the
+    file to make (written whole, atomically, either way).
+    """
+    import numpy as np
+
+    from .cache import lookup, store
+
+    stored = lookup(name, inputs, modules)
+    if stored is not None and {"data", "text"} <= set(stored):
+        data = stored["data"].tobytes()
+        atomic_write(Path(path), lambda p: Path(p).write_bytes(data))
+        return str(stored["text"])
+    text = produce()
+    if Path(path).is_file():  # (a producer may make nothing: the CZML without czml3)
+        store(name, inputs, modules, {"data": np.frombuffer(Path(path).read_bytes(), dtype=np.uint8), "text": np.array(text)})
+    return text

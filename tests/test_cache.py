@@ -124,3 +124,33 @@ def test_the_source_tables_read_from_the_cache_are_the_computed_ones(cache_dir):
     assert seen[0] == seen[1]
     assert seen[1][0] == c.brightness_raw(t_grid).tobytes()
     assert {p.name.split("-")[0] for p in cache_dir.glob("*.npz")} == {"aberration", "brightness", "focus"}
+
+
+def test_the_orbit_only_outputs_come_back_from_the_cache_byte_for_byte(cache_dir, tmp_path, monkeypatch):
+    # The ground track and the CZML depend on the orbit, the stations and the span alone: a second
+    # run of the same orbit writes the same bytes (and caption) without drawing; another station
+    # list is another entry, drawn again.
+    import mission.reporting.mission_page as mp
+    from mission.engine.run import orbit_for
+
+    sc = load_scenario("scenarios/smoke.yaml")
+    orbit = orbit_for(sc, 2.0)
+    assert orbit.source is not None
+    duration = 2.0 * orbit.period_s
+    first, second, third = (tmp_path / n for n in ("a", "b", "c"))
+    for d in (first, second, third):
+        d.mkdir()
+    _, caption = mp.orbit_outputs(first, sc, orbit, duration)["ground_track"]()
+    czml = mp.orbit_outputs(first, sc, orbit, duration)["czml"]()
+    drawn = []
+    real = mp.plot_ground_track
+    monkeypatch.setattr(mp, "plot_ground_track", lambda *a, **k: drawn.append(1) or real(*a, **k))
+    assert mp.orbit_outputs(second, sc, orbit, duration)["ground_track"]() == (second / "ground_track.png", caption)
+    assert mp.orbit_outputs(second, sc, orbit, duration)["czml"]() == czml
+    assert drawn == []
+    assert (second / "ground_track.png").read_bytes() == (first / "ground_track.png").read_bytes()
+    if czml:
+        assert (second / "orbit.czml").read_bytes() == (first / "orbit.czml").read_bytes()
+    other = sc.replace(**{"stations": [dict(name="Graz", latitude_deg=47.07, longitude_deg=15.49, altitude_m=400, min_elevation_deg=10)]})
+    mp.orbit_outputs(third, other, orbit, duration)["ground_track"]()
+    assert drawn == [1]

@@ -45,6 +45,9 @@ class OrbitData:
         sun_distance_factor: ``(1 AU / r)^2`` at each sample, r the Sun's distance from the satellite.
         fixed_position_m: the satellite's Earth-fixed (ITRS) position at each sample, (N, 3) [m]: the
             reports' ground track and CZML read it (they propagate nothing).
+        source: what this orbit was computed from, as text (the orbit and station sections, the span,
+            the step, the ephemeris and the code's digest; set by :func:`orbit_data`, None for an orbit
+            built otherwise): the key of the orbit-only outputs a report keeps in the disk cache.
     """
 
     t_s: np.ndarray
@@ -61,6 +64,7 @@ class OrbitData:
     nadir_body: np.ndarray | None = None
     sun_distance_factor: np.ndarray | None = None
     fixed_position_m: np.ndarray | None = None
+    source: str | None = None
 
     def fixed_position_at(self, t_s: np.ndarray) -> np.ndarray:
         """The Earth-fixed (ITRS) position at any times of the run, (N, 3) [m], from the samples alone.
@@ -174,7 +178,7 @@ _ORBIT_CODE = (
     "mission.constants",
 )
 #: The fields that are not arrays (every other field is a numpy array, or None): how the cache stores them.
-_RECORDS = ("passes", "eclipses", "events", "period_s", "step_s")
+_RECORDS = ("passes", "eclipses", "events", "period_s", "step_s", "source")
 
 
 def orbit_data(orbit_cfg, stations, duration_s: float, step_s: float) -> OrbitData:
@@ -184,12 +188,13 @@ def orbit_data(orbit_cfg, stations, duration_s: float, step_s: float) -> OrbitDa
     sections, the span, the step, the ephemeris file and the code that computes it: the same
     scenario's next run reads it back to the bit instead of propagating again.
     """
-    from ..cache import cached_arrays
+    from ..cache import cached_arrays, code_digest
     from ..orbit.ephemeris import ephemeris_path
 
     eph = ephemeris_path()
     inputs = repr((orbit_cfg, tuple(stations), float(duration_s), float(step_s), eph, os.path.getsize(eph)))
-    return _from_arrays(cached_arrays("orbit", inputs, _ORBIT_CODE, lambda: _to_arrays(_propagate(orbit_cfg, stations, duration_s, step_s))))
+    orbit = _from_arrays(cached_arrays("orbit", inputs, _ORBIT_CODE, lambda: _to_arrays(_propagate(orbit_cfg, stations, duration_s, step_s))))
+    return dataclasses.replace(orbit, source=f"{inputs} {code_digest(_ORBIT_CODE)}")
 
 
 def _to_arrays(o: OrbitData) -> dict[str, np.ndarray]:

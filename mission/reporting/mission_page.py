@@ -75,11 +75,13 @@ def orbit_outputs(out: Path, scenario: Scenario, orbit: OrbitData, duration: flo
     """The page's outputs that depend on the orbit alone, as jobs: the ground track and the CZML.
 
     A mission job may run them while the controllers fly and hand their results to
-    :func:`write_mission_outputs` (``made``); the page is the same.
+    :func:`write_mission_outputs` (``made``); the page is the same. Each is kept in the disk cache
+    (:func:`mission.files.cached_file`, keyed by the orbit's source, the stations, the span and the
+    drawing code): the next run of the same orbit writes the same bytes instead of drawing again.
     """
     return {
-        "ground_track": lambda: plot_ground_track(scenario, orbit, duration, out / "ground_track.png"),
-        "czml": lambda: _write_czml(out, scenario, orbit, duration),
+        "ground_track": lambda: _ground_track(out, scenario, orbit, duration),
+        "czml": lambda: _cached_czml(out, scenario, orbit, duration),
         "passes": lambda: _pass_inputs(scenario, orbit, duration),
     }
 
@@ -334,6 +336,39 @@ def _zoom(
             '<p>A figure of the whole run cannot show one recalibration: <a href="timeline.html">timeline.html</a> '
             "is a zoomable view of the pair rate, eclipses and windows (mouse wheel to zoom, drag to pan).</p>"
         )
+
+
+def _orbit_only_key(scenario: Scenario, orbit: OrbitData, duration: float, library: str) -> str:
+    from importlib import metadata
+
+    try:
+        version = metadata.version(library)
+    except metadata.PackageNotFoundError:
+        version = "-"
+    return repr((orbit.source, scenario.name, tuple(scenario.stations), float(duration), library, version))
+
+
+def _ground_track(out: Path, scenario: Scenario, orbit: OrbitData, duration: float) -> tuple[Path, str]:
+    """:func:`~.groundtrack.plot_ground_track` into ``out``, or its bytes and caption from the disk cache."""
+    from ..files import cached_file
+
+    path = out / "ground_track.png"
+    make = lambda: plot_ground_track(scenario, orbit, duration, path)[1]  # noqa: E731
+    if orbit.source is None:
+        return path, make()
+    code = ("mission.reporting.groundtrack", "mission.reporting.timeline", "mission.reporting.files", "mission.files")
+    return path, cached_file("ground_track", _orbit_only_key(scenario, orbit, duration, "matplotlib"), code, path, make)
+
+
+def _cached_czml(out: Path, scenario: Scenario, orbit: OrbitData, duration: float) -> bool:
+    """:func:`_write_czml`, or the same file from the disk cache (looked up first: czml3's import alone is ~0.3 s)."""
+    from ..files import cached_file
+
+    if orbit.source is None:
+        return _write_czml(out, scenario, orbit, duration)
+    key = _orbit_only_key(scenario, orbit, duration, "czml3")
+    code = ("mission.reporting.czml", "mission.reporting.passes")
+    return cached_file("czml", key, code, out / "orbit.czml", lambda: str(_write_czml(out, scenario, orbit, duration))) == "True"
 
 
 def _write_czml(out: Path, scenario: Scenario, orbit: OrbitData, duration: float) -> bool:

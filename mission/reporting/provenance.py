@@ -10,7 +10,24 @@ from typing import Any
 
 from .files import write_text
 
-__all__ = ["write_provenance", "command_line"]
+__all__ = ["write_provenance", "command_line", "library_versions"]
+
+#: The libraries whose floating point a run's numbers depend on, to the bit (a mission is chaotic: one
+#: ulp anywhere moves a later recalibration; a training run follows every one of them).
+NUMERIC_LIBRARIES = ("numpy", "scipy", "simpy", "skyfield", "sgp4", "pandas", "torch", "stable_baselines3", "gymnasium")
+
+
+def library_versions(names: tuple[str, ...] = NUMERIC_LIBRARIES) -> dict[str, str]:
+    """The installed version of each of ``names`` that is installed (read from its metadata: nothing is imported)."""
+    from importlib import metadata
+
+    out = {"python": platform.python_version()}
+    for name in names:
+        try:
+            out[name] = metadata.version(name.replace("_", "-"))
+        except metadata.PackageNotFoundError:
+            continue
+    return out
 
 
 def command_line(argv: list[str]) -> str:
@@ -30,9 +47,6 @@ def write_provenance(out_dir: Path, scenario_yaml: str, argv: list[str], seed: i
     ``argv`` is the module and its arguments (``["mission.run", "scenarios/leo.yaml", ...]``);
     ``provenance.json``'s ``command`` names it the way the user typed it (``mission run ...``).
     """
-    import numpy
-    import scipy
-
     from .._version import __version__
 
     out_dir = Path(out_dir)
@@ -42,9 +56,7 @@ def write_provenance(out_dir: Path, scenario_yaml: str, argv: list[str], seed: i
         "seed": seed,
         "started_utc": datetime.now(timezone.utc).isoformat(timespec="seconds"),
         "mission": __version__,
-        "python": platform.python_version(),
-        "numpy": numpy.__version__,
-        "scipy": scipy.__version__,
+        **library_versions(),
         "machine": platform.platform(),
         **extra,
     }

@@ -35,6 +35,7 @@ from ..controllers.sac import MDP_KEYS, Policy, SACController
 from ..controllers.sac_mission import SACMissionController
 from ..experiment.trials import draw_trials, fixed_source, run_trials_with, trial_rng
 from ..metrics import alignment_stats
+from ..reporting.provenance import library_versions
 from ..scenario import Scenario
 from ..schema import to_plain
 from ..source.model import SourceModel
@@ -126,6 +127,8 @@ class Agent:
             "steps": int(steps),
             "command": " ".join([prog, *argv]),
             "mission_version": __version__,
+            # the weights are the same to the bit only with the same libraries (benchmarks/policy_reproduce.py)
+            "libraries": library_versions(),
             **extra,
         }
 
