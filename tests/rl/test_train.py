@@ -63,6 +63,11 @@ def test_train_checkpoint_resume_export(tmp_path):
     assert list(evals.steps) == [150, 300]  # continued where it stopped, nothing repeated
     meta = json.loads((tmp_path / "p.safetensors.json").read_text())
     assert meta["observation_size"] == 20 and meta["steps"] in (150, 300) and "mission.train" in meta["command"]
+    # the libraries its weights depend on, to the bit (benchmarks/policy_reproduce.py names those that differ)
+    import numpy
+    import torch
+
+    assert meta["libraries"]["numpy"] == numpy.__version__ and meta["libraries"]["torch"] == torch.__version__
     assert meta["agent"] == "sac" and set(meta["weights_sha256_at_step"]) == set()  # no fingerprint step <= 300
     assert (tmp_path / "p.train.csv").is_file()
 
