@@ -2,7 +2,7 @@
 
     python benchmarks/engine_speed.py [--scenarios leo,iss_like,...] [--controllers oracle,ha,sac,sac_mission,model]
                                       [--sweep-tasks 16,4] [--year] [--skip-sweep] [--baseline DIR]
-    python benchmarks/engine_speed.py --compare DIR [--rounds 3] [--scenarios leo] [--controllers ...]
+    python benchmarks/engine_speed.py --compare DIR [--head DIR2] [--rounds 3] [--scenarios leo] [--controllers ...]
 
 Prints, in one run (issue 14):
 
@@ -115,19 +115,22 @@ def baseline(path, scenarios, controllers, orbits):
         print(f"   {name:16s} {c:10s} {float(v):8.3f}")
 
 
-def compare(path, scenarios, controllers, orbits, rounds):
+def compare(path, scenarios, controllers, orbits, rounds, head=ROOT):
     """HEAD against another checkout, interleaved: ``rounds`` times, a fresh process of each in turn, CPU s/day.
 
     Each process runs :data:`_BASELINE_SNIPPET` (its own checkout's engine and scenarios, after a
     warm-up); the fastest of the rounds counts for each side, and the ratio HEAD / baseline per
     (scenario, controller) is what to read on a shared machine (both sides saw the same load).
     """
+    import statistics
     import subprocess
 
     print(f"\n1c. HEAD / {path}: CPU s/day, fastest of {rounds} interleaved rounds of one fresh process each ({orbits:g} orbits)")
     best: dict[tuple[str, str, str], float] = {}
-    for _ in range(rounds):
-        for label, root in (("HEAD", ROOT), ("baseline", path)):
+    paired: dict[tuple[str, str], list[float]] = {}
+    for r in range(rounds):
+        now: dict[tuple[str, str, str], float] = {}
+        for label, root in (("HEAD", head), ("baseline", path))[:: 1 if r % 2 == 0 else -1]:  # who goes first alternates
             proc = subprocess.run(
                 [sys.executable, "-c", _BASELINE_SNIPPET, ",".join(scenarios), ",".join(controllers), str(orbits)],
                 cwd=root,
@@ -141,12 +144,18 @@ def compare(path, scenarios, controllers, orbits, rounds):
             for line in proc.stdout.splitlines():
                 name, c, v = line.split()
                 key = (label, name, c)
+                now[key] = float(v)
                 best[key] = min(best.get(key, float("inf")), float(v))
-    print(f"   {'scenario':16s} {'controller':12s} {'HEAD':>8s} {'baseline':>9s} {'ratio':>6s}")
+        for name in scenarios:
+            for c in controllers:
+                paired.setdefault((name, c), []).append(now[("HEAD", name, c)] / now[("baseline", name, c)])
+    # The host's speed can change from minute to minute: the median of each round's own ratio (two adjacent
+    # runs) is steadier than the ratio of the fastest runs, which may come from different minutes.
+    print(f"   {'scenario':16s} {'controller':12s} {'HEAD':>8s} {'baseline':>9s} {'ratio':>6s} {'paired':>7s}")
     for name in scenarios:
         for c in controllers:
             h, b = best[("HEAD", name, c)], best[("baseline", name, c)]
-            print(f"   {name:16s} {c:12s} {h:8.4f} {b:9.4f} {h / b:6.2f}")
+            print(f"   {name:16s} {c:12s} {h:8.4f} {b:9.4f} {h / b:6.2f} {statistics.median(paired[(name, c)]):7.2f}")
 
 
 def thermal_accuracy(scenarios):
@@ -326,7 +335,8 @@ def main() -> int:
     ap.add_argument("--skip-sweep", action="store_true")
     ap.add_argument("--baseline", default=None, help="a checkout of an earlier version to time in the same run")
     ap.add_argument("--compare", default=None, help="a checkout to compare with, interleaved (section 1c only: the other sections are skipped)")
-    ap.add_argument("--rounds", type=int, default=3, help="--compare: interleaved rounds (the fastest counts)")
+    ap.add_argument("--rounds", type=int, default=3, help="--compare: interleaved rounds (the fastest counts; 'paired': the median of each round's ratio)")
+    ap.add_argument("--head", default=None, help="--compare: the checkout on the HEAD side (default: this script's)")
     ap.add_argument("--year", action="store_true", help="also run the continuous year (minutes)")
     ap.add_argument("--year-controllers", default="ha,sac,model,spsa,oracle")
     ap.add_argument("--year-orbits", type=float, default=5560.0)
@@ -334,7 +344,7 @@ def main() -> int:
     t0 = time.perf_counter()
     scenarios = a.scenarios.split(",")
     if a.compare:
-        compare(Path(a.compare).resolve(), scenarios, a.controllers.split(","), a.orbits, a.rounds)
+        compare(Path(a.compare).resolve(), scenarios, a.controllers.split(","), a.orbits, a.rounds, Path(a.head).resolve() if a.head else ROOT)
         print(f"\n(total {time.perf_counter() - t0:.0f} s; load average {os.getloadavg()[0]:.2f})")
         return 0
     per_day(scenarios, a.controllers.split(","), a.orbits)

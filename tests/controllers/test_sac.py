@@ -72,5 +72,5 @@ def test_mismatched_mdp_is_refused(tmp_path):
 def test_shipped_policy_loads_for_leo():
     controller = SACController.from_config(load_scenario("scenarios/leo.yaml").controllers.sac)
     meta = controller.policy.meta
-    assert meta["steps"] <= 500_000 and "mission.train" in meta["command"]  # issue: trained in <= 500 000 steps
+    assert meta["steps"] <= 500_000 and " mission train " in f" {meta['command']} "  # issue: trained in <= 500 000 steps
     assert controller.policy.obs_size == 20
