@@ -140,11 +140,18 @@ def test_the_orbit_only_outputs_come_back_from_the_cache_byte_for_byte(cache_dir
     first, second, third = (tmp_path / n for n in ("a", "b", "c"))
     for d in (first, second, third):
         d.mkdir()
-    _, caption = mp.orbit_outputs(first, sc, orbit, duration)["ground_track"]()
+    made = mp.orbit_outputs(first, sc, orbit, duration)["ground_track"]()
+    assert isinstance(made, tuple)
+    caption = made[1]
     czml = mp.orbit_outputs(first, sc, orbit, duration)["czml"]()
-    drawn = []
+    drawn: list[int] = []
     real = mp.plot_ground_track
-    monkeypatch.setattr(mp, "plot_ground_track", lambda *a, **k: drawn.append(1) or real(*a, **k))
+
+    def counting(*args, **kwargs):
+        drawn.append(1)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(mp, "plot_ground_track", counting)
     assert mp.orbit_outputs(second, sc, orbit, duration)["ground_track"]() == (second / "ground_track.png", caption)
     assert mp.orbit_outputs(second, sc, orbit, duration)["czml"]() == czml
     assert drawn == []
