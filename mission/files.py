@@ -83,6 +83,10 @@ def logged_outputs(folder: Path) -> list[str]:
 #: Temporary files being written right now (removed by :func:`discard_partial_files` on a forced exit).
 _IN_FLIGHT: set[str] = set()
 
+#: How to go on after an interruption, when a job can say (a sweep: ``--resume DIR``); the CLI's exit at once
+#: (a second Ctrl-C, or one that lands while a module loads) prints it, as the job's own handler would.
+RESUME_HINT: list[str] = []
+
 
 def discard_partial_files() -> None:
     """Remove every temporary file still being written (a command about to ``os._exit`` on a second Ctrl-C)."""

@@ -176,10 +176,34 @@ def process_context(preload: Sequence[str] = ()) -> Any:
     return multiprocessing.get_context("spawn")
 
 
+def _quiet_exit_wakeups() -> None:
+    """A process pool's wake-up at the interpreter's exit tolerates a pipe already closed.
+
+    CPython 3.11's exit hook (``concurrent.futures.process._python_exit``) wakes every pool's manager
+    thread through a pipe, and after a Ctrl-C the pool being stopped may have closed it a moment before:
+    the write fails with EBADF and the exit prints a traceback ("Exception ignored in threading"). A
+    closed pipe means the thread is ending anyway, so the failed wake-up is dropped (nothing else changes).
+    """
+    import concurrent.futures.process as cfp
+
+    wakeup_cls = getattr(cfp, "_ThreadWakeup", None)
+    if wakeup_cls is None or getattr(wakeup_cls, "_mission_quiet", False):
+        return
+    wake = wakeup_cls.wakeup
+
+    def wakeup(self) -> None:
+        with contextlib.suppress(OSError):
+            wake(self)
+
+    wakeup_cls.wakeup = wakeup
+    wakeup_cls._mission_quiet = True
+
+
 def make_executor(workers: int, preload: Sequence[str] = ()) -> cf.Executor:
     """``workers`` <= 1: in this process; else a process pool of that many workers."""
     if workers <= 1:
         return InProcessExecutor()
+    _quiet_exit_wakeups()
     return cf.ProcessPoolExecutor(max_workers=workers, mp_context=process_context(preload), initializer=init_worker)
 
 

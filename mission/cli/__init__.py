@@ -59,16 +59,20 @@ def _exit_now(why: str, after_a_bar: bool = True) -> NoReturn:
 
     ``after_a_bar``: start on a fresh line (a progress bar may hold the cursor mid-line).
     """
+    hint = ""
     try:
         # Only a loaded module can have files in flight (and an import here, from a signal handler that
         # may have landed inside the import system, could find it half-initialised).
         files = sys.modules.get("mission.files")
         if files is not None:
             files.discard_partial_files()
+            hint = "".join(f"; {h}" for h in files.RESUME_HINT[-1:])
+        tqdm = sys.modules.get("tqdm")
+        after_a_bar = after_a_bar or bool(tqdm is not None and getattr(getattr(tqdm, "tqdm", None), "_instances", None))
     finally:
         try:
             lead = "\n" if after_a_bar else ""
-            os.write(2, f"{lead}interrupted: {why}; finished outputs are kept, nothing half-written was left\n".encode())
+            os.write(2, f"{lead}interrupted: {why}; finished outputs are kept, nothing half-written was left{hint}\n".encode())
         finally:
             os._exit(EXIT_INTERRUPTED)
 

@@ -27,8 +27,9 @@ from datetime import datetime, timezone
 from pathlib import Path
 
 from ..errors import MissionError
-from ..files import write_csv, write_text
+from ..files import RESUME_HINT, write_csv, write_text
 from ..invocation import command
+from ..invocation import command as typed_command  # (run_sweep's own `command` is the argv it records)
 from ..reporting.provenance import command_line
 from .executor import ClusterError, make_backend, run_tasks
 from .stats import comparison, per_seed, sort_recalibrations, sort_tasks, value_columns
@@ -104,10 +105,19 @@ def run_sweep(
                 tasks=len(plan.tasks),
             )
         timeouts = {k: v for k, v in (("timeout_s", cluster_timeout_s), ("task_timeout_s", task_timeout_s)) if v is not None}
+        # How to go on, for an exit at once (a second Ctrl-C, or one while a module loads: mission.cli)
+        hint = f"continue with: {typed_command('run')} --resume {out}"
+        RESUME_HINT.append(hint)
+        stack.callback(RESUME_HINT.remove, hint)
         _execute(todo, plan, store, stats, out, quiet, retries, (lambda: make_backend(workers, scheduler, **timeouts)) if todo else None)
         t2 = time.perf_counter()
         stats["parent_peak_rss_before_tables_MB"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-        files = finalize(out, plan, store)
+        try:
+            files = finalize(out, plan, store)
+        except KeyboardInterrupt:  # every task is stored: --resume only writes the tables
+            raise KeyboardInterrupt(
+                f"interrupted: {len(ids)} of {len(ids)} tasks are stored, the tables were not written; continue with: {typed_command('run')} --resume {out}"
+            ) from None
         stats["finalize_s"] = time.perf_counter() - t2
     stats["wall_s"] = time.perf_counter() - t0
     stats["parent_peak_rss_MB"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
@@ -179,6 +189,12 @@ def _run(backend, todo, plan, store: RunStore, stats: dict, out: Path, quiet: bo
         bar.set_postfix_str(result["task"], refresh=False)
         bar.update(1)
 
+    # The store's first write loads the parquet engine (pyarrow, ~0.3 s): load it now, so that a Ctrl-C as the
+    # first result arrives lands in the run, which says how to resume, not in an import.
+    with contextlib.suppress(ImportError):
+        from pandas.io.parquet import get_engine
+
+        get_engine("auto")
     t1 = time.perf_counter()
     try:
         stats["resubmitted"] = run_tasks(todo, backend, on_result, retries=retries)

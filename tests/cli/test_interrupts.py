@@ -169,7 +169,8 @@ def test_ctrl_c_during_start_up_is_one_line(tmp_path, delay_s):
 
 def test_ctrl_c_mid_sweep_is_one_line_that_says_how_to_resume(tmp_path):
     out = tmp_path / "s"
-    proc = _start("run", "scenarios/smoke.yaml", "--orbits", "3", "--seeds", "4", "--controllers", "ha", "--workers", "2", "--out", str(out))
+    # 15-orbit tasks (~2 s each): a second after the bar, the workers are inside their missions
+    proc = _start("run", "scenarios/smoke.yaml", "--orbits", "15", "--seeds", "4", "--controllers", "ha", "--workers", "2", "--out", str(out))
     try:
         _wait_for(proc, lambda: b"sweep:" in _peek(proc))
         time.sleep(1.0)  # the workers are inside their missions
