@@ -18,11 +18,17 @@ NUMERIC_LIBRARIES = ("numpy", "scipy", "simpy", "skyfield", "sgp4", "pandas", "t
 
 
 def library_versions(names: tuple[str, ...] = NUMERIC_LIBRARIES) -> dict[str, str]:
-    """The installed version of each of ``names`` that is installed (read from its metadata: nothing is imported)."""
+    """The installed version of each of ``names`` that is installed: an imported module's own ``__version__``,
+    else its package metadata (nothing is imported; the metadata search costs ~5 ms a package, at every start)."""
+    import sys
     from importlib import metadata
 
     out = {"python": platform.python_version()}
     for name in names:
+        loaded = getattr(sys.modules.get(name), "__version__", None)
+        if isinstance(loaded, str):
+            out[name] = loaded
+            continue
         try:
             out[name] = metadata.version(name.replace("_", "-"))
         except metadata.PackageNotFoundError:
