@@ -44,6 +44,8 @@ __all__ = [
     "penumbra_intervals",
     "passes",
     "events",
+    "station_frames",
+    "topocentric_views_m",
 ]
 
 # Samples per skyfield call: caps the temporaries (a few kB per sample) near 100 MB.
@@ -139,11 +141,27 @@ class OrbitEvent(NamedTuple):
 # --- propagation --------------------------------------------------------------------------
 
 
+def station_frames(stations: Sequence[StationConfig]) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Each station's Earth-fixed (ITRS) position on the WGS84 ellipsoid [m] (skyfield's ``wgs84``) and its
+    east/north/up basis (:func:`~mission.orbit.geometry.enu_basis`)."""
+    from skyfield.api import wgs84
+
+    return [(wgs84.latlon(s.latitude_deg, s.longitude_deg, elevation_m=s.altitude_m).itrs_xyz.m, enu_basis(s.latitude_deg, s.longitude_deg)) for s in stations]
+
+
+def topocentric_views_m(frames: Sequence[tuple[np.ndarray, np.ndarray]], sat_ecef_m: np.ndarray) -> np.ndarray:
+    """The station-to-satellite vectors in each station's east/north/up axes, (n_stations, N, 3) [m]:
+    :func:`~mission.orbit.geometry.topocentric_enu_m` for each of :func:`station_frames`."""
+    enu = np.zeros((len(frames), len(sat_ecef_m), 3))
+    for k, (r, basis) in enumerate(frames):
+        enu[k] = topocentric_enu_m(sat_ecef_m, r, basis)
+    return enu
+
+
 class _Propagator:
     """The satellite, the start instant and the stations, set up once for many time arrays."""
 
     def __init__(self, cfg: OrbitConfig, stations: Sequence[StationConfig]):
-        from skyfield.api import wgs84
 
         cfg.validate("orbit")  # a config built in code, not parsed, is checked here
         self.satellite = satellite_from_config(cfg)
@@ -151,8 +169,7 @@ class _Propagator:
         eph = load_ephemeris()
         self.sun = eph["sun"] - eph["earth"]
         self.stations = tuple(stations)
-        self.station_ecef_m = [wgs84.latlon(s.latitude_deg, s.longitude_deg, elevation_m=s.altitude_m).itrs_xyz.m for s in self.stations]
-        self.station_enu = [enu_basis(s.latitude_deg, s.longitude_deg) for s in self.stations]
+        self.station_frames = station_frames(self.stations)
         self.period_s = 2.0 * math.pi / self.satellite.model.no_kozai * 60.0
         self.start_utc = self.t0.utc_datetime().astimezone(timezone.utc).isoformat().replace("+00:00", "Z")
 
@@ -201,9 +218,7 @@ class _Propagator:
                 "the orbit has decayed or the elements are unphysical: raise the altitude or shorten the run"
             )
         ecef_m = geo.frame_xyz(itrs).m.T
-        enu = np.zeros((len(self.stations), len(t_s), 3))
-        for k, (r, basis) in enumerate(zip(self.station_ecef_m, self.station_enu)):
-            enu[k] = topocentric_enu_m(ecef_m, r, basis)
+        enu = topocentric_views_m(self.station_frames, ecef_m)
         return (pos, geo.velocity.m_per_s, self.sun.at(t).position.m, np.atleast_1d(wgs84.height_of(geo).m), enu, ecef_m)
 
 

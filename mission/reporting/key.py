@@ -133,17 +133,11 @@ def station_views(scenario: Scenario, fixed_m: np.ndarray) -> tuple[np.ndarray, 
     The station on the WGS84 ellipsoid (skyfield's ``wgs84``), the elevation above its ellipsoid-normal
     horizon (:func:`~mission.orbit.geometry.enu_elevation_deg`), as the orbit's own pass search has it.
     """
-    from skyfield.api import wgs84
+    from ..orbit.geometry import enu_elevation_deg
+    from ..orbit.track import station_frames, topocentric_views_m
 
-    from ..orbit.geometry import enu_basis, enu_elevation_deg, topocentric_enu_m
-
-    el = np.zeros((len(scenario.stations), len(fixed_m)))
-    rng = np.zeros_like(el)
-    for k, st in enumerate(scenario.stations):
-        site_m = wgs84.latlon(st.latitude_deg, st.longitude_deg, elevation_m=st.altitude_m).itrs_xyz.m
-        enu = topocentric_enu_m(fixed_m, site_m, enu_basis(st.latitude_deg, st.longitude_deg))
-        el[k], rng[k] = enu_elevation_deg(enu), np.linalg.norm(enu, axis=-1)
-    return el, rng
+    enu = topocentric_views_m(station_frames(scenario.stations), fixed_m)
+    return enu_elevation_deg(enu), np.linalg.norm(enu, axis=-1)
 
 
 def pass_geometry(scenario: Scenario, orbit: OrbitData, passes: pd.DataFrame) -> PassGeometry:
