@@ -29,7 +29,6 @@ from pathlib import Path
 from ..errors import MissionError
 from ..files import RESUME_HINT, write_csv, write_text
 from ..invocation import command
-from ..invocation import command as typed_command  # (run_sweep's own `command` is the argv it records)
 from ..reporting.provenance import command_line
 from .executor import ClusterError, make_backend, run_tasks
 from .stats import comparison, per_seed, sort_recalibrations, sort_tasks, value_columns
@@ -76,13 +75,13 @@ def run_sweep(
     out = Path(out)
     plan = _plan(scenario, controllers, seeds, orbits, chunk_orbits, base_seed, quiet)
     store = RunStore(out)
-    command = ["mission.run"] + list(argv or [])
+    recorded = ["mission.run"] + list(argv or [])  # the command line, as provenance records it
     ids = {t.id for t in plan.tasks}
     with contextlib.ExitStack() as stack:
         if resume:
             store.resume(plan.manifest)
             stack.callback(store.close)
-            _append_resume(out, command)
+            _append_resume(out, recorded)
         else:
             store.check_new()
         done = store.done() & ids if resume else set()
@@ -96,7 +95,7 @@ def run_sweep(
             write_provenance(
                 out,
                 dump_scenario(scenario),
-                command,
+                recorded,
                 base_seed,
                 controllers=controllers,
                 orbits=orbits,
@@ -106,7 +105,7 @@ def run_sweep(
             )
         timeouts = {k: v for k, v in (("timeout_s", cluster_timeout_s), ("task_timeout_s", task_timeout_s)) if v is not None}
         # How to go on, for an exit at once (a second Ctrl-C, or one while a module loads: mission.cli)
-        hint = f"continue with: {typed_command('run')} --resume {out}"
+        hint = f"continue with: {command('run')} --resume {out}"
         RESUME_HINT.append(hint)
         stack.callback(RESUME_HINT.remove, hint)
         _execute(todo, plan, store, stats, out, quiet, retries, (lambda: make_backend(workers, scheduler, **timeouts)) if todo else None)
@@ -116,7 +115,7 @@ def run_sweep(
             files = finalize(out, plan, store)
         except KeyboardInterrupt:  # every task is stored: --resume only writes the tables
             raise KeyboardInterrupt(
-                f"interrupted: {len(ids)} of {len(ids)} tasks are stored, the tables were not written; continue with: {typed_command('run')} --resume {out}"
+                f"interrupted: {len(ids)} of {len(ids)} tasks are stored, the tables were not written; continue with: {command('run')} --resume {out}"
             ) from None
         stats["finalize_s"] = time.perf_counter() - t2
     stats["wall_s"] = time.perf_counter() - t0
